@@ -1,0 +1,143 @@
+"""Subcommands over the core verbs: appendix, orbit, strobe (and reproduce, which grows)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _positive(text: str) -> float:
+    v = float(text)
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be positive and finite, not {text!r}")
+    return v
+
+
+def _count(text: str) -> int:
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}")
+    return v
+
+
+def add_rod_options(p: argparse.ArgumentParser, *, omega_ratio: float = 0.6) -> None:
+    """Options that fix the rod: the paper's constants unless overridden."""
+    from ._params import RodParameters
+
+    d = RodParameters()
+    p.add_argument("--omega-ratio", type=_positive, default=omega_ratio,
+                   help=f"omega/omega0, omega0 = sqrt(V''(theta0)) (default {omega_ratio})")
+    p.add_argument("--alpha", type=float, default=0.1, help="modulus amplitude (default 0.1)")
+    p.add_argument("--p-psi", type=float, default=d.p_psi)
+    p.add_argument("--p-phi", type=float, default=d.p_phi)
+    p.add_argument("--force", type=float, default=d.force,
+                   help=f"scaled force (default {d.force:.6g}, inferred from the Appendix)")
+    p.add_argument("--reading", choices=("frequency", "eq5"), default="frequency",
+                   help="how omega0 is read from the paper's eq. (5) (default frequency)")
+
+
+def rod_from(args: argparse.Namespace) -> Any:
+    from ._params import RodParameters
+    from ._rod import Rod
+
+    params = RodParameters(p_psi=args.p_psi, p_phi=args.p_phi, force=args.force)
+    return Rod.paper(omega_ratio=args.omega_ratio, alpha=args.alpha, params=params,
+                     reading=args.reading)
+
+
+def add_parsers(sub: Any) -> None:
+    p = sub.add_parser("reproduce", help="regenerate the paper's results into ./kirchtaylor-out")
+    p.add_argument("--out", default="kirchtaylor-out", help="output folder")
+    p.set_defaults(func=_reproduce)
+
+    p = sub.add_parser("appendix", help="theta0, omega0 and the Taylor coefficients of V")
+    p.add_argument("--order", type=int, default=6, help="expansion order (default 6)")
+    p.add_argument("--dps", type=int, default=30, help="decimal digits (default 30)")
+    p.set_defaults(func=_appendix)
+
+    p = sub.add_parser("strobe", help="a stroboscopic map: PNG plus .npz data")
+    add_rod_options(p)
+    p.add_argument("--orbits", type=_count, default=40, help="orbits on P_theta = 0")
+    p.add_argument("--periods", type=_count, default=500)
+    p.add_argument("--theta-min", type=float, default=0.3)
+    p.add_argument("--theta-max", type=float, default=2.8)
+    p.add_argument("--method", choices=("event", "grid"), default="event")
+    p.add_argument("--out", default="strobe.png", help="PNG path; data beside it (.npz)")
+    p.set_defaults(func=_strobe)
+
+    p = sub.add_parser("orbit", help="one orbit and its 3D rod: PNG plus .npz data")
+    add_rod_options(p)
+    p.add_argument("--theta", type=float, default=None, help="theta(0) (default theta0)")
+    p.add_argument("--p-theta", type=float, default=0.0)
+    p.add_argument("--periods", type=_positive, default=20.0, help="length in periods")
+    p.add_argument("--samples", type=_count, default=4001)
+    p.add_argument("--out", default="shape.png")
+    p.set_defaults(func=_orbit)
+
+
+def _appendix(args: argparse.Namespace) -> int:
+    from ._appendix import appendix_report
+
+    if args.order < 0:
+        raise ValueError(f"--order must be non-negative, but it is {args.order}")
+    if not 15 <= args.dps <= 10_000:
+        raise ValueError(f"--dps must be between 15 and 10000, but it is {args.dps}")
+    print(appendix_report(order=args.order, dps=args.dps))
+    return 0
+
+
+def _strobe(args: argparse.Namespace) -> int:
+    from ._plot import figure, plot_strobe, save
+    from ._strobe import strobe
+
+    rod = rod_from(args)
+    theta = np.linspace(args.theta_min, args.theta_max, args.orbits)
+    sm = strobe(rod, np.c_[theta, np.zeros_like(theta)], args.periods, method=args.method,
+                progress=True)
+    out = Path(args.out)
+    np.savez_compressed(out.with_suffix(".npz"), points=sm.points.astype(float),
+                        status=sm.status.astype(str),
+                        provenance=json.dumps(sm.provenance))
+    fig = figure(figsize=(6, 5))
+    plot_strobe(fig.add_subplot(), sm.points,
+                title=f"strobe map, omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g}")
+    files = save(fig, out)
+    print(f"{sm.message}; wrote {files[0]} and {out.with_suffix('.npz')}")
+    return 0 if sm.ok else 1
+
+
+def _orbit(args: argparse.Namespace) -> int:
+    from ._orbit import orbit
+    from ._plot import figure, plot_shape, save
+
+    rod = rod_from(args)
+    theta = rod.theta0 if args.theta is None else args.theta
+    o = orbit(rod, (theta, args.p_theta), args.periods * rod.period, args.samples)
+    out = Path(args.out)
+    np.savez_compressed(out.with_suffix(".npz"), s=o.s.astype(float),
+                        theta=o.theta.astype(float), p_theta=o.p_theta.astype(float),
+                        psi=o.psi.astype(float), xyz=o.xyz.astype(float),
+                        provenance=json.dumps(o.provenance))
+    fig = figure(figsize=(4, 7))
+    plot_shape(fig.add_subplot(projection="3d"), o.xyz,
+               title=f"omega/omega0 = {rod.omega_ratio:.3g}, theta(0) = {theta:.6g}")
+    files = save(fig, out)
+    print(f"{o.status} ({o.message or 'completed'}); max |theta - theta0| ="
+          f" {o.max_deviation(rod.theta0):.4g}; wrote {files[0]}")
+    return 0 if o.ok else 1
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from ._appendix import appendix_report
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "appendix.txt").write_text(appendix_report() + "\n")
+    print(f"wrote {out / 'appendix.txt'}; the figures are not reproduced yet (only the"
+          " Appendix exists so far)")
+    return 0

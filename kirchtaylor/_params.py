@@ -1,0 +1,114 @@
+"""Mechanical parameters of a rod: the two conserved momenta, the axial force, Gamma0.
+
+This is the first stage; it imports nothing from the rest of the package.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["PAPER_THETA0", "RodParameters", "helix_force"]
+
+#: The helix angle printed in the paper's Appendix (theta0 ~ 2.043 rad).
+PAPER_THETA0 = 2.043
+_PAPER_P_PSI = 0.086
+_PAPER_P_PHI = 0.043
+
+
+def helix_force(p_psi: float, p_phi: float, theta: float) -> float:
+    """Scaled axial force for which ``theta`` is a critical point of V.
+
+    From ``V'(theta) = 0``: ``F = (a - b cos) (b - a cos) / sin^4`` with ``a = p_psi`` and
+    ``b = p_phi``. Plain floats; `kirchtaylor.homogeneous.force_for_theta0` is the
+    arbitrary-precision version that also checks the point is a minimum.
+    """
+    c, s = math.cos(theta), math.sin(theta)
+    return (p_psi - p_phi * c) * (p_phi - p_psi * c) / s**4
+
+
+def _check_finite(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, but it is {value!r} instead") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, but it is {value!r} instead")
+    return v
+
+
+@dataclass(frozen=True)
+class RodParameters:
+    """Constants of a Kirchhoff rod with circular cross section, in the paper's scaled units.
+
+    Parameters
+    ----------
+    p_psi : float
+        ``P_psi``, the e3 component of the moment (conserved). Paper: 0.086.
+    p_phi : float
+        ``P_phi``, the twisting moment (conserved). Paper: 0.043.
+    force : float
+        Scaled axial force ``F`` (``F > 0`` compresses). The paper quotes "20 pN" without the
+        conversion factor; the default is *inferred* from the Appendix: the force that makes
+        ``theta0 = 2.043`` a minimum of V for the momenta above,
+        ``F = (a - b cos t0)(b - a cos t0)/sin^4 t0 ~ 0.013780``.
+    gamma0 : float
+        Twist-to-bend stiffness ratio ``Gamma0`` (2/3 to 1 for real materials; it does not
+        affect the centreline). Must be positive.
+
+    Raises
+    ------
+    ValueError
+        If a field is not finite, if ``gamma0 <= 0``, or if V has no helix minimum inside
+        ``(0, pi)``. For ``|p_psi| != |p_phi|`` V diverges at both poles, so a minimum always
+        exists. For ``p_psi = p_phi = M`` a helix exists only when ``0 < M^2 < 4 F`` (for
+        ``p_psi = -p_phi``, ``0 < M^2 < -4 F``); otherwise the straight rod is the only
+        equilibrium.
+
+    Examples
+    --------
+    >>> p = RodParameters()
+    >>> round(p.force, 6)
+    0.01378
+    """
+
+    p_psi: float = _PAPER_P_PSI
+    p_phi: float = _PAPER_P_PHI
+    force: float = helix_force(_PAPER_P_PSI, _PAPER_P_PHI, PAPER_THETA0)
+    gamma0: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("p_psi", "p_phi", "force", "gamma0"):
+            object.__setattr__(self, name, _check_finite(name, getattr(self, name)))
+        if self.gamma0 <= 0:
+            raise ValueError(f"gamma0 must be positive, but it is {self.gamma0!r} instead")
+        if self.degenerate:
+            # theta -> pi - theta maps p_phi -> -p_phi and force -> -force, so the pole
+            # theta = pi (p_psi = -p_phi) needs a tension where theta = 0 needs a compression.
+            m2, f = self.p_psi**2, self.pole * self.force
+            if not 0 < m2 < 4 * f:
+                sign = "" if self.pole > 0 else "-"
+                raise ValueError(
+                    f"with p_psi = {self.p_psi!r}, p_phi = {self.p_phi!r} and force ="
+                    f" {self.force!r} there is no helix minimum (it needs 0 < p_psi**2 <"
+                    f" {sign}4*force); only the straight rod is an equilibrium"
+                )
+
+    @property
+    def degenerate(self) -> bool:
+        """True when ``|p_psi| = |p_phi|``: a pole of the sphere is a removable singularity."""
+        return abs(self.p_psi) == abs(self.p_phi)
+
+    @property
+    def pole(self) -> int:
+        """Which pole is regular: +1 for ``p_psi = p_phi`` (theta = 0), -1 for
+        ``p_psi = -p_phi`` (theta = pi), 0 when neither is (``|p_psi| != |p_phi|``)."""
+        if not self.degenerate:
+            return 0
+        return 1 if self.p_psi == self.p_phi else -1
+
+    def replace(self, **changes: float) -> RodParameters:
+        """A copy with some fields changed (validated again)."""
+        fields = {k: getattr(self, k) for k in ("p_psi", "p_phi", "force", "gamma0")}
+        fields.update(changes)
+        return RodParameters(**fields)

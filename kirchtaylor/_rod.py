@@ -1,0 +1,129 @@
+"""The rod: mechanical parameters plus a stiffness profile, and the homogeneous reference."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import Literal
+
+from . import homogeneous
+from ._params import RodParameters
+from ._profiles import CosineModulus, FourierModulus, Modulus
+
+__all__ = ["READINGS", "Rod"]
+
+#: How ``omega_ratio`` turns into omega. "frequency": omega0 = sqrt(V''(theta0)), the
+#: small-oscillation angular frequency (the reading that reproduces the paper, see
+#: validation/omega0_reading.py). "eq5": the paper's eq. (5) taken literally, which is
+#: V''(theta0) itself, the square of that frequency.
+READINGS = ("frequency", "eq5")
+Reading = Literal["frequency", "eq5"]
+
+
+@dataclass(frozen=True)
+class Rod:
+    """A Kirchhoff rod: constants, and how the Young's modulus varies along it.
+
+    Parameters
+    ----------
+    params : RodParameters
+        Momenta, force and Gamma0 (defaults: the paper's).
+    modulus : CosineModulus or FourierModulus or None
+        The profile E(s); None means homogeneous (E = 1).
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=0.6, alpha=0.1)
+    >>> round(rod.omega_ratio, 12)
+    0.6
+    """
+
+    params: RodParameters = field(default_factory=RodParameters)
+    modulus: Modulus | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.params, RodParameters):
+            raise ValueError(f"params must be a RodParameters, but it is {self.params!r} instead")
+        if self.modulus is not None and not isinstance(
+            self.modulus, (CosineModulus, FourierModulus)
+        ):
+            raise ValueError(
+                "modulus must be a CosineModulus, a FourierModulus or None, but it is"
+                f" {self.modulus!r} instead"
+            )
+
+    @classmethod
+    def paper(
+        cls,
+        omega_ratio: float = 0.6,
+        alpha: float = 0.1,
+        *,
+        params: RodParameters | None = None,
+        reading: Reading = "frequency",
+    ) -> Rod:
+        """The paper's setting: ``E(s) = 1 + alpha cos(omega s)``, ``omega = omega_ratio *
+        omega0`` under ``reading`` (see `READINGS`)."""
+        p = RodParameters() if params is None else params
+        w0 = _reference_omega(p, reading)
+        ratio = float(omega_ratio)
+        if not (math.isfinite(ratio) and ratio > 0):
+            raise ValueError(f"omega_ratio must be positive and finite, but it is {omega_ratio!r}"
+                             " instead")
+        return cls(p, CosineModulus(alpha=alpha, omega=ratio * w0))
+
+    @cached_property
+    def theta0(self) -> float:
+        """Helix angle of the homogeneous rod with these constants (minimum of V)."""
+        return float(homogeneous.theta0(self.params))
+
+    @cached_property
+    def omega0(self) -> float:
+        """Small-oscillation frequency sqrt(V''(theta0)) of the homogeneous rod."""
+        return float(homogeneous.omega0(self.params))
+
+    @property
+    def omega(self) -> float | None:
+        return None if self.modulus is None else self.modulus.omega
+
+    @property
+    def omega_ratio(self) -> float | None:
+        """``omega / omega0`` (frequency reading); None for a homogeneous rod."""
+        return None if self.modulus is None else self.modulus.omega / self.omega0
+
+    @property
+    def period(self) -> float | None:
+        """The profile's period ``2 pi / omega``; None for a homogeneous rod."""
+        return None if self.modulus is None else self.modulus.period
+
+    @property
+    def is_even(self) -> bool:
+        return self.modulus is None or self.modulus.is_even
+
+    def with_omega_ratio(self, omega_ratio: float, *, reading: Reading = "frequency") -> Rod:
+        """The same rod with the profile's frequency set to ``omega_ratio * omega0``."""
+        if self.modulus is None:
+            raise ValueError("a homogeneous rod has no frequency to set")
+        w = float(omega_ratio) * _reference_omega(self.params, reading)
+        return replace(self, modulus=replace(self.modulus, omega=w))
+
+    def with_alpha(self, alpha: float) -> Rod:
+        if not isinstance(self.modulus, CosineModulus):
+            raise ValueError("with_alpha needs a CosineModulus profile")
+        return replace(self, modulus=replace(self.modulus, alpha=alpha))
+
+    def describe(self) -> str:
+        p = self.params
+        prof = "E(s) = 1" if self.modulus is None else self.modulus.describe()
+        text = f"p_psi={p.p_psi:g}, p_phi={p.p_phi:g}, force={p.force:.8g}, {prof}"
+        if self.modulus is not None:
+            text += f" (omega/omega0 = {self.omega_ratio:.6g})"
+        return text
+
+
+def _reference_omega(params: RodParameters, reading: str) -> float:
+    if reading == "frequency":
+        return float(homogeneous.omega0(params))
+    if reading == "eq5":
+        return float(homogeneous.omega0_eq5(params))
+    raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
