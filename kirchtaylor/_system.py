@@ -285,8 +285,7 @@ class _Recorder:
         k = round(float(t) / self._period_f)
         i = k - self.k0
         if self.out is not None and 0 <= i < self.out.shape[0]:
-            ta.update_d_output(k * self.period)
-            self.out[i] = ta.d_output[:2]
+            self.out[i] = ta.update_d_output(k * self.period)[:2]
 
 
 class _BatchRecorder(_Recorder):
@@ -295,15 +294,16 @@ class _BatchRecorder(_Recorder):
     def setup(self, out: Any, period: Any, k0: int) -> None:
         self.out, self.period, self.k0 = out, period, k0
         self._period_f = np.asarray(period, dtype=float)
+        self._times = np.zeros_like(self._period_f)
 
     def __call__(self, ta: Any, t: Any, d_sgn: Any, lane: int = 0) -> None:
         k = round(float(t) / self._period_f[lane])
         i = k - self.k0
         if self.out is not None and 0 <= i < self.out.shape[0]:
-            times = np.array(ta.time, dtype=float)
-            times[lane] = k * self.period[lane]
-            ta.update_d_output(times)
-            self.out[i, lane] = ta.d_output[:2, lane]
+            # the other lanes' values are evaluated too but not read
+            np.copyto(self._times, ta.time)
+            self._times[lane] = k * self.period[lane]
+            self.out[i, lane] = ta.update_d_output(self._times)[:2, lane]
 
 
 def versions() -> dict[str, str]:
