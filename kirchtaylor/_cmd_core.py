@@ -1,4 +1,4 @@
-"""Subcommands over the core verbs: appendix, orbit, strobe (and reproduce, which grows)."""
+"""Subcommands over the core verbs: reproduce (the main job), appendix, orbit, strobe."""
 
 from __future__ import annotations
 
@@ -53,6 +53,8 @@ def rod_from(args: argparse.Namespace) -> Any:
 def add_parsers(sub: Any) -> None:
     p = sub.add_parser("reproduce", help="regenerate the paper's results into ./kirchtaylor-out")
     p.add_argument("--out", default="kirchtaylor-out", help="output folder")
+    p.add_argument("--quick", action="store_true", help="a reduced smoke run")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_reproduce)
 
     p = sub.add_parser("appendix", help="theta0, omega0 and the Taylor coefficients of V")
@@ -133,11 +135,12 @@ def _orbit(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from ._appendix import appendix_report
+    from ._reproduce import reproduce
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "appendix.txt").write_text(appendix_report() + "\n")
-    print(f"wrote {out / 'appendix.txt'}; the figures are not reproduced yet (only the"
-          " Appendix exists so far)")
+    job = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    width = max(len(k) for k in job.timings)
+    print("\n".join(f"  {k:<{width}}  {v:7.1f} s" for k, v in job.timings.items()))
+    verdicts = [s.verdict for s in job.statements]
+    print(f"{verdicts.count('agrees')} of {len(verdicts)} statements of the paper agree;"
+          f" report: {job.out / 'report.md'} (and report.html)")
     return 0

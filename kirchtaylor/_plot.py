@@ -63,9 +63,10 @@ def plot_shape(ax: Any, xyz: np.ndarray, *, title: str = "", colour: str = "tab:
     ax.plot(x[:, 0], x[:, 1], x[:, 2], color=colour, lw=0.8)
     lo, hi = x.min(0), x.max(0)
     ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-9 * max(1.0, float(np.ptp(x))))))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z (along F)")
+    ax.tick_params(labelsize=6, pad=0)
+    ax.set_xlabel("x", fontsize=7, labelpad=-6)
+    ax.set_ylabel("y", fontsize=7, labelpad=-6)
+    ax.set_zlabel("z (along F)", fontsize=7, labelpad=-4)
     if title:
         ax.set_title(title)
 

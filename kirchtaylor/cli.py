@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import __version__, _cmd_core
+from . import __version__, _cmd_core, _cmd_periodic
 
-_GROUPS = [_cmd_core]
+_GROUPS = [_cmd_core, _cmd_periodic]
 
 
 def build_parser() -> argparse.ArgumentParser:

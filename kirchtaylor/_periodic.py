@@ -1,0 +1,775 @@
+"""Periodic orbits of the strobe map: Newton's method with the exact monodromy matrix, Floquet
+stability, and the search for every symmetric periodic orbit of an even profile.
+
+A period-k orbit of the strobe map P (the state at ``s = 0, T, 2T, ...``, ``T = 2 pi /
+omega``) is a zero of ``F(x) = P^k(x) - x``. Its derivative ``M - I``, with the monodromy
+``M = dP^k/dx``, comes from heyoka's first-order variational equations, so Newton's method
+converges quadratically. For an even profile ``E(-s) = E(s)`` the map is reversible and the
+symmetric orbits are found by a 1-D search along the lines ``P_theta = 0``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from ._rod import Rod
+from ._system import FloatType, integrator, pack_pars, provenance, resolve_fp, spec_for
+from ._validate import check_count, check_initial, check_tol, outcome_status
+
+if TYPE_CHECKING:
+    from ._orbit import Orbit
+
+__all__ = [
+    "LINES",
+    "STABILITIES",
+    "PeriodicOrbit",
+    "classify",
+    "find_fixed_points",
+    "fixed_point",
+]
+
+Stability = Literal["elliptic", "hyperbolic", "flip", "parabolic"]
+#: Floquet classes by the trace of the monodromy matrix.
+STABILITIES = ("elliptic", "hyperbolic", "flip", "parabolic")
+#: The two symmetry lines of an even profile: ``P_theta = 0`` at ``s = 0`` (mod T) and at
+#: ``s = T/2`` (mod T).
+Line = Literal["0", "T/2"]
+LINES: tuple[Line, Line] = ("0", "T/2")
+
+_DEFAULT_THETA_RANGE = (0.05, math.pi - 0.05)
+_MAX_STEPS = 200_000  # Taylor steps per period before an evaluation is declared failed
+
+
+def classify(trace: float, *, parabolic_tol: float = 1e-9) -> Stability:
+    """Floquet class of a periodic orbit of an area-preserving map from the trace of its
+    monodromy matrix.
+
+    ``"parabolic"`` when ``| |trace| - 2 | <= parabolic_tol``, otherwise ``"elliptic"``
+    (``|trace| < 2``: multipliers on the unit circle, the centre of an island),
+    ``"hyperbolic"`` (``trace > 2``: real positive multipliers) or ``"flip"`` (``trace <
+    -2``: real negative multipliers, inverse hyperbolic).
+
+    Examples
+    --------
+    >>> classify(0.5), classify(2.5), classify(-2.5), classify(2.0)
+    ('elliptic', 'hyperbolic', 'flip', 'parabolic')
+    """
+    t = float(trace)
+    if not math.isfinite(t):
+        raise ValueError(f"trace must be finite, but it is {trace!r} instead")
+    if abs(abs(t) - 2.0) <= parabolic_tol:
+        return "parabolic"
+    if abs(t) < 2.0:
+        return "elliptic"
+    return "hyperbolic" if t > 0 else "flip"
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A period-k orbit of the strobe map and its linear stability.
+
+    Attributes
+    ----------
+    theta, p_theta : scalar of the integration's type
+        The strobe point ``x = (theta, P_theta)`` at ``s = 0`` (a Python float for double).
+    period : int
+        k: ``P^k(x) = x`` (in periods ``T`` of the profile).
+    points : ndarray, shape (k, 2)
+        The orbit's strobe points ``x, P(x), ..., P^{k-1}(x)``, in the integration's type.
+    monodromy : ndarray, shape (2, 2)
+        ``M = dP^k/dx`` at ``x`` from the variational equations, in the integration's type.
+    trace : float
+        ``tr M``.
+    multipliers : ndarray of complex, shape (2,)
+        Eigenvalues of ``M`` (Floquet multipliers; their product is ``det M = 1``).
+    residue : float
+        Greene's residue ``(2 - tr M)/4``: in ``(0, 1)`` for elliptic orbits, negative for
+        hyperbolic, above 1 for flip orbits.
+    stability : {"elliptic", "hyperbolic", "flip", "parabolic"}
+        See `classify`.
+    det_error : float
+        ``|det M - 1|``, computed in the integration's type (area preservation check).
+    residual : float
+        ``|P^k(x) - x|`` (Euclidean norm) at the returned point.
+    residual_history : ndarray, shape (iterations + 1,)
+        The residual at the guess and after each Newton iteration.
+    iterations : int
+        Newton iterations taken.
+    converged : bool
+        Whether the residual reached the tolerance (or the rounding floor of the map).
+    message : str
+        How Newton's method ended.
+    symmetry : {"0", "T/2"} or None
+        For a symmetric orbit of an even profile, the symmetry line the search found it on
+        (``P_theta = 0`` at ``s = 0`` or at ``s = T/2``); None when not known.
+    theta_line : float or None
+        Where the orbit crosses that line (theta at ``s = 0`` or ``s = T/2``).
+    rod : Rod
+        The rod the orbit belongs to.
+    """
+
+    theta: Any
+    p_theta: Any
+    period: int
+    points: np.ndarray
+    monodromy: np.ndarray
+    trace: float
+    multipliers: np.ndarray
+    residue: float
+    stability: Stability
+    det_error: float
+    residual: float
+    residual_history: np.ndarray
+    iterations: int
+    converged: bool
+    message: str
+    rod: Rod = field(repr=False)
+    symmetry: Line | None = None
+    theta_line: float | None = None
+    provenance: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def x(self) -> np.ndarray:
+        """``(theta, P_theta)`` as a float array, shape (2,)."""
+        return np.array([float(self.theta), float(self.p_theta)])
+
+    def shape(self, n_periods: float | None = None, n_samples: int = 1001,
+              **options: Any) -> Orbit:
+        """The rod of this orbit: `kirchtaylor.orbit` from the strobe point over ``n_periods``
+        profile periods (default: one period of the orbit, ``k T``).
+
+        ``options`` go to `kirchtaylor.orbit` (``tol``, ``fp_type``, ``max_steps``, ...);
+        by default the orbit is integrated in the type and tolerance this orbit was found in.
+        """
+        from ._orbit import orbit
+
+        n = float(self.period if n_periods is None else n_periods)
+        if not (math.isfinite(n) and n > 0):
+            raise ValueError(f"n_periods must be positive and finite, but it is {n_periods!r}"
+                             " instead")
+        assert self.rod.period is not None
+        name = self.provenance.get("fp_type", "double")
+        if "fp_type" not in options and name != "double":
+            import heyoka as hy
+
+            options["fp_type"] = {"longdouble": np.longdouble, "real128": hy.real128,
+                                  "real": hy.real}[name]
+            if name == "real":
+                options.setdefault("prec", self.provenance["prec"])
+        options.setdefault("tol", self.provenance.get("tol_requested"))
+        return orbit(self.rod, (self.theta, self.p_theta), n * self.rod.period, n_samples,
+                     **options)
+
+
+# --------------------------------------------------------------------------- the flow
+
+
+class _Flow:
+    """The flow of (theta, P_theta) with its Jacobian between multiples of half a period.
+
+    One thread-local variational integrator; the profile's frequency can be changed
+    (`set_omega`) without rebuilding anything, which is what continuation needs.
+    """
+
+    def __init__(self, rod: Rod, fp: FloatType, tol: float | None) -> None:
+        if not isinstance(rod, Rod):
+            raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+        if rod.modulus is None:
+            raise ValueError("a homogeneous rod has no period, so its strobe map and periodic"
+                             " orbits are undefined; give the rod a modulus profile")
+        self.rod, self.fp, self.tol = rod, fp, tol
+        self.spec = spec_for(rod, "var", fp, tol)
+        self.pole = rod.params.pole
+        self.evaluations = 0
+        self.set_omega(rod.modulus.omega)
+
+    @property
+    def actual_tol(self) -> float:
+        return float(integrator(self.spec).tol)
+
+    def set_omega(self, omega: float) -> None:
+        assert self.rod.modulus is not None
+        if getattr(self, "omega", None) == omega:
+            return
+        self.omega = float(omega)
+        self.rod_w = replace(self.rod, modulus=replace(self.rod.modulus, omega=self.omega))
+        n_pars = len(integrator(self.spec).pars)
+        self.pars = self.fp.array(pack_pars(self.rod_w, self.omega, n_pars))
+        # NOTE: T/2 in the integration's type from omega exactly as given, so that real128
+        # work is not limited by a double-rounded period.
+        self.half = self.fp.period(self.omega) / 2
+
+    def __call__(self, x: Any, h0: int, nh: int) -> tuple[np.ndarray, np.ndarray, str]:
+        """State and Jacobian ``d x(s1)/d x(s0)`` from ``s0 = h0 T/2`` to ``s1 = (h0 + nh)
+        T/2`` (``nh`` may be negative), and "ok" or the failure."""
+        fp = self.fp
+        ta = integrator(self.spec)
+        ta.time = h0 * self.half
+        ta.state[:] = fp.array([x[0], x[1], 1, 0, 0, 1])
+        ta.pars[:] = self.pars
+        res = ta.propagate_until((h0 + nh) * self.half, max_steps=_MAX_STEPS * max(1, abs(nh)))
+        self.evaluations += 1
+        status = outcome_status(res[0])
+        st = np.array(ta.state)
+        if status == "ok":
+            f = st.astype(float)
+            if not np.isfinite(f).all():
+                status = "non-finite"
+            elif self.pole == 0 and not 0 < f[0] < math.pi:
+                status = "pole"
+        return st[:2], st[2:6].reshape(2, 2), status
+
+    def map_k(self, x: Any, k: int) -> tuple[np.ndarray, np.ndarray, str]:
+        """Strobe points ``x, P(x), ..., P^k(x)`` (shape (k + 1, 2)) and ``dP^k/dx``."""
+        pts = np.empty((k + 1, 2), dtype=self.fp.array([0.0]).dtype)
+        pts[0] = self.fp.array(x)
+        m = _eye(self.fp)
+        for j in range(k):
+            # E has period T, so each period is integrated over [0, T]: the same map, and s
+            # stays small
+            y, jac, status = self(pts[j], 0, 2)
+            if status != "ok":
+                return pts[: j + 1], m, status
+            pts[j + 1] = y
+            m = _mat2(jac, m)
+        return pts, m, "ok"
+
+
+def _eye(fp: FloatType) -> np.ndarray:
+    return fp.array([1, 0, 0, 1]).reshape(2, 2)
+
+
+def _mat2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` for 2x2 arrays of any numpy dtype heyoka registers (no BLAS for real128)."""
+    out = np.empty_like(a)
+    for i in range(2):
+        for j in range(2):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j]
+    return out
+
+
+def _norm(v: np.ndarray) -> float:
+    return math.hypot(float(v[0]), float(v[1]))
+
+
+# --------------------------------------------------------------------------- Newton
+
+
+@dataclass
+class _NewtonResult:
+    x: np.ndarray
+    points: np.ndarray
+    monodromy: np.ndarray
+    history: list[float]
+    iterations: int
+    converged: bool
+    message: str
+
+
+def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | None,
+            max_step: float) -> _NewtonResult:
+    """Damped Newton's method on ``F(x) = P^k(x) - x`` with Jacobian ``M - I``.
+
+    # NOTE: the Newton step is capped at ``max_step`` (a trust radius) and then halved until
+    # |F| decreases (Armijo on |F|), so a guess well inside an island, where the full step
+    # can overshoot because of the twist, still converges; near the solution the full step
+    # is always accepted and convergence is quadratic.
+    """
+    fp = flow.fp
+    eps = fp.eps
+    x = fp.array(x0)
+    pts, m, status = flow.map_k(x, k)
+    if status != "ok":
+        return _NewtonResult(x, pts, m, [math.inf], 0, False,
+                             f"the map could not be evaluated at the guess ({status})")
+
+    def scale(v: np.ndarray) -> float:
+        return max(1.0, abs(float(v[0])), abs(float(v[1])))
+
+    def default_ftol(v: np.ndarray, jac: np.ndarray) -> float:
+        # NOTE: a few ulps of x, times the amplification of the map: an error of one ulp in
+        # x shows in P^k(x) multiplied by |M|, so a strongly unstable orbit cannot have a
+        # residual below eps |M| |x|
+        return 8 * eps * scale(v) * max(1.0, float(np.abs(jac.astype(float)).sum(1).max()))
+
+    f = pts[k] - x
+    r = _norm(f)
+    hist = [r]
+    for it in range(1, max_iter + 1):
+        tol_f = ftol if ftol is not None else default_ftol(x, m)
+        if r <= tol_f:
+            return _NewtonResult(x, pts, m, hist, it - 1, True,
+                                 f"converged: |P^k(x) - x| = {r:.3g} <= {tol_f:.3g}")
+        a00, a01, a10, a11 = m[0, 0] - 1, m[0, 1], m[1, 0], m[1, 1] - 1
+        det = a00 * a11 - a01 * a10
+        if not (math.isfinite(float(det)) and float(det) != 0.0):
+            return _NewtonResult(x, pts, m, hist, it - 1, False,
+                                 "M - I is singular (a parabolic orbit, trace = 2):"
+                                 " Newton's method cannot proceed")
+        dx = fp.array([-(a11 * f[0] - a01 * f[1]) / det, -(-a10 * f[0] + a00 * f[1]) / det])
+        n_dx = _norm(dx)
+        if n_dx <= 4 * eps * scale(x):
+            return _NewtonResult(x, pts, m, hist, it - 1, True,
+                                 f"converged: the Newton correction {n_dx:.3g} is at rounding"
+                                 f" level (|P^k(x) - x| = {r:.3g})")
+        if n_dx > max_step:
+            dx = dx * fp.scalar(max_step / n_dx)
+        lam = 1.0
+        accepted = False
+        # in the quadratic basin a full step that does not decrease |F| means the rounding
+        # floor of the map is reached: halving it would only waste integrations
+        lam_min = 1.0 if n_dx <= math.sqrt(eps) * scale(x) else 2.0**-30
+        while lam >= lam_min:
+            xt = x + dx * fp.scalar(lam)
+            if flow.pole == 0 and not 0 < float(xt[0]) < math.pi:
+                lam /= 2
+                continue
+            pts_t, m_t, st_t = flow.map_k(xt, k)
+            if st_t == "ok":
+                ft = pts_t[k] - xt
+                rt = _norm(ft)
+                if rt <= (1 - 1e-4 * lam) * r:
+                    accepted = True
+                    break
+            lam /= 2
+        if not accepted:
+            if n_dx <= math.sqrt(eps) * scale(x):
+                return _NewtonResult(x, pts, m, hist, it - 1, True,
+                                     f"converged to the rounding floor of the map: |P^k(x) -"
+                                     f" x| = {r:.3g} cannot be reduced further")
+            return _NewtonResult(x, pts, m, hist, it - 1, False,
+                                 f"the line search failed at |P^k(x) - x| = {r:.3g}: no"
+                                 " fixed point near the guess, or the guess is outside the"
+                                 " basin of Newton's method")
+        x, pts, m, f, r = xt, pts_t, m_t, ft, rt
+        hist.append(r)
+    tol_f = ftol if ftol is not None else default_ftol(x, m)
+    ok = r <= tol_f
+    return _NewtonResult(x, pts, m, hist, max_iter, ok,
+                         f"converged: |P^k(x) - x| = {r:.3g} <= {tol_f:.3g}" if ok else
+                         f"max_iter = {max_iter} iterations reached with |P^k(x) - x| ="
+                         f" {r:.3g}")
+
+
+def _orbit_from(flow: _Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
+                symmetry: Line | None = None, theta_line: float | None = None,
+                **extra: Any) -> PeriodicOrbit:
+    fp = flow.fp
+    m = nr.monodromy
+    det_err = abs(float((m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) - 1))
+    mf = m.astype(float)
+    tr = float(m[0, 0] + m[1, 1])
+    mult = np.linalg.eigvals(mf).astype(complex)
+    stab: Stability = classify(tr, parabolic_tol=parabolic_tol) if math.isfinite(tr) \
+        else "hyperbolic"
+    prov = provenance(flow.rod, fp, flow.actual_tol, period=k, tol_requested=flow.tol,
+                      **extra)
+    scalar = float if fp.name == "double" else (lambda v: v)
+    return PeriodicOrbit(
+        theta=scalar(nr.x[0]), p_theta=scalar(nr.x[1]), period=k,
+        points=np.array(nr.points[:k]), monodromy=m, trace=tr, multipliers=mult,
+        residue=(2.0 - tr) / 4.0, stability=stab, det_error=det_err,
+        residual=nr.history[-1], residual_history=np.array(nr.history),
+        iterations=nr.iterations, converged=nr.converged, message=nr.message, rod=flow.rod,
+        symmetry=symmetry, theta_line=theta_line, provenance=prov)
+
+
+def _check_period(period: Any) -> int:
+    return check_count("period", period, 1)
+
+
+def _check_positive(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, but it is {value!r} instead") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be positive and finite, but it is {value!r} instead")
+    return v
+
+
+def fixed_point(
+    rod: Rod,
+    guess: Any,
+    period: int = 1,
+    *,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    max_iter: int = 50,
+    ftol: float | None = None,
+    max_step: float = 0.25,
+    parabolic_tol: float = 1e-9,
+) -> PeriodicOrbit:
+    """A period-k point of the strobe map by damped Newton's method from ``guess``.
+
+    Parameters
+    ----------
+    rod : Rod
+        A rod with a periodic modulus profile.
+    guess : array_like, shape (2,)
+        ``(theta, P_theta)`` at ``s = 0``.
+    period : int
+        k >= 1: solve ``P^k(x) = x``.
+    tol : float, optional
+        Taylor tolerance (default: the type's epsilon).
+    fp_type, prec
+        Floating-point type of the integration and of the Newton iteration: float (default),
+        numpy.longdouble, heyoka.real128, or heyoka.real with ``prec`` bits.
+    max_iter : int
+        Newton iterations allowed.
+    ftol : float, optional
+        Stop when ``|P^k(x) - x| <= ftol``. Default ``8 eps max(1, |x|)``, a few ulps.
+    max_step : float
+        Largest Newton step (trust radius) in the (theta, P_theta) plane.
+    parabolic_tol : float
+        ``||tr M| - 2|`` below which the orbit is called "parabolic".
+
+    Returns
+    -------
+    PeriodicOrbit
+        ``converged`` and ``message`` say how the iteration ended; a failure (no fixed point
+        near the guess, a pole reached, the iteration budget spent) is reported there, not
+        raised.
+
+    Raises
+    ------
+    ValueError
+        If ``rod`` is not a Rod or is homogeneous (no period), ``guess`` is not one finite
+        pair, ``period``/``max_iter`` is not a positive integer, ``max_step``/``ftol``/
+        ``tol`` is not positive, or ``fp_type``/``prec`` is invalid.
+
+    Notes
+    -----
+    Newton's iteration on ``F(x) = P^k(x) - x``::
+
+        x_{n+1} = x_n - lambda_n (M(x_n) - I)^{-1} F(x_n),   M = dP^k/dx,
+
+    with ``M`` integrated exactly (to the Taylor tolerance) by heyoka's first-order
+    variational equations and ``lambda_n = 1, 1/2, 1/4, ...`` the first that decreases
+    ``|F|`` (the step first capped at ``max_step``). Away from parabolic orbits (``tr M !=
+    2``, where ``M - I`` is singular) the convergence is quadratic, ``r_{n+1} <= C r_n^2``.
+    The map is area preserving, so ``det M = 1``: ``det_error`` measures how well.
+
+    References
+    ----------
+    .. [1] J. M. Greene, "A method for determining a stochastic transition", J. Math. Phys.
+       20, 1183 (1979) (the residue).
+    .. [2] J. E. Dennis and R. B. Schnabel, *Numerical Methods for Unconstrained
+       Optimization and Nonlinear Equations*, SIAM (1996), ch. 6 (damped Newton).
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=0.6)
+    >>> po = fixed_point(rod, (2.0, 0.0))
+    >>> po.converged, po.stability, round(po.theta, 4)
+    (True, 'elliptic', 2.0878)
+    """
+    fp = resolve_fp(fp_type, prec)
+    k = _check_period(period)
+    max_iter = check_count("max_iter", max_iter, 1)
+    max_step = _check_positive("max_step", max_step)
+    if ftol is not None:
+        ftol = _check_positive("ftol", ftol)
+    parabolic_tol = _check_positive("parabolic_tol", parabolic_tol)
+    x0 = check_initial(guess, fp, name="guess")
+    if x0.shape[0] != 1:
+        raise ValueError(f"guess must be one (theta, p_theta) pair, but it has shape"
+                         f" {np.shape(guess)}")
+    flow = _Flow(rod, fp, check_tol(tol))
+    nr = _newton(flow, x0[0], k, max_iter=max_iter, ftol=ftol, max_step=max_step)
+    return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="newton")
+
+
+# --------------------------------------------------------------------------- symmetric search
+
+
+def _line_h0(line: Any) -> int:
+    if line not in LINES:
+        raise ValueError(f"line must be one of {LINES}, but it is {line!r} instead")
+    return LINES.index(line)
+
+
+def half_orbit(flow: _Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np.ndarray, str]:
+    """From ``(theta, 0)`` at ``s = h0 T/2`` over ``k T/2``: the end state and its Jacobian.
+
+    A zero of the end state's P_theta is a symmetric period-k orbit (see `find_fixed_points`).
+    """
+    return flow((theta, 0), h0, k)
+
+
+def _root_on_line(flow: _Flow, h0: int, k: int, lo: float, hi: float, g_lo: float,
+                  g_hi: float, max_iter: int = 60) -> tuple[float, bool]:
+    """Zero of ``G(theta) = P_theta(h0 T/2 + k T/2; theta, 0)`` inside the bracket [lo, hi]
+    by Newton's method (exact dG/dtheta) safeguarded by bisection."""
+    eps = 4 * flow.fp.eps
+    a, b, ga = lo, hi, g_lo
+    t = lo - g_lo * (hi - lo) / (g_hi - g_lo)  # secant start
+    for _ in range(max_iter):
+        if not a < t < b:
+            t = 0.5 * (a + b)
+        y, jac, status = half_orbit(flow, t, h0, k)
+        if status != "ok":
+            return t, False
+        g, dg = float(y[1]), float(jac[1, 0])
+        if g == 0.0:
+            return t, True
+        if (g > 0) == (ga > 0):
+            a, ga = t, g
+        else:
+            b = t
+        step = g / dg if dg != 0 else math.inf
+        t_new = t - step
+        if not a < t_new < b:
+            t_new = 0.5 * (a + b)
+        if abs(t_new - t) <= eps * max(1.0, abs(t)) or b - a <= eps * max(1.0, abs(t)):
+            return t_new, True
+        t = t_new
+    return t, False
+
+
+def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | None
+               ) -> list[tuple[float, float, float, float]]:
+    """Brackets ``(lo, hi, G(lo), G(hi))`` of sign changes of G on the grid ``thetas``.
+
+    # NOTE: the scan is a double-precision strobe run of all grid points at once (SIMD
+    # batches and threads); only the refinement runs in the requested type.
+    """
+    from ._strobe import strobe
+
+    assert rod.period is not None
+    sm = strobe(rod, np.c_[thetas, np.zeros_like(thetas)], k, period=rod.period / 2,
+                first_period=h0, method="grid", tol=tol)
+    g = sm.points[:, k, 1].astype(float)
+    ok = (sm.status == "ok") & np.isfinite(g)
+    out = []
+    for i in range(len(thetas) - 1):
+        if ok[i] and ok[i + 1] and (g[i] == 0 or (g[i] > 0) != (g[i + 1] > 0)):
+            out.append((float(thetas[i]), float(thetas[i + 1]), float(g[i]), float(g[i + 1])))
+    return out
+
+
+def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in rng)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high), but it is {rng!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b) and lo <= a < b <= hi):
+        raise ValueError(f"{name} must satisfy {lo:g} <= low < high <= {hi:g}, but it is"
+                         f" {rng!r}")
+    return a, b
+
+
+def _lowest_period(po: PeriodicOrbit, flow: _Flow, same_tol: float) -> int:
+    """The smallest divisor j of k with ``P^j(x) = x`` (to ``same_tol``)."""
+    k = po.period
+    for j in range(1, k):
+        if k % j == 0 and _norm((po.points[j] - po.points[0]).astype(float)) <= same_tol:
+            return j
+    return k
+
+
+def _same_orbit(a: PeriodicOrbit, b: PeriodicOrbit, same_tol: float) -> bool:
+    pa = a.points.astype(float)
+    xb = b.points[0].astype(float)
+    return bool(np.min(np.hypot(pa[:, 0] - xb[0], pa[:, 1] - xb[1])) <= same_tol)
+
+
+def _dedupe(orbits: list[PeriodicOrbit], flow: _Flow, same_tol: float) -> list[PeriodicOrbit]:
+    kept: list[PeriodicOrbit] = []
+    for po in orbits:
+        if po.converged and _lowest_period(po, flow, same_tol) < po.period:
+            continue
+        if any(_same_orbit(q, po, same_tol) for q in kept):
+            continue
+        kept.append(po)
+    return sorted(kept, key=lambda q: float(q.theta))
+
+
+def symmetric_orbit(flow: _Flow, theta_line: float, h0: int, k: int, *, max_iter: int = 50,
+                    ftol: float | None = None, parabolic_tol: float = 1e-9,
+                    **extra: Any) -> PeriodicOrbit:
+    """The PeriodicOrbit through ``(theta_line, 0)`` at ``s = h0 T/2``: its strobe point at
+    ``s = 0`` (half a period back for the T/2 line), polished by the 2-D Newton."""
+    x0: Any = (theta_line, 0.0)
+    if h0 == 1:
+        x0, _, status = flow((theta_line, 0), 1, -1)
+        if status != "ok":
+            nr = _NewtonResult(flow.fp.array([theta_line, 0.0]), np.zeros((1, 2)),
+                               _eye(flow.fp), [math.inf], 0, False,
+                               f"the half period back to s = 0 failed ({status})")
+            return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol,
+                               symmetry=LINES[h0], theta_line=theta_line, **extra)
+    nr = _newton(flow, flow.fp.array(x0), k, max_iter=max_iter, ftol=ftol, max_step=0.05)
+    return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, symmetry=LINES[h0],
+                       theta_line=theta_line, **extra)
+
+
+Method = Literal["symmetric", "grid"]
+
+
+def find_fixed_points(
+    rod: Rod,
+    period: int = 1,
+    *,
+    theta_range: tuple[float, float] = _DEFAULT_THETA_RANGE,
+    n_grid: int | None = None,
+    method: Method = "symmetric",
+    p_range: tuple[float, float] = (-0.25, 0.25),
+    n_p: int = 41,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    max_iter: int = 50,
+    same_tol: float = 1e-9,
+    parabolic_tol: float = 1e-9,
+) -> list[PeriodicOrbit]:
+    """Every symmetric period-k orbit of the strobe map (or, with ``method="grid"``, the
+    periodic orbits Newton's method reaches from a grid of seeds).
+
+    Parameters
+    ----------
+    rod : Rod
+        A rod with a periodic modulus profile; ``method="symmetric"`` needs an even one.
+    period : int
+        k >= 1.
+    theta_range : (float, float)
+        Where the orbits cross the symmetry lines (``method="symmetric"``) or the theta
+        extent of the seed grid (``method="grid"``). Default ``(0.05, pi - 0.05)``.
+    n_grid : int, optional
+        Grid points in theta: default 1000 for "symmetric", 60 for "grid".
+    method : {"symmetric", "grid"}
+        "symmetric": the reversible search of the Notes. "grid": damped Newton
+        (`fixed_point`) from each local minimum of ``|P^k(x) - x|`` on an ``n_grid x n_p``
+        grid over ``theta_range x p_range``; works for any profile but finds only what the
+        seeds reach.
+    p_range : (float, float)
+        P_theta extent of the seed grid (``method="grid"`` only).
+    n_p : int
+        Grid points in P_theta (``method="grid"`` only).
+    tol, fp_type, prec, max_iter, parabolic_tol
+        As for `fixed_point` (the grid scan itself always runs in double precision).
+    same_tol : float
+        Two strobe points closer than this are the same point (duplicates and orbits of a
+        lower period are removed with it).
+
+    Returns
+    -------
+    list of PeriodicOrbit
+        Sorted by theta (of the strobe point at ``s = 0``), each orbit once and only orbits
+        of least period k. An orbit whose polish did not converge is kept with
+        ``converged=False``.
+
+    Raises
+    ------
+    ValueError
+        For a profile that is not even with ``method="symmetric"`` (the search relies on
+        the reversing symmetry; use ``method="grid"``), a homogeneous rod, an unknown
+        method, bad ranges or counts, or invalid ``tol``/``fp_type``/``prec``.
+
+    Notes
+    -----
+    When ``E(-s) = E(s)`` (hence also ``E(T/2 - s) = E(T/2 + s)``) the equations are
+    reversible: if ``(theta(s), P(s))`` is a solution so is ``(theta(2 s* - s), -P(2 s* -
+    s))`` for ``s*`` any multiple of ``T/2``. An orbit through ``P = 0`` at two such centres
+    ``s1`` and ``s1 + k T/2`` is invariant under both reflections, hence under their
+    composition, the shift by ``k T``: it is a symmetric period-k orbit. So the symmetric
+    orbits are the zeros of the scalar function::
+
+        G(theta) = P_theta(s1 + k T/2; theta(s1) = theta, P_theta(s1) = 0),  s1 = 0 or T/2,
+
+    found by sign changes on a grid and refined by Newton's method with the exact
+    ``dG/dtheta``. For odd k the second centre of every symmetric orbit lies on the other
+    line, so the line ``s1 = 0`` alone meets each symmetric orbit, once; for even k both
+    lines are searched, and an orbit on the ``s1 = 0`` line is met twice (duplicates are
+    removed). A point on the ``s = T/2`` line is carried half a period back to ``s = 0``;
+    every point is then polished by the 2-D Newton iteration of `fixed_point`. With the
+    half-period Jacobian ``J = [[a, b], [c, d]]`` the full monodromy is ``R J^{-1} R J``,
+    ``R = diag(1, -1)``, so ``tr M = 2 + 4 b c``: ``c = dG/dtheta = 0`` (a fold of the
+    family) puts ``tr M = 2``, and ``a d = 0`` puts ``tr M = -2``.
+
+    Zeros closer together than the grid spacing can be missed: near the poles, where the
+    orbits swing through many oscillations per period, G oscillates fast; refine
+    ``n_grid`` or narrow ``theta_range`` there.
+
+    References
+    ----------
+    .. [1] R. L. Devaney, "Reversible diffeomorphisms and flows", Trans. Amer. Math. Soc.
+       218, 89 (1976).
+    .. [2] J. A. G. Roberts and G. R. W. Quispel, "Chaos and time-reversal symmetry",
+       Phys. Rep. 216, 63 (1992).
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=0.82)
+    >>> pts = find_fixed_points(rod, theta_range=(0.3, 2.4))
+    >>> [(round(p.theta, 3), p.stability) for p in pts]
+    [(0.604, 'hyperbolic'), (0.721, 'elliptic'), (2.13, 'elliptic')]
+    """
+    if not isinstance(rod, Rod):
+        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+    if method not in ("symmetric", "grid"):
+        raise ValueError(f"method must be 'symmetric' or 'grid', but it is {method!r} instead")
+    k = _check_period(period)
+    fp = resolve_fp(fp_type, prec)
+    tol_ = check_tol(tol)
+    lo, hi = _check_range("theta_range", theta_range, 0.0, math.pi)
+    n_grid = check_count("n_grid", n_grid, 2) if n_grid is not None else (
+        1000 if method == "symmetric" else 60)
+    max_iter = check_count("max_iter", max_iter, 1)
+    same_tol = _check_positive("same_tol", same_tol)
+    parabolic_tol = _check_positive("parabolic_tol", parabolic_tol)
+    flow = _Flow(rod, fp, tol_)
+    if method == "grid":
+        p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
+        n_p = check_count("n_p", n_p, 2)
+        return _grid_search(rod, flow, k, (lo, hi, n_grid), (p_lo, p_hi, n_p),
+                            max_iter=max_iter, same_tol=same_tol, parabolic_tol=parabolic_tol)
+    if not rod.is_even:
+        raise ValueError(
+            f"the profile {rod.modulus.describe() if rod.modulus else ''} is not even in s,"
+            " so the strobe map has no reversing symmetry and the symmetric search does not"
+            " apply; use method='grid' (Newton from a grid of seeds)")
+    thetas = np.linspace(lo, hi, n_grid)
+    found: list[PeriodicOrbit] = []
+    for h0 in (0, 1) if k % 2 == 0 else (0,):
+        scan_tol = tol_ if fp.name == "double" else None
+        for a, b, ga, gb in _scan_line(rod, k, h0, thetas, tol=scan_tol):
+            t, ok = (a, True) if ga == 0 else _root_on_line(flow, h0, k, a, b, ga, gb)
+            if not ok:
+                continue
+            found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
+                                         parabolic_tol=parabolic_tol, method="symmetric"))
+    return _dedupe(found, flow, same_tol)
+
+
+def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
+                 pr: tuple[float, float, int], *, max_iter: int, same_tol: float,
+                 parabolic_tol: float) -> list[PeriodicOrbit]:
+    from ._strobe import strobe
+
+    thetas = np.linspace(*th)
+    ps = np.linspace(*pr)
+    tt, pp = np.meshgrid(thetas, ps, indexing="ij")
+    seeds = np.c_[tt.ravel(), pp.ravel()]
+    sm = strobe(rod, seeds, k, method="grid", tol=flow.tol if flow.fp.name == "double" else None)
+    d = sm.points[:, k].astype(float) - seeds
+    r = np.hypot(d[:, 0], d[:, 1])
+    r[sm.status != "ok"] = np.inf
+    r = r.reshape(tt.shape)
+    # local minima of |F| over the 8 neighbours are the seeds worth a Newton run
+    padded = np.pad(r, 1, constant_values=np.inf)
+    neigh = np.stack([padded[1 + i : 1 + i + r.shape[0], 1 + j : 1 + j + r.shape[1]]
+                      for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)])
+    minima = np.argwhere(np.isfinite(r) & (r <= neigh.min(0)))
+    found = []
+    for i, j in minima:
+        nr = _newton(flow, flow.fp.array([tt[i, j], pp[i, j]]), k, max_iter=max_iter,
+                     ftol=None, max_step=0.25)
+        if nr.converged:
+            found.append(_orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="grid"))
+    return _dedupe(found, flow, same_tol)

@@ -1,0 +1,564 @@
+"""The main job: regenerate the paper's Figs. 1-5 and the Appendix, and a report that sets
+each of the paper's statements beside the computed value.
+
+Work that several figures share is computed once: the island centres at the nine
+frequencies of Fig. 1 feed Figs. 1, 2, 3 and the report; the continuation branches feed
+Fig. 5 and the report.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import homogeneous
+from ._appendix import appendix_report, appendix_rows
+from ._continuation import Branch, continuation
+from ._orbit import Orbit, orbit
+from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
+from ._plot import figure, plot_shape, plot_strobe, save
+from ._rod import Rod
+from ._strobe import StrobeMap, strobe
+
+__all__ = ["FIG1_RATIOS", "Settings", "reproduce"]
+
+#: omega/omega0 of the nine panels of Fig. 1.
+FIG1_RATIOS = (0.60, 0.82, 0.85, 0.90, 0.92, 1.00, 1.20, 1.60, 2.00)
+FIG2_RATIOS = (0.60, 0.82, 0.85, 0.92)  # centre of the main island
+FIG3_RATIOS = (0.82, 0.85, 1.00, 1.60)  # centre of the left island
+FIG4_ALPHAS = (0.0, 0.001, 0.01)  # at omega = omega0
+ALPHA = 0.1
+#: omega/omega0 taken as "far from resonance" for the Appendix's max |theta - theta0|.
+FAR_RATIOS = (0.2, 0.3, 4.0, 5.0)
+#: where a symmetric fixed point counts as a centre of an island of the figures; the
+#: resonances piled up against the poles (trace ~ 2) are not islands one can see.
+THETA_WINDOW = (0.3, 2.9)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How much work each stage does (`quick` is a smoke run)."""
+
+    map_orbits: int = 48
+    map_periods: int = 300
+    shape_length: float = 300.0  # arc length of the rods of Figs. 2-4
+    shape_samples: int = 3001
+    branch_step: float = 0.01
+    evidence_ratios: tuple[float, ...] = (0.6, 1.0, 2.0)
+
+    @classmethod
+    def quick(cls) -> Settings:
+        return cls(map_orbits=10, map_periods=30, shape_length=150.0, shape_samples=401,
+                   branch_step=0.05, evidence_ratios=(1.0,))
+
+
+@dataclass
+class Statement:
+    """One statement of the paper beside the computed value."""
+
+    key: str
+    paper: str
+    computed: str
+    agrees: bool
+    note: str = ""
+
+    @property
+    def verdict(self) -> str:
+        return "agrees" if self.agrees else "differs"
+
+
+@dataclass
+class Job:
+    """Everything the job computed, and the timing of each stage."""
+
+    out: Path
+    settings: Settings
+    rod0: Rod
+    centres: dict[float, list[PeriodicOrbit]] = field(default_factory=dict)
+    maps: dict[float, StrobeMap] = field(default_factory=dict)
+    evidence: dict[float, StrobeMap] = field(default_factory=dict)
+    evidence_centres: dict[float, list[PeriodicOrbit]] = field(default_factory=dict)
+    branches: dict[str, Branch] = field(default_factory=dict)
+    shapes: dict[str, Orbit] = field(default_factory=dict)
+    deviations: dict[str, float] = field(default_factory=dict)
+    statements: list[Statement] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+    files: list[Path] = field(default_factory=list)
+
+
+def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
+              progress: bool = True) -> Job:
+    """Run the main job into ``out`` and return what it computed.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    quick : bool
+        A reduced smoke run: fewer orbits and periods, coarser continuation.
+    progress : bool
+        One progress bar over the stages, and the timings printed at the end.
+
+    Returns
+    -------
+    Job
+        The computed objects, the statements with their verdicts, the files written and
+        the time of each stage.
+    """
+    settings = Settings.quick() if quick else Settings()
+    job = Job(Path(out), settings, Rod.paper(omega_ratio=1.0, alpha=ALPHA))
+    job.out.mkdir(parents=True, exist_ok=True)
+    stages: list[tuple[str, Callable[[Job], None]]] = [
+        ("appendix", _appendix),
+        ("island centres", _centres),
+        ("Fig. 1 strobe maps", _fig1),
+        ("Fig. 5 branches", _fig5),
+        ("Figs. 2-4 shapes", _shapes),
+        ("omega0 reading", _evidence),
+        ("report", _report),
+    ]
+    bar = _bar(progress, len(stages))
+    t_start = time.perf_counter()
+    for name, stage in stages:
+        bar.set_description(name)
+        with _timed(job, name):
+            stage(job)
+        bar.update(1)
+    bar.close()
+    job.timings["total"] = time.perf_counter() - t_start
+    _write_timings(job)
+    return job
+
+
+@contextmanager
+def _timed(job: Job, name: str) -> Iterator[None]:
+    t0 = time.perf_counter()
+    yield
+    job.timings[name] = time.perf_counter() - t0
+
+
+def _bar(enabled: bool, total: int) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="stage", disable=not enabled)
+
+
+def _add(job: Job, paths: list[Path]) -> None:
+    job.files.extend(paths)
+
+
+def _save_arrays(job: Job, name: str, arrays: dict[str, Any]) -> None:
+    np.savez_compressed(job.out / name, **arrays)
+    _add(job, [job.out / name])
+
+
+# ------------------------------------------------------------------------------- stages
+
+
+def _appendix(job: Job) -> None:
+    text = appendix_report()
+    (job.out / "appendix.txt").write_text(text + "\n")
+    rows = appendix_rows()
+    (job.out / "appendix.json").write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    _add(job, [job.out / "appendix.txt", job.out / "appendix.json"])
+    coeffs = [r for r in rows if r["name"].startswith("c") and r["paper"] is not None]
+    worst = max(coeffs, key=lambda r: abs(float(r["difference"])))
+    job.statements.append(Statement(
+        "appendix-coefficients",
+        "V about theta0: c2..c6 = 0.0205, 0.0227, 0.0235, 0.0257, 0.0275",
+        ", ".join(f"{float(r['computed']):.4f}" for r in coeffs),
+        all(bool(r["agrees"]) for r in coeffs),
+        f"largest difference {float(worst['difference']):+.1e} ({worst['name']}), within the"
+        " printed rounding of 0.5e-4",
+    ))
+    th0 = job.rod0.theta0
+    job.statements.append(Statement(
+        "appendix-theta0", "theta0 ~ 2.043", f"{th0:.6f}", abs(th0 - 2.043) < 5e-4,
+        "by construction: the force is inferred from this value",
+    ))
+
+
+def _in_window(po: PeriodicOrbit) -> bool:
+    return THETA_WINDOW[0] < float(po.theta) < THETA_WINDOW[1]
+
+
+def _centres(job: Job) -> None:
+    for r in FIG1_RATIOS:
+        rod = Rod.paper(omega_ratio=r, alpha=ALPHA)
+        job.centres[r] = [po for po in find_fixed_points(rod) if _in_window(po)]
+    lines = ["omega/omega0,theta,p_theta,trace,stability,residual"]
+    for r, pos in job.centres.items():
+        lines += [f"{r:.2f},{float(p.theta):.12g},{float(p.p_theta):.3g},{float(p.trace):.9g},"
+                  f"{p.stability},{float(p.residual):.2g}" for p in pos]
+    path = job.out / "fixed_points.csv"
+    path.write_text("\n".join(lines) + "\n")
+    _add(job, [path])
+
+
+def _map_initial(n: int) -> np.ndarray:
+    theta = np.linspace(0.15, 3.0, n)
+    return np.c_[theta, np.zeros(n)]
+
+
+def _fig1(job: Job) -> None:
+    st = job.settings
+    x0 = _map_initial(st.map_orbits)
+    for r in FIG1_RATIOS:
+        job.maps[r] = strobe(Rod.paper(omega_ratio=r, alpha=ALPHA), x0, st.map_periods)
+    fig = figure(figsize=(13, 12), layout="constrained")
+    for i, r in enumerate(FIG1_RATIOS):
+        ax = fig.add_subplot(3, 3, i + 1)
+        plot_strobe(ax, job.maps[r].points, fixed_points=job.centres[r],
+                    title=f"({'abcdefghi'[i]}) omega/omega0 = {r:.2f}")
+        ax.set_xlim(0, math.pi)
+        ax.set_ylim(-0.4, 0.4)
+    fig.suptitle(f"Fig. 1: strobe maps at s = 2 pi k / omega, alpha = {ALPHA}; circles:"
+                 " elliptic, crosses: hyperbolic, squares: flip-unstable fixed points")
+    _add(job, save(fig, job.out / "fig1_strobe_maps", pdf=True))
+    _save_arrays(job, "fig1_strobe_maps.npz",
+                 {f"points_{r:.2f}": m.points.astype(float) for r, m in job.maps.items()})
+
+
+def _main_centre(job: Job, r: float) -> PeriodicOrbit | None:
+    """Centre of the main island: on the branch continued from theta ~ 2.08 at 0.6."""
+    return _on_branch(job, "main", r)
+
+
+def _left_centre(job: Job, r: float) -> PeriodicOrbit | None:
+    return _on_branch(job, "left", r)
+
+
+def _on_branch(job: Job, name: str, r: float) -> PeriodicOrbit | None:
+    br = job.branches.get(name)
+    if br is None:
+        return None
+    found = [po for po in br.at(r) if po.stability == "elliptic" or name == "left"]
+    if not found:
+        return None
+    # the branch can cross omega_ratio = r more than once (it turns at folds): the island
+    # centre is the elliptic crossing
+    found.sort(key=lambda po: po.stability != "elliptic")
+    return found[0]
+
+
+def _fig5(job: Job) -> None:
+    """Both branches over omega/omega0, their bifurcations, and theta0."""
+    st = job.settings
+    main_start = _nearest(job.centres[0.60], 2.08)
+    left_start = _nearest(job.centres[0.82], 0.7)
+    grid_up = np.arange(0.5, 2.2 + 1e-9, st.branch_step)
+    if main_start is not None:
+        job.branches["main"] = continuation(job.rod0, main_start,
+                                            np.r_[0.60, grid_up[grid_up > 0.6]])
+    if left_start is not None:
+        # down from 0.82 the branch meets its fold (the island's birth) and turns back as
+        # the hyperbolic partner; up from 0.82 it is the island centre
+        job.branches["left-birth"] = continuation(job.rod0, left_start,
+                                                  [0.82, 0.82 - 8 * st.branch_step])
+        job.branches["left"] = continuation(job.rod0, left_start,
+                                            np.r_[0.82, grid_up[grid_up > 0.82]])
+    fig = figure(figsize=(8, 5), layout="constrained")
+    ax = fig.add_subplot()
+    styles = {"main": ("o", "tab:blue", "main island (circles)"),
+              "left": ("s", "tab:orange", "left island (squares)"),
+              "left-birth": ("s", "tab:orange", None)}  # "left" continued the other way
+    for name, br in job.branches.items():
+        marker, colour, label = styles[name]
+        ell = br.stability == "elliptic"
+        ax.plot(br.omega_ratio, br.theta, "-", color=colour, lw=0.8, alpha=0.5)
+        ax.plot(br.omega_ratio[ell], br.theta[ell], marker, color=colour, ms=3,
+                label=None if label is None else label + ", elliptic")
+        ax.plot(br.omega_ratio[~ell], br.theta[~ell], marker, color=colour, ms=3, mfc="none",
+                label=None if label is None else label + ", unstable")
+        for j, b in enumerate(br.bifurcations):
+            ax.plot(b.omega_ratio, b.theta, "k*" if b.kind == "fold" else "kD", ms=7)
+            ax.annotate(f"{b.kind} {b.omega_ratio:.4f}", (b.omega_ratio, b.theta),
+                        textcoords="offset points", xytext=(6, 6 if j % 2 else -12),
+                        fontsize=7)
+    ax.axhline(job.rod0.theta0, ls=":", color="k", label=r"$\theta_0$ (homogeneous helix)")
+    ax.set_xlabel(r"$\omega/\omega_0$")
+    ax.set_ylabel(r"$\theta$ of the fixed point at $s = 0$ (rad)")
+    ax.set_title(f"Fig. 5: island centres against omega/omega0, alpha = {ALPHA}")
+    ax.legend(fontsize=7)
+    _add(job, save(fig, job.out / "fig5_branches", pdf=True))
+    _save_arrays(job, "fig5_branches.npz",
+                 {f"{name}_{k}": np.asarray(getattr(br, k), dtype=float)
+                  for name, br in job.branches.items()
+                  for k in ("omega_ratio", "theta", "p_theta", "trace")})
+
+
+def _nearest(pos: list[PeriodicOrbit], theta: float) -> PeriodicOrbit | None:
+    """The elliptic orbit of ``pos`` nearest ``theta``."""
+    cands = [p for p in pos if p.stability == "elliptic"]
+    if not cands:
+        return None
+    return min(cands, key=lambda p: abs(float(p.theta) - theta))
+
+
+def _shape_of(job: Job, po: PeriodicOrbit) -> Orbit:
+    st = job.settings
+    return orbit(po.rod, (po.theta, po.p_theta), st.shape_length, st.shape_samples)
+
+
+def _shapes(job: Job) -> None:
+    st = job.settings
+    th0 = job.rod0.theta0
+    helix = orbit(Rod(job.rod0.params), (th0, 0.0), st.shape_length, st.shape_samples)
+    job.shapes["helix"] = helix
+    panels: dict[str, list[tuple[str, Orbit | None]]] = {"fig2": [], "fig3": [], "fig4": []}
+    for r in FIG2_RATIOS:
+        po = _main_centre(job, r)
+        key = f"main_{r:.2f}"
+        if po is not None:
+            job.shapes[key] = _shape_of(job, po)
+        panels["fig2"].append((f"omega/omega0 = {r:.2f}", job.shapes.get(key)))
+    for r in FIG3_RATIOS:
+        po = _left_centre(job, r)
+        key = f"left_{r:.2f}"
+        if po is not None:
+            job.shapes[key] = _shape_of(job, po)
+        panels["fig3"].append((f"omega/omega0 = {r:.2f}", job.shapes.get(key)))
+    for a in FIG4_ALPHAS:
+        key = f"resonant_{a:g}"
+        if a == 0:
+            job.shapes[key] = helix
+        else:
+            rod = Rod.paper(omega_ratio=1.0, alpha=a)
+            po = fixed_point(rod, (th0, 0.0))
+            if po.converged:
+                job.shapes[key] = _shape_of(job, po)
+        panels["fig4"].append((f"alpha = {a:g}", job.shapes.get(key)))
+    titles = {"fig2": "Fig. 2: centre of the main island",
+              "fig3": "Fig. 3: centre of the left island",
+              "fig4": "Fig. 4: omega = omega0, centre island for small alpha"}
+    for name, items in panels.items():
+        with_helix = name != "fig4"
+        n = len(items) + with_helix
+        fig = figure(figsize=(2.6 * n, 6), layout="constrained")
+        cells = ([("homogeneous helix", helix)] if with_helix else []) + items
+        for i, (label, o) in enumerate(cells):
+            ax = fig.add_subplot(1, n, i + 1, projection="3d")
+            if o is None:
+                ax.set_title(f"{label}\n(no such centre found)")
+                continue
+            dev = o.max_deviation(th0)
+            plot_shape(ax, o.xyz, title=f"{label}\nmax|theta - theta0| = {dev:.3g}")
+        fig.suptitle(f"{titles[name]} (rod length {st.shape_length:g}, alpha = {ALPHA} unless"
+                     " stated)")
+        _add(job, save(fig, job.out / f"{name}_shapes", pdf=True))
+    _save_arrays(job, "shapes.npz", {k: o.xyz.astype(float) for k, o in job.shapes.items()})
+    for k, o in job.shapes.items():
+        job.deviations[k] = o.max_deviation(th0)
+    for r in FAR_RATIOS:
+        po = fixed_point(Rod.paper(omega_ratio=r, alpha=ALPHA), (th0, 0.0))
+        if po.converged:
+            job.deviations[f"far_{r:g}"] = _shape_of(job, po).max_deviation(th0)
+
+
+def _evidence(job: Job) -> None:
+    """Maps under the literal reading of eq. (5) (omega0 = V''(theta0))."""
+    st = job.settings
+    x0 = _map_initial(st.map_orbits)
+    for r in st.evidence_ratios:
+        rod = Rod.paper(omega_ratio=r, alpha=ALPHA, reading="eq5")
+        job.evidence[r] = strobe(rod, x0, st.map_periods)
+        job.evidence_centres[r] = [po for po in find_fixed_points(rod) if _in_window(po)]
+    n = len(st.evidence_ratios)
+    fig = figure(figsize=(4.3 * n, 4.3))
+    for i, r in enumerate(st.evidence_ratios):
+        ax = fig.add_subplot(1, n, i + 1)
+        plot_strobe(ax, job.evidence[r].points, fixed_points=job.evidence_centres[r],
+                    title=f"eq. (5) read literally: omega = {r:g} V''(theta0)")
+        ax.set_xlim(0, math.pi)
+        ax.set_ylim(-0.4, 0.4)
+    _add(job, save(fig, job.out / "omega0_reading_eq5", pdf=True))
+
+
+# ------------------------------------------------------------------------------- report
+
+
+def _fmt(po: PeriodicOrbit | None) -> str:
+    if po is None:
+        return "none found"
+    return f"theta = {float(po.theta):.4f} ({po.stability}, trace {float(po.trace):+.3f})"
+
+
+def _statements(job: Job) -> None:
+    add = job.statements.append
+    main = _main_centre(job, 0.60)
+    add(Statement("fig1a-main-island", "omega = 0.60 omega0: large island around a fixed"
+                  " point near theta ~ 2.08, P_theta = 0", _fmt(main),
+                  main is not None and abs(float(main.theta) - 2.08) < 0.01))
+    small = _small_island(job)
+    add(Statement("fig1a-small-island", "omega = 0.60 omega0: a small island near"
+                  " theta ~ 0.5", "; ".join(f"period {p.period}: {_fmt(p)}" for p in small) or
+                  "no elliptic symmetric orbit of period 1-3 within 0.2 of theta = 0.5",
+                  bool(small), "the island around the lowest-period elliptic orbit crossing"
+                  " P_theta = 0 near theta = 0.5; the paper does not give its period"))
+    br_main = job.branches.get("main")
+    end = _first(br_main, "fold")
+    add(Statement("main-island-ends", "the large island shrinks and is gone by omega ~ omega0",
+                  "fold of the main branch at omega/omega0 = " + (f"{end.omega_ratio:.6f}"
+                                                                  if end else "none found"),
+                  end is not None and 0.9 <= end.omega_ratio <= 1.05))
+    born = _first(job.branches.get("left-birth"), "fold")
+    add(Statement("left-island-born", "a second island is born just above omega = 0.81"
+                  " omega0", "fold of the left branch at omega/omega0 = "
+                  + (f"{born.omega_ratio:.6f}" if born else "none found"),
+                  born is not None and 0.80 <= born.omega_ratio <= 0.82))
+    lefts = [(r, _left_centre(job, r)) for r in FIG3_RATIOS]
+    thetas = [float(p.theta) for _, p in lefts if p is not None]
+    add(Statement("left-island-moves-right", "the new island moves to larger theta as omega"
+                  " grows", ", ".join(f"{r:.2f}: {float(p.theta):.4f}" for r, p in lefts
+                                      if p is not None),
+                  len(thetas) >= 2 and bool(np.all(np.diff(thetas) > 0))))
+    pd = [(name, b) for name, br in job.branches.items() for b in br.period_doublings]
+    near2 = [b for _, b in pd if abs(b.omega_ratio - 2.0) < 0.1]
+    add(Statement("period-doubling", "omega = 2 omega0: the island centre period-doubles",
+                  "; ".join(f"{name} branch: trace through -2 at omega/omega0 ="
+                            f" {b.omega_ratio:.6f}" for name, b in pd) or
+                  "no period doubling found", bool(near2),
+                  "" if len(near2) < 2 else "the centre is flip-unstable between"
+                  f" {near2[0].omega_ratio:.4f} and {near2[1].omega_ratio:.4f}"))
+    for fig, name, ratios, trend, text in (
+            ("fig2", "main", FIG2_RATIOS, 1, "Fig. 2: the main island's rod departs more and"
+             " more from the helix as omega grows"),
+            ("fig3", "left", FIG3_RATIOS, -1, "Fig. 3: the left island's rod uncoils back"
+             " towards the helix as omega grows")):
+        devs = [job.deviations.get(f"{name}_{r:.2f}") for r in ratios]
+        ok = all(d is not None for d in devs) and bool(
+            np.all(trend * np.diff(np.asarray(devs, dtype=float)) > 0))
+        add(Statement(f"{fig}-trend", text, ", ".join(
+            f"{r:.2f}: {d:.3f}" if d is not None else f"{r:.2f}: none"
+            for r, d in zip(ratios, devs, strict=True)), ok,
+            "max |theta - theta0| along the rod"))
+    far = {k: v for k, v in job.deviations.items() if k.startswith("far_")}
+    far_txt = ", ".join(f"{k[4:]} omega0: {v:.3f}" for k, v in far.items())
+    add(Statement("deviation-far", "far from resonance max|theta - theta0| ~ 0.03",
+                  far_txt or "not computed", bool(far) and max(far.values()) < 0.06))
+    res = job.deviations.get("left_1.00")
+    add(Statement("deviation-resonant", "at omega = omega0 max|theta - theta0| ~ 0.5",
+                  "none found" if res is None else f"{res:.3f} (centre of the island at"
+                  " omega0)", res is not None and 0.3 <= res <= 0.8))
+    small_a = [job.deviations.get(f"resonant_{a:g}") for a in FIG4_ALPHAS[1:]]
+    add(Statement("fig4-small-alpha", "at resonance even alpha = 0.001 and 0.01 move the"
+                  " rod visibly away from the helix",
+                  ", ".join(f"alpha = {a:g}: {d:.3f}" if d is not None else f"alpha = {a:g}:"
+                            " none" for a, d in zip(FIG4_ALPHAS[1:], small_a, strict=True)),
+                  all(d is not None and d > 0.05 for d in small_a)))
+
+
+def _small_island(job: Job) -> list[PeriodicOrbit]:
+    """The lowest-period elliptic symmetric orbits through theta ~ 0.5 at 0.6 omega0."""
+    rod = Rod.paper(omega_ratio=0.60, alpha=ALPHA)
+    for k in (1, 2, 3):
+        found = [p for p in find_fixed_points(rod, period=k, theta_range=(0.3, 0.7))
+                 if p.stability == "elliptic" and abs(float(p.p_theta)) < 1e-9]
+        if found:
+            return found
+    return []
+
+
+def _first(br: Branch | None, kind: str) -> Any:
+    if br is None:
+        return None
+    found = [b for b in br.bifurcations if b.kind == kind]
+    return found[0] if found else None
+
+
+def _report(job: Job) -> None:
+    _statements(job)
+    p = job.rod0.params
+    w_freq = homogeneous.omega0(p)
+    w_eq5 = homogeneous.omega0_eq5(p)
+    lines = [
+        "# kirchtaylor reproduction report",
+        "",
+        "da Fonseca, Malta and de Aguiar, *Resonant helical deformations in nonhomogeneous"
+        " Kirchhoff filaments*: every statement checked here, with the computed value.",
+        "",
+        f"- parameters: P_psi = {p.p_psi}, P_phi = {p.p_phi}, alpha = {ALPHA}",
+        f"- force F = {p.force:.10g} in scaled units, **inferred** from the Appendix's"
+        " theta0 = 2.043 (the paper's '20 pN' comes without its conversion factor)",
+        f"- omega0 = sqrt(V''(theta0)) = {w_freq:.10g} (the reading used); the paper's eq. (5)"
+        f" read literally gives {w_eq5:.10g} = V''(theta0), the square",
+        f"- run: {'quick' if job.settings == Settings.quick() else 'full'};"
+        f" {job.settings.map_orbits} orbits x {job.settings.map_periods} periods per map",
+        "",
+        "| statement | paper | computed | verdict | note |",
+        "|---|---|---|---|---|",
+    ]
+    for s in job.statements:
+        lines.append(f"| {s.key} | {s.paper} | {s.computed} | **{s.verdict}** | {s.note} |")
+    lines += ["", "## The omega0 reading", "",
+              "Under the literal reading (omega = ratio x V''(theta0), about five times lower"
+              " frequencies) the maps look like this; the statements above are checked under"
+              " the frequency reading.", ""]
+    for r, pos in job.evidence_centres.items():
+        lines.append(f"- eq. (5) reading, ratio {r:g}: "
+                     + ("; ".join(_fmt(q) for q in pos) or "no symmetric fixed point in the"
+                        " window"))
+    lines += ["", "## Figures", ""]
+    for f in job.files:
+        if f.suffix == ".png":
+            lines.append(f"![{f.stem}]({f.name})")
+    lines += ["", "## Timings (s)", ""]
+    lines += [f"- {k}: {v:.1f}" for k, v in job.timings.items()]
+    md = "\n".join(lines) + "\n"
+    (job.out / "report.md").write_text(md)
+    (job.out / "report.html").write_text(_html(md, job.out))
+    _add(job, [job.out / "report.md", job.out / "report.html"])
+
+
+def _html(md: str, folder: Path) -> str:
+    """A self-contained HTML page: the markdown table as a table, figures inline."""
+    import html
+
+    body: list[str] = []
+    in_table = False
+    for line in md.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if set("".join(cells)) <= set("-"):
+                continue
+            tag = "th" if not in_table else "td"
+            if not in_table:
+                body.append("<table border=1 cellpadding=4>")
+                in_table = True
+            body.append("<tr>" + "".join(f"<{tag}>{html.escape(c).replace('**', '')}</{tag}>"
+                                         for c in cells) + "</tr>")
+            continue
+        if in_table:
+            body.append("</table>")
+            in_table = False
+        if line.startswith("!["):
+            name = line[line.index("(") + 1 : -1]
+            data = base64.b64encode((folder / name).read_bytes()).decode()
+            body.append(f'<p><img style="max-width:100%" src="data:image/png;base64,{data}"'
+                        f' alt="{html.escape(name)}"></p>')
+        elif line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            body.append(f"<h{level}>{html.escape(line.lstrip('# '))}</h{level}>")
+        elif line.startswith("- "):
+            body.append(f"<p>&bull; {html.escape(line[2:])}</p>")
+        elif line:
+            body.append(f"<p>{html.escape(line)}</p>")
+    if in_table:
+        body.append("</table>")
+    return ("<!doctype html><html><head><meta charset='utf-8'><title>kirchtaylor report"
+            "</title></head><body style='font-family:sans-serif'>" + "\n".join(body)
+            + "</body></html>\n")
+
+
+def _write_timings(job: Job) -> None:
+    path = job.out / "timings.json"
+    path.write_text(json.dumps(job.timings, indent=1) + "\n")
