@@ -21,7 +21,7 @@ def figure(*args: Any, **kwargs: Any) -> Any:
     return plt.figure(*args, **kwargs)
 
 
-def save(fig: Any, path: str | Path, *, pdf: bool = False, dpi: int = 200) -> list[Path]:
+def save(fig: Any, path: str | Path, *, pdf: bool = False, dpi: int = 300) -> list[Path]:
     """Write ``fig`` as PNG (and a vector PDF beside it when ``pdf``); close it."""
     import matplotlib.pyplot as plt
 

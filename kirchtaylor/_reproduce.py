@@ -205,7 +205,9 @@ def _centres(job: Job) -> None:
 
 
 def _map_initial(n: int) -> np.ndarray:
-    theta = np.linspace(0.15, 3.0, n)
+    # NOTE: orbits started nearer the poles take up to 30 times more steps per period
+    # (fast bounces off the potential walls) and add nothing the figures show
+    theta = np.linspace(0.2, 2.85, n)
     return np.c_[theta, np.zeros(n)]
 
 
@@ -370,7 +372,8 @@ def _evidence(job: Job) -> None:
     x0 = _map_initial(st.map_orbits)
     for r in st.evidence_ratios:
         rod = Rod.paper(omega_ratio=r, alpha=ALPHA, reading="eq5")
-        job.evidence[r] = strobe(rod, x0, st.map_periods)
+        # the literal reading's periods are five times longer: a third of the periods
+        job.evidence[r] = strobe(rod, x0, max(st.map_periods // 3, 10))
         job.evidence_centres[r] = [po for po in find_fixed_points(rod) if _in_window(po)]
     n = len(st.evidence_ratios)
     fig = figure(figsize=(4.3 * n, 4.3))
@@ -468,6 +471,12 @@ def _small_island(job: Job) -> list[PeriodicOrbit]:
     return []
 
 
+def _nearest_centre(pos: list[PeriodicOrbit], theta: float) -> PeriodicOrbit | None:
+    """The island centre (elliptic or flip-unstable, trace away from +2) nearest theta."""
+    cands = [p for p in pos if p.stability in ("elliptic", "flip") and float(p.trace) < 1.99]
+    return min(cands, key=lambda p: abs(float(p.theta) - theta)) if cands else None
+
+
 def _first(br: Branch | None, kind: str) -> Any:
     if br is None:
         return None
@@ -500,13 +509,17 @@ def _report(job: Job) -> None:
     for s in job.statements:
         lines.append(f"| {s.key} | {s.paper} | {s.computed} | **{s.verdict}** | {s.note} |")
     lines += ["", "## The omega0 reading", "",
-              "Under the literal reading (omega = ratio x V''(theta0), about five times lower"
-              " frequencies) the maps look like this; the statements above are checked under"
-              " the frequency reading.", ""]
+              "The paper's eq. (5) equals V''(theta0), the square of the small-oscillation"
+              " frequency. Read as a frequency (omega0 = sqrt(V'')) the statements above"
+              " hold; read literally (omega = ratio x V''(theta0), five times lower) the"
+              " centre of the island near theta0 behaves as below: it neither ends near"
+              " omega0 nor period-doubles at 2 omega0 (maps in omega0_reading_eq5.png).", "",
+              "| omega/omega0 | centre nearest theta0, frequency reading |"
+              " centre nearest theta0, eq. (5) read literally |", "|---|---|---|"]
     for r, pos in job.evidence_centres.items():
-        lines.append(f"- eq. (5) reading, ratio {r:g}: "
-                     + ("; ".join(_fmt(q) for q in pos) or "no symmetric fixed point in the"
-                        " window"))
+        freq = _nearest_centre(job.centres.get(r, []), job.rod0.theta0)
+        lines.append(f"| {r:g} | {_fmt(freq)} | {_fmt(_nearest_centre(pos, job.rod0.theta0))}"
+                     " |")
     lines += ["", "## Figures", ""]
     for f in job.files:
         if f.suffix == ".png":
