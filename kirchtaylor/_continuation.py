@@ -21,7 +21,6 @@ from ._periodic import (
     Line,
     PeriodicOrbit,
     _check_period,
-    _check_positive,
     _Flow,
     _line_h0,
     classify,
@@ -29,7 +28,7 @@ from ._periodic import (
 )
 from ._rod import READINGS, Rod
 from ._system import provenance, resolve_fp
-from ._validate import check_count, check_tol
+from ._validate import check_count, check_positive, check_tol
 
 __all__ = ["BIFURCATIONS", "Bifurcation", "Branch", "continuation", "period_doubling_branch"]
 
@@ -156,7 +155,7 @@ class Branch:
         ``options``: ``tol``, ``fp_type``, ``prec`` for the final Newton polish (default:
         as the continuation).
         """
-        w = _check_positive("omega_ratio", omega_ratio)
+        w = check_positive("omega_ratio", omega_ratio)
         fp = resolve_fp(options.pop("fp_type", float), options.pop("prec", None))
         tol = check_tol(options.pop("tol", self.provenance.get("tol_requested")))
         if options:
@@ -596,13 +595,13 @@ def continuation(
     fp = resolve_fp(fp_type, prec)
     tol_ = check_tol(tol)
     max_points = check_count("max_points", max_points, 2)
-    min_step = _check_positive("min_step", min_step)
-    bif_tol = _check_positive("bif_tol", bif_tol)
-    parabolic_tol = _check_positive("parabolic_tol", parabolic_tol)
+    min_step = check_positive("min_step", min_step)
+    bif_tol = check_positive("bif_tol", bif_tol)
+    parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
     w_lo, w_hi = float(ws.min()), float(ws.max())
     if max_step is None:
         max_step = min(float(np.abs(np.diff(ws)).max()), (w_hi - w_lo) / 100)
-    max_step = _check_positive("max_step", max_step)
+    max_step = check_positive("max_step", max_step)
     omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
     assert omega_ref is not None
     eq = _Equation(rod, fp, tol_, k, h0, omega_ref)
@@ -762,15 +761,15 @@ def period_doubling_branch(
     if bifurcation.period != branch.period:
         raise ValueError(f"the bifurcation (period {bifurcation.period}) does not belong to a"
                          f" branch of period {branch.period}")
-    offset = _check_positive("offset", offset)
+    offset = check_positive("offset", offset)
     ws = _check_ratios(omega_ratios)
     fp = resolve_fp(options.pop("fp_type", float), options.pop("prec", None))
     tol = check_tol(options.pop("tol", branch.provenance.get("tol_requested")))
     max_step = options.pop("max_step", None)
-    min_step = _check_positive("min_step", options.pop("min_step", 1e-7))
+    min_step = check_positive("min_step", options.pop("min_step", 1e-7))
     max_points = check_count("max_points", options.pop("max_points", 5000), 2)
-    bif_tol = _check_positive("bif_tol", options.pop("bif_tol", 1e-10))
-    parabolic_tol = _check_positive("parabolic_tol", options.pop("parabolic_tol", 1e-9))
+    bif_tol = check_positive("bif_tol", options.pop("bif_tol", 1e-10))
+    parabolic_tol = check_positive("parabolic_tol", options.pop("parabolic_tol", 1e-9))
     if options:
         raise ValueError(f"unknown options {sorted(options)}")
     k = branch.period
@@ -792,7 +791,7 @@ def period_doubling_branch(
     eq = _Equation(branch.rod, fp, tol, 2 * k, h0 % 2, branch.omega_ref)
     if max_step is None:
         max_step = min(float(np.abs(np.diff(ws)).max()), (ws.max() - ws.min()) / 100)
-    max_step = _check_positive("max_step", max_step)
+    max_step = check_positive("max_step", max_step)
     w_lo, w_hi = float(min(ws.min(), w_star)), float(max(ws.max(), w_star))
     for sign in (1.0, -1.0):
         theta = theta_star + sign * offset

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["PAPER_THETA0", "RodParameters", "helix_force"]
+__all__ = ["PAPER_THETA0", "RodParameters", "check_finite", "helix_force"]
 
 #: The helix angle printed in the paper's Appendix (theta0 ~ 2.043 rad).
 PAPER_THETA0 = 2.043
@@ -27,7 +28,8 @@ def helix_force(p_psi: float, p_phi: float, theta: float) -> float:
     return (p_psi - p_phi * c) * (p_phi - p_psi * c) / s**4
 
 
-def _check_finite(name: str, value: float) -> float:
+def check_finite(name: str, value: Any) -> float:
+    """``value`` as a finite float; ValueError naming ``name`` otherwise."""
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -79,7 +81,7 @@ class RodParameters:
 
     def __post_init__(self) -> None:
         for name in ("p_psi", "p_phi", "force", "gamma0"):
-            object.__setattr__(self, name, _check_finite(name, getattr(self, name)))
+            object.__setattr__(self, name, check_finite(name, getattr(self, name)))
         if self.gamma0 <= 0:
             raise ValueError(f"gamma0 must be positive, but it is {self.gamma0!r} instead")
         if self.degenerate:

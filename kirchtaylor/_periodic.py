@@ -18,7 +18,7 @@ import numpy as np
 
 from ._rod import Rod
 from ._system import FloatType, integrator, pack_pars, provenance, resolve_fp, spec_for
-from ._validate import check_count, check_initial, check_tol, outcome_status
+from ._validate import check_count, check_initial, check_positive, check_tol, outcome_status
 
 if TYPE_CHECKING:
     from ._orbit import Orbit
@@ -382,16 +382,6 @@ def _check_period(period: Any) -> int:
     return check_count("period", period, 1)
 
 
-def _check_positive(name: str, value: Any) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, but it is {value!r} instead") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be positive and finite, but it is {value!r} instead")
-    return v
-
-
 def fixed_point(
     rod: Rod,
     guess: Any,
@@ -472,10 +462,10 @@ def fixed_point(
     fp = resolve_fp(fp_type, prec)
     k = _check_period(period)
     max_iter = check_count("max_iter", max_iter, 1)
-    max_step = _check_positive("max_step", max_step)
+    max_step = check_positive("max_step", max_step)
     if ftol is not None:
-        ftol = _check_positive("ftol", ftol)
-    parabolic_tol = _check_positive("parabolic_tol", parabolic_tol)
+        ftol = check_positive("ftol", ftol)
+    parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
     x0 = check_initial(guess, fp, name="guess")
     if x0.shape[0] != 1:
         raise ValueError(f"guess must be one (theta, p_theta) pair, but it has shape"
@@ -721,8 +711,8 @@ def find_fixed_points(
     n_grid = check_count("n_grid", n_grid, 2) if n_grid is not None else (
         1000 if method == "symmetric" else 60)
     max_iter = check_count("max_iter", max_iter, 1)
-    same_tol = _check_positive("same_tol", same_tol)
-    parabolic_tol = _check_positive("parabolic_tol", parabolic_tol)
+    same_tol = check_positive("same_tol", same_tol)
+    parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
     flow = _Flow(rod, fp, tol_)
     if method == "grid":
         p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)

@@ -13,21 +13,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ._params import check_finite
+
 __all__ = ["CosineModulus", "FourierModulus", "Modulus"]
 
 
-def _finite(name: str, value: Any) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, but it is {value!r} instead") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, but it is {value!r} instead")
-    return v
-
-
 def _positive_omega(omega: Any) -> float:
-    w = _finite("omega", omega)
+    w = check_finite("omega", omega)
     if w <= 0:
         raise ValueError(f"omega must be positive, but it is {omega!r} instead")
     return w
@@ -63,7 +55,7 @@ class CosineModulus:
     kind: ClassVar[str] = "cosine"
 
     def __post_init__(self) -> None:
-        a = _finite("alpha", self.alpha)
+        a = check_finite("alpha", self.alpha)
         if not 0 <= a < 1:
             raise ValueError(f"alpha must satisfy 0 <= alpha < 1, but it is {self.alpha!r} instead")
         object.__setattr__(self, "alpha", a)
@@ -144,8 +136,8 @@ class FourierModulus:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "omega", _positive_omega(self.omega))
-        cs = tuple(_finite(f"cos_coeffs[{i}]", c) for i, c in enumerate(self.cos_coeffs))
-        ds = tuple(_finite(f"sin_coeffs[{i}]", d) for i, d in enumerate(self.sin_coeffs))
+        cs = tuple(check_finite(f"cos_coeffs[{i}]", c) for i, c in enumerate(self.cos_coeffs))
+        ds = tuple(check_finite(f"sin_coeffs[{i}]", d) for i, d in enumerate(self.sin_coeffs))
         n = max(len(cs), len(ds))
         if n == 0:
             raise ValueError("FourierModulus needs at least one harmonic, but both coefficient"

@@ -19,7 +19,14 @@ import numpy as np
 
 from ._rod import Rod
 from ._system import FloatType, Spec, integrator, pack_pars, provenance, resolve_fp, spec_for
-from ._validate import check_count, check_initial, check_tol, failure_text, outcome_status
+from ._validate import (
+    check_count,
+    check_initial,
+    check_positive,
+    check_tol,
+    failure_text,
+    outcome_status,
+)
 
 __all__ = ["StrobeMap", "map_jacobian", "strobe"]
 
@@ -89,10 +96,7 @@ def _strobe_period(rod: Rod, period: float | None) -> float:
         if rod.period is None:
             raise ValueError("a homogeneous rod has no period of its own; pass period=")
         return rod.period
-    t = float(period)
-    if not (math.isfinite(t) and t > 0):
-        raise ValueError(f"period must be positive and finite, but it is {period!r} instead")
-    return t
+    return check_positive("period", period)
 
 
 def strobe(

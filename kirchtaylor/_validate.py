@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import heyoka as hy
 import numpy as np
 
+from ._params import check_finite
 from ._system import FloatType
 
-__all__ = ["check_count", "check_initial", "check_tol", "failure_text", "outcome_status"]
+__all__ = ["check_count", "check_initial", "check_positive", "check_tol", "failure_text",
+           "outcome_status"]
 
 
 def check_initial(initial: Any, fp: FloatType, *, name: str = "initial") -> np.ndarray:
@@ -43,13 +44,16 @@ def check_count(name: str, value: Any, minimum: int) -> int:
     return int(value)
 
 
+def check_positive(name: str, value: Any) -> float:
+    """``value`` as a positive finite float; ValueError naming ``name`` otherwise."""
+    v = check_finite(name, value)
+    if not v > 0:
+        raise ValueError(f"{name} must be positive and finite, but it is {value!r} instead")
+    return v
+
+
 def check_tol(tol: Any) -> float | None:
-    if tol is None:
-        return None
-    t = float(tol)
-    if not (math.isfinite(t) and t > 0):
-        raise ValueError(f"tol must be positive and finite, but it is {tol!r} instead")
-    return t
+    return None if tol is None else check_positive("tol", tol)
 
 
 def outcome_status(outcome: Any) -> str:
