@@ -82,6 +82,13 @@ def add_parsers(sub: Any) -> None:
     p.set_defaults(func=_orbit)
 
 
+def _out_path(text: str) -> Path:
+    """The output path, its folder created before any work is done."""
+    out = Path(text)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return out
+
+
 def _appendix(args: argparse.Namespace) -> int:
     from ._appendix import appendix_report
 
@@ -98,10 +105,10 @@ def _strobe(args: argparse.Namespace) -> int:
     from ._strobe import strobe
 
     rod = rod_from(args)
+    out = _out_path(args.out)
     theta = np.linspace(args.theta_min, args.theta_max, args.orbits)
     sm = strobe(rod, np.c_[theta, np.zeros_like(theta)], args.periods, method=args.method,
                 progress=True)
-    out = Path(args.out)
     np.savez_compressed(out.with_suffix(".npz"), points=sm.points.astype(float),
                         status=sm.status.astype(str),
                         provenance=json.dumps(sm.provenance))
@@ -118,9 +125,9 @@ def _orbit(args: argparse.Namespace) -> int:
     from ._plot import figure, plot_shape, save
 
     rod = rod_from(args)
+    out = _out_path(args.out)
     theta = rod.theta0 if args.theta is None else args.theta
     o = orbit(rod, (theta, args.p_theta), args.periods * rod.period, args.samples)
-    out = Path(args.out)
     np.savez_compressed(out.with_suffix(".npz"), s=o.s.astype(float),
                         theta=o.theta.astype(float), p_theta=o.p_theta.astype(float),
                         psi=o.psi.astype(float), xyz=o.xyz.astype(float),

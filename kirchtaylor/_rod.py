@@ -84,11 +84,14 @@ class Rod:
 
     @property
     def omega(self) -> float | None:
+        """The profile's angular frequency; None for a homogeneous rod."""
         return None if self.modulus is None else self.modulus.omega
 
     @property
     def omega_ratio(self) -> float | None:
-        """``omega / omega0`` (frequency reading); None for a homogeneous rod."""
+        """``omega / omega0`` with omega0 = sqrt(V''(theta0)), whatever reading built the
+        rod (``Rod.paper(0.6, reading="eq5").omega_ratio`` is about 0.12); None for a
+        homogeneous rod."""
         return None if self.modulus is None else self.modulus.omega / self.omega0
 
     @property
@@ -98,6 +101,7 @@ class Rod:
 
     @property
     def is_even(self) -> bool:
+        """E(-s) = E(s): the strobe map is reversible (symmetric periodic orbits exist)."""
         return self.modulus is None or self.modulus.is_even
 
     def with_omega_ratio(self, omega_ratio: float, *, reading: Reading = "frequency") -> Rod:
@@ -108,11 +112,13 @@ class Rod:
         return replace(self, modulus=replace(self.modulus, omega=w))
 
     def with_alpha(self, alpha: float) -> Rod:
+        """The same rod with the cosine profile's amplitude set to ``alpha``."""
         if not isinstance(self.modulus, CosineModulus):
             raise ValueError("with_alpha needs a CosineModulus profile")
         return replace(self, modulus=replace(self.modulus, alpha=alpha))
 
     def describe(self) -> str:
+        """One line: the constants and the profile."""
         p = self.params
         prof = "E(s) = 1" if self.modulus is None else self.modulus.describe()
         text = f"p_psi={p.p_psi:g}, p_phi={p.p_phi:g}, force={p.force:.8g}, {prof}"

@@ -36,7 +36,8 @@ METHODS = ("event", "grid")
 #: Status codes of one orbit.
 STATUSES = ("ok", "non-finite", "pole", "max-steps")
 
-#: Default step budget per period of integration (the paper's rod takes ~25 at tol = eps).
+#: Default step budget per period of integration (orbits of the paper's rod take 18 to ~700
+#: per period at tol = eps, the most for fast bounces near the poles).
 STEPS_PER_PERIOD = 10_000
 
 
@@ -144,12 +145,14 @@ def strobe(
         Worker threads for the heyoka ensemble; 1 runs in this thread. Default: all cores
         when there is more than one work item.
     chunk : int, optional
-        Periods integrated between checks (progress, failures, step budget).
+        Periods integrated between checks (progress, failures, step budget). Each chunk
+        restarts the integrators from its first point, so the chunking changes results at
+        the level of round-off (the same chunking reproduces them bit for bit).
     max_steps : int, optional
         Budget of Taylor steps per orbit; an orbit over budget ends with "max-steps".
-        Default `default_step_budget` (``STEPS_PER_PERIOD`` per period), some 400 times what
-        the paper's rod needs: it stops runaway orbits (a rod started deep in the potential
-        wall, E nearly vanishing) instead of hanging.
+        Default `default_step_budget` (``STEPS_PER_PERIOD`` per period), over ten times what
+        the paper's fastest orbits need: it stops runaway orbits (a rod started deep in the
+        potential wall, E nearly vanishing) instead of hanging.
     progress : bool
         Show a progress bar.
 
