@@ -132,10 +132,11 @@ def orbit(
     max_steps = (default_step_budget(abs(float(s_end) - float(s_start)) / ref_period)
                  if max_steps is None else check_count("max_steps", max_steps, 1))
     ta = integrator(spec_for(rod, "shape", fp, check_tol(tol)))
-    strobe_w = rod.omega if rod.omega is not None else None
-    ta.pars[:] = fp.array(pack_pars(rod, strobe_w, len(ta.pars)))
+    # psi and x are integrated scaled by 1/length (see _system.rhs)
+    scale = fp.scalar(1.0) / max(fp.scalar(1.0), abs(fp.scalar(s_end) - fp.scalar(s_start)))
+    ta.pars[:] = np.concatenate([fp.array(pack_pars(rod, rod.omega)), [scale]])
     ta.time = fp.scalar(s_start)
-    ta.state[:] = fp.array([x0[0, 0], x0[0, 1], psi0, 0, 0, 0, 0])
+    ta.state[:] = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0])
     s0, s1 = fp.scalar(s_start), fp.scalar(s_end)
     grid = np.array([s0 + (s1 - s0) * fp.scalar(i) / fp.scalar(n_samples - 1)
                      for i in range(n_samples)], dtype=x0.dtype)
@@ -159,7 +160,7 @@ def orbit(
     h_scale = _h_scale(rod, float(x0[0, 0]), float(x0[0, 1]))
     prov = provenance(rod, fp, ta.tol, s_start=float(s_start), s_end=float(s_end),
                       h_scale=h_scale)
-    return Orbit(s, out[:, 0], out[:, 1], out[:, 2], out[:, 3:6], k, status, msg,
+    return Orbit(s, out[:, 0], out[:, 1], out[:, 2] / scale, out[:, 3:6] / scale, k, status, msg,
                  int(nsteps), abs(float(min_h)) if nsteps else math.nan,
                  abs(float(max_h)) if nsteps else math.nan, prov)
 

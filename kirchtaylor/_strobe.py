@@ -36,6 +36,9 @@ METHODS = ("event", "grid")
 #: Status codes of one orbit.
 STATUSES = ("ok", "non-finite", "pole", "max-steps")
 
+#: Default number of periods integrated between restarts of the integrators.
+DEFAULT_CHUNK = 100
+
 #: Default step budget per period of integration (orbits of the paper's rod take 18 to ~700
 #: per period at tol = eps, the most for fast bounces near the poles).
 STEPS_PER_PERIOD = 10_000
@@ -145,7 +148,8 @@ def strobe(
         Worker threads for the heyoka ensemble; 1 runs in this thread. Default: all cores
         when there is more than one work item.
     chunk : int, optional
-        Periods integrated between checks (progress, failures, step budget). Each chunk
+        Periods integrated between checks (progress, failures, step budget); default at most
+        `DEFAULT_CHUNK`. Each chunk
         restarts the integrators from its first point, so the chunking changes results at
         the level of round-off (the same chunking reproduces them bit for bit).
     max_steps : int, optional
@@ -201,8 +205,9 @@ def strobe(
                  else check_count("max_steps", max_steps, 1))
     if threads is not None:
         threads = check_count("threads", threads, 1)
-    chunk = n_periods if chunk is None and not progress else chunk
-    chunk = check_count("chunk", chunk if chunk is not None else max(1, n_periods // 50), 1)
+    if chunk is None:  # progress needs updates; long runs restart at s = 0 (see below)
+        chunk = min(n_periods, DEFAULT_CHUNK, max(1, n_periods // 50) if progress else n_periods)
+    chunk = check_count("chunk", chunk, 1)
 
     b = lanes if batch else 1
     spec = spec_for(rod, "map", fp, tol_, batch=b, strobe_event=method == "event")
@@ -230,8 +235,14 @@ def strobe(
             if alive.size == 0:
                 break
             budget = max_steps - run.steps
-            job = _Chunk(spec, fp, alive, pts, k0, k1, first_period, period_fp, pars, method,
-                         budget, run)
+            # NOTE: E has period T, so when the strobe period is the profile's, every chunk
+            # is integrated from s = 0: the phase omega s stays small instead of losing
+            # eps * omega * s. Measured against real128 over 3000 periods in the main island
+            # at 0.6 omega0: error 4.7e-12 in one chunk, 6.7e-13 with chunks of 1000 periods,
+            # 3.1e-14 with chunks of 100 (DEFAULT_CHUNK).
+            origin = k0 if omega_exact is not None else -first_period
+            job = _Chunk(spec, fp, alive, pts, k0, k1, origin, (first_period + origin) * t_per,
+                         period_fp, pars, method, budget, run)
             chunk_fn(job, pool)
             _check_points(rod, pts, alive, k0, k1, first_period, t_per, run)
             bar.update(alive.size * (k1 - k0))
@@ -248,8 +259,8 @@ def strobe(
 
 @dataclass
 class _Chunk:
-    """One chunk, points ``k0 -> k1`` (arc length ``(offset + k) T``), for the orbits still
-    alive."""
+    """One chunk, points ``k0 -> k1``, for the orbits still alive; point ``k`` is
+    integrated at ``s = (k - origin) T``."""
 
     spec: Spec
     fp: FloatType
@@ -257,7 +268,8 @@ class _Chunk:
     pts: np.ndarray
     k0: int
     k1: int
-    offset: int
+    origin: int
+    s_shift: float  # arc length of the chunk's s = 0, for messages
     period: Any
     pars: list[float]
     method: str
@@ -294,9 +306,9 @@ class _Run:
 
 def _chunk_scalar(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
     fp, pts, k0, k1, period = job.fp, job.pts, job.k0, job.k1, job.period
-    alive, budget, off = job.alive, job.budget, job.offset
-    t0, t1 = (off + k0) * period, (off + k1) * period
-    grid = np.array([(off + k) * period for k in range(k0, k1 + 1)], dtype=pts.dtype)
+    alive, budget, org = job.alive, job.budget, job.origin
+    t0, t1 = (k0 - org) * period, (k1 - org) * period
+    grid = np.array([(k - org) * period for k in range(k0, k1 + 1)], dtype=pts.dtype)
     pars = fp.array(job.pars)
 
     def prepare(ta: Any, j: int) -> Any:
@@ -305,7 +317,7 @@ def _chunk_scalar(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
         ta.state[:] = pts[i, k0]
         ta.pars[:] = pars
         if job.method == "event":
-            ta.nt_events[0].callback.setup(pts[i, k0 + 1 : k1], period, off + k0 + 1)
+            ta.nt_events[0].callback.setup(pts[i, k0 + 1 : k1], period, k0 + 1 - org)
         return ta
 
     def propagate(ta: Any, j: int) -> tuple[Any, ...]:
@@ -322,23 +334,24 @@ def _chunk_scalar(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
             if outcome == hy.taylor_outcome.time_limit:
                 pts[i, k1] = ta.state[:2]
             else:
-                _blank_after(pts, i, ta.time, period, off, k0, k1)
+                _blank_after(pts, i, ta.time, period, org, k0, k1)
         else:
             out = res[-1]
             m = out.shape[0] if out is not None else 0
             if m > 1:
                 pts[i, k0 + 1 : k0 + m] = out[1:, :2]
-        job.run.record(i, outcome, min_h, max_h, nsteps, float(ta.time), float(t0))
+        job.run.record(i, outcome, min_h, max_h, nsteps, float(ta.time) + job.s_shift,
+                       float(t0) + job.s_shift)
 
     _ensemble(job.spec, alive.size, prepare, propagate, collect, pool)
 
 
 def _chunk_batch(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
     pts, k0, k1, period, alive, budget = job.pts, job.k0, job.k1, job.period, job.alive, job.budget
-    b, off = job.spec.batch, job.offset
+    b, org = job.spec.batch, job.origin
     groups = [alive[j : j + b] for j in range(0, alive.size, b)]
-    t0, t1 = (off + k0) * period, (off + k1) * period
-    grid = np.repeat((off + np.arange(k0, k1 + 1)) * period, b).reshape(-1, b)
+    t0, t1 = (k0 - org) * period, (k1 - org) * period
+    grid = np.repeat((np.arange(k0, k1 + 1) - org) * period, b).reshape(-1, b)
     par_arr = np.repeat(np.asarray(job.pars, dtype=float)[:, None], b, axis=1)
 
     def prepare(ta: Any, j: int) -> Any:
@@ -349,7 +362,7 @@ def _chunk_batch(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
         ta.pars[:] = par_arr
         if job.method == "event":
             buf = np.full((max(k1 - k0 - 1, 0), b, 2), np.nan)
-            ta.nt_events[0].callback.setup(buf, np.full(b, period), off + k0 + 1)
+            ta.nt_events[0].callback.setup(buf, np.full(b, period), k0 + 1 - org)
         return ta
 
     def propagate(ta: Any, j: int) -> tuple[Any, ...]:
@@ -373,19 +386,20 @@ def _chunk_batch(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
             if outcome == hy.taylor_outcome.time_limit:
                 pts[i, k1] = final[lane]
             else:
-                _blank_after(pts, i, ta.time[lane], period, off, k0, k1)
-            job.run.record(i, outcome, min_h, max_h, nsteps, float(ta.time[lane]), float(t0))
+                _blank_after(pts, i, ta.time[lane], period, org, k0, k1)
+            job.run.record(i, outcome, min_h, max_h, nsteps,
+                           float(ta.time[lane]) + job.s_shift, float(t0) + job.s_shift)
 
     _ensemble(job.spec, len(groups), prepare, propagate, collect, pool)
 
 
-def _blank_after(pts: np.ndarray, i: int, s: Any, period: Any, offset: int, k0: int,
+def _blank_after(pts: np.ndarray, i: int, s: Any, period: Any, origin: int, k0: int,
                  k1: int) -> None:
     """NaN the strobe points an interrupted orbit did not reach."""
     if not math.isfinite(float(s)):  # the step itself became NaN: trust nothing past k0
         pts[i, k0 + 1 : k1 + 1] = np.nan
         return
-    k_last = int(math.floor(float(s) / float(period) + 1e-9)) - offset
+    k_last = int(math.floor(float(s) / float(period) + 1e-9)) + origin
     pts[i, max(k_last + 1, k0 + 1) : k1 + 1] = np.nan
 
 

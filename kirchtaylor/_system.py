@@ -123,19 +123,20 @@ class Spec:
     strobe_event: bool = False  # non-terminal event at s = 2 pi k / par[3]
 
 
+def _n_profile_values(structure: tuple[Any, ...]) -> int:
+    if structure[0] in ("none", "cosine"):
+        return 0 if structure[0] == "none" else 2
+    return 1 + 2 * structure[1]
+
+
 def _profile_expressions(structure: tuple[Any, ...], s: Any) -> tuple[Any, Any]:
     if structure[0] == "none":
         return hy.expression(1.0), hy.expression(0.0)
     from ._profiles import CosineModulus, FourierModulus
 
-    if structure[0] == "cosine":
-        proto: Any = CosineModulus(alpha=0.0, omega=1.0)
-        n_vals = 2
-    else:
-        n = structure[1]
-        proto = FourierModulus(omega=1.0, cos_coeffs=(0.0,) * n)
-        n_vals = 1 + 2 * n
-    pars = [hy.par[_N_FIXED_PARS + i] for i in range(n_vals)]
+    proto: Any = (CosineModulus(alpha=0.0, omega=1.0) if structure[0] == "cosine"
+                  else FourierModulus(omega=1.0, cos_coeffs=(0.0,) * structure[1]))
+    pars = [hy.par[_N_FIXED_PARS + i] for i in range(_n_profile_values(structure))]
     return proto.expressions(pars, s)
 
 
@@ -165,6 +166,8 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Kind) -> list[tuple[Any, An
         theta' = p / E,  p' = F s_ - (a - b c)(b - a c)/(E s_^3),  psi' = (a - b c)/(E s_^2)
         x' = (s_ cos psi, s_ sin psi, c),  W' = dH/ds = -(E'/E^2)(p^2/2 + (a - b c)^2/(2 s_^2))
 
+    (the "shape" kind integrates psi and x scaled by a runtime parameter, see below).
+
     For ``a = b`` (pole = +1) the 0/0 at theta = 0 is removed exactly:
     ``(a - b c)/s_^2 = a/(1 + c)`` and ``(a - b c)(b - a c)/s_^3 = a^2 s_/(1 + c)^2``; for
     ``a = -b`` (pole = -1) likewise with ``1 - c`` and the opposite sign.
@@ -177,12 +180,18 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Kind) -> list[tuple[Any, An
     inv_e = 1.0 / e
     sys = [(th, p * inv_e), (p, force * s_ - wall * inv_e)]
     if kind == "shape":
-        psi, x, y, z, w = hy.make_vars("psi", "x", "y", "z", "W")
+        # NOTE: heyoka's error control is relative to the largest state component, and psi,
+        # x, y, z grow like s: unscaled, they would loosen the tolerance on theta and P_theta
+        # by the length of the rod. They are integrated as c psi, c x, c y, c z with the
+        # runtime parameter c = 1/length (the last parameter), which keeps them O(1).
+        scale = hy.par[_N_FIXED_PARS + _n_profile_values(structure)]
+        psi_c, x, y, z, w = hy.make_vars("psi_c", "x_c", "y_c", "z_c", "W")
+        psi = psi_c / scale
         sys += [
-            (psi, psi_rate_e * inv_e),
-            (x, s_ * hy.cos(psi)),
-            (y, s_ * hy.sin(psi)),
-            (z, c),
+            (psi_c, scale * psi_rate_e * inv_e),
+            (x, scale * s_ * hy.cos(psi)),
+            (y, scale * s_ * hy.sin(psi)),
+            (z, scale * c),
             (w, -de * inv_e**2 * (p**2 / 2 + bend)),
         ]
     return sys

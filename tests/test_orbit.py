@@ -148,3 +148,12 @@ def test_orbit_in_arbitrary_precision_matches_real128(paper_rod: kt.Rod) -> None
     r = kt.orbit(paper_rod, (2.0, 0.0), s_end, 4, fp_type=hy.real, prec=160)
     diff = max(abs(float(x) - float(y)) for x, y in zip(q.theta, r.theta, strict=True))
     assert diff <= 1e-31
+
+
+def test_orbit_shape_does_not_loosen_the_tolerance_on_theta() -> None:
+    """Regression: x, y, z and psi grow like s; unscaled in the state they loosened heyoka's
+    error control on theta by the rod's length (1.2e-13 -> 2e-14 over 100 periods)."""
+    params = kt.RodParameters()
+    ell = kt.homogeneous.elliptic_orbit(params, 2.2, 0.0)
+    o = kt.orbit(kt.Rod(params), (2.2, 0.0), 100 * ell.period, 501)
+    assert np.max(np.abs(o.theta - ell.theta_at(o.s))) <= 6e-14

@@ -150,3 +150,13 @@ def test_map_jacobian_is_symplectic_and_matches_finite_differences(rod: kt.Rod) 
     # central differences: O(h^2) truncation plus eps/h round-off
     np.testing.assert_allclose(jac, fd, atol=1e-8)
     np.testing.assert_allclose(x1, kt.strobe(rod, [x0], 1).points[0, -1], atol=1e-14)
+
+
+def test_long_runs_restart_at_s_zero_and_keep_double_accuracy(rod: kt.Rod) -> None:
+    """Regression: integrating 2000 periods in one piece loses eps * omega * s in the phase
+    of E (1.6e-12 here); chunks restarted at s = 0 keep the error at round-off."""
+    x0 = [[2.06, 0.0], [2.10, 0.0]]
+    ref = kt.strobe(rod, x0, 2000, fp_type=np.longdouble)
+    dbl = kt.strobe(rod, x0, 2000)
+    assert np.max(np.abs(dbl.points - ref.points.astype(float))) <= 3e-13
+
