@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import heyoka as hy
@@ -244,6 +244,9 @@ def strobe(
             job = _Chunk(spec, fp, alive, pts, k0, k1, origin, (first_period + origin) * t_per,
                          period_fp, pars, method, budget, run)
             chunk_fn(job, pool)
+            if job.redo:
+                _chunk_scalar(replace(job, spec=replace(spec, batch=1),
+                                      alive=np.array(sorted(job.redo)), redo=[]), pool)
             _check_points(rod, pts, alive, k0, k1, first_period, t_per, run)
             bar.update(alive.size * (k1 - k0))
             k0 = k1
@@ -275,6 +278,7 @@ class _Chunk:
     method: str
     budget: np.ndarray
     run: _Run
+    redo: list[int] = field(default_factory=list)  # batch lanes to integrate alone
 
 
 class _Run:
@@ -381,8 +385,17 @@ def _chunk_batch(job: _Chunk, pool: ThreadPoolExecutor | None) -> None:
             out = res[0][-1]
             pts[g, k0 + 1 : k1 + 1] = np.transpose(out[1:, :2, : g.size], (2, 0, 1))
         final = np.asarray(ta.state[:2]).T
+        res_lanes = ta.propagate_res
+        done = (hy.taylor_outcome.time_limit, hy.taylor_outcome.success)
+        sibling_failed = any(r[0] not in done for r in res_lanes[: g.size])
         for lane, i in enumerate(g):
-            outcome, min_h, max_h, nsteps = ta.propagate_res[lane][:4]
+            outcome, min_h, max_h, nsteps = res_lanes[lane][:4]
+            if sibling_failed and outcome in done:
+                # a sibling lane failed and heyoka stopped the whole batch (propagate_until
+                # reports "success", propagate_grid "time_limit" with no output): this
+                # orbit is redone on its own
+                job.redo.append(i)
+                continue
             if outcome == hy.taylor_outcome.time_limit:
                 pts[i, k1] = final[lane]
             else:

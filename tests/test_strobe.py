@@ -160,3 +160,17 @@ def test_long_runs_restart_at_s_zero_and_keep_double_accuracy(rod: kt.Rod) -> No
     dbl = kt.strobe(rod, x0, 2000)
     assert np.max(np.abs(dbl.points - ref.points.astype(float))) <= 3e-13
 
+
+
+@pytest.mark.parametrize("method", ["event", "grid"])
+def test_a_failing_orbit_does_not_stop_its_batch_siblings(rod: kt.Rod, method: str) -> None:
+    """Regression: heyoka stops a whole SIMD batch when one lane fails; the others came
+    back as 'stopped'. They are now redone alone and match a scalar run."""
+    x0 = np.c_[np.linspace(1.9, 2.2, 8), np.zeros(8)]
+    x0[1, 0] = 1e-120  # deep in the potential wall: non-finite at once
+    batched = kt.strobe(rod, x0, 20, batch=True, method=method)
+    alone = kt.strobe(rod, x0, 20, batch=False, method=method)
+    assert list(batched.status) == list(alone.status)
+    assert batched.status[1] == "non-finite" and (batched.status != "ok").sum() == 1
+    good = batched.status == "ok"
+    assert np.max(np.abs(batched.points[good] - alone.points[good])) <= 1e-12
