@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import __version__, _cmd_core, _cmd_periodic
+from . import __version__, _cmd_chaos, _cmd_core, _cmd_periodic
 
-_GROUPS = [_cmd_core, _cmd_periodic]
+_GROUPS = [_cmd_core, _cmd_periodic, _cmd_chaos]
 
 
 def build_parser() -> argparse.ArgumentParser:

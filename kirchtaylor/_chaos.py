@@ -1,0 +1,1057 @@
+"""Chaos indicators of the strobe map: the largest Lyapunov exponent, the fast Lyapunov
+indicator (FLI) and MEGNO, for many orbits at once, and maps of them over a
+(theta, P_theta) grid.
+
+All three come from one integration of the tangent system ``(theta, P_theta, dtheta,
+dP_theta)``: the map system plus its linearisation ``v' = J(s) v``, compiled once per
+(profile structure, regular pole, floating-point type, tolerance, batch size) with every
+number a runtime parameter, like the integrators of `_system`. The tangent vector is sampled
+at every strobe time ``s = k T`` and renormalised every ``renorm`` periods.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import threading
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor, ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
+from typing import Any, ClassVar, Literal
+
+import heyoka as hy
+import numpy as np
+
+from ._rod import Rod
+from ._system import FloatType, pack_pars, provenance, resolve_fp, rhs
+from ._validate import check_count, check_initial, check_tol, failure_text, outcome_status
+
+__all__ = [
+    "ChaosIndicators",
+    "IndicatorMap",
+    "chaotic_fraction",
+    "default_threshold",
+    "fli",
+    "indicator_map",
+    "indicators",
+    "lyapunov",
+    "plot_indicator_map",
+]
+
+Indicator = Literal["fli", "megno", "lyapunov"]
+INDICATORS = ("fli", "megno", "lyapunov")
+
+#: Default periods between renormalisations of the tangent vector.
+DEFAULT_RENORM = 10
+
+
+# --------------------------------------------------------------------------------------
+# the compiled tangent system
+
+
+@dataclass(frozen=True)
+class TangentSpec:
+    """What fixes a compiled tangent integrator."""
+
+    structure: tuple[Any, ...]
+    pole: int
+    fp: FloatType
+    tol: float | None
+    batch: int = 1
+
+
+def tangent_rhs(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any]]:
+    """The map system of `_system.rhs` plus its tangent equations.
+
+    ``(dtheta, dP)' = J(s) (dtheta, dP)`` with ``J = d(theta', P')/d(theta, P)`` obtained
+    by symbolic differentiation (``heyoka.diff``) of the map right-hand side, so the pole
+    regularisation of `_system` carries over to the tangent system.
+    """
+    plain = rhs(structure, pole, "map")
+    (th, f1), (p, f2) = plain
+    u, w = hy.make_vars("dtheta", "dp_theta")
+    return plain + [
+        (u, hy.diff(f1, th) * u + hy.diff(f1, p) * w),
+        (w, hy.diff(f2, th) * u + hy.diff(f2, p) * w),
+    ]
+
+
+_CACHE: dict[TangentSpec, Any] = {}
+_LOCK = threading.Lock()
+_LOCAL = threading.local()
+
+
+def _build(spec: TangentSpec) -> Any:
+    sys = tangent_rhs(spec.structure, spec.pole)
+    used = hy.get_params([r for _, r in sys])
+    n_pars = 1 + max(int(str(q)[1:]) for q in used)
+    fp = spec.fp
+    kw: dict[str, Any] = {}
+    if spec.tol is not None:
+        kw["tol"] = fp.scalar(spec.tol) if spec.batch == 1 else spec.tol
+    if spec.batch > 1:
+        state = np.zeros((4, spec.batch))
+        state[0] = 1.0
+        return hy.taylor_adaptive_batch(sys, state, pars=np.ones((n_pars, spec.batch)), **kw)
+    if fp.name == "real":
+        kw["prec"] = fp.prec
+    return hy.taylor_adaptive(sys, fp.array([1.0, 0.0, 0.0, 0.0]),
+                              pars=fp.array([1.0] * n_pars), fp_type=fp.hy_type, **kw)
+
+
+def tangent_integrator(spec: TangentSpec) -> Any:
+    """This thread's tangent integrator for ``spec`` (compiled once per process, then one
+    deep copy per thread, as `_system.integrator` does). Callers set time, state and
+    parameters before every use."""
+    with _LOCK:
+        proto = _CACHE.get(spec)
+        if proto is None:
+            proto = _CACHE[spec] = _build(spec)
+    mine = _LOCAL.__dict__.setdefault("integrators", {})
+    ta = mine.get(spec)
+    if ta is None:
+        ta = mine[spec] = copy.deepcopy(proto)
+    return ta
+
+
+# --------------------------------------------------------------------------------------
+# results
+
+
+@dataclass(frozen=True)
+class ChaosIndicators:
+    """Chaos indicators of ``n`` orbits of the strobe map after ``n_periods`` periods.
+
+    Attributes
+    ----------
+    lyapunov : ndarray, shape (n,)
+        Finite-arc-length largest Lyapunov exponent, per unit arc length:
+        ``log(|v(N T)| / |v(0)|) / (N T)``.
+    fli : ndarray, shape (n,)
+        Fast Lyapunov indicator ``max_{1 <= k <= N} log |v(k T)|`` (``|v(0)| = 1``).
+    megno : ndarray, shape (n,)
+        Mean exponential growth of nearby orbits of the strobe map, ``<Y>_N``.
+    s_history : ndarray, shape (m,)
+        Arc lengths ``k T`` at which the histories were recorded (the last is ``N T``).
+    log_norm : ndarray, shape (n, m)
+        ``log |v(k T)|`` at those arc lengths; ``log_norm / s_history`` is the convergence
+        history of the exponent (see `history`).
+    fli_history, megno_history : ndarray, shape (n, m)
+        The FLI and ``<Y>_k`` at the recorded arc lengths.
+    final : ndarray, shape (n, 2)
+        ``(theta, P_theta)`` at ``s = N T`` in the integration's type.
+    period : float
+        Strobe period T.
+    n_periods : int
+        N.
+    status : ndarray of str, shape (n,)
+        "ok", "non-finite", "pole" or "max-steps". Indicators of an orbit that failed are
+        NaN, its histories NaN from the failure on, and ``messages`` says what happened.
+    messages : tuple of str
+    steps, min_step, max_step : ndarray, shape (n,)
+        Taylor steps and extreme step sizes.
+    provenance : dict
+        Rod, profile, tolerance, precision, versions, and this run's settings.
+    """
+
+    lyapunov: np.ndarray
+    fli: np.ndarray
+    megno: np.ndarray
+    s_history: np.ndarray
+    log_norm: np.ndarray
+    fli_history: np.ndarray
+    megno_history: np.ndarray
+    final: np.ndarray
+    period: float
+    n_periods: int
+    status: np.ndarray
+    messages: tuple[str, ...]
+    steps: np.ndarray
+    min_step: np.ndarray
+    max_step: np.ndarray
+    provenance: dict[str, Any] = field(repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return bool(np.all(self.status == "ok"))
+
+    @property
+    def exponent(self) -> np.ndarray:
+        """The finite-arc-length exponent per orbit (same as `lyapunov`)."""
+        return self.lyapunov
+
+    @property
+    def history(self) -> np.ndarray:
+        """Convergence history of the exponent, shape (n, m): ``log_norm / s_history``."""
+        return self.log_norm / self.s_history
+
+    @property
+    def periods_history(self) -> np.ndarray:
+        """The recorded period counts k, shape (m,)."""
+        return np.rint(self.s_history / self.period).astype(np.int64)
+
+    @property
+    def message(self) -> str:
+        bad = [m for m in self.messages if m]
+        return "all orbits completed" if not bad else "; ".join(bad)
+
+
+# --------------------------------------------------------------------------------------
+# the run state and its advance by blocks of periods
+
+
+@dataclass
+class TangentRun:
+    """The complete state of an indicator run at a renormalisation point ``s = k T``.
+
+    Everything a later block depends on is here, so a run continued from a stored copy of
+    this state (see `_store`) is bit-identical to one that never stopped.
+    """
+
+    x: np.ndarray  # (n, 4) theta, P_theta, unit tangent vector, in the integration's type
+    log_norm: np.ndarray  # (n,) log |v| accumulated over the renormalisations
+    fli: np.ndarray  # (n,) running max of log |v(j T)|, j = 1..k
+    megno_sum: np.ndarray  # (n,) sum_j j (L_j - L_{j-1})
+    megno_mean_sum: np.ndarray  # (n,) sum_j Y_j, Y_j = 2 megno_sum_j / j
+    status: np.ndarray  # (n,) object
+    messages: list[str]
+    steps: np.ndarray  # (n,) int64
+    min_step: np.ndarray
+    max_step: np.ndarray
+    ids: np.ndarray  # (n,) orbit numbers in the whole run (for messages)
+    k: int = 0
+
+    _ARRAYS: ClassVar[tuple[str, ...]] = (
+        "x", "log_norm", "fli", "megno_sum", "megno_mean_sum", "status", "steps",
+        "min_step", "max_step", "ids")
+
+    @classmethod
+    def start(cls, x0: np.ndarray, v0: np.ndarray) -> TangentRun:
+        n = x0.shape[0]
+        x = np.empty((n, 4), dtype=x0.dtype)
+        x[:, :2] = x0
+        x[:, 2:] = v0
+        z = np.zeros(n)
+        return cls(x, z.copy(), np.full(n, -np.inf), z.copy(), z.copy(),
+                   np.array(["ok"] * n, dtype=object), [""] * n, np.zeros(n, np.int64),
+                   np.full(n, np.inf), np.zeros(n), np.arange(n))
+
+    def take(self, idx: np.ndarray) -> TangentRun:
+        """The sub-run of orbits ``idx`` (copies), e.g. to ship to a worker."""
+        arrays = {name: getattr(self, name)[idx].copy() for name in self._ARRAYS}
+        return TangentRun(**arrays, messages=[self.messages[i] for i in idx], k=self.k)
+
+    def put(self, idx: np.ndarray, sub: TangentRun) -> None:
+        """Write back a sub-run advanced elsewhere."""
+        for name in self._ARRAYS:
+            getattr(self, name)[idx] = getattr(sub, name)
+        for j, i in enumerate(idx):
+            self.messages[i] = sub.messages[j]
+        self.k = sub.k
+
+    def fail(self, i: int | np.integer, status: str, s: float, detail: str = "") -> None:
+        self.status[i] = status
+        self.messages[int(i)] = f"orbit {self.ids[i]}: {failure_text(status, s, detail)}"
+        for a in (self.log_norm, self.fli, self.megno_sum, self.megno_mean_sum):
+            a[i] = np.nan
+
+
+@dataclass(frozen=True)
+class Engine:
+    """Everything fixed for a run: the compiled spec, parameters, period, options."""
+
+    rod: Rod
+    spec: TangentSpec
+    pars: tuple[float, ...]
+    period: float  # T as a float (diagnostics)
+    period_fp: Any  # T in the integration's type
+    renorm: int
+    max_steps: int | None
+    threads: int | None
+    # NOTE: with the profile's own period, E(s + k T) = E(s) lets every block start at
+    # s = 0, so the phase omega s does not lose eps * omega * s over long runs (see strobe)
+    local_time: bool = False
+
+    @property
+    def fp(self) -> FloatType:
+        return self.spec.fp
+
+    def origin(self, k0: int) -> int:
+        """The period whose arc length a block starting at ``k0`` integrates as s = 0."""
+        return k0 if self.local_time else 0
+
+
+def make_engine(rod: Rod, *, tol: float | None = None, fp_type: Any = float,
+                prec: int | None = None, period: float | None = None,
+                renorm: int = DEFAULT_RENORM, batch: bool | None = None, n: int = 1,
+                max_steps: int | None = None, threads: int | None = None) -> Engine:
+    """Validate the options shared by every indicator verb and compile (or fetch) the
+    integrator."""
+    if not isinstance(rod, Rod):
+        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+    fp = resolve_fp(fp_type, prec)
+    tol_ = check_tol(tol)
+    renorm = check_count("renorm", renorm, 1)
+    if max_steps is not None:
+        max_steps = check_count("max_steps", max_steps, 1)
+    if threads is not None:
+        threads = check_count("threads", threads, 1)
+    if period is None:
+        if rod.modulus is None:
+            raise ValueError("a homogeneous rod has no period of its own; pass period=")
+        t_per = rod.modulus.period
+        period_fp = fp.period(rod.modulus.omega)
+    else:
+        t_per = float(period)
+        if not (math.isfinite(t_per) and t_per > 0):
+            raise ValueError(f"period must be positive and finite, but it is {period!r}"
+                             " instead")
+        period_fp = fp.scalar(t_per)
+    lanes = hy.recommended_simd_size()
+    if batch is None:
+        batch = fp.name == "double" and n >= lanes and lanes > 1
+    if batch and fp.name != "double":
+        raise ValueError(f"batch=True needs fp_type=float, not {fp.name}")
+    b = lanes if batch else 1
+    structure = ("none",) if rod.modulus is None else rod.modulus.structure
+    spec = TangentSpec(structure, rod.params.pole, fp, tol_, b)
+    n_pars = np.shape(tangent_integrator(spec).pars)[0]
+    pars = tuple(pack_pars(rod, 2 * math.pi / t_per, n_pars))
+    if b > 1:
+        period_fp = float(period_fp)
+    return Engine(rod, spec, pars, t_per, period_fp, renorm, max_steps, threads,
+                  local_time=period is None)
+
+
+def advance(engine: Engine, run: TangentRun, k_end: int,
+            record: Callable[[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
+            | None = None, *, pool: ThreadPoolExecutor | None = None,
+            on_block: Callable[[int], None] | None = None) -> None:
+    """Advance ``run`` in place from ``s = run.k T`` to ``s = k_end T``, block by block.
+
+    Blocks end at the multiples of ``engine.renorm`` (counted from s = 0) and at
+    ``k_end``; every block restarts the integrators from the stored state, so the result
+    depends on ``renorm`` but not on how a run is cut into calls. ``record(k, L, fli,
+    megno, alive)`` is called with the values at each period ``k`` of each block, as
+    arrays of shape (n,) (NaN for dead orbits); ``on_block(orbit_periods)`` after each
+    block (for progress bars).
+    """
+    while run.k < k_end:
+        k0 = run.k
+        k1 = min(k_end, (k0 // engine.renorm + 1) * engine.renorm)
+        n_alive = int(np.count_nonzero(run.status == "ok"))
+        _block(engine, run, k1, record, pool)
+        if on_block is not None:
+            on_block(n_alive * (k1 - k0))
+
+
+def _block(engine: Engine, run: TangentRun, k1: int,
+           record: Callable[..., None] | None, pool: ThreadPoolExecutor | None) -> None:
+    k0, m = run.k, k1 - run.k
+    alive = np.flatnonzero(run.status == "ok")
+    n = run.x.shape[0]
+    # log |v| at the grid points of this block, relative to the stored unit vector
+    lv = np.full((n, m + 1), np.nan)
+    ends = np.full((n, 4), np.nan, dtype=run.x.dtype) if alive.size else run.x
+    if alive.size:
+        if engine.spec.batch > 1:
+            _block_batch(engine, run, alive, k0, k1, lv, ends, pool)
+        else:
+            _block_scalar(engine, run, alive, k0, k1, lv, ends, pool)
+    # theta must stay in (0, pi) off a regular pole; anything non-finite is a failure
+    for i in alive:
+        if run.status[i] != "ok":
+            continue
+        bad = ~np.isfinite(lv[i])
+        th = float(ends[i, 0])
+        if bad.any() or not np.isfinite(th):
+            j = int(np.argmax(bad)) if bad.any() else m
+            run.fail(i, "non-finite", (k0 + j) * engine.period)
+        elif engine.rod.params.pole == 0 and not 0 < th < math.pi:
+            run.fail(i, "pole", k1 * engine.period, f" (theta = {th:.6g})")
+    alive = np.flatnonzero(run.status == "ok")
+    dead = np.flatnonzero(run.status != "ok")
+    lv[dead] = np.nan
+    lvals = run.log_norm[:, None] + lv  # L_k for k = k0 .. k1
+    dl = np.diff(lvals, axis=1)  # L_k - L_{k-1}, k = k0+1 .. k1
+    ks = np.arange(k0 + 1, k1 + 1, dtype=float)
+    msum = run.megno_sum[:, None] + np.cumsum(ks * dl, axis=1)
+    ys = 2.0 * msum / ks
+    mmean = run.megno_mean_sum[:, None] + np.cumsum(ys, axis=1)
+    fmax = np.maximum.accumulate(np.maximum(run.fli[:, None], lvals[:, 1:]), axis=1)
+    if record is not None:
+        for j in range(m):
+            record(k0 + 1 + j, lvals[:, j + 1], fmax[:, j], mmean[:, j] / ks[j], alive)
+    # renormalise: v -> v / |v|, the factor goes into log_norm
+    if alive.size:
+        v = ends[alive, 2:]
+        norms = np.hypot(v[:, 0].astype(float), v[:, 1].astype(float))
+        scale = engine.fp.array(1.0 / norms)
+        run.x[alive, :2] = ends[alive, :2]
+        run.x[alive, 2] = v[:, 0] * scale
+        run.x[alive, 3] = v[:, 1] * scale
+        run.log_norm[alive] = run.log_norm[alive] + np.log(norms)
+    run.fli[:] = fmax[:, -1]
+    run.megno_sum[:] = msum[:, -1]
+    run.megno_mean_sum[:] = mmean[:, -1]
+    run.fli[dead] = run.megno_sum[dead] = run.megno_mean_sum[dead] = np.nan
+    run.log_norm[dead] = np.nan
+    run.k = k1
+
+
+def _record_steps(run: TangentRun, i: int, res: Sequence[Any], s: float) -> bool:
+    outcome, min_h, max_h, nsteps = res[:4]
+    run.steps[i] += int(nsteps)
+    if nsteps:
+        run.min_step[i] = min(run.min_step[i], abs(float(min_h)))
+        run.max_step[i] = max(run.max_step[i], abs(float(max_h)))
+    st = outcome_status(outcome)
+    if st != "ok":
+        run.fail(i, st, s)
+        return False
+    return True
+
+
+def _block_scalar(engine: Engine, run: TangentRun, alive: np.ndarray, k0: int, k1: int,
+                  lv: np.ndarray, ends: np.ndarray, pool: ThreadPoolExecutor | None) -> None:
+    fp, t = engine.fp, engine.period_fp
+    org = engine.origin(k0)
+    grid = np.array([(k - org) * t for k in range(k0, k1 + 1)], dtype=run.x.dtype)
+    pars = fp.array(engine.pars)
+    budget = engine.max_steps
+
+    def work(j: int) -> None:
+        i = alive[j]
+        ta = tangent_integrator(engine.spec)
+        ta.time = grid[0]
+        ta.state[:] = run.x[i]
+        ta.pars[:] = pars
+        left = None if budget is None else budget - int(run.steps[i])
+        kw = {} if left is None else {"max_steps": max(left, 1)}
+        res = ta.propagate_grid(grid, **kw)
+        if _record_steps(run, i, res, float(ta.time) + org * float(t)):
+            out = res[-1]
+            lv[i] = np.log(np.hypot(out[:, 2].astype(float), out[:, 3].astype(float)))
+            ends[i] = out[-1]
+
+    _map(work, alive.size, engine.threads, pool)
+
+
+def _block_batch(engine: Engine, run: TangentRun, alive: np.ndarray, k0: int, k1: int,
+                 lv: np.ndarray, ends: np.ndarray, pool: ThreadPoolExecutor | None) -> None:
+    b = engine.spec.batch
+    groups = [alive[j : j + b] for j in range(0, alive.size, b)]
+    t = float(engine.period_fp)
+    org = engine.origin(k0)
+    grid = np.repeat((np.arange(k0, k1 + 1) - org) * t, b).reshape(-1, b)
+    par_arr = np.repeat(np.asarray(engine.pars, dtype=float)[:, None], b, axis=1)
+    budget = engine.max_steps
+    redo: list[int] = []
+    done = (hy.taylor_outcome.time_limit, hy.taylor_outcome.success)
+
+    def work(j: int) -> None:
+        g = groups[j]
+        idx = np.concatenate([g, np.repeat(g[-1:], b - g.size)])  # pad with a repeat
+        ta = tangent_integrator(engine.spec)
+        ta.set_time(grid[0].copy())
+        ta.state[:] = run.x[idx].T
+        ta.pars[:] = par_arr
+        kw = {} if budget is None else {
+            "max_steps": max(budget - int(run.steps[g].max()), 1)}
+        out = ta.propagate_grid(grid, **kw)[-1]  # (m + 1, 4, b)
+        times = np.asarray(ta.time, dtype=float)
+        res_lanes = ta.propagate_res
+        sibling_failed = any(r[0] not in done for r in res_lanes[: g.size])
+        for lane, i in enumerate(g):
+            if sibling_failed and res_lanes[lane][0] in done:
+                # heyoka stopped the whole batch for another lane: redo this orbit alone
+                redo.append(int(i))
+            elif _record_steps(run, i, res_lanes[lane], float(times[lane]) + org * t):
+                lv[i] = np.log(np.hypot(out[:, 2, lane], out[:, 3, lane]))
+                ends[i] = out[-1, :, lane]
+
+    _map(work, len(groups), engine.threads, pool)
+    if redo:
+        scalar = replace(engine, spec=replace(engine.spec, batch=1))
+        _block_scalar(scalar, run, np.array(sorted(redo)), k0, k1, lv, ends, pool)
+
+
+def _map(work: Callable[[int], None], n_items: int, threads: int | None,
+         pool: ThreadPoolExecutor | None) -> None:
+    """Run ``work(j)`` for every item, in ``pool`` when there is one.
+
+    # NOTE: like `_strobe._ensemble`: heyoka releases the GIL while stepping, each worker
+    # thread keeps its own integrator copy, items write disjoint rows, and the outcome does
+    # not depend on the number of threads.
+    """
+    if pool is None or n_items == 1 or threads == 1:
+        for j in range(n_items):
+            work(j)
+    else:
+        list(pool.map(work, range(n_items)))
+
+
+def make_pool(engine: Engine, n: int) -> ThreadPoolExecutor | None:
+    """A thread pool for ``n`` orbits, or None when one thread will do."""
+    items = -(-n // engine.spec.batch)
+    workers = engine.threads if engine.threads is not None else (os.cpu_count() or 1)
+    if workers == 1 or items == 1:
+        return None
+    return ThreadPoolExecutor(max_workers=min(workers, items))
+
+
+# --------------------------------------------------------------------------------------
+# the verbs
+
+
+def check_v0(v0: Any, n: int, fp: FloatType) -> np.ndarray:
+    """The initial tangent vectors as an (n, 2) array of unit vectors in ``fp``."""
+    if v0 is None:
+        arr = np.full((n, 2), 1.0 / math.sqrt(2.0))
+    else:
+        try:
+            arr = np.array(v0, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"v0 must be real numbers, but it is {v0!r} instead") from None
+        if arr.shape == (2,):
+            arr = np.broadcast_to(arr, (n, 2)).copy()
+        if arr.shape != (n, 2):
+            raise ValueError(f"v0 must have shape (2,) or ({n}, 2), but its shape is"
+                             f" {np.shape(v0)} instead")
+        norms = np.hypot(arr[:, 0], arr[:, 1])
+        if not (np.isfinite(norms).all() and (norms > 0).all()):
+            raise ValueError(f"v0 must be finite and non-zero, but it is {v0!r} instead")
+        # normalise only rows that are not unit already, so that a stored v0 passes
+        # through unchanged (a resume compares it bit for bit)
+        off = np.abs(norms - 1.0) > 4 * np.finfo(float).eps
+        arr[off] = arr[off] / norms[off, None]
+    return fp.array(arr).reshape(n, 2)
+
+
+def default_every(n_periods: int) -> int:
+    """History spacing: every period up to 1000 periods, then ~1000 records in all."""
+    return max(1, -(-n_periods // 1000))
+
+
+def record_periods(n_periods: int, every: int) -> np.ndarray:
+    """The periods k at which histories are recorded: multiples of ``every`` and N."""
+    ks = np.arange(every, n_periods + 1, every, dtype=np.int64)
+    if ks.size == 0 or ks[-1] != n_periods:
+        ks = np.append(ks, n_periods)
+    return ks
+
+
+class Recorder:
+    """Collects the histories at the recorded periods while a run advances."""
+
+    def __init__(self, n: int, ks: np.ndarray) -> None:
+        self.ks = ks
+        self.where = {int(k): j for j, k in enumerate(ks)}
+        m = ks.size
+        self.log_norm = np.full((n, m), np.nan)
+        self.fli = np.full((n, m), np.nan)
+        self.megno = np.full((n, m), np.nan)
+
+    def __call__(self, k: int, lvals: np.ndarray, fmax: np.ndarray, megno: np.ndarray,
+                 alive: np.ndarray) -> None:
+        j = self.where.get(k)
+        if j is not None:
+            self.log_norm[:, j] = lvals
+            self.fli[:, j] = fmax
+            self.megno[:, j] = megno
+
+
+def indicators(
+    rod: Rod,
+    initial: Any,
+    n_periods: int,
+    *,
+    v0: Any = None,
+    renorm: int = DEFAULT_RENORM,
+    every: int | None = None,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    period: float | None = None,
+    batch: bool | None = None,
+    threads: int | None = None,
+    chunk: int | None = None,
+    max_steps: int | None = None,
+    executor: Executor | None = None,
+    block: int | None = None,
+    progress: bool = False,
+) -> ChaosIndicators:
+    """Lyapunov exponent, FLI and MEGNO of many orbits of the strobe map, in one
+    integration of the tangent system.
+
+    Parameters
+    ----------
+    rod : Rod
+        The rod; its profile's period T is the strobe period unless ``period`` is given.
+    initial : array_like, shape (n, 2)
+        ``(theta, P_theta)`` at ``s = 0`` of each orbit.
+    n_periods : int
+        N, the number of periods (>= 1); the run covers ``0 <= s <= N T``.
+    v0 : array_like, shape (2,) or (n, 2), optional
+        Initial tangent vector in the ``(theta, P_theta)`` plane, normalised to 1. Default
+        ``(1, 1)/sqrt(2)`` (the FLI depends on it; the exponent does not).
+    renorm : int
+        Periods between renormalisations of the tangent vector (default 10). Each
+        renormalisation restarts the integrators, so results depend on it at the level of
+        rounding; it must keep ``|v|`` far from overflow (growth ``exp(lambda renorm T)``).
+    every : int, optional
+        Record the histories every ``every`` periods (and at N). Default: every period up
+        to N = 1000, ~1000 records beyond.
+    tol, fp_type, prec, period, batch, threads, progress
+        As for `strobe`.
+    max_steps : int, optional
+        Budget of Taylor steps per orbit (an orbit over budget ends with "max-steps"). In
+        SIMD batch mode the lanes of a batch step together, so the budget is checked per
+        batch against its busiest orbit.
+    chunk : int, optional
+        Periods per call of the block driver, rounded up to a multiple of ``renorm`` (it
+        does not change the result).
+    executor : concurrent.futures.Executor, optional
+        Spread blocks of orbits over it (a process pool, a ``dask.distributed`` client's
+        executor, ...); default: this process, with ``threads`` heyoka threads.
+    block : int, optional
+        Orbits per task given to ``executor`` (default: about 4 tasks per ``threads``).
+
+    Returns
+    -------
+    ChaosIndicators
+        The same numbers, bit for bit, whatever ``threads``, ``chunk``, ``executor`` and
+        ``block``.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``initial``, ``v0``, ``n_periods``, ``renorm``, ``every``, ``chunk``,
+        ``block``, ``tol``, ``fp_type``/``prec``, a homogeneous rod without ``period``, or
+        ``batch=True`` with a type other than double.
+
+    Notes
+    -----
+    With ``x = (theta, P_theta)`` and ``x' = f(x, s)`` (paper eq. 1 with
+    ``E(s) = 1 + alpha cos(omega s)``), the tangent vector obeys ``v' = (df/dx) v``,
+    ``v(0) = v0``. Writing ``L_k = log |v(k T)|`` (accumulated over renormalisations):
+
+    * the finite-arc-length exponent is ``lambda_N = L_N / (N T)``; for a regular orbit
+      ``|v|`` grows at most linearly and ``lambda_N ~ log(N) / (N T) -> 0``, in a chaotic
+      zone ``lambda_N`` tends to a positive limit;
+    * the FLI is ``max_{1 <= k <= N} L_k`` [1]_: ``~ log N`` on a torus, ``~ lambda N T``
+      in chaos, bounded at an elliptic fixed point;
+    * MEGNO for maps [2]_: ``Y_N = (2/N) sum_k k (L_k - L_{k-1})``, ``<Y>_N = (1/N)
+      sum_k Y_k``, which tends to 0 at an elliptic fixed point, 2 on a torus and grows
+      like ``lambda T N / 2`` in chaos. It costs nothing beyond the FLI.
+
+    The batch (SIMD) and scalar integrators round differently, and a chaotic orbit
+    amplifies the difference: compare runs made with the same ``batch``.
+
+    The integration runs in ``fp_type``; the log norms and the running sums are kept in
+    double, which is ample for indicators (their relative rounding is ~1e-16 per period).
+
+    References
+    ----------
+    .. [1] C. Froeschle, E. Lega, R. Gonczi, "Fast Lyapunov indicators. Application to
+       asteroidal motion", Celest. Mech. Dyn. Astron. 67, 41 (1997).
+    .. [2] P. M. Cincotta, C. M. Giordano, C. Simo, "Phase space structure of
+       multi-dimensional systems by means of the mean exponential growth factor of nearby
+       orbits", Physica D 182, 151 (2003).
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=0.6)
+    >>> ci = indicators(rod, [[2.08, 0.0]], 50)
+    >>> ci.lyapunov.shape, ci.ok
+    ((1,), True)
+    """
+    n_periods = check_count("n_periods", n_periods, 1)
+    fp = resolve_fp(fp_type, prec)
+    x0 = check_initial(initial, fp)
+    n = x0.shape[0]
+    every = default_every(n_periods) if every is None else check_count("every", every, 1)
+    if executor is not None and threads is None:
+        threads = 1  # the executor supplies the parallelism
+    eng = make_engine(rod, tol=tol, fp_type=fp_type, prec=prec, period=period,
+                      renorm=renorm, batch=batch, n=n, max_steps=max_steps, threads=threads)
+    vv = check_v0(v0, n, fp)
+    if chunk is None:
+        chunk = n_periods if not progress else max(1, n_periods // 50)
+    # progress stops fall on renormalisation points only, so they never add a restart
+    chunk = -(-check_count("chunk", chunk, 1) // eng.renorm) * eng.renorm
+    run = TangentRun.start(x0, vv)
+    ks = record_periods(n_periods, every)
+    rec = Recorder(n, ks)
+    bar = progress_bar(progress, n * n_periods, "indicators")
+    try:
+        if executor is None:
+            pool = make_pool(eng, n)
+            try:
+                while run.k < n_periods:
+                    advance(eng, run, min(n_periods, run.k + chunk), rec, pool=pool,
+                            on_block=bar.update)
+            finally:
+                if pool is not None:
+                    pool.shutdown()
+        else:
+            blocks = split_blocks(n, block, eng)
+            futures = [executor.submit(run_block, eng, run.take(idx), n_periods, ks)
+                       for idx in blocks]
+            for idx, fut in zip(blocks, futures, strict=True):
+                sub, lg, fl, mg = fut.result()
+                run.put(idx, sub)
+                rec.log_norm[idx], rec.fli[idx], rec.megno[idx] = lg, fl, mg
+                bar.update(idx.size * n_periods)
+    finally:
+        bar.close()
+    return result_from(eng, run, rec.ks, rec.log_norm, rec.fli, rec.megno,
+                       settings={"renorm": eng.renorm, "every": every,
+                                 "v0": np.asarray(vv, float)[0].tolist()})
+
+
+def split_blocks(n: int, block: int | None, eng: Engine) -> list[np.ndarray]:
+    """Contiguous blocks of orbit indices for an executor, whole SIMD batches each."""
+    if block is None:
+        workers = os.cpu_count() or 1
+        block = max(1, -(-n // (4 * workers)))
+    block = check_count("block", block, 1)
+    b = eng.spec.batch
+    block = -(-block // b) * b
+    return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
+
+
+def run_block(engine: Engine, run: TangentRun, k_end: int, ks: np.ndarray
+              ) -> tuple[TangentRun, np.ndarray, np.ndarray, np.ndarray]:
+    """Advance a (sub-)run to ``k_end`` and return it with the histories recorded at the
+    periods ``ks`` it crossed. A top-level function of plain data: it runs on any
+    executor's worker, which compiles the integrator once."""
+    rec = Recorder(run.x.shape[0], ks)
+    pool = make_pool(engine, run.x.shape[0])
+    try:
+        advance(engine, run, k_end, rec, pool=pool)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    return run, rec.log_norm, rec.fli, rec.megno
+
+
+def result_from(eng: Engine, run: TangentRun, ks: np.ndarray, log_norm: np.ndarray,
+                fli_h: np.ndarray, megno_h: np.ndarray, *, settings: dict[str, Any]
+                ) -> ChaosIndicators:
+    """Package a finished run (also used by `_store` to rebuild a result from a file)."""
+    n_periods = run.k
+    t = eng.period
+    lyap = run.log_norm / (n_periods * t)
+    megno = run.megno_mean_sum / n_periods
+    tol = tangent_integrator(eng.spec).tol
+    prov = provenance(eng.rod, eng.fp, tol, period=t, n_periods=n_periods, batch=eng.spec.batch,
+                      **settings)
+    return ChaosIndicators(lyap, run.fli.copy(), megno, ks * t, log_norm, fli_h, megno_h,
+                           run.x[:, :2].copy(), t, n_periods, run.status.copy(),
+                           tuple(run.messages), run.steps.copy(), run.min_step.copy(),
+                           run.max_step.copy(), prov)
+
+
+def lyapunov(
+    rod: Rod,
+    initial: Any,
+    n_periods: int,
+    *,
+    v0: Any = None,
+    renorm: int = DEFAULT_RENORM,
+    every: int | None = None,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    period: float | None = None,
+    batch: bool | None = None,
+    threads: int | None = None,
+    chunk: int | None = None,
+    max_steps: int | None = None,
+    executor: Executor | None = None,
+    block: int | None = None,
+    progress: bool = False,
+) -> ChaosIndicators:
+    """Finite-arc-length largest Lyapunov exponent (per unit arc length) of each orbit,
+    with its convergence history.
+
+    The same integration as `indicators`, which documents every option and the
+    mathematics; the exponent is ``.lyapunov`` (alias ``.exponent``), shape (n,), its
+    history ``.history``, shape (n, m), at arc lengths ``.s_history``.
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=0.6)
+    >>> res = lyapunov(rod, [[2.08, 0.0]], 40)
+    >>> res.exponent.shape, res.history.shape
+    ((1,), (1, 40))
+    """
+    return indicators(rod, initial, n_periods, v0=v0, renorm=renorm, every=every, tol=tol,
+                      fp_type=fp_type, prec=prec, period=period, batch=batch,
+                      threads=threads, chunk=chunk, max_steps=max_steps, executor=executor,
+                      block=block, progress=progress)
+
+
+def fli(
+    rod: Rod,
+    initial: Any,
+    n_periods: int,
+    *,
+    v0: Any = None,
+    renorm: int = DEFAULT_RENORM,
+    every: int | None = None,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    period: float | None = None,
+    batch: bool | None = None,
+    threads: int | None = None,
+    chunk: int | None = None,
+    max_steps: int | None = None,
+    executor: Executor | None = None,
+    block: int | None = None,
+    progress: bool = False,
+) -> ChaosIndicators:
+    """Fast Lyapunov indicator of each orbit, ``max_{1<=k<=N} log |v(k T)|`` with a fixed
+    unit initial tangent vector ``v0`` (Froeschle, Lega & Gonczi 1997), with MEGNO and the
+    exponent from the same integration.
+
+    See `indicators` for the options and the mathematics; the FLI is ``.fli``, shape (n,),
+    its history ``.fli_history``.
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=0.6)
+    >>> res = fli(rod, [[2.08, 0.0], [2.3, 0.0]], 40)
+    >>> res.fli.shape
+    (2,)
+    """
+    return indicators(rod, initial, n_periods, v0=v0, renorm=renorm, every=every, tol=tol,
+                      fp_type=fp_type, prec=prec, period=period, batch=batch,
+                      threads=threads, chunk=chunk, max_steps=max_steps, executor=executor,
+                      block=block, progress=progress)
+
+
+# --------------------------------------------------------------------------------------
+# maps over a grid
+
+
+@dataclass(frozen=True)
+class IndicatorMap:
+    """Chaos indicators on a ``(theta, P_theta)`` grid at one rod.
+
+    Attributes
+    ----------
+    theta : ndarray, shape (nt,)
+    p_theta : ndarray, shape (np,)
+        The grid axes.
+    fli, megno, lyapunov : ndarray, shape (np, nt)
+        Indicators per cell (rows: P_theta, columns: theta, as an image), NaN where the
+        orbit failed.
+    status : ndarray of str, shape (np, nt)
+    n_periods : int
+    period : float
+    omega_ratio : float or None
+        ``omega / omega0`` of the rod.
+    provenance : dict
+    """
+
+    theta: np.ndarray
+    p_theta: np.ndarray
+    fli: np.ndarray
+    megno: np.ndarray
+    lyapunov: np.ndarray
+    status: np.ndarray
+    n_periods: int
+    period: float
+    omega_ratio: float | None
+    provenance: dict[str, Any] = field(repr=False)
+
+    def values(self, indicator: Indicator = "fli") -> np.ndarray:
+        if indicator not in INDICATORS:
+            raise ValueError(f"indicator must be one of {INDICATORS}, but it is"
+                             f" {indicator!r} instead")
+        return np.asarray(getattr(self, indicator))
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """``(theta_min, theta_max, p_min, p_max)`` for ``imshow``."""
+        return (float(self.theta[0]), float(self.theta[-1]), float(self.p_theta[0]),
+                float(self.p_theta[-1]))
+
+
+def grid_points(theta: Any, p_theta: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validated grid axes and the (np * nt, 2) initial conditions, row-major in P."""
+    th = np.asarray(theta, dtype=float).ravel()
+    pp = np.asarray(p_theta, dtype=float).ravel()
+    for name, a in (("theta", th), ("p_theta", pp)):
+        if a.size == 0 or not np.isfinite(a).all():
+            raise ValueError(f"{name} must be a non-empty array of finite values, but it is"
+                             f" {a!r} instead")
+    tt, qq = np.meshgrid(th, pp)
+    return th, pp, np.c_[tt.ravel(), qq.ravel()]
+
+
+def indicator_map(
+    rod: Rod,
+    theta: Any,
+    p_theta: Any,
+    n_periods: int,
+    *,
+    v0: Any = None,
+    renorm: int = DEFAULT_RENORM,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    batch: bool | None = None,
+    threads: int | None = None,
+    max_steps: int | None = None,
+    executor: Executor | None = None,
+    block: int | None = None,
+    progress: bool = False,
+) -> IndicatorMap:
+    """Indicators of the orbits started on the grid ``theta x p_theta``.
+
+    Parameters
+    ----------
+    rod : Rod
+    theta : array_like, shape (nt,)
+        Grid of initial theta.
+    p_theta : array_like, shape (np,)
+        Grid of initial P_theta.
+    n_periods : int
+    v0, renorm, tol, fp_type, prec, batch, threads, max_steps, executor, block, progress
+        As for `indicators` (no histories are kept).
+
+    Returns
+    -------
+    IndicatorMap
+
+    Raises
+    ------
+    ValueError
+        For an empty or non-finite axis, and as `indicators`.
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=1.0)
+    >>> m = indicator_map(rod, [1.0, 2.0], [0.0], 20)
+    >>> m.fli.shape
+    (1, 2)
+    """
+    th, pp, init = grid_points(theta, p_theta)
+    n_periods = check_count("n_periods", n_periods, 1)
+    ci = indicators(rod, init, n_periods, v0=v0, renorm=renorm, every=n_periods, tol=tol,
+                    fp_type=fp_type, prec=prec, batch=batch, threads=threads,
+                    max_steps=max_steps, executor=executor, block=block, progress=progress)
+    return map_from(rod, th, pp, ci)
+
+
+def map_from(rod: Rod, th: np.ndarray, pp: np.ndarray, ci: ChaosIndicators) -> IndicatorMap:
+    shape = (pp.size, th.size)
+    return IndicatorMap(th, pp, ci.fli.reshape(shape), ci.megno.reshape(shape),
+                        ci.lyapunov.reshape(shape), ci.status.astype(str).reshape(shape),
+                        ci.n_periods, ci.period, rod.omega_ratio if rod.modulus else None,
+                        ci.provenance)
+
+
+def default_threshold(indicator: Indicator, n_periods: int) -> float:
+    """Chaos threshold of an indicator after N periods.
+
+    FLI: ``2 log N + log 10`` (a regular orbit's ``|v|`` grows like a N with a twist
+    factor a of order one to ten, so its FLI stays below ``log N + log 10``; a chaotic one
+    grows like ``lambda N T``). MEGNO: 4 (regular orbits approach 0 or 2). Lyapunov:
+    ``2 (log N + log 10) / (N T)`` is the same as FLI's bound per unit arc length, returned
+    here per period (multiply by 1/T), so it needs the period: use FLI or MEGNO instead.
+    """
+    n = check_count("n_periods", n_periods, 1)
+    if indicator == "fli":
+        return 2.0 * math.log(n) + math.log(10.0)
+    if indicator == "megno":
+        return 4.0
+    if indicator == "lyapunov":
+        return 2.0 * (math.log(n) + math.log(10.0)) / n
+    raise ValueError(f"indicator must be one of {INDICATORS}, but it is {indicator!r}"
+                     " instead")
+
+
+def chaotic_fraction(imap: IndicatorMap, *, indicator: Indicator = "megno",
+                     threshold: float | None = None, mask: Any = None) -> float:
+    """Fraction of the grid cells (among those whose orbit completed) flagged chaotic.
+
+    Parameters
+    ----------
+    imap : IndicatorMap
+    indicator : {"megno", "fli", "lyapunov"}
+    threshold : float, optional
+        A cell is chaotic when its indicator exceeds it; default `default_threshold`
+        (for "lyapunov" per period: the exponent times T is compared).
+    mask : array_like of bool, shape (np, nt), optional
+        Cells to count (e.g. those inside the region the map fills).
+
+    Returns
+    -------
+    float
+        In [0, 1]; NaN only when no cell completed.
+    """
+    vals = imap.values(indicator)
+    if indicator == "lyapunov":
+        vals = vals * imap.period
+    thr = default_threshold(indicator, imap.n_periods) if threshold is None else float(
+        threshold)
+    ok = np.isfinite(vals) & (imap.status == "ok")
+    if mask is not None:
+        m = np.asarray(mask, dtype=bool)
+        if m.shape != vals.shape:
+            raise ValueError(f"mask must have shape {vals.shape}, but its shape is {m.shape}")
+        ok &= m
+    if not ok.any():
+        return math.nan
+    return float(np.count_nonzero(vals[ok] > thr) / np.count_nonzero(ok))
+
+
+# --------------------------------------------------------------------------------------
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def progress_bar(enabled: bool, total: int, desc: str) -> Any:
+    if not enabled:
+        return _NoBar()
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="orbit-period")
+
+
+def plot_indicator_map(ax: Any, imap: IndicatorMap, *, indicator: Indicator = "fli",
+                       fixed_points: Sequence[Any] = (), title: str = "",
+                       vmax: float | None = None) -> Any:
+    """Draw an indicator map on ``ax`` as an image (theta horizontal, P_theta vertical)
+    and mark ``fixed_points`` (objects with ``.theta``, ``.p_theta``, ``.stability``).
+    Returns the image (for a colour bar)."""
+    vals = imap.values(indicator).astype(float)
+    finite = vals[np.isfinite(vals)]
+    top = vmax if vmax is not None else (float(np.percentile(finite, 99.5))
+                                         if finite.size else 1.0)
+    bottom = 0.0 if indicator != "megno" else min(0.0, float(finite.min()) if finite.size
+                                                  else 0.0)
+    im = ax.imshow(vals, origin="lower", aspect="auto", extent=imap.extent,
+                   cmap="magma", vmin=bottom, vmax=top, interpolation="nearest")
+    styles = {"elliptic": ("o", "tab:green"), "hyperbolic": ("x", "tab:cyan"),
+              "flip": ("s", "tab:purple"), "parabolic": ("D", "tab:orange")}
+    for fp in fixed_points:
+        m, c = styles.get(getattr(fp, "stability", ""), ("*", "w"))
+        ax.plot(float(fp.theta), float(fp.p_theta), m, color=c, ms=7, mfc="none", mew=1.6)
+    ax.set_xlabel(r"$\theta$ (rad)")
+    ax.set_ylabel(r"$P_\theta$ (scaled units)")
+    if title:
+        ax.set_title(title)
+    return im

@@ -1,0 +1,139 @@
+"""The ``chaos`` subcommand: an FLI / MEGNO / Lyapunov map over a (theta, P_theta) grid,
+streamed to HDF5 (resumable) with a PNG beside it, optionally on a dask cluster."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import re
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from ._cmd_core import add_rod_options, rod_from
+
+
+def _grid(text: str) -> tuple[int, int]:
+    m = re.fullmatch(r"\s*(\d+)\s*[xX*]\s*(\d+)\s*", text)
+    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
+        raise argparse.ArgumentTypeError(f"must look like 200x200 (theta x P_theta), not"
+                                         f" {text!r}")
+    return int(m.group(1)), int(m.group(2))
+
+
+def _count(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}")
+    return v
+
+
+def _positive(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, not {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be positive and finite, not {text!r}")
+    return v
+
+
+def add_parsers(sub: Any) -> None:
+    p = sub.add_parser(
+        "chaos", help="chaos-indicator map over a (theta, P_theta) grid: HDF5 plus PNG",
+        description="Fast Lyapunov indicator, MEGNO and Lyapunov exponent of every orbit"
+        " started on a (theta, P_theta) grid, streamed chunk by chunk to an HDF5 file"
+        " (resumable with --resume), with a PNG of the map beside it.")
+    add_rod_options(p, omega_ratio=1.0)
+    p.add_argument("--grid", type=_grid, default=(100, 100), metavar="NTxNP",
+                   help="grid size, theta x P_theta (default 100x100)")
+    p.add_argument("--theta-range", type=float, nargs=2, default=(0.1, 3.0),
+                   metavar=("MIN", "MAX"), help="theta range (default 0.1 3.0)")
+    p.add_argument("--p-range", type=float, nargs=2, default=(-0.5, 0.5),
+                   metavar=("MIN", "MAX"), help="P_theta range (default -0.5 0.5)")
+    p.add_argument("--periods", type=_count, default=1000, help="periods (default 1000)")
+    p.add_argument("--renorm", type=_count, default=10,
+                   help="periods between renormalisations of the tangent vector (default 10)")
+    p.add_argument("--chunk", type=_count, default=None,
+                   help="periods per committed chunk, a multiple of --renorm (default ~N/20)")
+    p.add_argument("--tol", type=_positive, default=None,
+                   help="Taylor tolerance (default machine epsilon)")
+    p.add_argument("--indicator", choices=("fli", "megno", "lyapunov"), default="fli",
+                   help="what the PNG shows (all three are stored; default fli)")
+    p.add_argument("--out", default="fli.h5", help="HDF5 path; the PNG goes beside it")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run in --out (same options; --periods may grow)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    p.add_argument("--threads", type=_count, default=None,
+                   help="heyoka threads in this process (default all cores)")
+    p.add_argument("--workers", type=_count, default=None,
+                   help="start a local dask cluster with N worker processes")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="use the dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    p.set_defaults(func=_chaos)
+
+
+@contextlib.contextmanager
+def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
+    """A dask.distributed executor, or None when neither option is given."""
+    if workers is None and scheduler is None:
+        yield None
+        return
+    if workers is not None and scheduler is not None:
+        raise ValueError("give --workers or --scheduler, not both")
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ValueError("--workers/--scheduler need dask.distributed, which is not"
+                         " installed (pip install 'kirchtaylor[dask]')") from None
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            yield client.get_executor()
+    else:
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            yield client.get_executor()
+
+
+def _chaos(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ._chaos import chaotic_fraction, plot_indicator_map
+    from ._plot import figure, save
+    from ._store import load_map, run_indicators
+
+    rod = rod_from(args)
+    nt, npp = args.grid
+    (t0, t1), (p0, p1) = args.theta_range, args.p_range
+    if not 0 <= t0 < t1 <= math.pi:
+        raise ValueError(f"--theta-range must satisfy 0 <= MIN < MAX <= pi, but it is"
+                         f" {t0} {t1}")
+    if not p0 < p1:
+        raise ValueError(f"--p-range must have MIN < MAX, but it is {p0} {p1}")
+    theta = np.linspace(t0, t1, nt)
+    p_theta = np.linspace(p0, p1, npp)
+    out = Path(args.out)
+    with _dask_executor(args.workers, args.scheduler) as executor:
+        summary = run_indicators(out, rod, None, args.periods, grid=(theta, p_theta),
+                                 chunk=args.chunk, renorm=args.renorm, tol=args.tol,
+                                 resume=args.resume, overwrite=args.overwrite,
+                                 threads=args.threads, executor=executor, progress=True)
+    imap = load_map(out)
+    fig = figure(figsize=(6.4, 5))
+    ax = fig.add_subplot()
+    im = plot_indicator_map(ax, imap, indicator=args.indicator,
+                            title=f"{args.indicator.upper()} after {imap.n_periods} periods,"
+                            f" omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g}")
+    fig.colorbar(im, ax=ax, label=args.indicator)
+    png = save(fig, out.with_suffix(".png"))[0]
+    frac = chaotic_fraction(imap)
+    bad = {k: v for k, v in summary.status.items() if k != "ok"}
+    failed = f"; failed orbits: {bad}" if bad else ""
+    print(f"{summary.n_orbits} orbits x {summary.completed} periods in"
+          f" {summary.seconds:.1f} s; chaotic fraction (MEGNO > 4) {frac:.3f}{failed};"
+          f" wrote {out} and {png}")
+    return 0 if summary.ok else 1

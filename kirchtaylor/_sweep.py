@@ -1,0 +1,294 @@
+"""Parameter sweeps over omega/omega0 x alpha x initial conditions on any
+``concurrent.futures.Executor``.
+
+A sweep is cut into cells, one per (omega ratio, alpha). A cell is plain data (a frozen
+dataclass of numbers and numpy arrays, no integrator) and is computed by the top-level
+function `run_cell`, so it pickles to a process pool, a ``dask.distributed`` client's
+executor (``client.get_executor()``) or Ray's, and each worker compiles its integrators
+once. The default executor runs the cells one after the other in this process.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor, Future
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators, progress_bar
+from ._params import RodParameters
+from ._rod import READINGS, Rod
+from ._strobe import METHODS, strobe
+from ._system import resolve_fp, versions
+from ._validate import check_count, check_tol
+
+__all__ = ["InlineExecutor", "SweepCell", "SweepResult", "fp_type_named", "run_cell", "sweep"]
+
+WHAT = ("strobe", "indicators")
+
+
+class InlineExecutor(Executor):
+    """An executor that runs each task at once, in the calling thread (the default)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        fut: Future[Any] = Future()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # handed to the caller through the future
+            fut.set_exception(exc)
+        return fut
+
+
+def fp_type_named(name: str, prec: int | None = None) -> Any:
+    """The ``fp_type`` for a `FloatType` name (a name pickles where a type may not)."""
+    import heyoka as hy
+
+    types = {"double": float, "longdouble": np.longdouble, "real128": hy.real128,
+             "real": hy.real}
+    if name not in types:
+        raise ValueError(f"fp type name must be one of {tuple(types)}, but it is {name!r}")
+    return types[name]
+
+
+@dataclass(frozen=True)
+class SweepCell:
+    """One cell of a sweep: everything a worker needs, as plain picklable data."""
+
+    params: RodParameters
+    omega_ratio: float
+    alpha: float
+    reading: str
+    initial: np.ndarray  # (n, 2) float64
+    n_periods: int
+    what: tuple[str, ...]
+    tol: float | None = None
+    fp_name: str = "double"
+    prec: int | None = None
+    renorm: int = DEFAULT_RENORM
+    method: str = "event"
+    threads: int | None = 1
+    index: tuple[int, int] = (0, 0)
+
+    def rod(self) -> Rod:
+        return Rod.paper(self.omega_ratio, self.alpha, params=self.params,
+                         reading=self.reading)  # type: ignore[arg-type]
+
+
+def run_cell(cell: SweepCell) -> dict[str, Any]:
+    """Compute one cell (runs on a worker): a dict of plain numpy arrays."""
+    rod = cell.rod()
+    fp_type = fp_type_named(cell.fp_name)
+    out: dict[str, Any] = {"index": cell.index, "period": rod.period, "versions": versions()}
+    common = {"tol": cell.tol, "fp_type": fp_type, "prec": cell.prec, "threads": cell.threads}
+    if "strobe" in cell.what:
+        sm = strobe(rod, cell.initial, cell.n_periods, method=cell.method,  # type: ignore[arg-type]
+                    **common)
+        out["points"] = sm.points.astype(float)
+        out["strobe_status"] = sm.status.astype(str)
+    if "indicators" in cell.what:
+        ci = indicators(rod, cell.initial, cell.n_periods, renorm=cell.renorm,
+                        every=cell.n_periods, **common)
+        out.update(lyapunov=ci.lyapunov, fli=ci.fli, megno=ci.megno,
+                   indicator_status=ci.status.astype(str))
+    return out
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A sweep over ``omega_ratio x alpha`` with the same initial conditions in each cell.
+
+    Attributes
+    ----------
+    omega_ratio : ndarray, shape (no,)
+    alpha : ndarray, shape (na,)
+    initial : ndarray, shape (n, 2)
+    n_periods : int
+    points : ndarray, shape (no, na, n, n_periods + 1, 2) or None
+        Strobe points (float64) when the sweep computed them.
+    strobe_status : ndarray of str, shape (no, na, n) or None
+    lyapunov, fli, megno : ndarray, shape (no, na, n) or None
+        Indicators when the sweep computed them.
+    indicator_status : ndarray of str, shape (no, na, n) or None
+    period : ndarray, shape (no, na)
+        The strobe period of each cell.
+    provenance : dict
+    """
+
+    omega_ratio: np.ndarray
+    alpha: np.ndarray
+    initial: np.ndarray
+    n_periods: int
+    period: np.ndarray
+    points: np.ndarray | None
+    strobe_status: np.ndarray | None
+    lyapunov: np.ndarray | None
+    fli: np.ndarray | None
+    megno: np.ndarray | None
+    indicator_status: np.ndarray | None
+    provenance: dict[str, Any] = field(repr=False)
+
+    def chaotic_fraction(self, *, indicator: str = "megno",
+                         threshold: float | None = None) -> np.ndarray:
+        """Fraction of each cell's orbits flagged chaotic, shape (no, na) (see
+        `kirchtaylor.chaotic_fraction` for the thresholds)."""
+        if self.fli is None or self.megno is None or self.lyapunov is None:
+            raise ValueError("this sweep computed no indicators (what= did not include"
+                             " 'indicators')")
+        if indicator not in INDICATORS:
+            raise ValueError(f"indicator must be one of {INDICATORS}, but it is"
+                             f" {indicator!r} instead")
+        vals = np.asarray(getattr(self, indicator), dtype=float)
+        if indicator == "lyapunov":
+            vals = vals * self.period[..., None]
+        thr = default_threshold(indicator, self.n_periods) if threshold is None else float(  # type: ignore[arg-type]
+            threshold)
+        assert self.indicator_status is not None
+        ok = np.isfinite(vals) & (self.indicator_status == "ok")
+        n_ok = ok.sum(-1)
+        frac = np.where(n_ok > 0, (ok & (vals > thr)).sum(-1) / np.maximum(n_ok, 1), math.nan)
+        return np.asarray(frac, dtype=float)
+
+
+def _axis(name: str, values: Any, *, positive: bool, below_one: bool = False) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(values, dtype=float))
+    if a.ndim != 1 or a.size == 0 or not np.isfinite(a).all():
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of finite numbers, but it"
+                         f" is {values!r} instead")
+    if positive and not (a > 0).all():
+        raise ValueError(f"{name} must be positive, but it is {values!r} instead")
+    if below_one and not ((a >= 0) & (a < 1)).all():
+        raise ValueError(f"{name} must satisfy 0 <= alpha < 1, but it is {values!r} instead")
+    return a
+
+
+def sweep(
+    omega_ratios: Sequence[float] | np.ndarray,
+    alphas: Sequence[float] | np.ndarray,
+    initial: Any,
+    n_periods: int,
+    *,
+    what: Sequence[str] = ("indicators",),
+    params: RodParameters | None = None,
+    reading: str = "frequency",
+    executor: Executor | None = None,
+    tol: float | None = None,
+    fp_type: Any = float,
+    prec: int | None = None,
+    renorm: int = DEFAULT_RENORM,
+    method: str = "event",
+    threads: int | None = None,
+    progress: bool = False,
+) -> SweepResult:
+    """Strobe maps and/or chaos indicators for every (omega ratio, alpha) pair.
+
+    Parameters
+    ----------
+    omega_ratios : sequence of float, shape (no,)
+        ``omega / omega0`` values (under ``reading``, see `Rod.paper`).
+    alphas : sequence of float, shape (na,)
+        Modulus amplitudes, ``0 <= alpha < 1``.
+    initial : array_like, shape (n, 2)
+        ``(theta, P_theta)`` at ``s = 0``, the same in every cell.
+    n_periods : int
+    what : sequence of {"strobe", "indicators"}
+        What to compute per cell.
+    params : RodParameters, optional
+        The rod's constants (default the paper's).
+    executor : concurrent.futures.Executor, optional
+        Where the cells run: e.g. ``ProcessPoolExecutor()``, or ``client.get_executor()``
+        of a ``dask.distributed`` client. Default: in this process, one cell after another.
+    tol, fp_type, prec, renorm, method
+        As for `strobe` and `kirchtaylor.indicators`.
+    threads : int, optional
+        heyoka threads per cell. Default: 1 with an executor (it supplies the
+        parallelism), all cores without.
+    progress : bool
+        A progress bar over the cells.
+
+    Returns
+    -------
+    SweepResult
+        Equal, bit for bit, whatever the executor: every cell is a deterministic function
+        of its data.
+
+    Raises
+    ------
+    ValueError
+        For bad axes, ``initial``, ``n_periods``, ``what``, ``reading``, ``method`` or
+        options; errors raised inside a cell are raised here.
+
+    Examples
+    --------
+    >>> res = sweep([0.6, 1.0], [0.1], [[2.08, 0.0], [0.35, 0.0]], 20)
+    >>> res.fli.shape
+    (2, 1, 2)
+    """
+    ratios = _axis("omega_ratios", omega_ratios, positive=True)
+    alpha = _axis("alphas", alphas, positive=False, below_one=True)
+    init = np.asarray(initial, dtype=float)
+    if init.ndim == 1:
+        init = init.reshape(1, -1)
+    if init.ndim != 2 or init.shape[1] != 2 or init.shape[0] == 0 or not np.isfinite(
+            init).all():
+        raise ValueError(f"initial must be finite with shape (n, 2), but it is {initial!r}")
+    n_periods = check_count("n_periods", n_periods, 1)
+    what_t = tuple(what)
+    if not what_t or any(w not in WHAT for w in what_t):
+        raise ValueError(f"what must be a non-empty subset of {WHAT}, but it is {what!r}")
+    if reading not in READINGS:
+        raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
+    renorm = check_count("renorm", renorm, 1)
+    fp = resolve_fp(fp_type, prec)
+    p = RodParameters() if params is None else params
+    if not isinstance(p, RodParameters):
+        raise ValueError(f"params must be a RodParameters, but it is {params!r} instead")
+    ex = InlineExecutor() if executor is None else executor
+    if threads is None:
+        threads = 1 if executor is not None else None
+    cells = [SweepCell(p, float(r), float(a), reading, init, n_periods, what_t, check_tol(tol),
+                       fp.name, prec, renorm, method, threads, (i, j))
+             for i, r in enumerate(ratios) for j, a in enumerate(alpha)]
+    no, na, n = ratios.size, alpha.size, init.shape[0]
+    futures = [ex.submit(run_cell, c) for c in cells]
+    bar = progress_bar(progress, len(cells), "sweep")
+    outs: list[dict[str, Any]] = []
+    try:
+        for fut in futures:
+            outs.append(fut.result())
+            bar.update(1)
+    finally:
+        bar.close()
+    period = np.zeros((no, na))
+    arrays: dict[str, np.ndarray | None] = dict.fromkeys(
+        ("points", "strobe_status", "lyapunov", "fli", "megno", "indicator_status"))
+    if "strobe" in what_t:
+        arrays["points"] = np.full((no, na, n, n_periods + 1, 2), np.nan)
+        arrays["strobe_status"] = np.empty((no, na, n), dtype=object)
+    if "indicators" in what_t:
+        for k in ("lyapunov", "fli", "megno"):
+            arrays[k] = np.full((no, na, n), np.nan)
+        arrays["indicator_status"] = np.empty((no, na, n), dtype=object)
+    worker_versions = set()
+    for out in outs:
+        i, j = out["index"]
+        period[i, j] = out["period"]
+        worker_versions.add(tuple(sorted(out["versions"].items())))
+        for k, arr in arrays.items():
+            if arr is not None:
+                arr[i, j] = out[k]
+    for k in ("strobe_status", "indicator_status"):
+        if arrays[k] is not None:
+            arrays[k] = np.asarray(arrays[k]).astype(str)
+    prov = {"p_psi": p.p_psi, "p_phi": p.p_phi, "force": p.force, "gamma0": p.gamma0,
+            "reading": reading, "tol": tol, "fp_type": fp.name, "prec": fp.prec,
+            "renorm": renorm, "method": method, "what": what_t,
+            "executor": type(ex).__name__, **versions(),
+            "worker_versions": [dict(v) for v in sorted(worker_versions)]}
+    return SweepResult(ratios, alpha, init, n_periods, period, arrays["points"],
+                       arrays["strobe_status"], arrays["lyapunov"], arrays["fli"],
+                       arrays["megno"], arrays["indicator_status"], prov)

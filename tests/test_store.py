@@ -1,0 +1,323 @@
+"""HDF5 streaming: stored runs equal in-memory ones, survive SIGKILL and resume bit for bit,
+refuse to mix settings; and the ``chaos`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import h5py
+import heyoka as hy
+import numpy as np
+import pytest
+
+import kirchtaylor as kt
+from kirchtaylor import _cmd_chaos, cli
+from kirchtaylor._chaos import indicators
+from kirchtaylor._store import (
+    load_indicators,
+    load_map,
+    load_strobe,
+    read_info,
+    resume_run,
+    run_indicators,
+    run_strobe,
+)
+
+INIT = np.array([[0.6, 0.1], [0.5, 0.2], [1.0, 0.2], [2.0, -0.3], [0.8, 0.15], [0.7, -0.2],
+                 [1.2, -0.2], [1.9, 0.25]])
+ROD = kt.Rod.paper(1.0, 0.5)
+IND = ("lyapunov", "fli", "megno", "log_norm", "fli_history", "megno_history", "final",
+       "steps", "s_history", "status")
+
+
+def _same(a: object, b: object, names: tuple[str, ...]) -> None:
+    for name in names:
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        assert x.shape == y.shape and np.array_equal(x, y), name
+
+
+def _datasets(path: Path) -> dict[str, np.ndarray]:
+    """Every committed number in a run file: series cut at ``completed``, the live slot."""
+    info = read_info(path)
+    done, chunk = info["completed"], info["settings"]["chunk"]
+    slot = (-(-done // chunk)) % 2
+    out: dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+        for name, ds in f.items():
+            if isinstance(ds, h5py.Group):
+                for k, v in ds.items():
+                    out[f"state/{k}"] = np.asarray(v[slot])
+            elif name == "points":
+                out[name] = ds[:, : done + 1]
+            elif name in ("log_norm", "fli", "megno"):
+                out[name] = ds[:, : np.count_nonzero(f["periods"][()] <= done)]
+            elif name == "periods":
+                out[name] = ds[: np.count_nonzero(ds[()] <= done)]
+            else:
+                out[name] = ds[()]
+    return out
+
+
+def _assert_files_equal(a: Path, b: Path) -> None:
+    da, db = _datasets(a), _datasets(b)
+    assert da.keys() == db.keys()
+    for k in da:
+        assert da[k].shape == db[k].shape and np.array_equal(da[k], db[k]), k
+
+
+# --------------------------------------------------------------------------------------
+
+
+def test_stored_indicators_equal_in_memory_bit_for_bit(tmp_path: Path) -> None:
+    f = tmp_path / "ind.h5"
+    s = run_indicators(f, ROD, INIT, 60, chunk=20, renorm=10, every=10)
+    assert s.done and s.ok and s.completed == 60 and s.n_orbits == 8
+    _same(load_indicators(f), indicators(ROD, INIT, 60, renorm=10, every=10), IND)
+
+
+def test_stored_strobe_restarts_at_each_chunk(tmp_path: Path) -> None:
+    f = tmp_path / "s.h5"
+    run_strobe(f, ROD, INIT[:3], 30, chunk=12)
+    sm = load_strobe(f)
+    assert sm.points.shape == (3, 31, 2) and sm.ok
+    first = kt.strobe(ROD, INIT[:3], 12, batch=False)
+    np.testing.assert_array_equal(sm.points[:, :13], first.points)
+    second = kt.strobe(ROD, sm.points[:, 12], 12, first_period=12, batch=False)
+    np.testing.assert_array_equal(sm.points[:, 12:25], second.points)
+    assert sm.steps.sum() > 0 and sm.provenance["chunk"] == 12
+
+
+def test_interrupted_in_process_then_resumed(tmp_path: Path) -> None:
+    full, cut = tmp_path / "full.h5", tmp_path / "cut.h5"
+    run_indicators(full, ROD, INIT, 80, chunk=20, renorm=10)
+
+    class Stop(Exception):
+        pass
+
+    def stop_after_two(done: int, total: int) -> None:
+        if done >= 40:
+            raise Stop
+
+    with pytest.raises(Stop):
+        run_indicators(cut, ROD, INIT, 80, chunk=20, renorm=10, callback=stop_after_two)
+    assert read_info(cut)["completed"] == 40
+    s = run_indicators(cut, ROD, INIT, 80, chunk=20, renorm=10, resume=True)
+    assert s.resumed_from == 40 and s.completed == 80
+    _assert_files_equal(full, cut)
+    assert len(read_info(cut)["sessions"]) == 2
+
+
+_CHILD = textwrap.dedent(
+    """
+    import sys, numpy as np, kirchtaylor as kt
+    from kirchtaylor._store import run_indicators, run_strobe
+    kind, path = sys.argv[1], sys.argv[2]
+    init = np.array({init})
+    rod = kt.Rod.paper(1.0, 0.5)
+    def say(done, total):
+        print(done, flush=True)
+    if kind == "strobe":
+        run_strobe(path, rod, init, {n}, chunk={chunk}, callback=say)
+    else:
+        run_indicators(path, rod, init, {n}, chunk={chunk}, renorm=10, callback=say)
+    """
+)
+
+
+@pytest.mark.parametrize("kind", ["strobe", "indicators"])
+def test_sigkill_mid_run_then_resume_is_bit_identical(tmp_path: Path, kind: str) -> None:
+    n, chunk = 400, 40
+    path = tmp_path / f"{kind}.h5"
+    code = _CHILD.format(init=INIT.tolist(), n=n, chunk=chunk)
+    proc = subprocess.Popen([sys.executable, "-c", code, kind, str(path)],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None
+        seen = [proc.stdout.readline() for _ in range(2)]
+        assert all(line.strip() for line in seen), seen
+        os.kill(proc.pid, signal.SIGKILL)  # in the middle of the third chunk
+    finally:
+        proc.wait(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    done = read_info(path)["completed"]
+    assert 2 * chunk <= done < n and done % chunk == 0
+    # what survived is readable and is exactly the committed part
+    if kind == "strobe":
+        assert load_strobe(path).points.shape == (8, done + 1, 2)
+        resumed = run_strobe(path, ROD, INIT, n, chunk=chunk, resume=True)
+        ref = run_strobe(tmp_path / "ref.h5", ROD, INIT, n, chunk=chunk)
+        _same(load_strobe(path), load_strobe(tmp_path / "ref.h5"), ("points", "status",
+                                                                    "steps"))
+    else:
+        assert load_indicators(path).n_periods == done
+        resumed = run_indicators(path, ROD, INIT, n, chunk=chunk, renorm=10, resume=True)
+        ref = run_indicators(tmp_path / "ref.h5", ROD, INIT, n, chunk=chunk, renorm=10)
+        _same(load_indicators(path), load_indicators(tmp_path / "ref.h5"), IND)
+    assert resumed.resumed_from == done and resumed.done and ref.done
+    _assert_files_equal(path, tmp_path / "ref.h5")
+
+
+def test_failures_and_messages_survive_the_file(tmp_path: Path) -> None:
+    f = tmp_path / "fail.h5"
+    run_indicators(f, ROD, INIT[:3], 20, chunk=10, renorm=10, max_steps=2000)
+    got, want = load_indicators(f), indicators(ROD, INIT[:3], 20, renorm=10, every=10,
+                                               max_steps=2000)
+    assert "max-steps" in set(want.status)  # the budget runs out for some orbit
+    _same(got, want, ("status", "steps"))
+    assert got.messages == want.messages and any("step budget" in m for m in got.messages)
+
+
+def test_resume_run_from_the_file_alone_and_extend(tmp_path: Path) -> None:
+    f = tmp_path / "r.h5"
+    run_indicators(f, ROD, INIT[:4], 40, chunk=20, renorm=10, every=10)
+    s = resume_run(f, n_periods=60)
+    assert s.completed == 60
+    _same(load_indicators(f), indicators(ROD, INIT[:4], 60, renorm=10, every=10), IND)
+    g = tmp_path / "s.h5"
+    run_strobe(g, ROD, INIT[:2], 20, chunk=10)
+    assert resume_run(g, n_periods=30).completed == 30
+
+
+def test_longdouble_runs_are_stored_exactly(tmp_path: Path) -> None:
+    f = tmp_path / "ld.h5"
+    x0 = [[np.longdouble("0.6") + np.longdouble(2.0) ** -60, 0.1]]
+    run_indicators(f, ROD, x0, 10, chunk=10, renorm=5, every=5, fp_type=np.longdouble)
+    with h5py.File(f, "r") as h:
+        assert h["initial"].dtype == np.longdouble
+        assert h["initial"][0, 0] == x0[0][0]  # not rounded to double
+    _same(load_indicators(f), indicators(ROD, x0, 10, renorm=5, every=5,
+                                         fp_type=np.longdouble), IND)
+
+
+def test_provenance_attributes(tmp_path: Path) -> None:
+    f = tmp_path / "p.h5"
+    run_indicators(f, ROD, INIT[:2], 10, chunk=10, renorm=10, tol=1e-12)
+    with h5py.File(f, "r") as h:
+        a = h.attrs
+        assert a["format"] == "kirchtaylor-run" and a["kind"] == "indicators"
+        assert a["p_psi"] == ROD.params.p_psi and a["force"] == ROD.params.force
+        assert a["profile.alpha"] == 0.5 and a["profile.omega"] == ROD.modulus.omega
+        assert a["tol"] == 1e-12 and a["fp_type"] == "double" and a["heyoka"] == hy.__version__
+        assert a["chunk"] == 10 and a["n_periods"] == 10 and a["completed"] == 10
+        prov = json.loads(a["provenance"])
+        assert prov["profile"]["kind"] == "cosine" and "kirchtaylor" in prov
+        np.testing.assert_array_equal(h["initial"][()], INIT[:2])
+
+
+# --------------------------------------------------------------------------------------
+# refusals
+
+
+@pytest.fixture()
+def stored(tmp_path: Path) -> Path:
+    f = tmp_path / "base.h5"
+    run_indicators(f, ROD, INIT[:2], 20, chunk=10, renorm=10)
+    return f
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"rod": ROD.with_alpha(0.4)}, "profile = .*'alpha': 0.5.* in the file"),
+        ({"rod": kt.Rod.paper(1.0, 0.5, params=kt.RodParameters(force=0.014))},
+         "force = 0.01378.* in the file, 0.014 now"),
+        ({"initial": INIT[:2] + 1e-9}, "its initial differs"),
+        ({"tol": 1e-10}, "tol = None in the file, 1e-10 now"),
+        ({"fp_type": np.longdouble}, "fp_type = 'double' in the file"),
+        ({"chunk": 20}, "chunk = 10 in the file, 20 now"),
+        ({"renorm": 5}, "renorm = 10 in the file, 5 now"),
+        ({"v0": (1.0, 0.0)}, "its v0 differs"),
+    ],
+)
+def test_resume_refuses_other_settings(stored: Path, change: dict, match: str) -> None:
+    args = {"rod": ROD, "initial": INIT[:2], "chunk": 10, "renorm": 10, **change}
+    with pytest.raises(ValueError, match=match):
+        run_indicators(stored, args.pop("rod"), args.pop("initial"), 30, resume=True, **args)
+    assert read_info(stored)["completed"] == 20  # untouched
+
+
+def test_file_refusals(stored: Path, tmp_path: Path) -> None:
+    with pytest.raises(FileExistsError, match="exists; resume it"):
+        run_indicators(stored, ROD, INIT[:2], 20, chunk=10)
+    with pytest.raises(FileNotFoundError, match="nothing to resume"):
+        run_indicators(tmp_path / "none.h5", ROD, INIT[:2], 20, resume=True)
+    with pytest.raises(ValueError, match="holds a indicators run, not a strobe run"):
+        run_strobe(stored, ROD, INIT[:2], 20, chunk=10, resume=True)
+    with pytest.raises(ValueError, match="n_periods must be at least the 20 periods"):
+        run_indicators(stored, ROD, INIT[:2], 10, chunk=10, renorm=10, resume=True)
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as h:
+        h["x"] = 1
+    with pytest.raises(ValueError, match="not a kirchtaylor run file"):
+        load_indicators(other)
+    partial = tmp_path / "partial.h5"
+    run_indicators(partial, ROD, INIT[:2], 15, chunk=10, renorm=5)
+    with pytest.raises(ValueError, match="its last chunk is partial"):
+        run_indicators(partial, ROD, INIT[:2], 30, chunk=10, renorm=5, resume=True)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"chunk": 15, "renorm": 10}, r"chunk must be a multiple of renorm \(10\)"),
+        ({"chunk": 20, "renorm": 10, "every": 15}, r"and of every \(15\)"),
+        ({"fp_type": hy.real128}, "supports fp_type float and numpy.longdouble"),
+        ({"chunk": 0}, "chunk must be >= 1"),
+    ],
+)
+def test_bad_run_arguments(tmp_path: Path, kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        run_indicators(tmp_path / "x.h5", ROD, INIT[:1], 20, **kwargs)
+    assert not (tmp_path / "x.h5").exists()
+
+
+# --------------------------------------------------------------------------------------
+# the command line
+
+
+def _chaos_args(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    _cmd_chaos.add_parsers(parser.add_subparsers())
+    return parser.parse_args(["chaos", *argv])
+
+
+def test_cli_chaos_writes_file_and_png_and_resumes(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "fli.h5"
+    base = ["--grid", "3x2", "--periods", "20", "--chunk", "10", "--alpha", "0.5",
+            "--out", str(out)]
+    assert _chaos_args(*base).func(_chaos_args(*base)) == 0
+    assert out.exists() and out.with_suffix(".png").exists()
+    m = load_map(out)
+    assert m.fli.shape == (2, 3) and m.n_periods == 20
+    np.testing.assert_array_equal(m.theta, np.linspace(0.1, 3.0, 3))
+    assert "chaotic fraction" in capsys.readouterr().out
+    more = [*base[:3], "30", *base[4:], "--resume"]
+    assert _chaos_args(*more).func(_chaos_args(*more)) == 0
+    assert load_map(out).n_periods == 30
+    with pytest.raises(ValueError, match="refusing to resume"):
+        bad = [*more, "--alpha", "0.4"]
+        _chaos_args(*bad).func(_chaos_args(*bad))
+
+
+def test_cli_errors_are_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                 capsys: pytest.CaptureFixture[str]) -> None:
+    if _cmd_chaos not in cli._GROUPS:
+        monkeypatch.setattr(cli, "_GROUPS", [*cli._GROUPS, _cmd_chaos])
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if dask were not installed
+    rc = cli.main(["chaos", "--grid", "2x2", "--periods", "2", "--workers", "2",
+                   "--out", str(tmp_path / "x.h5")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "need dask.distributed" in err and len(err.strip().splitlines()) == 1
+    rc = cli.main(["chaos", "--theta-range", "2", "1", "--out", str(tmp_path / "y.h5")])
+    assert rc == 2 and "--theta-range must satisfy" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["chaos", "--grid", "20by20"])
+    assert "must look like 200x200" in capsys.readouterr().err
