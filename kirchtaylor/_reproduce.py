@@ -354,8 +354,8 @@ def _shapes(job: Job) -> None:
                 continue
             dev = o.max_deviation(th0)
             plot_shape(ax, o.xyz, title=f"{label}\nmax|theta - theta0| = {dev:.3g}")
-        fig.suptitle(f"{titles[name]} (rod length {st.shape_length:g}, alpha = {ALPHA} unless"
-                     " stated)")
+        amp = "" if name == "fig4" else f", alpha = {ALPHA}"
+        fig.suptitle(f"{titles[name]} (rod length {st.shape_length:g}{amp})")
         _add(job, save(fig, job.out / f"{name}_shapes", pdf=True))
     _save_arrays(job, "shapes.npz", {k: o.xyz.astype(float) for k, o in job.shapes.items()})
     for k, o in job.shapes.items():
@@ -376,11 +376,11 @@ def _evidence(job: Job) -> None:
         job.evidence[r] = strobe(rod, x0, max(st.map_periods // 3, 10))
         job.evidence_centres[r] = [po for po in find_fixed_points(rod) if _in_window(po)]
     n = len(st.evidence_ratios)
-    fig = figure(figsize=(4.3 * n, 4.3))
+    fig = figure(figsize=(4.3 * n, 4.6), layout="constrained")
     for i, r in enumerate(st.evidence_ratios):
         ax = fig.add_subplot(1, n, i + 1)
         plot_strobe(ax, job.evidence[r].points, fixed_points=job.evidence_centres[r],
-                    title=f"eq. (5) read literally: omega = {r:g} V''(theta0)")
+                    title=f"omega = {r:g} x V''(theta0)\n(eq. (5) read literally)")
         ax.set_xlim(0, math.pi)
         ax.set_ylim(-0.4, 0.4)
     _add(job, save(fig, job.out / "omega0_reading_eq5", pdf=True))
