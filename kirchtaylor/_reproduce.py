@@ -471,6 +471,24 @@ def _small_island(job: Job) -> list[PeriodicOrbit]:
     return []
 
 
+def _eq5_verdict(job: Job) -> str:
+    """What the centre near theta0 does under the literal reading, in words."""
+    th0 = job.rod0.theta0
+    at = {r: _nearest_centre(pos, th0) for r, pos in job.evidence_centres.items()}
+    words = []
+    if 1.0 in at:
+        c = at[1.0]
+        alive = c is not None and c.stability == "elliptic" and abs(float(c.theta) - th0) < 0.1
+        words.append("is still an elliptic centre at omega0" if alive else
+                     "is gone at omega0")
+    if 2.0 in at:
+        c = at[2.0]
+        flip = c is not None and float(c.trace) < -2
+        words.append("is flip-unstable at 2 omega0" if flip else
+                     "has not period-doubled at 2 omega0")
+    return " and ".join(words) or "was not computed"
+
+
 def _nearest_centre(pos: list[PeriodicOrbit], theta: float) -> PeriodicOrbit | None:
     """The island centre (elliptic or flip-unstable, trace away from +2) nearest theta."""
     cands = [p for p in pos if p.stability in ("elliptic", "flip") and float(p.trace) < 1.99]
@@ -510,10 +528,10 @@ def _report(job: Job) -> None:
         lines.append(f"| {s.key} | {s.paper} | {s.computed} | **{s.verdict}** | {s.note} |")
     lines += ["", "## The omega0 reading", "",
               "The paper's eq. (5) equals V''(theta0), the square of the small-oscillation"
-              " frequency. Read as a frequency (omega0 = sqrt(V'')) the statements above"
-              " hold; read literally (omega = ratio x V''(theta0), five times lower) the"
-              " centre of the island near theta0 behaves as below: it neither ends near"
-              " omega0 nor period-doubles at 2 omega0 (maps in omega0_reading_eq5.png).", "",
+              " frequency. The statements above are checked with omega0 = sqrt(V'') (a"
+              " frequency). Read literally (omega = ratio x V''(theta0), five times lower),"
+              f" the centre of the island near theta0 {_eq5_verdict(job)} (maps in"
+              " omega0_reading_eq5.png):", "",
               "| omega/omega0 | centre nearest theta0, frequency reading |"
               " centre nearest theta0, eq. (5) read literally |", "|---|---|---|"]
     for r, pos in job.evidence_centres.items():
