@@ -301,17 +301,18 @@ class _BatchRecorder(_Recorder):
     """The same for a SIMD batch: one call per lane, ``period`` an array over lanes."""
 
     def setup(self, out: Any, period: Any, k0: int) -> None:
-        self.out, self.period, self.k0 = out, period, k0
-        self._period_f = np.asarray(period, dtype=float)
-        self._times = np.zeros_like(self._period_f)
+        # plain floats: numpy scalar arithmetic costs more than the rest of the callback
+        self.out, self.k0 = out, k0
+        self.period = self._period_f = [float(p) for p in np.ravel(period)]
+        self._times = np.zeros(len(self._period_f))
 
     def __call__(self, ta: Any, t: Any, d_sgn: Any, lane: int = 0) -> None:
-        k = round(float(t) / self._period_f[lane])
+        k = round(t / self._period_f[lane])
         i = k - self.k0
         if self.out is not None and 0 <= i < self.out.shape[0]:
             # the other lanes' values are evaluated too but not read
             np.copyto(self._times, ta.time)
-            self._times[lane] = k * self.period[lane]
+            self._times[lane] = k * self._period_f[lane]
             self.out[i, lane] = ta.update_d_output(self._times)[:2, lane]
 
 
