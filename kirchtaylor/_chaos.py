@@ -24,6 +24,7 @@ import heyoka as hy
 import numpy as np
 
 from ._rod import Rod
+from ._strobe import default_step_budget
 from ._system import FloatType, pack_pars, provenance, resolve_fp, rhs
 from ._validate import check_count, check_initial, check_tol, failure_text, outcome_status
 
@@ -427,9 +428,9 @@ def _block_scalar(engine: Engine, run: TangentRun, alive: np.ndarray, k0: int, k
         ta.time = grid[0]
         ta.state[:] = run.x[i]
         ta.pars[:] = pars
-        left = None if budget is None else budget - int(run.steps[i])
-        kw = {} if left is None else {"max_steps": max(left, 1)}
-        res = ta.propagate_grid(grid, **kw)
+        # without a total budget, strobe's default per period stops runaway orbits
+        left = default_step_budget(k1 - k0) if budget is None else budget - int(run.steps[i])
+        res = ta.propagate_grid(grid, max_steps=max(left, 1))
         if _record_steps(run, i, res, float(ta.time) + org * float(t)):
             out = res[-1]
             lv[i] = np.log(np.hypot(out[:, 2].astype(float), out[:, 3].astype(float)))
@@ -457,9 +458,9 @@ def _block_batch(engine: Engine, run: TangentRun, alive: np.ndarray, k0: int, k1
         ta.set_time(grid[0].copy())
         ta.state[:] = run.x[idx].T
         ta.pars[:] = par_arr
-        kw = {} if budget is None else {
-            "max_steps": max(budget - int(run.steps[g].max()), 1)}
-        out = ta.propagate_grid(grid, **kw)[-1]  # (m + 1, 4, b)
+        left = (default_step_budget(k1 - k0) if budget is None
+                else budget - int(run.steps[g].max()))
+        out = ta.propagate_grid(grid, max_steps=max(left, 1))[-1]  # (m + 1, 4, b)
         times = np.asarray(ta.time, dtype=float)
         res_lanes = ta.propagate_res
         sibling_failed = any(r[0] not in done for r in res_lanes[: g.size])
@@ -608,7 +609,8 @@ def indicators(
     max_steps : int, optional
         Budget of Taylor steps per orbit (an orbit over budget ends with "max-steps"). In
         SIMD batch mode the lanes of a batch step together, so the budget is checked per
-        batch against its busiest orbit.
+        batch against its busiest orbit. Default: strobe's `STEPS_PER_PERIOD` for each
+        block of periods, which stops runaway orbits instead of hanging.
     chunk : int, optional
         Periods per call of the block driver, rounded up to a multiple of ``renorm`` (it
         does not change the result).

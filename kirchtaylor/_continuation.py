@@ -589,6 +589,9 @@ def continuation(
     if reading not in READINGS:
         raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
     k = _check_period(period)
+    if isinstance(start, PeriodicOrbit) and start.period != k:
+        raise ValueError(f"start is a period-{start.period} orbit but period = {k}; pass"
+                         f" period={start.period}")
     ws = _check_ratios(omega_ratios)
     theta0, ln = _start_from(start, line)
     h0 = _line_h0(ln)

@@ -58,10 +58,14 @@ class Orbit:
     @property
     def k_drift(self) -> float:
         """``max |K - K(0)|`` relative to the largest term of H at s = 0."""
+        if self.K.size == 0:  # the orbit failed before its first sample
+            return math.nan
         return float(np.max(np.abs(self.K - self.K[0]))) / self.provenance["h_scale"]
 
     def max_deviation(self, theta0: float) -> float:
-        """``max_s |theta(s) - theta0|`` (the Appendix's measure)."""
+        """``max_s |theta(s) - theta0|`` (the Appendix's measure); NaN without samples."""
+        if self.theta.size == 0:
+            return math.nan
         return float(np.max(np.abs(self.theta.astype(float) - theta0)))
 
 

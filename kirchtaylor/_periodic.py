@@ -90,7 +90,8 @@ class PeriodicOrbit:
         Greene's residue ``(2 - tr M)/4``: in ``(0, 1)`` for elliptic orbits, negative for
         hyperbolic, above 1 for flip orbits.
     stability : {"elliptic", "hyperbolic", "flip", "parabolic"}
-        See `classify`.
+        See `classify`. Like ``trace`` and ``multipliers``, it describes a periodic orbit
+        only when ``converged`` is True.
     det_error : float
         ``|det M - 1|``, computed in the integration's type (area preservation check).
     residual : float
@@ -413,7 +414,8 @@ def fixed_point(
     max_iter : int
         Newton iterations allowed.
     ftol : float, optional
-        Stop when ``|P^k(x) - x| <= ftol``. Default ``8 eps max(1, |x|)``, a few ulps.
+        Stop when ``|P^k(x) - x| <= ftol``. Default ``8 eps max(1, |x|) max(1, |M|_inf)``:
+        a few ulps, widened by the monodromy M because round-off in x is amplified by it.
     max_step : float
         Largest Newton step (trust radius) in the (theta, P_theta) plane.
     parabolic_tol : float

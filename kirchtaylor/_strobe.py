@@ -475,18 +475,24 @@ def _progress_bar(enabled: bool, total: int, desc: str) -> Any:
     return tqdm(total=total, desc=desc, unit="orbit-period")
 
 
-def map_jacobian(rod: Rod, x0: Any, n_periods: int, *, tol: float | None = None,
+def map_jacobian(rod: Rod, x0: Any, n_periods: float, *, tol: float | None = None,
                  fp_type: Any = float, prec: int | None = None, s0: float = 0.0) -> tuple[
                      np.ndarray, np.ndarray, dict[str, Any]]:
     """The k-period map and its Jacobian (monodromy) from heyoka's variational equations.
 
     Parameters
     ----------
+    rod : Rod
+        A rod with a periodic profile.
     x0 : array_like, shape (2,)
         ``(theta, P_theta)`` at ``s = s0``.
-    n_periods : int
-        Periods of the profile to integrate (may be 0.5 multiples via ``s0``/half periods:
-        pass a float number of periods to stop in between).
+    n_periods : float
+        Periods of the profile to integrate; a fraction (e.g. 0.5, the half map of the
+        symmetric-orbit search) stops in between.
+    tol, fp_type, prec
+        As for `strobe`.
+    s0 : float
+        Arc length of ``x0``.
 
     Returns
     -------

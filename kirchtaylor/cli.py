@@ -36,7 +36,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError) as exc:
+    except (ValueError, OSError) as exc:  # bad input, or an output that cannot be written
         print(f"kirchtaylor {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
