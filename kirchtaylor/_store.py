@@ -709,6 +709,11 @@ def run_indicators(
     renorm = check_count("renorm", renorm, 1)
     if executor is not None and threads is None:
         threads = 1
+    if resume and (chunk is None or every is None):
+        # the defaults depend on n_periods, which may grow on resume: take the file's
+        saved = read_info(p)["settings"]
+        chunk = saved["chunk"] if chunk is None else chunk
+        every = saved["every"] if every is None else every
     if chunk is None:
         chunk = max(renorm, renorm * round(n_periods / 20 / renorm))
     chunk = _check_chunk(chunk)

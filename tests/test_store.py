@@ -321,3 +321,19 @@ def test_cli_errors_are_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     with pytest.raises(SystemExit):
         cli.main(["chaos", "--grid", "20by20"])
     assert "must look like 200x200" in capsys.readouterr().err
+
+
+def test_resume_with_more_periods_and_default_chunk(tmp_path: Path) -> None:
+    """Regression: the default chunk depends on n_periods, so a resume that asks for more
+    periods was refused ("other settings"); it now takes the file's chunk."""
+    rod = kt.Rod.paper(omega_ratio=1.0)
+    x0 = [[2.0, 0.0], [1.5, 0.02]]
+    grown = tmp_path / "grown.h5"
+    kt.run_indicators(grown, rod, x0, 100)
+    kt.run_indicators(grown, rod, x0, 200, resume=True)
+    chunk = kt.read_info(grown)["settings"]["chunk"]
+    fresh = tmp_path / "fresh.h5"
+    kt.run_indicators(fresh, rod, x0, 200, chunk=chunk)
+    a, b = kt.load_indicators(grown), kt.load_indicators(fresh)
+    np.testing.assert_array_equal(a.lyapunov, b.lyapunov)
+    np.testing.assert_array_equal(a.fli, b.fli)
