@@ -756,30 +756,11 @@ def result_from(eng: Engine, run: TangentRun, ks: np.ndarray, log_norm: np.ndarr
                            run.max_step.copy(), prov)
 
 
-def lyapunov(
-    rod: Rod,
-    initial: Any,
-    n_periods: int,
-    *,
-    v0: Any = None,
-    renorm: int = DEFAULT_RENORM,
-    every: int | None = None,
-    tol: float | None = None,
-    fp_type: Any = float,
-    prec: int | None = None,
-    period: float | None = None,
-    batch: bool | None = None,
-    threads: int | None = None,
-    chunk: int | None = None,
-    max_steps: int | None = None,
-    executor: Executor | None = None,
-    block: int | None = None,
-    progress: bool = False,
-) -> ChaosIndicators:
+def lyapunov(rod: Rod, initial: Any, n_periods: int, **options: Any) -> ChaosIndicators:
     """Finite-arc-length largest Lyapunov exponent (per unit arc length) of each orbit,
     with its convergence history.
 
-    The same integration as `indicators`, which documents every option and the
+    The same integration as `indicators`, which documents every keyword option and the
     mathematics; the exponent is ``.lyapunov`` (alias ``.exponent``), shape (n,), its
     history ``.history``, shape (n, m), at arc lengths ``.s_history``.
 
@@ -790,32 +771,10 @@ def lyapunov(
     >>> res.exponent.shape, res.history.shape
     ((1,), (1, 40))
     """
-    return indicators(rod, initial, n_periods, v0=v0, renorm=renorm, every=every, tol=tol,
-                      fp_type=fp_type, prec=prec, period=period, batch=batch,
-                      threads=threads, chunk=chunk, max_steps=max_steps, executor=executor,
-                      block=block, progress=progress)
+    return indicators(rod, initial, n_periods, **options)
 
 
-def fli(
-    rod: Rod,
-    initial: Any,
-    n_periods: int,
-    *,
-    v0: Any = None,
-    renorm: int = DEFAULT_RENORM,
-    every: int | None = None,
-    tol: float | None = None,
-    fp_type: Any = float,
-    prec: int | None = None,
-    period: float | None = None,
-    batch: bool | None = None,
-    threads: int | None = None,
-    chunk: int | None = None,
-    max_steps: int | None = None,
-    executor: Executor | None = None,
-    block: int | None = None,
-    progress: bool = False,
-) -> ChaosIndicators:
+def fli(rod: Rod, initial: Any, n_periods: int, **options: Any) -> ChaosIndicators:
     """Fast Lyapunov indicator of each orbit, ``max_{1<=k<=N} log |v(k T)|`` with a fixed
     unit initial tangent vector ``v0`` (Froeschle, Lega & Gonczi 1997), with MEGNO and the
     exponent from the same integration.
@@ -830,10 +789,7 @@ def fli(
     >>> res.fli.shape
     (2,)
     """
-    return indicators(rod, initial, n_periods, v0=v0, renorm=renorm, every=every, tol=tol,
-                      fp_type=fp_type, prec=prec, period=period, batch=batch,
-                      threads=threads, chunk=chunk, max_steps=max_steps, executor=executor,
-                      block=block, progress=progress)
+    return indicators(rod, initial, n_periods, **options)
 
 
 # --------------------------------------------------------------------------------------
