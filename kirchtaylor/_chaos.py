@@ -26,7 +26,14 @@ import numpy as np
 from ._rod import Rod
 from ._strobe import default_step_budget
 from ._system import FloatType, pack_pars, provenance, resolve_fp, rhs
-from ._validate import check_count, check_initial, check_tol, failure_text, outcome_status
+from ._validate import (
+    check_count,
+    check_initial,
+    check_positive,
+    check_tol,
+    failure_text,
+    outcome_status,
+)
 
 __all__ = [
     "ChaosIndicators",
@@ -304,10 +311,7 @@ def make_engine(rod: Rod, *, tol: float | None = None, fp_type: Any = float,
         t_per = rod.modulus.period
         period_fp = fp.period(rod.modulus.omega)
     else:
-        t_per = float(period)
-        if not (math.isfinite(t_per) and t_per > 0):
-            raise ValueError(f"period must be positive and finite, but it is {period!r}"
-                             " instead")
+        t_per = check_positive("period", period)
         period_fp = fp.scalar(t_per)
     lanes = hy.recommended_simd_size()
     if batch is None:

@@ -27,7 +27,7 @@ from ._periodic import (
     symmetric_orbit,
 )
 from ._rod import READINGS, Rod
-from ._system import provenance, resolve_fp
+from ._system import fp_of, provenance, resolve_fp
 from ._validate import check_count, check_positive, check_tol
 
 __all__ = ["BIFURCATIONS", "Bifurcation", "Branch", "continuation", "period_doubling_branch"]
@@ -37,6 +37,7 @@ BIFURCATIONS = ("fold", "period-doubling", "pitchfork", "branch-point")
 Kind = Literal["fold", "period-doubling", "pitchfork", "branch-point"]
 
 _KINDS: tuple[Kind, ...] = ("fold", "period-doubling", "pitchfork")
+_EPS = float(np.finfo(float).eps)
 _THETA_MARGIN = 1e-3  # a branch that gets this close to a pole is stopped
 
 
@@ -156,7 +157,10 @@ class Branch:
         as the continuation).
         """
         w = check_positive("omega_ratio", omega_ratio)
-        fp = resolve_fp(options.pop("fp_type", float), options.pop("prec", None))
+        own_type, own_prec = fp_of(self.provenance)  # default: the continuation's type
+        fp_type = options.pop("fp_type", own_type)
+        fp = resolve_fp(fp_type, options.pop("prec", own_prec if fp_type is own_type
+                                              else None))
         tol = check_tol(options.pop("tol", self.provenance.get("tol_requested")))
         if options:
             raise ValueError(f"unknown options {sorted(options)}")
@@ -187,7 +191,8 @@ class _Equation:
                  omega_ref: float) -> None:
         self.flow = _Flow(rod, fp, tol)
         self.k, self.h0, self.omega_ref = k, h0, omega_ref
-        self.eps = fp.eps
+        # the unknowns (theta, omega) are doubles whatever the integration's type
+        self.eps = max(fp.eps, _EPS)
 
     def half(self, theta: float, w: float) -> tuple[np.ndarray, np.ndarray, str]:
         self.flow.set_omega(w * self.omega_ref)
@@ -294,7 +299,10 @@ def _solve_theta(flow: _Flow, theta: float, h0: int, k: int, *,
         step = float(y[1]) / float(jac[1, 0])
         step = max(-0.05, min(0.05, step))
         t -= step
-        if abs(step) <= 4 * flow.fp.eps * max(1.0, abs(t)):
+        # NOTE: theta is iterated as a double (the branch is stored in doubles), so the
+        # stop cannot ask for less than double rounding; extended types polish later
+        # (symmetric_orbit's 2-D Newton runs in the integration's type)
+        if abs(step) <= 4 * max(flow.fp.eps, _EPS) * max(1.0, abs(t)):
             return t, True
     return t, False
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from ._rod import Rod
-from ._system import FloatType, integrator, pack_pars, provenance, resolve_fp, spec_for
+from ._system import FloatType, fp_of, integrator, pack_pars, provenance, resolve_fp, spec_for
 from ._validate import check_count, check_initial, check_positive, check_tol, outcome_status
 
 if TYPE_CHECKING:
@@ -153,14 +153,10 @@ class PeriodicOrbit:
             raise ValueError(f"n_periods must be positive and finite, but it is {n_periods!r}"
                              " instead")
         assert self.rod.period is not None
-        name = self.provenance.get("fp_type", "double")
-        if "fp_type" not in options and name != "double":
-            import heyoka as hy
-
-            options["fp_type"] = {"longdouble": np.longdouble, "real128": hy.real128,
-                                  "real": hy.real}[name]
-            if name == "real":
-                options.setdefault("prec", self.provenance["prec"])
+        if "fp_type" not in options:
+            options["fp_type"], prec = fp_of(self.provenance)
+            if prec is not None:
+                options.setdefault("prec", prec)
         options.setdefault("tol", self.provenance.get("tol_requested"))
         return orbit(self.rod, (self.theta, self.p_theta), n * self.rod.period, n_samples,
                      **options)

@@ -325,6 +325,14 @@ def versions() -> dict[str, str]:
             "mpmath": mpmath.__version__, "python": platform.python_version()}
 
 
+def fp_of(prov: dict[str, Any]) -> tuple[Any, int | None]:
+    """``(fp_type, prec)`` of the run a provenance dict describes, for `resolve_fp`."""
+    name = prov.get("fp_type", "double")
+    types = {"double": float, "longdouble": np.longdouble, "real128": hy.real128,
+             "real": hy.real}
+    return types[name], (prov.get("prec") if name == "real" else None)
+
+
 def provenance(rod: Rod, fp: FloatType, tol: Any, **extra: Any) -> dict[str, Any]:
     """What produced a result: the rod, the profile, tolerance, precision and versions."""
     p = rod.params
