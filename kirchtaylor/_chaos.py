@@ -24,7 +24,7 @@ import heyoka as hy
 import numpy as np
 
 from ._rod import Rod
-from ._strobe import default_step_budget
+from ._strobe import default_step_budget, progress_bar
 from ._system import FloatType, pack_pars, provenance, resolve_fp, rhs
 from ._validate import (
     check_count,
@@ -975,22 +975,6 @@ def chaotic_fraction(imap: IndicatorMap, *, indicator: Indicator = "megno",
 
 
 # --------------------------------------------------------------------------------------
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def progress_bar(enabled: bool, total: int, desc: str) -> Any:
-    if not enabled:
-        return _NoBar()
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc=desc, unit="orbit-period")
 
 
 def plot_indicator_map(ax: Any, imap: IndicatorMap, *, indicator: Indicator = "fli",

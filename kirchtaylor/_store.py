@@ -50,7 +50,6 @@ from ._chaos import (
     make_engine,
     make_pool,
     map_from,
-    progress_bar,
     record_periods,
     result_from,
     run_block,
@@ -59,7 +58,7 @@ from ._chaos import (
 from ._params import RodParameters
 from ._profiles import CosineModulus, FourierModulus
 from ._rod import Rod
-from ._strobe import METHODS, StrobeMap, strobe
+from ._strobe import METHODS, StrobeMap, progress_bar, strobe
 from ._system import FloatType, provenance, resolve_fp, versions
 from ._validate import check_count, check_initial, check_tol
 

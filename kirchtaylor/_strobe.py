@@ -226,7 +226,7 @@ def strobe(
     workers = 1 if threads == 1 or n_items == 1 else threads
     pool = ThreadPoolExecutor(max_workers=workers) if workers != 1 else None
     chunk_fn = _chunk_batch if b > 1 else _chunk_scalar
-    bar = _progress_bar(progress, n * n_periods, "strobe")
+    bar = progress_bar(progress, n * n_periods, "strobe")
     k0 = 0
     try:
         while k0 < n_periods:
@@ -459,20 +459,11 @@ def _check_points(rod: Rod, pts: np.ndarray, alive: np.ndarray, k0: int, k1: int
         pts[i, k0 + 1 + first :] = np.nan
 
 
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress_bar(enabled: bool, total: int, desc: str) -> Any:
-    if not enabled:
-        return _NoBar()
+def progress_bar(enabled: bool, total: int, desc: str) -> Any:
+    """A tqdm bar counted in orbit-periods (a silent one when not ``enabled``)."""
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, desc=desc, unit="orbit-period")
+    return tqdm(total=total, desc=desc, unit="orbit-period", disable=not enabled)
 
 
 def map_jacobian(rod: Rod, x0: Any, n_periods: float, *, tol: float | None = None,

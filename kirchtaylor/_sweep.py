@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators, progress_bar
+from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
 from ._params import RodParameters
 from ._rod import READINGS, Rod
-from ._strobe import METHODS, strobe
+from ._strobe import METHODS, progress_bar, strobe
 from ._system import resolve_fp, versions
 from ._validate import check_count, check_tol
 
