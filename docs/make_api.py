@@ -31,11 +31,11 @@ API_MD = Path(__file__).resolve().with_name("api.md")
 
 #: Stages in the order data flows through them: (defining module, section title, blurb).
 STAGES: tuple[tuple[str, str, str], ...] = (
-    ("kirchtaylor._params", "Parameters",
+    ("kirchtaylor.model.params", "Parameters",
      "The constants of a rod: the two conserved momenta, the axial force, Gamma0."),
-    ("kirchtaylor._profiles", "Stiffness profiles",
+    ("kirchtaylor.model.profiles", "Stiffness profiles",
      "How the Young's modulus E(s) varies along the rod."),
-    ("kirchtaylor._rod", "The rod", "Parameters plus a profile; the paper's setting."),
+    ("kirchtaylor.model.rod", "The rod", "Parameters plus a profile; the paper's setting."),
     ("kirchtaylor._orbit", "Orbits and rod shapes",
      "One orbit, its centreline x(s) and the invariant K."),
     ("kirchtaylor._strobe", "Strobe maps",
@@ -46,7 +46,7 @@ STAGES: tuple[tuple[str, str, str], ...] = (
      "Branches of symmetric periodic orbits followed in omega/omega0."),
     ("kirchtaylor._chaos", "Chaos indicators",
      "Lyapunov exponent, FLI and MEGNO of the strobe map; maps of them."),
-    ("kirchtaylor._store", "Long runs on HDF5",
+    ("kirchtaylor._runs", "Long runs on HDF5",
      "Strobe and indicator runs streamed to a file in chunks, with resume."),
     ("kirchtaylor._sweep", "Sweeps",
      "omega/omega0 x alpha x initial conditions on any concurrent.futures.Executor."),

@@ -1,29 +1,35 @@
 """kirchtaylor: static shapes of nonhomogeneous Kirchhoff rods with heyoka's Taylor integrator.
 
-The public surface; everything else lives in private modules, one per stage:
-``_params`` -> ``_profiles`` -> ``homogeneous`` (mpmath closed forms) -> ``_rod`` ->
-``_system`` (heyoka expressions, compiled-integrator cache) -> verbs (``_orbit``,
-``_strobe``, ``_periodic``, ``_continuation``, ...) -> the main job (``_reproduce``) and the
-command line (``cli``).
+The public surface; the stages below it, each importing only from the ones before:
+
+* ``model``: rod parameters, stiffness profiles, the rod, Hamilton's equations;
+* ``homogeneous``: the mpmath closed forms of the homogeneous rod (public, stands apart);
+* ``engine``: heyoka plumbing only (number types, the compile cache, the one chunk runner,
+  the shared options);
+* ``results``: the result convention (status vocabularies, typed provenance);
+* the verbs ``_orbit``, ``_strobe``, ``_periodic``, ``_continuation``, ``_chaos``,
+  ``_sweep``, and ``_runs`` (long runs streamed to ``io.runfile``);
+* presentation: ``_plot`` (every figure), ``_appendix``, ``_reproduce`` (the main job) and
+  the command line ``cli``.
 """
 
 from . import homogeneous
+from ._appendix import PAPER_COEFFICIENTS, appendix_report, appendix_rows
 from ._chaos import (
     ChaosIndicators,
     IndicatorMap,
     chaotic_fraction,
+    default_threshold,
     fli,
     indicator_map,
     indicators,
     lyapunov,
 )
+from ._checks import BadTypeError
 from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
 from ._orbit import Orbit, orbit
-from ._params import RodParameters, helix_force
 from ._periodic import PeriodicOrbit, classify, find_fixed_points, fixed_point
-from ._profiles import CosineModulus, FourierModulus
-from ._rod import READINGS, Rod
-from ._store import (
+from ._runs import (
     RunSummary,
     load_indicators,
     load_map,
@@ -33,47 +39,67 @@ from ._store import (
     run_indicators,
     run_strobe,
 )
-from ._strobe import StrobeMap, map_jacobian, strobe
-from ._sweep import SweepResult, sweep
+from ._strobe import MapJacobian, StrobeMap, map_jacobian, strobe
+from ._sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
+from .engine.options import Options
+from .model.params import PAPER_THETA0, RodParameters, helix_force
+from .model.profiles import CosineModulus, FourierModulus
+from .model.rod import READINGS, Rod
+from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenance
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
+    "BRANCH_STATUSES",
+    "PAPER_COEFFICIENTS",
+    "PAPER_THETA0",
+    "InlineExecutor",
+    "SweepCell",
+    "appendix_report",
+    "appendix_rows",
+    "default_threshold",
+    "run_cell",
+    "NEWTON_STATUSES",
+    "ORBIT_STATUSES",
     "READINGS",
+    "BadTypeError",
     "Bifurcation",
     "Branch",
     "ChaosIndicators",
+    "CosineModulus",
+    "FourierModulus",
     "IndicatorMap",
+    "MapJacobian",
+    "Options",
+    "Orbit",
+    "PeriodicOrbit",
+    "Provenance",
+    "Rod",
+    "RodParameters",
     "RunSummary",
+    "StrobeMap",
     "SweepResult",
     "chaotic_fraction",
+    "classify",
+    "continuation",
+    "find_fixed_points",
+    "fixed_point",
     "fli",
+    "helix_force",
+    "homogeneous",
     "indicator_map",
     "indicators",
     "load_indicators",
     "load_map",
     "load_strobe",
     "lyapunov",
+    "map_jacobian",
+    "orbit",
+    "period_doubling_branch",
     "read_info",
     "resume_run",
     "run_indicators",
     "run_strobe",
-    "sweep",
-    "CosineModulus",
-    "FourierModulus",
-    "Orbit",
-    "PeriodicOrbit",
-    "Rod",
-    "RodParameters",
-    "StrobeMap",
-    "classify",
-    "continuation",
-    "find_fixed_points",
-    "fixed_point",
-    "helix_force",
-    "homogeneous",
-    "map_jacobian",
-    "orbit",
-    "period_doubling_branch",
     "strobe",
+    "sweep",
 ]

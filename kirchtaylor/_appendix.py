@@ -11,7 +11,7 @@ from typing import Any
 import mpmath
 
 from . import homogeneous
-from ._params import PAPER_THETA0, RodParameters, helix_force
+from .model.params import PAPER_THETA0, RodParameters, helix_force
 
 __all__ = ["PAPER_COEFFICIENTS", "PAPER_THETA0", "appendix_report", "appendix_rows"]
 

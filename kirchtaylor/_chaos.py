@@ -2,38 +2,33 @@
 indicator (FLI) and MEGNO, for many orbits at once, and maps of them over a
 (theta, P_theta) grid.
 
-All three come from one integration of the tangent system ``(theta, P_theta, dtheta,
-dP_theta)``: the map system plus its linearisation ``v' = J(s) v``, compiled once per
-(profile structure, regular pole, floating-point type, tolerance, batch size) with every
-number a runtime parameter, like the integrators of `_system`. The tangent vector is sampled
-at every strobe time ``s = k T`` and renormalised every ``renorm`` periods.
+All three come from one integration of the engine's "tangent" system ``(theta, P_theta,
+v_theta, v_P)``: the map system plus its linearisation ``v' = J(s) v`` (the first column of
+heyoka's variational equations), compiled once with every number a runtime parameter. The
+tangent vector is sampled at every strobe time ``s = k T`` and renormalised every ``renorm``
+periods, on the engine's one chunk runner.
 """
 
 from __future__ import annotations
 
-import copy
 import math
 import os
-import threading
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, ClassVar, Literal
 
-import heyoka as hy
 import numpy as np
 
-from ._rod import Rod
-from ._strobe import default_step_budget, progress_bar
-from ._system import FloatType, pack_pars, provenance, resolve_fp, rhs
-from ._validate import (
-    check_count,
-    check_initial,
-    check_positive,
-    check_tol,
-    failure_text,
-    outcome_status,
-)
+from ._checks import check_count, check_initial, check_theta_inside
+from ._strobe import check_rod, period_in, strobe_period
+from .engine.compiled import Spec, integrator, pack_pars, spec_for
+from .engine.fp import FloatType
+from .engine.options import Options
+from .engine.runner import Ledger, Segment, choose_batch, progress_bar, propagate, thread_pool
+from .model.rod import Rod
+from .results import Provenance, ResultRepr, orbit_summary
 
 __all__ = [
     "ChaosIndicators",
@@ -44,7 +39,6 @@ __all__ = [
     "indicator_map",
     "indicators",
     "lyapunov",
-    "plot_indicator_map",
 ]
 
 Indicator = Literal["fli", "megno", "lyapunov"]
@@ -55,80 +49,11 @@ DEFAULT_RENORM = 10
 
 
 # --------------------------------------------------------------------------------------
-# the compiled tangent system
-
-
-@dataclass(frozen=True)
-class TangentSpec:
-    """What fixes a compiled tangent integrator."""
-
-    structure: tuple[Any, ...]
-    pole: int
-    fp: FloatType
-    tol: float | None
-    batch: int = 1
-
-
-def tangent_rhs(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any]]:
-    """The map system of `_system.rhs` plus its tangent equations.
-
-    ``(dtheta, dP)' = J(s) (dtheta, dP)`` with ``J = d(theta', P')/d(theta, P)`` obtained
-    by symbolic differentiation (``heyoka.diff``) of the map right-hand side, so the pole
-    regularisation of `_system` carries over to the tangent system.
-    """
-    plain = rhs(structure, pole, "map")
-    (th, f1), (p, f2) = plain
-    u, w = hy.make_vars("dtheta", "dp_theta")
-    return plain + [
-        (u, hy.diff(f1, th) * u + hy.diff(f1, p) * w),
-        (w, hy.diff(f2, th) * u + hy.diff(f2, p) * w),
-    ]
-
-
-_CACHE: dict[TangentSpec, Any] = {}
-_LOCK = threading.Lock()
-_LOCAL = threading.local()
-
-
-def _build(spec: TangentSpec) -> Any:
-    sys = tangent_rhs(spec.structure, spec.pole)
-    used = hy.get_params([r for _, r in sys])
-    n_pars = 1 + max(int(str(q)[1:]) for q in used)
-    fp = spec.fp
-    kw: dict[str, Any] = {}
-    if spec.tol is not None:
-        kw["tol"] = fp.scalar(spec.tol) if spec.batch == 1 else spec.tol
-    if spec.batch > 1:
-        state = np.zeros((4, spec.batch))
-        state[0] = 1.0
-        return hy.taylor_adaptive_batch(sys, state, pars=np.ones((n_pars, spec.batch)), **kw)
-    if fp.name == "real":
-        kw["prec"] = fp.prec
-    return hy.taylor_adaptive(sys, fp.array([1.0, 0.0, 0.0, 0.0]),
-                              pars=fp.array([1.0] * n_pars), fp_type=fp.hy_type, **kw)
-
-
-def tangent_integrator(spec: TangentSpec) -> Any:
-    """This thread's tangent integrator for ``spec`` (compiled once per process, then one
-    deep copy per thread, as `_system.integrator` does). Callers set time, state and
-    parameters before every use."""
-    with _LOCK:
-        proto = _CACHE.get(spec)
-        if proto is None:
-            proto = _CACHE[spec] = _build(spec)
-    mine = _LOCAL.__dict__.setdefault("integrators", {})
-    ta = mine.get(spec)
-    if ta is None:
-        ta = mine[spec] = copy.deepcopy(proto)
-    return ta
-
-
-# --------------------------------------------------------------------------------------
 # results
 
 
-@dataclass(frozen=True)
-class ChaosIndicators:
+@dataclass(frozen=True, repr=False)
+class ChaosIndicators(ResultRepr):
     """Chaos indicators of ``n`` orbits of the strobe map after ``n_periods`` periods.
 
     Attributes
@@ -159,7 +84,7 @@ class ChaosIndicators:
     messages : tuple of str
     steps, min_step, max_step : ndarray, shape (n,)
         Taylor steps and extreme step sizes.
-    provenance : dict
+    provenance : Provenance
         Rod, profile, tolerance, precision, versions, and this run's settings.
     """
 
@@ -178,7 +103,7 @@ class ChaosIndicators:
     steps: np.ndarray
     min_step: np.ndarray
     max_step: np.ndarray
-    provenance: dict[str, Any] = field(repr=False)
+    provenance: Provenance = field(repr=False)
 
     @property
     def ok(self) -> bool:
@@ -201,54 +126,50 @@ class ChaosIndicators:
 
     @property
     def message(self) -> str:
-        bad = [m for m in self.messages if m]
-        return "all orbits completed" if not bad else "; ".join(bad)
+        """"all orbits completed", or the failures' messages."""
+        return orbit_summary(self.status, self.messages)
 
 
 # --------------------------------------------------------------------------------------
 # the run state and its advance by blocks of periods
 
 
-@dataclass
-class TangentRun:
-    """The complete state of an indicator run at a renormalisation point ``s = k T``.
+class TangentRun(Ledger):
+    """The complete state of an indicator run at a renormalisation point ``s = k T``: the
+    orbits' `Ledger` plus their tangent vectors and running sums.
 
     Everything a later block depends on is here, so a run continued from a stored copy of
-    this state (see `_store`) is bit-identical to one that never stopped.
+    this state (see `_runs`) is bit-identical to one that never stopped.
     """
-
-    x: np.ndarray  # (n, 4) theta, P_theta, unit tangent vector, in the integration's type
-    log_norm: np.ndarray  # (n,) log |v| accumulated over the renormalisations
-    fli: np.ndarray  # (n,) running max of log |v(j T)|, j = 1..k
-    megno_sum: np.ndarray  # (n,) sum_j j (L_j - L_{j-1})
-    megno_mean_sum: np.ndarray  # (n,) sum_j Y_j, Y_j = 2 megno_sum_j / j
-    status: np.ndarray  # (n,) object
-    messages: list[str]
-    steps: np.ndarray  # (n,) int64
-    min_step: np.ndarray
-    max_step: np.ndarray
-    ids: np.ndarray  # (n,) orbit numbers in the whole run (for messages)
-    k: int = 0
 
     _ARRAYS: ClassVar[tuple[str, ...]] = (
         "x", "log_norm", "fli", "megno_sum", "megno_mean_sum", "status", "steps",
         "min_step", "max_step", "ids")
 
+    def __init__(self, x: np.ndarray, ids: np.ndarray | None = None, k: int = 0) -> None:
+        n = x.shape[0]
+        super().__init__(n, ids)
+        self.x = x  # (n, 4) theta, P_theta, unit tangent vector, in the integration's type
+        self.log_norm = np.zeros(n)  # log |v| accumulated over the renormalisations
+        self.fli = np.full(n, -np.inf)  # running max of log |v(j T)|, j = 1..k
+        self.megno_sum = np.zeros(n)  # sum_j j (L_j - L_{j-1})
+        self.megno_mean_sum = np.zeros(n)  # sum_j Y_j, Y_j = 2 megno_sum_j / j
+        self.k = k
+
     @classmethod
     def start(cls, x0: np.ndarray, v0: np.ndarray) -> TangentRun:
-        n = x0.shape[0]
-        x = np.empty((n, 4), dtype=x0.dtype)
+        x = np.empty((x0.shape[0], 4), dtype=x0.dtype)
         x[:, :2] = x0
         x[:, 2:] = v0
-        z = np.zeros(n)
-        return cls(x, z.copy(), np.full(n, -np.inf), z.copy(), z.copy(),
-                   np.array(["ok"] * n, dtype=object), [""] * n, np.zeros(n, np.int64),
-                   np.full(n, np.inf), np.zeros(n), np.arange(n))
+        return cls(x)
 
     def take(self, idx: np.ndarray) -> TangentRun:
         """The sub-run of orbits ``idx`` (copies), e.g. to ship to a worker."""
-        arrays = {name: getattr(self, name)[idx].copy() for name in self._ARRAYS}
-        return TangentRun(**arrays, messages=[self.messages[i] for i in idx], k=self.k)
+        sub = TangentRun(self.x[idx].copy(), k=self.k)
+        for name in self._ARRAYS:
+            setattr(sub, name, getattr(self, name)[idx].copy())
+        sub.messages = [self.messages[i] for i in idx]
+        return sub
 
     def put(self, idx: np.ndarray, sub: TangentRun) -> None:
         """Write back a sub-run advanced elsewhere."""
@@ -259,24 +180,25 @@ class TangentRun:
         self.k = sub.k
 
     def fail(self, i: int | np.integer, status: str, s: float, detail: str = "") -> None:
-        self.status[i] = status
-        self.messages[int(i)] = f"orbit {self.ids[i]}: {failure_text(status, s, detail)}"
+        super().fail(i, status, s, detail)
         for a in (self.log_norm, self.fli, self.megno_sum, self.megno_mean_sum):
             a[i] = np.nan
 
 
 @dataclass(frozen=True)
-class Engine:
-    """Everything fixed for a run: the compiled spec, parameters, period, options."""
+class TangentSetup:
+    """Everything fixed for an indicator run: the compiled spec, parameters, period,
+    options. Plain data, so it travels to any executor's workers."""
 
     rod: Rod
-    spec: TangentSpec
+    spec: Spec
     pars: tuple[float, ...]
     period: float  # T as a float (diagnostics)
     period_fp: Any  # T in the integration's type
     renorm: int
     max_steps: int | None
     threads: int | None
+    tol_requested: float | None = None
     # NOTE: with the profile's own period, E(s + k T) = E(s) lets every block start at
     # s = 0, so the phase omega s does not lose eps * omega * s over long runs (see strobe)
     local_time: bool = False
@@ -289,53 +211,41 @@ class Engine:
         """The period whose arc length a block starting at ``k0`` integrates as s = 0."""
         return k0 if self.local_time else 0
 
+    def pool(self, n: int) -> Any:
+        """A thread pool for ``n`` orbits (a context manager; None inside for one thread)."""
+        return thread_pool(self.threads, -(-n // self.spec.batch))
 
-def make_engine(rod: Rod, *, tol: float | None = None, fp_type: Any = float,
-                prec: int | None = None, period: float | None = None,
-                renorm: int = DEFAULT_RENORM, batch: bool | None = None, n: int = 1,
-                max_steps: int | None = None, threads: int | None = None) -> Engine:
+
+def make_setup(rod: Rod, *, tol: float | None = None, fp_type: Any = float,
+               prec: int | None = None, period: float | None = None,
+               renorm: int = DEFAULT_RENORM, batch: bool | None = None, n: int = 1,
+               max_steps: int | None = None, threads: int | None = None) -> TangentSetup:
     """Validate the options shared by every indicator verb and compile (or fetch) the
     integrator."""
-    if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
-    fp = resolve_fp(fp_type, prec)
-    tol_ = check_tol(tol)
+    check_rod(rod)
+    opts = Options(tol=tol, fp_type=fp_type, prec=prec, max_steps=max_steps, batch=batch,
+                   threads=threads)
+    fp = opts.fp
     renorm = check_count("renorm", renorm, 1)
-    if max_steps is not None:
-        max_steps = check_count("max_steps", max_steps, 1)
-    if threads is not None:
-        threads = check_count("threads", threads, 1)
-    if period is None:
-        if rod.modulus is None:
-            raise ValueError("a homogeneous rod has no period of its own; pass period=")
-        t_per = rod.modulus.period
-        period_fp = fp.period(rod.modulus.omega)
-    else:
-        t_per = check_positive("period", period)
-        period_fp = fp.scalar(t_per)
-    lanes = hy.recommended_simd_size()
-    if batch is None:
-        batch = fp.name == "double" and n >= lanes and lanes > 1
-    if batch and fp.name != "double":
-        raise ValueError(f"batch=True needs fp_type=float, not {fp.name}")
-    b = lanes if batch else 1
-    structure = ("none",) if rod.modulus is None else rod.modulus.structure
-    spec = TangentSpec(structure, rod.params.pole, fp, tol_, b)
-    n_pars = np.shape(tangent_integrator(spec).pars)[0]
+    t_per = strobe_period(rod, period)
+    period_fp = period_in(fp, rod, period)
+    b = choose_batch(fp, n, opts.batch)
+    spec = spec_for(rod, "tangent", fp, opts.tol, batch=b)
+    n_pars = np.shape(integrator(spec).pars)[0]
     pars = tuple(pack_pars(rod, 2 * math.pi / t_per, n_pars))
     if b > 1:
         period_fp = float(period_fp)
-    return Engine(rod, spec, pars, t_per, period_fp, renorm, max_steps, threads,
-                  local_time=period is None)
+    return TangentSetup(rod, spec, pars, t_per, period_fp, renorm, opts.max_steps,
+                        opts.threads, opts.tol, local_time=period is None)
 
 
-def advance(engine: Engine, run: TangentRun, k_end: int,
+def advance(setup: TangentSetup, run: TangentRun, k_end: int,
             record: Callable[[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
             | None = None, *, pool: ThreadPoolExecutor | None = None,
             on_block: Callable[[int], None] | None = None) -> None:
     """Advance ``run`` in place from ``s = run.k T`` to ``s = k_end T``, block by block.
 
-    Blocks end at the multiples of ``engine.renorm`` (counted from s = 0) and at
+    Blocks end at the multiples of ``setup.renorm`` (counted from s = 0) and at
     ``k_end``; every block restarts the integrators from the stored state, so the result
     depends on ``renorm`` but not on how a run is cut into calls. ``record(k, L, fli,
     megno, alive)`` is called with the values at each period ``k`` of each block, as
@@ -344,26 +254,23 @@ def advance(engine: Engine, run: TangentRun, k_end: int,
     """
     while run.k < k_end:
         k0 = run.k
-        k1 = min(k_end, (k0 // engine.renorm + 1) * engine.renorm)
+        k1 = min(k_end, (k0 // setup.renorm + 1) * setup.renorm)
         n_alive = int(np.count_nonzero(run.status == "ok"))
-        _block(engine, run, k1, record, pool)
+        _block(setup, run, k1, record, pool)
         if on_block is not None:
             on_block(n_alive * (k1 - k0))
 
 
-def _block(engine: Engine, run: TangentRun, k1: int,
+def _block(setup: TangentSetup, run: TangentRun, k1: int,
            record: Callable[..., None] | None, pool: ThreadPoolExecutor | None) -> None:
     k0, m = run.k, k1 - run.k
-    alive = np.flatnonzero(run.status == "ok")
+    alive = run.alive()
     n = run.x.shape[0]
     # log |v| at the grid points of this block, relative to the stored unit vector
     lv = np.full((n, m + 1), np.nan)
     ends = np.full((n, 4), np.nan, dtype=run.x.dtype) if alive.size else run.x
     if alive.size:
-        if engine.spec.batch > 1:
-            _block_batch(engine, run, alive, k0, k1, lv, ends, pool)
-        else:
-            _block_scalar(engine, run, alive, k0, k1, lv, ends, pool)
+        _integrate(setup, run, alive, k0, k1, lv, ends, pool)
     # theta must stay in (0, pi) off a regular pole; anything non-finite is a failure
     for i in alive:
         if run.status[i] != "ok":
@@ -372,10 +279,10 @@ def _block(engine: Engine, run: TangentRun, k1: int,
         th = float(ends[i, 0])
         if bad.any() or not np.isfinite(th):
             j = int(np.argmax(bad)) if bad.any() else m
-            run.fail(i, "non-finite", (k0 + j) * engine.period)
-        elif engine.rod.params.pole == 0 and not 0 < th < math.pi:
-            run.fail(i, "pole", k1 * engine.period, f" (theta = {th:.6g})")
-    alive = np.flatnonzero(run.status == "ok")
+            run.fail(i, "non-finite", (k0 + j) * setup.period)
+        elif setup.rod.params.pole == 0 and not 0 < th < math.pi:
+            run.fail(i, "pole", k1 * setup.period, f" (theta = {th:.6g})")
+    alive = run.alive()
     dead = np.flatnonzero(run.status != "ok")
     lv[dead] = np.nan
     lvals = run.log_norm[:, None] + lv  # L_k for k = k0 .. k1
@@ -392,7 +299,7 @@ def _block(engine: Engine, run: TangentRun, k1: int,
     if alive.size:
         v = ends[alive, 2:]
         norms = np.hypot(v[:, 0].astype(float), v[:, 1].astype(float))
-        scale = engine.fp.array(1.0 / norms)
+        scale = setup.fp.array(1.0 / norms)
         run.x[alive, :2] = ends[alive, :2]
         run.x[alive, 2] = v[:, 0] * scale
         run.x[alive, 3] = v[:, 1] * scale
@@ -405,105 +312,26 @@ def _block(engine: Engine, run: TangentRun, k1: int,
     run.k = k1
 
 
-def _record_steps(run: TangentRun, i: int, res: Sequence[Any], s: float) -> bool:
-    outcome, min_h, max_h, nsteps = res[:4]
-    run.steps[i] += int(nsteps)
-    if nsteps:
-        run.min_step[i] = min(run.min_step[i], abs(float(min_h)))
-        run.max_step[i] = max(run.max_step[i], abs(float(max_h)))
-    st = outcome_status(outcome)
-    if st != "ok":
-        run.fail(i, st, s)
-        return False
-    return True
+def _integrate(setup: TangentSetup, run: TangentRun, alive: np.ndarray, k0: int, k1: int,
+               lv: np.ndarray, ends: np.ndarray, pool: ThreadPoolExecutor | None) -> None:
+    """One block of the orbits ``alive`` on the engine's runner, sampled at every period."""
+    t = setup.period_fp
+    org = setup.origin(k0)
+    grid = np.array([(k - org) * t for k in range(k0, k1 + 1)],
+                    dtype=run.x.dtype if setup.spec.batch == 1 else float)
+    s_shift = org * float(t)
 
-
-def _block_scalar(engine: Engine, run: TangentRun, alive: np.ndarray, k0: int, k1: int,
-                  lv: np.ndarray, ends: np.ndarray, pool: ThreadPoolExecutor | None) -> None:
-    fp, t = engine.fp, engine.period_fp
-    org = engine.origin(k0)
-    grid = np.array([(k - org) * t for k in range(k0, k1 + 1)], dtype=run.x.dtype)
-    pars = fp.array(engine.pars)
-    budget = engine.max_steps
-
-    def work(j: int) -> None:
+    def on_segment(j: int, seg: Segment) -> None:
         i = alive[j]
-        ta = tangent_integrator(engine.spec)
-        ta.time = grid[0]
-        ta.state[:] = run.x[i]
-        ta.pars[:] = pars
-        # without a total budget, strobe's default per period stops runaway orbits
-        left = default_step_budget(k1 - k0) if budget is None else budget - int(run.steps[i])
-        res = ta.propagate_grid(grid, max_steps=max(left, 1))
-        if _record_steps(run, i, res, float(ta.time) + org * float(t)):
-            out = res[-1]
+        if run.record(i, seg, s_shift):
+            assert seg.grid is not None
+            out = seg.grid
             lv[i] = np.log(np.hypot(out[:, 2].astype(float), out[:, 3].astype(float)))
             ends[i] = out[-1]
 
-    _map(work, alive.size, engine.threads, pool)
-
-
-def _block_batch(engine: Engine, run: TangentRun, alive: np.ndarray, k0: int, k1: int,
-                 lv: np.ndarray, ends: np.ndarray, pool: ThreadPoolExecutor | None) -> None:
-    b = engine.spec.batch
-    groups = [alive[j : j + b] for j in range(0, alive.size, b)]
-    t = float(engine.period_fp)
-    org = engine.origin(k0)
-    grid = np.repeat((np.arange(k0, k1 + 1) - org) * t, b).reshape(-1, b)
-    par_arr = np.repeat(np.asarray(engine.pars, dtype=float)[:, None], b, axis=1)
-    budget = engine.max_steps
-    redo: list[int] = []
-    done = (hy.taylor_outcome.time_limit, hy.taylor_outcome.success)
-
-    def work(j: int) -> None:
-        g = groups[j]
-        idx = np.concatenate([g, np.repeat(g[-1:], b - g.size)])  # pad with a repeat
-        ta = tangent_integrator(engine.spec)
-        ta.set_time(grid[0].copy())
-        ta.state[:] = run.x[idx].T
-        ta.pars[:] = par_arr
-        left = (default_step_budget(k1 - k0) if budget is None
-                else budget - int(run.steps[g].max()))
-        out = ta.propagate_grid(grid, max_steps=max(left, 1))[-1]  # (m + 1, 4, b)
-        times = np.asarray(ta.time, dtype=float)
-        res_lanes = ta.propagate_res
-        sibling_failed = any(r[0] not in done for r in res_lanes[: g.size])
-        for lane, i in enumerate(g):
-            if sibling_failed and res_lanes[lane][0] in done:
-                # heyoka stopped the whole batch for another lane: redo this orbit alone
-                redo.append(int(i))
-            elif _record_steps(run, i, res_lanes[lane], float(times[lane]) + org * t):
-                lv[i] = np.log(np.hypot(out[:, 2, lane], out[:, 3, lane]))
-                ends[i] = out[-1, :, lane]
-
-    _map(work, len(groups), engine.threads, pool)
-    if redo:
-        scalar = replace(engine, spec=replace(engine.spec, batch=1))
-        _block_scalar(scalar, run, np.array(sorted(redo)), k0, k1, lv, ends, pool)
-
-
-def _map(work: Callable[[int], None], n_items: int, threads: int | None,
-         pool: ThreadPoolExecutor | None) -> None:
-    """Run ``work(j)`` for every item, in ``pool`` when there is one.
-
-    # NOTE: like `_strobe._ensemble`: heyoka releases the GIL while stepping, each worker
-    # thread keeps its own integrator copy, items write disjoint rows, and the outcome does
-    # not depend on the number of threads.
-    """
-    if pool is None or n_items == 1 or threads == 1:
-        for j in range(n_items):
-            work(j)
-    else:
-        list(pool.map(work, range(n_items)))
-
-
-def make_pool(engine: Engine, n: int) -> ThreadPoolExecutor | None:
-    """A thread pool for ``n`` orbits, or None when one thread will do."""
-    items = -(-n // engine.spec.batch)
-    workers = engine.threads if engine.threads is not None else (os.cpu_count() or 1)
-    if workers == 1 or items == 1:
-        return None
-    return ThreadPoolExecutor(max_workers=min(workers, items))
+    propagate(setup.spec, list(setup.pars), run.x[alive], t0=grid[0], grid=grid,
+              on_segment=on_segment, pool=pool,
+              budget=lambda idx: run.remaining(alive[idx], setup.max_steps, k1 - k0))
 
 
 # --------------------------------------------------------------------------------------
@@ -674,86 +502,92 @@ def indicators(
     ((1,), True)
     """
     n_periods = check_count("n_periods", n_periods, 1)
-    fp = resolve_fp(fp_type, prec)
+    if chunk is not None:
+        check_count("chunk", chunk, 1)
+        warnings.warn("indicators(chunk=) no longer does anything (progress and results never"
+                      " depended on it)", DeprecationWarning, stacklevel=2)
+    setup = make_setup(rod, tol=tol, fp_type=fp_type, prec=prec, period=period,
+                       renorm=renorm, batch=batch, n=_count_rows(initial), max_steps=max_steps,
+                       threads=1 if executor is not None and threads is None else threads)
+    fp = setup.fp
     x0 = check_initial(initial, fp)
+    check_theta_inside("initial", x0, rod.params.pole)
     n = x0.shape[0]
     every = default_every(n_periods) if every is None else check_count("every", every, 1)
-    if executor is not None and threads is None:
-        threads = 1  # the executor supplies the parallelism
-    eng = make_engine(rod, tol=tol, fp_type=fp_type, prec=prec, period=period,
-                      renorm=renorm, batch=batch, n=n, max_steps=max_steps, threads=threads)
     vv = check_v0(v0, n, fp)
-    if chunk is None:
-        chunk = n_periods if not progress else max(1, n_periods // 50)
-    # progress stops fall on renormalisation points only, so they never add a restart
-    chunk = -(-check_count("chunk", chunk, 1) // eng.renorm) * eng.renorm
     run = TangentRun.start(x0, vv)
     ks = record_periods(n_periods, every)
     rec = Recorder(n, ks)
     bar = progress_bar(progress, n * n_periods, "indicators")
-    try:
-        if executor is None:
-            pool = make_pool(eng, n)
-            try:
-                while run.k < n_periods:
-                    advance(eng, run, min(n_periods, run.k + chunk), rec, pool=pool,
-                            on_block=bar.update)
-            finally:
-                if pool is not None:
-                    pool.shutdown()
-        else:
-            blocks = split_blocks(n, block, eng)
-            futures = [executor.submit(run_block, eng, run.take(idx), n_periods, ks)
-                       for idx in blocks]
-            for idx, fut in zip(blocks, futures, strict=True):
-                sub, lg, fl, mg = fut.result()
-                run.put(idx, sub)
-                rec.log_norm[idx], rec.fli[idx], rec.megno[idx] = lg, fl, mg
-                bar.update(idx.size * n_periods)
-    finally:
-        bar.close()
-    return result_from(eng, run, rec.ks, rec.log_norm, rec.fli, rec.megno,
-                       settings={"renorm": eng.renorm, "every": every,
+    with setup.pool(n if executor is None else 1) as pool:
+        try:
+            advance_on(setup, run, n_periods, rec, executor=executor, block=block, pool=pool,
+                       on_block=bar.update)
+        finally:
+            bar.close()
+    return result_from(setup, run, rec.ks, rec.log_norm, rec.fli, rec.megno,
+                       settings={"renorm": setup.renorm, "every": every,
                                  "v0": np.asarray(vv, float)[0].tolist()})
 
 
-def split_blocks(n: int, block: int | None, eng: Engine) -> list[np.ndarray]:
+def advance_on(setup: TangentSetup, run: TangentRun, k_end: int, rec: Recorder, *,
+               executor: Executor | None, block: int | None, pool: ThreadPoolExecutor | None,
+               on_block: Callable[[int], None]) -> None:
+    """`advance` in this process (threads from ``pool``), or spread over ``executor`` in
+    blocks of orbits (`run_block` on each worker); the numbers are the same either way."""
+    if executor is None:
+        advance(setup, run, k_end, rec, pool=pool, on_block=on_block)
+        return
+    k0 = run.k
+    blocks = split_blocks(run.x.shape[0], block, setup)
+    futures = [executor.submit(run_block, setup, run.take(idx), k_end, rec.ks)
+               for idx in blocks]
+    for idx, fut in zip(blocks, futures, strict=True):
+        sub, lg, fl, mg = fut.result()
+        run.put(idx, sub)
+        rec.log_norm[idx], rec.fli[idx], rec.megno[idx] = lg, fl, mg
+        on_block(idx.size * (k_end - k0))
+
+
+def _count_rows(initial: Any) -> int:
+    """Rows of ``initial`` for the SIMD-batch choice (validated right after)."""
+    shape = np.shape(initial)
+    return int(shape[0]) if len(shape) == 2 else 1
+
+
+def split_blocks(n: int, block: int | None, setup: TangentSetup) -> list[np.ndarray]:
     """Contiguous blocks of orbit indices for an executor, whole SIMD batches each."""
     if block is None:
         workers = os.cpu_count() or 1
         block = max(1, -(-n // (4 * workers)))
     block = check_count("block", block, 1)
-    b = eng.spec.batch
+    b = setup.spec.batch
     block = -(-block // b) * b
     return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
 
 
-def run_block(engine: Engine, run: TangentRun, k_end: int, ks: np.ndarray
+def run_block(setup: TangentSetup, run: TangentRun, k_end: int, ks: np.ndarray
               ) -> tuple[TangentRun, np.ndarray, np.ndarray, np.ndarray]:
     """Advance a (sub-)run to ``k_end`` and return it with the histories recorded at the
     periods ``ks`` it crossed. A top-level function of plain data: it runs on any
     executor's worker, which compiles the integrator once."""
     rec = Recorder(run.x.shape[0], ks)
-    pool = make_pool(engine, run.x.shape[0])
-    try:
-        advance(engine, run, k_end, rec, pool=pool)
-    finally:
-        if pool is not None:
-            pool.shutdown()
+    with setup.pool(run.x.shape[0]) as pool:
+        advance(setup, run, k_end, rec, pool=pool)
     return run, rec.log_norm, rec.fli, rec.megno
 
 
-def result_from(eng: Engine, run: TangentRun, ks: np.ndarray, log_norm: np.ndarray,
+def result_from(setup: TangentSetup, run: TangentRun, ks: np.ndarray, log_norm: np.ndarray,
                 fli_h: np.ndarray, megno_h: np.ndarray, *, settings: dict[str, Any]
                 ) -> ChaosIndicators:
-    """Package a finished run (also used by `_store` to rebuild a result from a file)."""
+    """Package a finished run (also used by `_runs` to rebuild a result from a file)."""
     n_periods = run.k
-    t = eng.period
+    t = setup.period
     lyap = run.log_norm / (n_periods * t)
     megno = run.megno_mean_sum / n_periods
-    tol = tangent_integrator(eng.spec).tol
-    prov = provenance(eng.rod, eng.fp, tol, period=t, n_periods=n_periods, batch=eng.spec.batch,
-                      **settings)
+    tol = integrator(setup.spec).tol
+    prov = Provenance.of(setup.rod, setup.fp, tol, setup.tol_requested, period=t,
+                         n_periods=n_periods, batch=setup.spec.batch, **settings)
     return ChaosIndicators(lyap, run.fli.copy(), megno, ks * t, log_norm, fli_h, megno_h,
                            run.x[:, :2].copy(), t, n_periods, run.status.copy(),
                            tuple(run.messages), run.steps.copy(), run.min_step.copy(),
@@ -800,8 +634,8 @@ def fli(rod: Rod, initial: Any, n_periods: int, **options: Any) -> ChaosIndicato
 # maps over a grid
 
 
-@dataclass(frozen=True)
-class IndicatorMap:
+@dataclass(frozen=True, repr=False)
+class IndicatorMap(ResultRepr):
     """Chaos indicators on a ``(theta, P_theta)`` grid at one rod.
 
     Attributes
@@ -813,11 +647,14 @@ class IndicatorMap:
         Indicators per cell (rows: P_theta, columns: theta, as an image), NaN where the
         orbit failed.
     status : ndarray of str, shape (np, nt)
+        Per cell, one of `kirchtaylor.ORBIT_STATUSES`.
     n_periods : int
+        Periods integrated.
     period : float
+        The strobe period T.
     omega_ratio : float or None
         ``omega / omega0`` of the rod.
-    provenance : dict
+    provenance : Provenance
     """
 
     theta: np.ndarray
@@ -829,19 +666,62 @@ class IndicatorMap:
     n_periods: int
     period: float
     omega_ratio: float | None
-    provenance: dict[str, Any] = field(repr=False)
+    provenance: Provenance = field(repr=False)
+
+    @property
+    def ok(self) -> bool:
+        """Every cell's orbit completed."""
+        return bool(np.all(self.status == "ok"))
+
+    @property
+    def message(self) -> str:
+        """How many cells failed, and how."""
+        bad = self.status[self.status != "ok"]
+        if bad.size == 0:
+            return "all orbits completed"
+        kinds, counts = np.unique(bad, return_counts=True)
+        return f"{bad.size} of {self.status.size} orbits failed: " + ", ".join(
+            f"{c} {k}" for k, c in zip(kinds, counts, strict=True))
 
     def values(self, indicator: Indicator = "fli") -> np.ndarray:
+        """The map of one indicator, shape (np, nt): "fli", "megno" or "lyapunov".
+
+        Raises
+        ------
+        ValueError
+            For an unknown indicator.
+        """
         if indicator not in INDICATORS:
             raise ValueError(f"indicator must be one of {INDICATORS}, but it is"
                              f" {indicator!r} instead")
         return np.asarray(getattr(self, indicator))
 
     @property
+    def theta_edges(self) -> np.ndarray:
+        """Cell edges along theta, shape (nt + 1,): midpoints between the grid values, and
+        half a spacing beyond the ends (for ``pcolormesh``)."""
+        return _edges(self.theta)
+
+    @property
+    def p_theta_edges(self) -> np.ndarray:
+        """Cell edges along P_theta, shape (np + 1,)."""
+        return _edges(self.p_theta)
+
+    @property
     def extent(self) -> tuple[float, float, float, float]:
-        """``(theta_min, theta_max, p_min, p_max)`` for ``imshow``."""
+        """``(theta_min, theta_max, p_min, p_max)``: the grid's end points (the centres of
+        the corner cells; ``imshow`` wants the outer edges: `theta_edges`)."""
         return (float(self.theta[0]), float(self.theta[-1]), float(self.p_theta[0]),
                 float(self.p_theta[-1]))
+
+
+def _edges(axis: np.ndarray) -> np.ndarray:
+    a = np.asarray(axis, dtype=float)
+    if a.size == 1:
+        half = max(abs(a[0]) * 1e-3, 1e-3)
+        return np.array([a[0] - half, a[0] + half])
+    mid = (a[1:] + a[:-1]) / 2
+    return np.concatenate([[a[0] - (mid[0] - a[0])], mid, [a[-1] + (a[-1] - mid[-1])]])
 
 
 def grid_points(theta: Any, p_theta: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -972,32 +852,3 @@ def chaotic_fraction(imap: IndicatorMap, *, indicator: Indicator = "megno",
     if not ok.any():
         return math.nan
     return float(np.count_nonzero(vals[ok] > thr) / np.count_nonzero(ok))
-
-
-# --------------------------------------------------------------------------------------
-
-
-def plot_indicator_map(ax: Any, imap: IndicatorMap, *, indicator: Indicator = "fli",
-                       fixed_points: Sequence[Any] = (), title: str = "",
-                       vmax: float | None = None) -> Any:
-    """Draw an indicator map on ``ax`` as an image (theta horizontal, P_theta vertical)
-    and mark ``fixed_points`` (objects with ``.theta``, ``.p_theta``, ``.stability``).
-    Returns the image (for a colour bar)."""
-    vals = imap.values(indicator).astype(float)
-    finite = vals[np.isfinite(vals)]
-    top = vmax if vmax is not None else (float(np.percentile(finite, 99.5))
-                                         if finite.size else 1.0)
-    bottom = 0.0 if indicator != "megno" else min(0.0, float(finite.min()) if finite.size
-                                                  else 0.0)
-    im = ax.imshow(vals, origin="lower", aspect="auto", extent=imap.extent,
-                   cmap="magma", vmin=bottom, vmax=top, interpolation="nearest")
-    styles = {"elliptic": ("o", "tab:green"), "hyperbolic": ("x", "tab:cyan"),
-              "flip": ("s", "tab:purple"), "parabolic": ("D", "tab:orange")}
-    for fp in fixed_points:
-        m, c = styles.get(getattr(fp, "stability", ""), ("*", "w"))
-        ax.plot(float(fp.theta), float(fp.p_theta), m, color=c, ms=7, mfc="none", mew=1.6)
-    ax.set_xlabel(r"$\theta$ (rad)")
-    ax.set_ylabel(r"$P_\theta$ (scaled units)")
-    if title:
-        ax.set_title(title)
-    return im

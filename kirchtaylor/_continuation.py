@@ -11,24 +11,26 @@ folds instead of stopping at them.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
+from ._checks import check_count, check_positive
 from ._periodic import (
     LINES,
     Line,
     PeriodicOrbit,
-    _check_period,
     _Flow,
     _line_h0,
+    check_order,
     classify,
     symmetric_orbit,
 )
-from ._rod import READINGS, Rod
-from ._system import fp_of, provenance, resolve_fp
-from ._validate import check_count, check_positive, check_tol
+from .engine.options import Options
+from .model.rod import READINGS, Rod
+from .results import Provenance
 
 __all__ = ["BIFURCATIONS", "Bifurcation", "Branch", "continuation", "period_doubling_branch"]
 
@@ -80,7 +82,7 @@ class Bifurcation:
     theta_line: float
     trace: float
     index: int
-    period: int
+    order: int
     line: Line
     half_jacobian: np.ndarray = field(repr=False)
     refined: bool = True
@@ -106,12 +108,13 @@ class Branch:
         ``|G|`` at each point.
     bifurcations : tuple of Bifurcation
         In the order met along the branch.
-    period : int
-        k.
+    order : int
+        k (``.period`` is its deprecated name).
     line : {"0", "T/2"}
         The symmetry line the branch is parametrised on.
     status : str
-        "ok" (the branch left the omega range), "max-points", "pole", "closed" (the branch
+        One of `kirchtaylor.BRANCH_STATUSES`: "ok" (the branch reached an end of the
+        omega range), "max-points", "pole", "closed" (the branch
         came back to its start: an isola) or "failed"; ``message`` says more.
     rod : Rod
         The rod (its profile's frequency is replaced along the branch).
@@ -127,7 +130,7 @@ class Branch:
     stability: np.ndarray
     residual: np.ndarray
     bifurcations: tuple[Bifurcation, ...]
-    period: int
+    order: int
     line: Line
     status: str
     message: str
@@ -135,7 +138,19 @@ class Branch:
     reading: str = "frequency"
     omega_ref: float = field(default=math.nan, repr=False)
     evaluations: int = 0
-    provenance: dict[str, Any] = field(default_factory=dict, repr=False)
+    provenance: Provenance | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        """The branch ended well: at an end of the range, or closed on itself."""
+        return self.status in ("ok", "closed")
+
+    @property
+    def period(self) -> int:
+        """Deprecated name of `order`."""
+        warnings.warn("Branch.period is now .order (the strobe period T is rod.period)",
+                      DeprecationWarning, stacklevel=2)
+        return self.order
 
     @property
     def folds(self) -> tuple[Bifurcation, ...]:
@@ -157,11 +172,13 @@ class Branch:
         as the continuation).
         """
         w = check_positive("omega_ratio", omega_ratio)
-        own_type, own_prec = fp_of(self.provenance)  # default: the continuation's type
+        prov = self.provenance
+        own_type, own_prec = prov.float_type() if prov is not None else (float, None)
         fp_type = options.pop("fp_type", own_type)
-        fp = resolve_fp(fp_type, options.pop("prec", own_prec if fp_type is own_type
-                                              else None))
-        tol = check_tol(options.pop("tol", self.provenance.get("tol_requested")))
+        opts = Options(fp_type=fp_type, prec=options.pop("prec", own_prec if fp_type is
+                                                          own_type else None),
+                       tol=options.pop("tol", prov.tol_requested if prov else None))
+        fp, tol = opts.fp, opts.tol
         if options:
             raise ValueError(f"unknown options {sorted(options)}")
         rod = self.rod_at(w)
@@ -175,9 +192,9 @@ class Branch:
             if ws[i + 1] == w and i + 2 < len(ws):
                 continue  # counted in the next segment
             t0 = ths[i] + (ths[i + 1] - ths[i]) * (w - ws[i]) / (ws[i + 1] - ws[i])
-            t, ok = _solve_theta(flow, t0, h0, self.period)
+            t, ok = _solve_theta(flow, t0, h0, self.order)
             if ok:
-                out.append(symmetric_orbit(flow, t, h0, self.period, method="continuation"))
+                out.append(symmetric_orbit(flow, t, h0, self.order, method="continuation"))
         return sorted(out, key=lambda q: float(q.theta))
 
 
@@ -487,7 +504,7 @@ def continuation(
     start: Any,
     omega_ratios: Any,
     *,
-    period: int = 1,
+    order: int = 1,
     line: Line | None = None,
     reading: str = "frequency",
     tol: float | None = None,
@@ -498,6 +515,7 @@ def continuation(
     max_points: int = 5000,
     bif_tol: float = 1e-10,
     parabolic_tol: float = 1e-9,
+    period: int | None = None,
 ) -> Branch:
     """Follow one branch of symmetric period-k orbits as ``omega/omega0`` changes.
 
@@ -596,15 +614,15 @@ def continuation(
                          " are no symmetric orbits to continue")
     if reading not in READINGS:
         raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
-    k = _check_period(period)
-    if isinstance(start, PeriodicOrbit) and start.period != k:
-        raise ValueError(f"start is a period-{start.period} orbit but period = {k}; pass"
-                         f" period={start.period}")
+    k = check_order(order, period, "continuation")
+    if isinstance(start, PeriodicOrbit) and start.order != k:
+        raise ValueError(f"start is an orbit of order {start.order} but order = {k}; pass"
+                         f" order={start.order}")
     ws = _check_ratios(omega_ratios)
     theta0, ln = _start_from(start, line)
     h0 = _line_h0(ln)
-    fp = resolve_fp(fp_type, prec)
-    tol_ = check_tol(tol)
+    opts = Options(tol=tol, fp_type=fp_type, prec=prec)
+    fp, tol_ = opts.fp, opts.tol
     max_points = check_count("max_points", max_points, 2)
     min_step = check_positive("min_step", min_step)
     bif_tol = check_positive("bif_tol", bif_tol)
@@ -710,8 +728,8 @@ def _make_branch(eq: _Equation, pts: list[_Point], bifs: list[Bifurcation], stat
     tr = np.array([p.trace for p in pts])
     stab = np.array([classify(x, parabolic_tol=parabolic_tol) for x in tr], dtype=object)
     res = np.array([abs(p.g) for p in pts])
-    prov = provenance(rod, fp, eq.flow.actual_tol, period=eq.k, line=LINES[eq.h0],
-                      reading=reading, tol_requested=tol, method="pseudo-arclength")
+    prov = Provenance.of(rod, fp, eq.flow.actual_tol, tol, order=eq.k, line=LINES[eq.h0],
+                         reading=reading, method="pseudo-arclength")
     return Branch(w, strobe[:, 0], strobe[:, 1], th_line, tr, stab, res, tuple(bifs), eq.k,
                   LINES[eq.h0], status, message, rod, reading, omega_ref,
                   eq.flow.evaluations, prov)
@@ -769,13 +787,15 @@ def period_doubling_branch(
     if not isinstance(bifurcation, Bifurcation) or bifurcation.kind != "period-doubling":
         raise ValueError(f"bifurcation must be a period-doubling Bifurcation, but it is"
                          f" {bifurcation!r}")
-    if bifurcation.period != branch.period:
-        raise ValueError(f"the bifurcation (period {bifurcation.period}) does not belong to a"
-                         f" branch of period {branch.period}")
+    if bifurcation.order != branch.order:
+        raise ValueError(f"the bifurcation (order {bifurcation.order}) does not belong to a"
+                         f" branch of order {branch.order}")
     offset = check_positive("offset", offset)
     ws = _check_ratios(omega_ratios)
-    fp = resolve_fp(options.pop("fp_type", float), options.pop("prec", None))
-    tol = check_tol(options.pop("tol", branch.provenance.get("tol_requested")))
+    prov = branch.provenance
+    opts = Options(fp_type=options.pop("fp_type", float), prec=options.pop("prec", None),
+                   tol=options.pop("tol", prov.tol_requested if prov else None))
+    fp, tol = opts.fp, opts.tol
     max_step = options.pop("max_step", None)
     min_step = check_positive("min_step", options.pop("min_step", 1e-7))
     max_points = check_count("max_points", options.pop("max_points", 5000), 2)
@@ -783,7 +803,7 @@ def period_doubling_branch(
     parabolic_tol = check_positive("parabolic_tol", options.pop("parabolic_tol", 1e-9))
     if options:
         raise ValueError(f"unknown options {sorted(options)}")
-    k = branch.period
+    k = branch.order
     w_star = bifurcation.omega_ratio
     j = bifurcation.half_jacobian
     a, d = abs(float(j[0, 0])), abs(float(j[1, 1]))

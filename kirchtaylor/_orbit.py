@@ -9,17 +9,21 @@ from typing import Any
 
 import numpy as np
 
-from ._profiles import CosineModulus
-from ._rod import Rod
-from ._strobe import default_step_budget
-from ._system import integrator, pack_pars, pole_terms, provenance, resolve_fp, spec_for
-from ._validate import check_count, check_initial, check_tol, failure_text, outcome_status
+from ._checks import check_count, check_finite, check_initial, check_theta_inside
+from ._strobe import check_rod
+from .engine.compiled import checkout, pack_pars, spec_for
+from .engine.options import Options
+from .engine.runner import default_step_budget, failure_text, outcome_status
+from .model.equations import pole_terms
+from .model.profiles import CosineModulus
+from .model.rod import Rod
+from .results import Provenance, ResultRepr
 
 __all__ = ["Orbit", "orbit"]
 
 
-@dataclass(frozen=True)
-class Orbit:
+@dataclass(frozen=True, repr=False)
+class Orbit(ResultRepr):
     """A sampled orbit and the rod it describes.
 
     Attributes
@@ -33,9 +37,15 @@ class Orbit:
     K : ndarray, shape (m,)
         ``H(s) - integral_0^s dH/ds``, constant along an exact solution (drift diagnostic).
     status : str
-        "ok", "non-finite", "pole" or "max-steps"; ``message`` says more.
+        One of `kirchtaylor.ORBIT_STATUSES` ("ok", "non-finite", "pole", "max-steps").
+    message : str
+        Empty when ok, otherwise what happened and at which arc length.
     steps, min_step, max_step : int, float, float
         Taylor-step statistics.
+    provenance : Provenance
+        Rod, precision, versions, ``s_start``, ``s_end``.
+    h_scale : float
+        The largest term of H at the start, the scale of `k_drift`.
     """
 
     s: np.ndarray
@@ -49,10 +59,12 @@ class Orbit:
     steps: int
     min_step: float
     max_step: float
-    provenance: dict[str, Any] = field(repr=False)
+    provenance: Provenance = field(repr=False)
+    h_scale: float = 1.0
 
     @property
     def ok(self) -> bool:
+        """The integration reached ``s_end``."""
         return self.status == "ok"
 
     @property
@@ -60,7 +72,7 @@ class Orbit:
         """``max |K - K(0)|`` relative to the largest term of H at s = 0."""
         if self.K.size == 0:  # the orbit failed before its first sample
             return math.nan
-        return float(np.max(np.abs(self.K - self.K[0]))) / self.provenance["h_scale"]
+        return float(np.max(np.abs(self.K - self.K[0]))) / self.h_scale
 
     def max_deviation(self, theta0: float) -> float:
         """``max_s |theta(s) - theta0|`` (the Appendix's measure); NaN without samples."""
@@ -96,8 +108,9 @@ def orbit(
     psi0 : float
         psi at ``s_start`` (the centreline starts at the origin).
     tol, fp_type, prec, max_steps
-        As for `strobe`; the default step budget counts periods of the profile (of the
-        homogeneous small oscillation, ``2 pi / omega0``, for a homogeneous rod).
+        See `kirchtaylor.Options`; the default step budget is 10,000 steps per period of the
+        profile (of the homogeneous small oscillation, ``2 pi / omega0``, for a homogeneous
+        rod).
 
     Returns
     -------
@@ -105,8 +118,10 @@ def orbit(
 
     Raises
     ------
-    ValueError
-        For a bad ``initial``, non-finite ``s_end``/``s_start``, ``n_samples < 2``.
+    TypeError, ValueError
+        For a rod that is not a `Rod`, a bad ``initial`` (theta on or beyond a singular
+        pole included), non-finite ``s_end``/``s_start``/``psi0``, ``n_samples < 2``, and as
+        `kirchtaylor.Options`.
 
     Notes
     -----
@@ -121,31 +136,29 @@ def orbit(
     >>> o.xyz.shape, o.status
     ((11, 3), 'ok')
     """
-    if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
-    fp = resolve_fp(fp_type, prec)
-    x0 = check_initial(initial, fp)
-    if x0.shape[0] != 1:
-        raise ValueError(f"initial must be one (theta, p_theta) pair, but it has shape"
-                         f" {np.shape(initial)}")
+    check_rod(rod)
+    opts = Options(tol=tol, fp_type=fp_type, prec=prec, max_steps=max_steps)
+    fp = opts.fp
+    x0 = check_initial(initial, fp, pairs=False)
+    check_theta_inside("initial", x0, rod.params.pole)
     for name, v in (("s_end", s_end), ("s_start", s_start), ("psi0", psi0)):
-        if not math.isfinite(float(v)):
-            raise ValueError(f"{name} must be finite, but it is {v!r} instead")
+        check_finite(name, v)
     n_samples = check_count("n_samples", n_samples, 2)
     ref_period = rod.period if rod.period is not None else 2 * math.pi / rod.omega0
-    max_steps = (default_step_budget(abs(float(s_end) - float(s_start)) / ref_period)
-                 if max_steps is None else check_count("max_steps", max_steps, 1))
-    ta = integrator(spec_for(rod, "shape", fp, check_tol(tol)))
-    # psi and x are integrated scaled by 1/length (see _system.rhs)
+    budget = (default_step_budget(abs(float(s_end) - float(s_start)) / ref_period)
+              if opts.max_steps is None else opts.max_steps)
+    spec = spec_for(rod, "shape", fp, opts.tol)
+    # psi and x are integrated scaled by 1/length (see model.equations.rhs)
     scale = fp.scalar(1.0) / max(fp.scalar(1.0), abs(fp.scalar(s_end) - fp.scalar(s_start)))
-    ta.pars[:] = np.concatenate([fp.array(pack_pars(rod, rod.omega)), [scale]])
-    ta.time = fp.scalar(s_start)
-    ta.state[:] = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0])
     s0, s1 = fp.scalar(s_start), fp.scalar(s_end)
     grid = np.array([s0 + (s1 - s0) * fp.scalar(i) / fp.scalar(n_samples - 1)
                      for i in range(n_samples)], dtype=x0.dtype)
     grid[-1] = s1
-    outcome, min_h, max_h, nsteps, *_, out = ta.propagate_grid(grid, max_steps=max_steps)
+    pars = np.concatenate([fp.array(pack_pars(rod, rod.omega)), [scale]])
+    state = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0])
+    with checkout(spec, s0, state, pars) as ta:
+        outcome, min_h, max_h, nsteps, *_, out = ta.propagate_grid(grid, max_steps=budget)
+        t_reached, tol_used = float(ta.time), ta.tol
     status = outcome_status(outcome)
     m = 0 if out is None else out.shape[0]
     out = np.zeros((0, 7), dtype=x0.dtype) if out is None else out
@@ -157,16 +170,16 @@ def orbit(
             status = "pole"
     s = grid[:m]
     out = out[:m]
-    s_fail = float(grid[m]) if status == "pole" or not math.isfinite(float(ta.time)) else float(
-        ta.time)  # a NaN step leaves a NaN time: the last grid point reached is what we know
+    # a NaN step leaves a NaN time: the last grid point reached is what we know
+    s_fail = float(grid[m]) if status == "pole" or not math.isfinite(t_reached) else t_reached
     msg = "" if status == "ok" else failure_text(status, s_fail)
     k = _k_invariant(rod, fp, s, out) if m else np.zeros(0, dtype=x0.dtype)
     h_scale = _h_scale(rod, float(x0[0, 0]), float(x0[0, 1]))
-    prov = provenance(rod, fp, ta.tol, s_start=float(s_start), s_end=float(s_end),
-                      h_scale=h_scale)
+    prov = Provenance.of(rod, fp, tol_used, opts.tol, s_start=float(s_start),
+                         s_end=float(s_end))
     return Orbit(s, out[:, 0], out[:, 1], out[:, 2] / scale, out[:, 3:6] / scale, k, status, msg,
                  int(nsteps), abs(float(min_h)) if nsteps else math.nan,
-                 abs(float(max_h)) if nsteps else math.nan, prov)
+                 abs(float(max_h)) if nsteps else math.nan, prov, h_scale)
 
 
 def _k_invariant(rod: Rod, fp: Any, s: np.ndarray, out: np.ndarray) -> np.ndarray:

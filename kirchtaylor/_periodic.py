@@ -11,14 +11,20 @@ symmetric orbits are found by a 1-D search along the lines ``P_theta = 0``.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ._rod import Rod
-from ._system import FloatType, fp_of, integrator, pack_pars, provenance, resolve_fp, spec_for
-from ._validate import check_count, check_initial, check_positive, check_tol, outcome_status
+from ._checks import check_count, check_initial, check_positive, check_theta_inside
+from ._strobe import check_rod
+from .engine.compiled import checkout, integrator, pack_pars, spec_for
+from .engine.fp import FloatType
+from .engine.options import Options
+from .engine.runner import outcome_status
+from .model.rod import Rod
+from .results import Provenance, ResultRepr
 
 if TYPE_CHECKING:
     from ._orbit import Orbit
@@ -32,9 +38,10 @@ __all__ = [
     "fixed_point",
 ]
 
-Stability = Literal["elliptic", "hyperbolic", "flip", "parabolic"]
-#: Floquet classes by the trace of the monodromy matrix.
-STABILITIES = ("elliptic", "hyperbolic", "flip", "parabolic")
+Stability = Literal["elliptic", "hyperbolic", "flip", "parabolic", "unknown"]
+#: Floquet classes by the trace of the monodromy matrix ("unknown": no monodromy could be
+#: computed, the orbit's status says why).
+STABILITIES = ("elliptic", "hyperbolic", "flip", "parabolic", "unknown")
 #: The two symmetry lines of an even profile: ``P_theta = 0`` at ``s = 0`` (mod T) and at
 #: ``s = T/2`` (mod T).
 Line = Literal["0", "T/2"]
@@ -68,16 +75,17 @@ def classify(trace: float, *, parabolic_tol: float = 1e-9) -> Stability:
     return "hyperbolic" if t > 0 else "flip"
 
 
-@dataclass(frozen=True)
-class PeriodicOrbit:
+@dataclass(frozen=True, repr=False)
+class PeriodicOrbit(ResultRepr):
     """A period-k orbit of the strobe map and its linear stability.
 
     Attributes
     ----------
     theta, p_theta : scalar of the integration's type
         The strobe point ``x = (theta, P_theta)`` at ``s = 0`` (a Python float for double).
-    period : int
-        k: ``P^k(x) = x`` (in periods ``T`` of the profile).
+    order : int
+        k: ``P^k(x) = x`` (in periods ``T`` of the profile). ``.period`` is its deprecated
+        name.
     points : ndarray, shape (k, 2)
         The orbit's strobe points ``x, P(x), ..., P^{k-1}(x)``, in the integration's type.
     monodromy : ndarray, shape (2, 2)
@@ -101,9 +109,15 @@ class PeriodicOrbit:
     iterations : int
         Newton iterations taken.
     converged : bool
-        Whether the residual reached the tolerance (or the rounding floor of the map).
+        Whether the residual reached the tolerance (or the rounding floor of the map); the
+        same as ``ok``.
     message : str
         How Newton's method ended.
+    status : str
+        One of `kirchtaylor.NEWTON_STATUSES`: "converged", "max-iterations", "line-search",
+        "singular", "flow-failed". When the map could not be evaluated at the returned
+        point, ``monodromy``, ``trace``, ``multipliers`` and ``residue`` are NaN and
+        ``stability`` is "unknown": no number is made up.
     symmetry : {"0", "T/2"} or None
         For a symmetric orbit of an even profile, the symmetry line the search found it on
         (``P_theta = 0`` at ``s = 0`` or at ``s = T/2``); None when not known.
@@ -115,7 +129,7 @@ class PeriodicOrbit:
 
     theta: Any
     p_theta: Any
-    period: int
+    order: int
     points: np.ndarray
     monodromy: np.ndarray
     trace: float
@@ -131,7 +145,20 @@ class PeriodicOrbit:
     rod: Rod = field(repr=False)
     symmetry: Line | None = None
     theta_line: float | None = None
-    provenance: dict[str, Any] = field(default_factory=dict, repr=False)
+    provenance: Provenance | None = field(default=None, repr=False)
+    status: str = "converged"
+
+    @property
+    def ok(self) -> bool:
+        """Newton's method converged."""
+        return self.converged
+
+    @property
+    def period(self) -> int:
+        """Deprecated name of `order`."""
+        warnings.warn("PeriodicOrbit.period is now .order (the strobe period T is"
+                      " rod.period)", DeprecationWarning, stacklevel=2)
+        return self.order
 
     @property
     def x(self) -> np.ndarray:
@@ -148,18 +175,20 @@ class PeriodicOrbit:
         """
         from ._orbit import orbit
 
-        n = float(self.period if n_periods is None else n_periods)
+        n = float(self.order if n_periods is None else n_periods)
         if not (math.isfinite(n) and n > 0):
             raise ValueError(f"n_periods must be positive and finite, but it is {n_periods!r}"
                              " instead")
-        assert self.rod.period is not None
-        if "fp_type" not in options:
-            options["fp_type"], prec = fp_of(self.provenance)
+        period = self.rod.period
+        if period is None:  # pragma: no cover - periodic orbits need a profile
+            raise ValueError("the orbit's rod has no period")
+        if "fp_type" not in options and self.provenance is not None:
+            options["fp_type"], prec = self.provenance.float_type()
             if prec is not None:
                 options.setdefault("prec", prec)
-        options.setdefault("tol", self.provenance.get("tol_requested"))
-        return orbit(self.rod, (self.theta, self.p_theta), n * self.rod.period, n_samples,
-                     **options)
+        if self.provenance is not None:
+            options.setdefault("tol", self.provenance.tol_requested)
+        return orbit(self.rod, (self.theta, self.p_theta), n * period, n_samples, **options)
 
 
 # --------------------------------------------------------------------------- the flow
@@ -173,8 +202,7 @@ class _Flow:
     """
 
     def __init__(self, rod: Rod, fp: FloatType, tol: float | None) -> None:
-        if not isinstance(rod, Rod):
-            raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+        check_rod(rod)
         if rod.modulus is None:
             raise ValueError("a homogeneous rod has no period, so its strobe map and periodic"
                              " orbits are undefined; give the rod a modulus profile")
@@ -189,7 +217,8 @@ class _Flow:
         return float(integrator(self.spec).tol)
 
     def set_omega(self, omega: float) -> None:
-        assert self.rod.modulus is not None
+        if self.rod.modulus is None:  # pragma: no cover - refused in __init__
+            raise ValueError("a homogeneous rod has no frequency")
         if getattr(self, "omega", None) == omega:
             return
         self.omega = float(omega)
@@ -204,14 +233,13 @@ class _Flow:
         """State and Jacobian ``d x(s1)/d x(s0)`` from ``s0 = h0 T/2`` to ``s1 = (h0 + nh)
         T/2`` (``nh`` may be negative), and "ok" or the failure."""
         fp = self.fp
-        ta = integrator(self.spec)
-        ta.time = h0 * self.half
-        ta.state[:] = fp.array([x[0], x[1], 1, 0, 0, 1])
-        ta.pars[:] = self.pars
-        res = ta.propagate_until((h0 + nh) * self.half, max_steps=_MAX_STEPS * max(1, abs(nh)))
+        with checkout(self.spec, h0 * self.half, fp.array([x[0], x[1], 1, 0, 0, 1]),
+                      self.pars) as ta:
+            res = ta.propagate_until((h0 + nh) * self.half,
+                                     max_steps=_MAX_STEPS * max(1, abs(nh)))
+            st = np.array(ta.state)
         self.evaluations += 1
         status = outcome_status(res[0])
-        st = np.array(ta.state)
         if status == "ok":
             f = st.astype(float)
             if not np.isfinite(f).all():
@@ -265,13 +293,14 @@ class _NewtonResult:
     iterations: int
     converged: bool
     message: str
+    status: str = "converged"
 
 
 def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | None,
-            max_step: float) -> _NewtonResult:
+            trust_radius: float) -> _NewtonResult:
     """Damped Newton's method on ``F(x) = P^k(x) - x`` with Jacobian ``M - I``.
 
-    # NOTE: the Newton step is capped at ``max_step`` (a trust radius) and then halved until
+    # NOTE: the Newton step is capped at ``trust_radius`` and then halved until
     # |F| decreases (Armijo on |F|), so a guess well inside an island, where the full step
     # can overshoot because of the twist, still converges; near the solution the full step
     # is always accepted and convergence is quadratic.
@@ -281,8 +310,9 @@ def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float |
     x = fp.array(x0)
     pts, m, status = flow.map_k(x, k)
     if status != "ok":
-        return _NewtonResult(x, pts, m, [math.inf], 0, False,
-                             f"the map could not be evaluated at the guess ({status})")
+        return _NewtonResult(x, pts, _nan2(fp), [math.inf], 0, False,
+                             f"the map could not be evaluated at the guess ({status})",
+                             "flow-failed")
 
     def scale(v: np.ndarray) -> float:
         return max(1.0, abs(float(v[0])), abs(float(v[1])))
@@ -306,15 +336,15 @@ def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float |
         if not (math.isfinite(float(det)) and float(det) != 0.0):
             return _NewtonResult(x, pts, m, hist, it - 1, False,
                                  "M - I is singular (a parabolic orbit, trace = 2):"
-                                 " Newton's method cannot proceed")
+                                 " Newton's method cannot proceed", "singular")
         dx = fp.array([-(a11 * f[0] - a01 * f[1]) / det, -(-a10 * f[0] + a00 * f[1]) / det])
         n_dx = _norm(dx)
         if n_dx <= 4 * eps * scale(x):
             return _NewtonResult(x, pts, m, hist, it - 1, True,
                                  f"converged: the Newton correction {n_dx:.3g} is at rounding"
                                  f" level (|P^k(x) - x| = {r:.3g})")
-        if n_dx > max_step:
-            dx = dx * fp.scalar(max_step / n_dx)
+        if n_dx > trust_radius:
+            dx = dx * fp.scalar(trust_radius / n_dx)
         lam = 1.0
         accepted = False
         # in the quadratic basin a full step that does not decrease |F| means the rounding
@@ -341,7 +371,7 @@ def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float |
             return _NewtonResult(x, pts, m, hist, it - 1, False,
                                  f"the line search failed at |P^k(x) - x| = {r:.3g}: no"
                                  " fixed point near the guess, or the guess is outside the"
-                                 " basin of Newton's method")
+                                 " basin of Newton's method", "line-search")
         x, pts, m, f, r = xt, pts_t, m_t, ft, rt
         hist.append(r)
     tol_f = ftol if ftol is not None else default_ftol(x, m)
@@ -349,7 +379,7 @@ def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float |
     return _NewtonResult(x, pts, m, hist, max_iter, ok,
                          f"converged: |P^k(x) - x| = {r:.3g} <= {tol_f:.3g}" if ok else
                          f"max_iter = {max_iter} iterations reached with |P^k(x) - x| ="
-                         f" {r:.3g}")
+                         f" {r:.3g}", "converged" if ok else "max-iterations")
 
 
 def _orbit_from(flow: _Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
@@ -357,40 +387,61 @@ def _orbit_from(flow: _Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
                 **extra: Any) -> PeriodicOrbit:
     fp = flow.fp
     m = nr.monodromy
-    det_err = abs(float((m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) - 1))
     mf = m.astype(float)
     tr = float(m[0, 0] + m[1, 1])
-    mult = np.linalg.eigvals(mf).astype(complex)
-    stab: Stability = classify(tr, parabolic_tol=parabolic_tol) if math.isfinite(tr) \
-        else "hyperbolic"
-    prov = provenance(flow.rod, fp, flow.actual_tol, period=k, tol_requested=flow.tol,
-                      **extra)
+    known = bool(np.isfinite(mf).all())
+    det_err = abs(float((m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) - 1)) if known else math.nan
+    mult = (np.linalg.eigvals(mf).astype(complex) if known
+            else np.full(2, complex(math.nan, math.nan)))
+    stab: Stability = (classify(tr, parabolic_tol=parabolic_tol) if math.isfinite(tr)
+                       else "hyperbolic" if known else "unknown")
+    prov = Provenance.of(flow.rod, fp, flow.actual_tol, flow.tol, order=k, **extra)
     scalar = float if fp.name == "double" else (lambda v: v)
     return PeriodicOrbit(
-        theta=scalar(nr.x[0]), p_theta=scalar(nr.x[1]), period=k,
+        theta=scalar(nr.x[0]), p_theta=scalar(nr.x[1]), order=k,
         points=np.array(nr.points[:k]), monodromy=m, trace=tr, multipliers=mult,
         residue=(2.0 - tr) / 4.0, stability=stab, det_error=det_err,
         residual=nr.history[-1], residual_history=np.array(nr.history),
         iterations=nr.iterations, converged=nr.converged, message=nr.message, rod=flow.rod,
-        symmetry=symmetry, theta_line=theta_line, provenance=prov)
+        symmetry=symmetry, theta_line=theta_line, provenance=prov, status=nr.status)
 
 
-def _check_period(period: Any) -> int:
-    return check_count("period", period, 1)
+def _nan2(fp: FloatType) -> np.ndarray:
+    return fp.array([math.nan] * 4).reshape(2, 2)
+
+
+def check_order(order: Any, period: Any, owner: str) -> int:
+    """The orbit's order k from ``order``, or from its deprecated name ``period``."""
+    if period is not None:
+        warnings.warn(f"{owner}(period=k) is now order=k (the strobe period T is"
+                      " rod.period)", DeprecationWarning, stacklevel=3)
+        order = period
+        return check_count("period", order, 1)
+    return check_count("order", order, 1)
+
+
+def _trust_radius(trust_radius: Any, max_step: Any) -> float:
+    if max_step is not None:
+        warnings.warn("fixed_point(max_step=) is now trust_radius= (max_step is the Taylor"
+                      " step budget elsewhere)", DeprecationWarning, stacklevel=3)
+        return check_positive("max_step", max_step)
+    return check_positive("trust_radius", trust_radius)
 
 
 def fixed_point(
     rod: Rod,
     guess: Any,
-    period: int = 1,
+    order: int = 1,
     *,
     tol: float | None = None,
     fp_type: Any = float,
     prec: int | None = None,
     max_iter: int = 50,
     ftol: float | None = None,
-    max_step: float = 0.25,
+    trust_radius: float = 0.25,
     parabolic_tol: float = 1e-9,
+    period: int | None = None,
+    max_step: float | None = None,
 ) -> PeriodicOrbit:
     """A period-k point of the strobe map by damped Newton's method from ``guess``.
 
@@ -400,7 +451,7 @@ def fixed_point(
         A rod with a periodic modulus profile.
     guess : array_like, shape (2,)
         ``(theta, P_theta)`` at ``s = 0``.
-    period : int
+    order : int
         k >= 1: solve ``P^k(x) = x``.
     tol : float, optional
         Taylor tolerance (default: the type's epsilon).
@@ -412,23 +463,26 @@ def fixed_point(
     ftol : float, optional
         Stop when ``|P^k(x) - x| <= ftol``. Default ``8 eps max(1, |x|) max(1, |M|_inf)``:
         a few ulps, widened by the monodromy M because round-off in x is amplified by it.
-    max_step : float
-        Largest Newton step (trust radius) in the (theta, P_theta) plane.
+    trust_radius : float
+        Largest Newton step in the (theta, P_theta) plane.
     parabolic_tol : float
         ``||tr M| - 2|`` below which the orbit is called "parabolic".
+    period, max_step
+        Deprecated names of ``order`` and ``trust_radius``.
 
     Returns
     -------
     PeriodicOrbit
-        ``converged`` and ``message`` say how the iteration ended; a failure (no fixed point
-        near the guess, a pole reached, the iteration budget spent) is reported there, not
-        raised.
+        ``status``, ``converged`` and ``message`` say how the iteration ended; a failure
+        (no fixed point near the guess, a pole reached, the iteration budget spent) is
+        reported there, not raised.
 
     Raises
     ------
     ValueError
         If ``rod`` is not a Rod or is homogeneous (no period), ``guess`` is not one finite
-        pair, ``period``/``max_iter`` is not a positive integer, ``max_step``/``ftol``/
+        pair (or theta is on or beyond a singular pole), ``order``/``max_iter`` is not a
+        positive integer, ``trust_radius``/``ftol``/
         ``tol`` is not positive, or ``fp_type``/``prec`` is invalid.
 
     Notes
@@ -439,7 +493,7 @@ def fixed_point(
 
     with ``M`` integrated exactly (to the Taylor tolerance) by heyoka's first-order
     variational equations and ``lambda_n = 1, 1/2, 1/4, ...`` the first that decreases
-    ``|F|`` (the step first capped at ``max_step``). Away from parabolic orbits (``tr M !=
+    ``|F|`` (the step first capped at ``trust_radius``). Away from parabolic orbits (``tr M !=
     2``, where ``M - I`` is singular) the convergence is quadratic, ``r_{n+1} <= C r_n^2``.
     The map is area preserving, so ``det M = 1``: ``det_error`` measures how well.
 
@@ -457,19 +511,18 @@ def fixed_point(
     >>> po.converged, po.stability, round(po.theta, 4)
     (True, 'elliptic', 2.0878)
     """
-    fp = resolve_fp(fp_type, prec)
-    k = _check_period(period)
+    opts = Options(tol=tol, fp_type=fp_type, prec=prec)
+    fp = opts.fp
+    k = check_order(order, period, "fixed_point")
     max_iter = check_count("max_iter", max_iter, 1)
-    max_step = check_positive("max_step", max_step)
+    radius = _trust_radius(trust_radius, max_step)
     if ftol is not None:
         ftol = check_positive("ftol", ftol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
-    x0 = check_initial(guess, fp, name="guess")
-    if x0.shape[0] != 1:
-        raise ValueError(f"guess must be one (theta, p_theta) pair, but it has shape"
-                         f" {np.shape(guess)}")
-    flow = _Flow(rod, fp, check_tol(tol))
-    nr = _newton(flow, x0[0], k, max_iter=max_iter, ftol=ftol, max_step=max_step)
+    flow = _Flow(rod, fp, opts.tol)
+    x0 = check_initial(guess, fp, name="guess", pairs=False)
+    check_theta_inside("guess", x0, rod.params.pole)
+    nr = _newton(flow, x0[0], k, max_iter=max_iter, ftol=ftol, trust_radius=radius)
     return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="newton")
 
 
@@ -527,10 +580,9 @@ def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | No
     # NOTE: the scan is a double-precision strobe run of all grid points at once (SIMD
     # batches and threads); only the refinement runs in the requested type.
     """
-    from ._strobe import strobe
+    from ._strobe import strobe, strobe_period
 
-    assert rod.period is not None
-    sm = strobe(rod, np.c_[thetas, np.zeros_like(thetas)], k, period=rod.period / 2,
+    sm = strobe(rod, np.c_[thetas, np.zeros_like(thetas)], k, period=strobe_period(rod, None) / 2,
                 first_period=h0, method="grid", tol=tol)
     g = sm.points[:, k, 1].astype(float)
     ok = (sm.status == "ok") & np.isfinite(g)
@@ -554,7 +606,7 @@ def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, floa
 
 def _lowest_period(po: PeriodicOrbit, flow: _Flow, same_tol: float) -> int:
     """The smallest divisor j of k with ``P^j(x) = x`` (to ``same_tol``)."""
-    k = po.period
+    k = po.order
     for j in range(1, k):
         if k % j == 0 and _norm((po.points[j] - po.points[0]).astype(float)) <= same_tol:
             return j
@@ -570,7 +622,7 @@ def _same_orbit(a: PeriodicOrbit, b: PeriodicOrbit, same_tol: float) -> bool:
 def _dedupe(orbits: list[PeriodicOrbit], flow: _Flow, same_tol: float) -> list[PeriodicOrbit]:
     kept: list[PeriodicOrbit] = []
     for po in orbits:
-        if po.converged and _lowest_period(po, flow, same_tol) < po.period:
+        if po.converged and _lowest_period(po, flow, same_tol) < po.order:
             continue
         if any(_same_orbit(q, po, same_tol) for q in kept):
             continue
@@ -588,11 +640,12 @@ def symmetric_orbit(flow: _Flow, theta_line: float, h0: int, k: int, *, max_iter
         x0, _, status = flow((theta_line, 0), 1, -1)
         if status != "ok":
             nr = _NewtonResult(flow.fp.array([theta_line, 0.0]), np.zeros((1, 2)),
-                               _eye(flow.fp), [math.inf], 0, False,
-                               f"the half period back to s = 0 failed ({status})")
+                               _nan2(flow.fp), [math.inf], 0, False,
+                               f"the half period back to s = 0 failed ({status})",
+                               "flow-failed")
             return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol,
                                symmetry=LINES[h0], theta_line=theta_line, **extra)
-    nr = _newton(flow, flow.fp.array(x0), k, max_iter=max_iter, ftol=ftol, max_step=0.05)
+    nr = _newton(flow, flow.fp.array(x0), k, max_iter=max_iter, ftol=ftol, trust_radius=0.05)
     return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, symmetry=LINES[h0],
                        theta_line=theta_line, **extra)
 
@@ -602,7 +655,7 @@ Method = Literal["symmetric", "grid"]
 
 def find_fixed_points(
     rod: Rod,
-    period: int = 1,
+    order: int = 1,
     *,
     theta_range: tuple[float, float] = _DEFAULT_THETA_RANGE,
     n_grid: int | None = None,
@@ -615,6 +668,7 @@ def find_fixed_points(
     max_iter: int = 50,
     same_tol: float = 1e-9,
     parabolic_tol: float = 1e-9,
+    period: int | None = None,
 ) -> list[PeriodicOrbit]:
     """Every symmetric period-k orbit of the strobe map (or, with ``method="grid"``, the
     periodic orbits Newton's method reaches from a grid of seeds).
@@ -623,8 +677,8 @@ def find_fixed_points(
     ----------
     rod : Rod
         A rod with a periodic modulus profile; ``method="symmetric"`` needs an even one.
-    period : int
-        k >= 1.
+    order : int
+        k >= 1 (``period=`` is its deprecated name).
     theta_range : (float, float)
         Where the orbits cross the symmetry lines (``method="symmetric"``) or the theta
         extent of the seed grid (``method="grid"``). Default ``(0.05, pi - 0.05)``.
@@ -698,13 +752,12 @@ def find_fixed_points(
     >>> [(round(p.theta, 3), p.stability) for p in pts]
     [(0.604, 'hyperbolic'), (0.721, 'elliptic'), (2.13, 'elliptic')]
     """
-    if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+    check_rod(rod)
     if method not in ("symmetric", "grid"):
         raise ValueError(f"method must be 'symmetric' or 'grid', but it is {method!r} instead")
-    k = _check_period(period)
-    fp = resolve_fp(fp_type, prec)
-    tol_ = check_tol(tol)
+    k = check_order(order, period, "find_fixed_points")
+    opts = Options(tol=tol, fp_type=fp_type, prec=prec)
+    fp, tol_ = opts.fp, opts.tol
     lo, hi = _check_range("theta_range", theta_range, 0.0, math.pi)
     n_grid = check_count("n_grid", n_grid, 2) if n_grid is not None else (
         1000 if method == "symmetric" else 60)
@@ -757,7 +810,7 @@ def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
     found = []
     for i, j in minima:
         nr = _newton(flow, flow.fp.array([tt[i, j], pp[i, j]]), k, max_iter=max_iter,
-                     ftol=None, max_step=0.25)
+                     ftol=None, trust_radius=0.25)
         if nr.converged:
             found.append(_orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="grid"))
     return _dedupe(found, flow, same_tol)

@@ -1,4 +1,8 @@
-"""Figures: strobe maps and 3D rod shapes (matplotlib, headless)."""
+"""Every figure of the package (matplotlib, headless), with one style table.
+
+Strobe maps, indicator maps, continuation branches and 3D rod shapes; `STABILITY_STYLE`
+and `BIFURCATION_STYLE` give every figure the same marker and colour for the same thing.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +12,35 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["figure", "plot_shape", "plot_strobe", "save"]
+__all__ = ["BIFURCATION_STYLE", "STABILITY_STYLE", "figure", "plot_branches",
+           "plot_indicator_map", "plot_shape", "plot_strobe", "save"]
+
+#: Marker, colour and line style of a periodic orbit by its stability.
+STABILITY_STYLE: dict[str, tuple[str, str, str]] = {
+    "elliptic": ("o", "tab:green", "-"),
+    "hyperbolic": ("x", "tab:red", "--"),
+    "flip": ("s", "tab:purple", ":"),
+    "parabolic": ("D", "tab:orange", "-"),
+    "unknown": ("*", "tab:gray", "-"),
+}
+#: Marker and colour of a bifurcation point by its kind.
+BIFURCATION_STYLE: dict[str, tuple[str, str]] = {
+    "fold": ("o", "k"),
+    "period-doubling": ("s", "tab:purple"),
+    "pitchfork": ("^", "tab:blue"),
+    "branch-point": ("D", "tab:gray"),
+}
+
+
+def mark_fixed_points(ax: Any, fixed_points: Sequence[Any], *, ms: float = 6,
+                      on_dark: bool = False) -> None:
+    """Mark periodic orbits (objects with ``.theta``, ``.p_theta``, ``.stability``) by
+    stability; ``on_dark`` lightens the colours for a dark image."""
+    for fp in fixed_points:
+        m, c, _ = STABILITY_STYLE.get(getattr(fp, "stability", ""), STABILITY_STYLE["unknown"])
+        if on_dark and c in ("tab:red", "tab:green"):
+            c = {"tab:red": "tab:cyan", "tab:green": "lime"}[c]
+        ax.plot(float(fp.theta), float(fp.p_theta), m, color=c, ms=ms, mfc="none", mew=1.5)
 
 
 def figure(*args: Any, **kwargs: Any) -> Any:
@@ -46,11 +78,7 @@ def plot_strobe(ax: Any, points: np.ndarray, *, title: str = "", marker_size: fl
     for i in range(n):
         ax.plot(pts[i, :, 0], pts[i, :, 1], ".", ms=marker_size, color=colours[i],
                 rasterized=True)
-    styles = {"elliptic": ("o", "tab:green"), "hyperbolic": ("x", "tab:red"),
-              "flip": ("s", "tab:purple"), "parabolic": ("D", "tab:orange")}
-    for fp in fixed_points:
-        m, c = styles.get(getattr(fp, "stability", ""), ("*", "k"))
-        ax.plot(float(fp.theta), float(fp.p_theta), m, color=c, ms=6, mfc="none", mew=1.5)
+    mark_fixed_points(ax, fixed_points)
     ax.set_xlabel(r"$\theta$ (rad)")
     ax.set_ylabel(r"$P_\theta$ (scaled units)")
     if title:
@@ -69,6 +97,56 @@ def plot_shape(ax: Any, xyz: np.ndarray, *, title: str = "", colour: str = "tab:
     ax.set_zlabel("z (along F)", fontsize=7, labelpad=-4)
     if title:
         ax.set_title(title)
+
+
+def plot_indicator_map(ax: Any, imap: Any, *, indicator: str = "fli",
+                       fixed_points: Sequence[Any] = (), title: str = "",
+                       vmax: float | None = None) -> Any:
+    """Draw an `IndicatorMap` on ``ax`` cell by cell (theta horizontal, P_theta vertical),
+    each cell centred on its grid point, and mark ``fixed_points`` by stability. Returns
+    the mesh (for a colour bar)."""
+    vals = imap.values(indicator).astype(float)
+    finite = vals[np.isfinite(vals)]
+    top = vmax if vmax is not None else (float(np.percentile(finite, 99.5))
+                                         if finite.size else 1.0)
+    bottom = 0.0 if indicator != "megno" else min(0.0, float(finite.min()) if finite.size
+                                                  else 0.0)
+    mesh = ax.pcolormesh(imap.theta_edges, imap.p_theta_edges, vals, cmap="magma",
+                         vmin=bottom, vmax=top, shading="flat", rasterized=True)
+    mark_fixed_points(ax, fixed_points, ms=7, on_dark=True)
+    ax.set_xlabel(r"$\theta$ (rad)")
+    ax.set_ylabel(r"$P_\theta$ (scaled units)")
+    if title:
+        ax.set_title(title)
+    return mesh
+
+
+def plot_branches(ax: Any, branches: Sequence[Any], theta0: float,
+                  window: tuple[float, float]) -> None:
+    """Continuation branches: theta of the orbit against omega/omega0, the line style by
+    stability, bifurcations marked, theta0 dotted."""
+    seen: set[str] = set()
+    for br in branches:
+        w, th, st = br.omega_ratio, br.theta, br.stability
+        start = 0
+        for i in range(1, len(w) + 1):
+            if i == len(w) or st[i] != st[start]:
+                _, colour, ls = STABILITY_STYLE.get(str(st[start]), STABILITY_STYLE["unknown"])
+                seg = slice(start, min(i + 1, len(w)))  # overlap one point: no gaps
+                label = str(st[start]) if st[start] not in seen else None
+                seen.add(str(st[start]))
+                ax.plot(w[seg], th[seg], ls, color=colour, lw=1.4, label=label)
+                start = i
+        for b in br.bifurcations:
+            m, c = BIFURCATION_STYLE[b.kind]
+            label = b.kind if b.kind not in seen else None
+            seen.add(b.kind)
+            ax.plot(b.omega_ratio, b.theta, m, color=c, mfc="none", ms=7, label=label)
+    ax.axhline(theta0, color="k", ls=":", lw=1, label=r"$\theta_0$")
+    ax.set_ylim(*window)
+    ax.set_xlabel(r"$\omega/\omega_0$")
+    ax.set_ylabel(r"$\theta$ of the fixed point (rad)")
+    ax.legend(fontsize=8, loc="best")
 
 
 def _colours(n: int) -> list[Any]:

@@ -26,8 +26,8 @@ from ._continuation import Branch, continuation
 from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
 from ._plot import figure, plot_shape, plot_strobe, save
-from ._rod import Rod
 from ._strobe import StrobeMap, strobe
+from .model.rod import Rod
 
 __all__ = ["FIG1_RATIOS", "Settings", "reproduce"]
 
@@ -464,7 +464,7 @@ def _small_island(job: Job) -> list[PeriodicOrbit]:
     """The lowest-period elliptic symmetric orbits through theta ~ 0.5 at 0.6 omega0."""
     rod = Rod.paper(omega_ratio=0.60, alpha=ALPHA)
     for k in (1, 2, 3):
-        found = [p for p in find_fixed_points(rod, period=k, theta_range=(0.3, 0.7))
+        found = [p for p in find_fixed_points(rod, order=k, theta_range=(0.3, 0.7))
                  if p.stability == "elliptic" and abs(float(p.p_theta)) < 1e-9]
         if found:
             return found

@@ -19,11 +19,14 @@ from typing import Any
 import numpy as np
 
 from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
-from ._params import RodParameters
-from ._rod import READINGS, Rod
-from ._strobe import METHODS, progress_bar, strobe
-from ._system import resolve_fp, versions
-from ._validate import check_count, check_tol
+from ._checks import check_count
+from ._strobe import METHODS, strobe
+from .engine.fp import FLOAT_TYPES
+from .engine.options import Options
+from .engine.runner import progress_bar
+from .model.params import RodParameters
+from .model.rod import READINGS, Rod
+from .results import versions
 
 __all__ = ["InlineExecutor", "SweepCell", "SweepResult", "fp_type_named", "run_cell", "sweep"]
 
@@ -44,13 +47,10 @@ class InlineExecutor(Executor):
 
 def fp_type_named(name: str, prec: int | None = None) -> Any:
     """The ``fp_type`` for a `FloatType` name (a name pickles where a type may not)."""
-    import heyoka as hy
-
-    types = {"double": float, "longdouble": np.longdouble, "real128": hy.real128,
-             "real": hy.real}
-    if name not in types:
-        raise ValueError(f"fp type name must be one of {tuple(types)}, but it is {name!r}")
-    return types[name]
+    if name not in FLOAT_TYPES:
+        raise ValueError(f"fp type name must be one of {tuple(FLOAT_TYPES)}, but it is"
+                         f" {name!r}")
+    return FLOAT_TYPES[name]
 
 
 @dataclass(frozen=True)
@@ -243,14 +243,15 @@ def sweep(
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
     renorm = check_count("renorm", renorm, 1)
-    fp = resolve_fp(fp_type, prec)
+    opts = Options(tol=tol, fp_type=fp_type, prec=prec)
+    fp = opts.fp
     p = RodParameters() if params is None else params
     if not isinstance(p, RodParameters):
         raise ValueError(f"params must be a RodParameters, but it is {params!r} instead")
     ex = InlineExecutor() if executor is None else executor
     if threads is None:
         threads = 1 if executor is not None else None
-    cells = [SweepCell(p, float(r), float(a), reading, init, n_periods, what_t, check_tol(tol),
+    cells = [SweepCell(p, float(r), float(a), reading, init, n_periods, what_t, opts.tol,
                        fp.name, prec, renorm, method, threads, (i, j))
              for i, r in enumerate(ratios) for j, a in enumerate(alpha)]
     no, na, n = ratios.size, alpha.size, init.shape[0]

@@ -1,6 +1,6 @@
 """Closed forms for the homogeneous rod (E = 1), in arbitrary precision.
 
-This stage stands apart: it imports only `kirchtaylor._params`, and the integrator stages
+This stage stands apart: it imports only `kirchtaylor.model.params`, and the integrator stages
 import it for the helix angle, the small-oscillation frequency and reference solutions.
 
 Everything is computed with mpmath. Each public function takes a keyword ``dps``: with
@@ -38,7 +38,7 @@ from typing import Any
 import mpmath
 import numpy as np
 
-from ._params import RodParameters
+from .model.params import RodParameters
 
 __all__ = [
     "EllipticOrbit",

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._chaos import (
+from kirchtaylor import (
     IndicatorMap,
     chaotic_fraction,
     default_threshold,
@@ -20,7 +20,6 @@ from kirchtaylor._chaos import (
     indicators,
     lyapunov,
 )
-from kirchtaylor._system import resolve_fp
 
 EPS = float(np.finfo(float).eps)
 
@@ -85,7 +84,7 @@ def test_log_norm_matches_variational_jacobian(rod_sea: kt.Rod, fp_type: type, n
 
 
 def kt_eps(fp_type: type) -> float:
-    return float(resolve_fp(fp_type).eps)
+    return float(kt.Options(fp_type=fp_type).fp.eps)
 
 
 def test_homogeneous_helix_quarter_period_closed_form() -> None:

@@ -7,15 +7,18 @@ Independent references: `find_fixed_points` and `fixed_point` at fixed omega (gr
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor import _cmd_periodic
-from kirchtaylor._continuation import Branch, continuation, period_doubling_branch
-from kirchtaylor._periodic import find_fixed_points, fixed_point
+from kirchtaylor import (
+    Branch,
+    cli,
+    continuation,
+    find_fixed_points,
+    fixed_point,
+    period_doubling_branch,
+)
 
 
 @pytest.fixture(scope="module")
@@ -161,10 +164,7 @@ def test_bad_inputs(pd_branch: Branch, left_branch: Branch) -> None:
 
 
 def _run(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser()
-    sub = parser.add_subparsers(dest="command")
-    _cmd_periodic.add_parsers(sub)
-    args = parser.parse_args(argv)
+    args = cli.build_parser().parse_args(argv)
     return int(args.func(args))
 
 

@@ -23,16 +23,16 @@ EXAMPLE_FILES = ("docs/guide.md", "README.md")
 
 #: Modules whose docstring examples are run (a module that does not exist yet is skipped).
 DOCTEST_MODULES = (
-    "kirchtaylor._params",
-    "kirchtaylor._profiles",
-    "kirchtaylor._rod",
+    "kirchtaylor.model.params",
+    "kirchtaylor.model.profiles",
+    "kirchtaylor.model.rod",
     "kirchtaylor._strobe",
     "kirchtaylor._orbit",
     "kirchtaylor.homogeneous",
     "kirchtaylor._periodic",
     "kirchtaylor._continuation",
     "kirchtaylor._chaos",
-    "kirchtaylor._store",
+    "kirchtaylor._runs",
     "kirchtaylor._sweep",
 )
 

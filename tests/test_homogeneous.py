@@ -16,14 +16,15 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad, solve_ivp
 
-from kirchtaylor import RodParameters, helix_force
-from kirchtaylor import homogeneous as hom
-from kirchtaylor._appendix import (
+from kirchtaylor import (
     PAPER_COEFFICIENTS,
     PAPER_THETA0,
+    RodParameters,
     appendix_report,
     appendix_rows,
+    helix_force,
 )
+from kirchtaylor import homogeneous as hom
 
 PAPER = RodParameters()
 SLOW = settings(max_examples=15, deadline=None,

@@ -9,9 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kirchtaylor import RodParameters, helix_force
+from kirchtaylor import PAPER_THETA0, RodParameters, helix_force
 from kirchtaylor import homogeneous as hom
-from kirchtaylor._params import PAPER_THETA0
 
 FIELDS = ["p_psi", "p_phi", "force", "gamma0"]
 NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])

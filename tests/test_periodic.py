@@ -15,12 +15,7 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._periodic import (
-    PeriodicOrbit,
-    classify,
-    find_fixed_points,
-    fixed_point,
-)
+from kirchtaylor import PeriodicOrbit, classify, find_fixed_points, fixed_point
 
 EPS = float(np.finfo(float).eps)
 

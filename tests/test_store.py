@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor import _cmd_chaos, cli
-from kirchtaylor._chaos import indicators
-from kirchtaylor._store import (
+from kirchtaylor import (
+    cli,
+    indicators,
     load_indicators,
     load_map,
     load_strobe,
@@ -117,7 +117,7 @@ def test_interrupted_in_process_then_resumed(tmp_path: Path) -> None:
 _CHILD = textwrap.dedent(
     """
     import sys, numpy as np, kirchtaylor as kt
-    from kirchtaylor._store import run_indicators, run_strobe
+    from kirchtaylor import run_indicators, run_strobe
     kind, path = sys.argv[1], sys.argv[2]
     init = np.array({init})
     rod = kt.Rod.paper(1.0, 0.5)
@@ -283,9 +283,7 @@ def test_bad_run_arguments(tmp_path: Path, kwargs: dict, match: str) -> None:
 
 
 def _chaos_args(*argv: str) -> argparse.Namespace:
-    parser = argparse.ArgumentParser()
-    _cmd_chaos.add_parsers(parser.add_subparsers())
-    return parser.parse_args(["chaos", *argv])
+    return cli.build_parser().parse_args(["chaos", *argv])
 
 
 def test_cli_chaos_writes_file_and_png_and_resumes(tmp_path: Path,
@@ -309,8 +307,6 @@ def test_cli_chaos_writes_file_and_png_and_resumes(tmp_path: Path,
 
 def test_cli_errors_are_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                  capsys: pytest.CaptureFixture[str]) -> None:
-    if _cmd_chaos not in cli._GROUPS:
-        monkeypatch.setattr(cli, "_GROUPS", [*cli._GROUPS, _cmd_chaos])
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if dask were not installed
     rc = cli.main(["chaos", "--grid", "2x2", "--periods", "2", "--workers", "2",
                    "--out", str(tmp_path / "x.h5")])

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._chaos import indicators
-from kirchtaylor._sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
+from kirchtaylor import InlineExecutor, SweepCell, SweepResult, indicators, run_cell, sweep
 
 INIT = [[2.08, 0.0], [0.6, 0.1], [1.0, 0.2]]
 RATIOS, ALPHAS = [0.6, 1.0], [0.1, 0.5]

@@ -387,41 +387,33 @@ def _dangerous(cs: Cases) -> None:
             row.silent_nan = _silent_nan(sm.status, sm.messages, sm.points)
         return body
 
-    for th, lab in ((0.0, "0"), (math.pi, "pi")):
-        cs.guarded("dangerous", f"strobe from theta = {lab} exactly (|p_psi| != |p_phi|)",
-                   run_strobe([[th, 0.0]]))
-
-        def orbit_body(row: Row, th: float = th) -> None:
-            o = kt.orbit(rod, (th, 0.0), 100.0, 11)
-            row.status, row.message, row.steps = o.status, o.message, o.steps
-            row.silent_nan = _silent_nan(o.status, o.message,
-                                         np.c_[o.theta, o.p_theta].reshape(1, -1))
-        cs.guarded("dangerous", f"orbit from theta = {lab} exactly", orbit_body)
-
-        def jac_body(row: Row, th: float = th) -> None:
-            x1, jac, info = kt.map_jacobian(rod, (th, 0.0), 1)
-            row.status, row.steps = str(info["status"]), info["steps"]
-            finite = bool(np.isfinite(np.asarray(x1, dtype=float)).all())
-            row.silent_nan = (not finite) and info["status"] == "ok"
-            row.note = f"x1 finite: {finite}"
-        cs.guarded("dangerous", f"map_jacobian from theta = {lab} exactly", jac_body)
-    cs.guarded("dangerous", "strobe from theta = 3.5 (outside (0, pi))", run_strobe([[3.5, 0.0]]))
+    # a start on a singular pole is refused up front (it used to integrate into NaN)
+    for th, lab in ((0.0, "0"), (math.pi, "pi"), (3.5, "3.5 (outside (0, pi))")):
+        cs.raises(f"strobe from theta = {lab} (|p_psi| != |p_phi|)",
+                  lambda th=th: kt.strobe(rod, [[th, 0.0]], 5), "initial")
+        cs.raises(f"orbit from theta = {lab}", lambda th=th: kt.orbit(rod, (th, 0.0), 100.0, 11),
+                  "initial")
+        cs.raises(f"map_jacobian from theta = {lab}",
+                  lambda th=th: kt.map_jacobian(rod, (th, 0.0), 1), "x0")
     cs.guarded("dangerous", "strobe from P_theta = 1e3 (default step budget)",
                run_strobe([[2.0, 1e3]], 2))
     cs.guarded("dangerous", "strobe with max_steps = 10", run_strobe([[2.0, 0.0]], 10,
                                                                      max_steps=10))
-    cs.guarded("dangerous", "grid method from theta = 0", run_strobe([[0.0, 0.0]],
-                                                                     method="grid"))
-    # one bad orbit among good ones: the good ones must not notice
+    cs.guarded("dangerous", "grid method with max_steps = 10", run_strobe(
+        [[2.0, 0.0]], 10, method="grid", max_steps=10))
+    # one bad orbit among good ones: the good ones must not notice. The bad one starts next
+    # to the wall (theta = 1e-3) and runs out of its step budget, which the good ones,
+    # needing ~30 steps a period, never reach
     good = [[2.0, 0.0], [2.1, 0.0], [1.9, 0.0], [2.05, 0.0], [1.95, 0.0], [2.15, 0.0],
             [2.2, 0.0]]
-    ref = kt.strobe(rod, good, 10, batch=False, threads=1)
+    budget = 5000
+    ref = kt.strobe(rod, good, 10, batch=False, threads=1, max_steps=budget)
     lanes = hy.recommended_simd_size()
     store: dict[Any, int] = {}
     for batch, threads in ((True, 1), (True, 2), (False, 2)):
         def mixed(row: Row, batch: bool = batch, threads: int = threads) -> None:
-            init = [good[0], [0.0, 0.0]] + good[1:]
-            sm = kt.strobe(rod, init, 10, batch=batch, threads=threads)
+            init = [good[0], [1e-3, 0.0]] + good[1:]
+            sm = kt.strobe(rod, init, 10, batch=batch, threads=threads, max_steps=budget)
             row.status = ", ".join(f"{i}:{s}" for i, s in enumerate(sm.status))
             row.message = sm.message
             row.silent_nan = _silent_nan(sm.status, sm.messages, sm.points)
@@ -432,7 +424,7 @@ def _dangerous(cs: Cases) -> None:
             row.err, row.ref = dmax, "the good orbits run alone (scalar)"
             row.note = f"{lost} good orbits lost"
             store[(batch, threads)] = lost
-        cs.guarded("dangerous", f"one orbit from theta = 0 among 7 good ones, batch={batch}"
+        cs.guarded("dangerous", f"one orbit out of steps among 7 good ones, batch={batch}"
                    f" ({lanes} lanes), threads={threads}", mixed)
         lost = store.get((batch, threads))
         if lost is not None:

@@ -27,16 +27,16 @@ from typing import Any
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor._chaos import (
+from kirchtaylor import (
     chaotic_fraction,
     default_threshold,
     fli,
     indicator_map,
     indicators,
     lyapunov,
-    plot_indicator_map,
+    sweep,
 )
-from kirchtaylor._sweep import sweep
+from kirchtaylor._plot import plot_indicator_map
 
 from ._common import Report, figure
 
@@ -88,7 +88,7 @@ def _child_code() -> str:
     return textwrap.dedent(
         f"""
         import sys, numpy as np, kirchtaylor as kt
-        from kirchtaylor._store import run_indicators, run_strobe
+        from kirchtaylor import run_indicators, run_strobe
         kind, path, n, chunk = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
         init = np.array({SEA!r})
         rod = kt.Rod.paper(1.0, 0.5)
@@ -107,7 +107,7 @@ def _kill_resume_trials(trials: int) -> list[tuple[Any, ...]]:
     committed dataset with an uninterrupted run."""
     import h5py
 
-    from kirchtaylor._store import read_info, resume_run, run_indicators, run_strobe
+    from kirchtaylor import read_info, resume_run, run_indicators, run_strobe
 
     rows = []
     rng = random.Random(12345)
@@ -406,13 +406,15 @@ def main(quick: bool = False) -> int:
                        title=f"MEGNO, omega0, alpha = 0.1, N = {n_map}")
 
     # ------------------------------------------------------------- throughput
-    from kirchtaylor import _system as S
-    from kirchtaylor._chaos import TangentSpec, tangent_integrator
+    import copy
 
-    fp = S.resolve_fp(float)
-    var = S.integrator(S.spec_for(rod1, "var", fp, None), fresh=True)
-    tan = tangent_integrator(TangentSpec(("cosine",), 0, fp, None, 1))
-    pars = S.pack_pars(rod1, rod1.modulus.omega, len(var.pars))  # type: ignore[union-attr]
+    from kirchtaylor.engine.compiled import integrator, pack_pars, spec_for
+    from kirchtaylor.engine.fp import resolve_fp
+
+    fp = resolve_fp(float)
+    var = copy.deepcopy(integrator(spec_for(rod1, "var", fp, None)))
+    tan = copy.deepcopy(integrator(spec_for(rod1, "tangent", fp, None)))
+    pars = pack_pars(rod1, rod1.modulus.omega, len(var.pars))  # type: ignore[union-attr]
 
     def bench(ta: Any, state: list[float]) -> float:
         best = []

@@ -222,7 +222,7 @@ def main(quick: bool = False) -> int:
                 short = key == "short"
                 tg = targets[(targets <= o.s[-1]) & ((targets <= short_end) == short)]
                 cl = _clusters(o.s, tg, per)
-                kdev = np.abs(o.K.astype(float) - h_exact) / o.provenance["h_scale"]
+                kdev = np.abs(o.K.astype(float) - h_exact) / o.h_scale
                 for t, c in zip(tg, cl, strict=True):
                     if c.size == 0:
                         continue

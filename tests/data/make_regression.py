@@ -2,7 +2,13 @@
 
 Run with the package of a named commit installed or on the path:
 
-    python tests/data/make_regression.py tests/data/regression.npz
+    python tests/data/make_regression.py tests/data/regression.npz [NOTE]
+
+The stored file was made by commit 0e484a5 (the last before the engine refactor) with one
+deliberate change applied, tests/data/tangent_from_var_ode_sys.patch: the tangent equations
+of the chaos indicators taken from heyoka's var_ode_sys, as the engine now builds them, in
+place of the hand-differentiated ones (the same equations, rounded differently: indicators
+moved by up to 1e-9 at alpha = 0.3, everything else was bit-identical without the patch).
 
 It calls only the public API, with every restart schedule given explicitly, so the same
 script run on later code must reproduce the file bit for bit (on the same kind of machine:
@@ -79,8 +85,9 @@ def main() -> None:
                                 check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         commit = "unknown"
-    meta = {"commit": commit, "heyoka": hy.__version__, "simd": hy.recommended_simd_size(),
-            "machine": platform.machine(), "kirchtaylor": kt.__version__}
+    meta = {"commit": commit, "note": " ".join(sys.argv[2:]), "heyoka": hy.__version__,
+            "simd": hy.recommended_simd_size(), "machine": platform.machine(),
+            "kirchtaylor": kt.__version__}
     np.savez_compressed(path, meta=np.array(json.dumps(meta)), **cases())
     print(f"wrote {path}: {meta}")
 

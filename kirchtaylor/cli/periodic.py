@@ -11,22 +11,18 @@ from typing import Any
 
 import numpy as np
 
-from ._cmd_core import _count, _positive, add_rod_options, rod_from
-
-_STYLE = {"elliptic": ("tab:green", "-"), "hyperbolic": ("tab:red", "--"),
-          "flip": ("tab:purple", ":"), "parabolic": ("tab:orange", "-")}
-_MARK = {"fold": ("o", "k"), "period-doubling": ("s", "tab:purple"),
-         "pitchfork": ("^", "tab:blue"), "branch-point": ("D", "tab:gray")}
+from .args import add_rod_options, count, positive, real, rod_from
 
 
 def add_parsers(sub: Any) -> None:
     p = sub.add_parser("fixed-points",
                        help="the symmetric period-k orbits (island centres) at one omega")
     add_rod_options(p, omega_ratio=0.82)
-    p.add_argument("--period", type=_count, default=1, help="k (default 1)")
-    p.add_argument("--theta-min", type=float, default=0.05)
-    p.add_argument("--theta-max", type=float, default=math.pi - 0.05)
-    p.add_argument("--grid", type=_count, default=1000, help="theta grid points (default 1000)")
+    p.add_argument("--order", "--period", dest="order", type=count, default=1,
+                   help="the orbits' order k (--period is its old name)")
+    p.add_argument("--theta-min", type=real, default=0.05)
+    p.add_argument("--theta-max", type=real, default=math.pi - 0.05)
+    p.add_argument("--grid", type=count, default=1000, help="theta grid points (default 1000)")
     p.add_argument("--method", choices=("symmetric", "grid"), default="symmetric",
                    help="symmetric: reversible 1-D search (even profiles); grid: Newton from a"
                         " grid of seeds")
@@ -36,31 +32,32 @@ def add_parsers(sub: Any) -> None:
                        help="branches of island centres against omega/omega0 (Fig. 5): PNG,"
                             " .npz and a .csv of bifurcations")
     add_rod_options(p, omega_ratio=0.6)
-    p.add_argument("--to", type=_positive, default=2.2,
+    p.add_argument("--to", type=positive, default=2.2,
                    help="last omega/omega0 (default 2.2; --omega-ratio is the first)")
-    p.add_argument("--steps", type=_count, default=140,
+    p.add_argument("--steps", type=count, default=140,
                    help="omega steps across the range: bounds the step (default 140)")
-    p.add_argument("--period", type=_count, default=1, help="k (default 1)")
-    p.add_argument("--start", type=float, action="append", default=None, metavar="THETA",
+    p.add_argument("--order", "--period", dest="order", type=count, default=1,
+                   help="the orbits' order k (--period is its old name)")
+    p.add_argument("--start", type=real, action="append", default=None, metavar="THETA",
                    help="theta of a starting orbit at --omega-ratio (repeatable); default:"
                         " every symmetric orbit in the theta window at --seeds omegas")
-    p.add_argument("--seeds", type=_count, default=5,
+    p.add_argument("--seeds", type=count, default=5,
                    help="omegas across the range searched for starting orbits (default 5)")
-    p.add_argument("--theta-min", type=float, default=0.3)
-    p.add_argument("--theta-max", type=float, default=2.75)
+    p.add_argument("--theta-min", type=real, default=0.3)
+    p.add_argument("--theta-max", type=real, default=2.75)
     p.add_argument("--out", default="continuation.png",
                    help="PNG path; .npz data and _bifurcations.csv beside it")
     p.set_defaults(func=_continuation)
 
 
 def _fixed_points(args: argparse.Namespace) -> int:
-    from ._periodic import find_fixed_points
+    from .._periodic import find_fixed_points
 
     rod = rod_from(args)
-    orbits = find_fixed_points(rod, args.period, theta_range=(args.theta_min, args.theta_max),
+    orbits = find_fixed_points(rod, args.order, theta_range=(args.theta_min, args.theta_max),
                                n_grid=args.grid, method=args.method)
     print(f"# {rod.describe()}")
-    print(f"# symmetric period-{args.period} orbits with theta in [{args.theta_min:g},"
+    print(f"# symmetric period-{args.order} orbits with theta in [{args.theta_min:g},"
           f" {args.theta_max:g}] ({args.method} search): {len(orbits)}")
     print(f"{'theta':>18} {'p_theta':>12} {'trace':>12} {'stability':>10} {'residual':>9}"
           f"  line")
@@ -90,22 +87,22 @@ def _on_branch(branches: list[Any], theta: float, w: float, tol: float) -> bool:
 
 
 def _both_ways(rod: Any, start: Any, w: float, lo: float, hi: float, step: float,
-               period: int, reading: str) -> list[Any]:
+               order: int, reading: str) -> list[Any]:
     """The branch through ``start`` at ``w``, followed up to ``hi`` and down to ``lo``."""
-    from ._continuation import continuation
+    from .._continuation import continuation
 
     out = []
     for target in (hi, lo):
         if target == w:
             continue
         grid = np.linspace(w, target, max(2, int(round(abs(target - w) / step)) + 1))
-        out.append(continuation(rod, start, grid, period=period, reading=reading))
+        out.append(continuation(rod, start, grid, order=order, reading=reading))
     return out
 
 
 def _continuation(args: argparse.Namespace) -> int:
-    from ._periodic import find_fixed_points
-    from ._plot import figure, save
+    from .._periodic import find_fixed_points
+    from .._plot import figure, plot_branches, save
 
     rod = rod_from(args)
     lo, hi = sorted((args.omega_ratio, args.to))
@@ -123,19 +120,19 @@ def _continuation(args: argparse.Namespace) -> int:
         for w in np.linspace(lo, hi, args.seeds):
             rw = rod.with_omega_ratio(w, reading=args.reading)
             seeds += [(w, po) for po in find_fixed_points(
-                rw, args.period, theta_range=(args.theta_min, args.theta_max), n_grid=400)
+                rw, args.order, theta_range=(args.theta_min, args.theta_max), n_grid=400)
                 if po.converged]
     for w, start in seeds:
         th = float(start) if isinstance(start, float) else float(start.theta)
         if _on_branch(branches, th, w, step / 2):
             continue
-        branches += _both_ways(rod, start, w, lo, hi, step, args.period, args.reading)
+        branches += _both_ways(rod, start, w, lo, hi, step, args.order, args.reading)
     out = Path(args.out)
     _write_data(out, branches, rod, args)
     fig = figure(figsize=(7, 5))
     ax = fig.add_subplot()
-    _plot_branches(ax, branches, rod.theta0, (args.theta_min, args.theta_max))
-    ax.set_title(f"symmetric period-{args.period} orbits, alpha = {args.alpha:g}"
+    plot_branches(ax, branches, rod.theta0, (args.theta_min, args.theta_max))
+    ax.set_title(f"symmetric period-{args.order} orbits, alpha = {args.alpha:g}"
                  f" ({args.reading} reading of omega0)")
     files = save(fig, out)
     bifs = sorted({(b.kind, round(b.omega_ratio, 9), round(b.theta, 6))
@@ -164,7 +161,7 @@ def _write_data(out: Path, branches: list[Any], rod: Any, args: argparse.Namespa
         return np.concatenate([np.asarray(getattr(b, name)) for b in branches]) if branches \
             else np.zeros(0)
 
-    prov = branches[0].provenance if branches else {}
+    prov = branches[0].provenance.to_dict() if branches and branches[0].provenance else {}
     np.savez_compressed(out.with_suffix(".npz"), branch=ids, omega_ratio=cat("omega_ratio"),
                         theta=cat("theta"), p_theta=cat("p_theta"), trace=cat("trace"),
                         stability=cat("stability").astype(str), theta0=rod.theta0,
@@ -178,27 +175,3 @@ def _write_data(out: Path, branches: list[Any], rod: Any, args: argparse.Namespa
                             f"{bif.p_theta:.6g}", f"{bif.trace:.12g}", bif.refined])
 
 
-def _plot_branches(ax: Any, branches: list[Any], theta0: float,
-                   window: tuple[float, float]) -> None:
-    seen: set[str] = set()
-    for br in branches:
-        w, th, st = br.omega_ratio, br.theta, br.stability
-        start = 0
-        for i in range(1, len(w) + 1):
-            if i == len(w) or st[i] != st[start]:
-                colour, ls = _STYLE.get(str(st[start]), ("k", "-"))
-                seg = slice(start, min(i + 1, len(w)))  # overlap one point: no gaps
-                label = str(st[start]) if st[start] not in seen else None
-                seen.add(str(st[start]))
-                ax.plot(w[seg], th[seg], ls, color=colour, lw=1.4, label=label)
-                start = i
-        for b in br.bifurcations:
-            m, c = _MARK[b.kind]
-            label = b.kind if b.kind not in seen else None
-            seen.add(b.kind)
-            ax.plot(b.omega_ratio, b.theta, m, color=c, mfc="none", ms=7, label=label)
-    ax.axhline(theta0, color="k", ls=":", lw=1, label=r"$\theta_0$")
-    ax.set_ylim(*window)
-    ax.set_xlabel(r"$\omega/\omega_0$")
-    ax.set_ylabel(r"$\theta$ of the fixed point (rad)")
-    ax.legend(fontsize=8, loc="best")

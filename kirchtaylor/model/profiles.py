@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ._params import check_finite
+from .._checks import check_finite
 
 __all__ = ["CosineModulus", "FourierModulus", "Modulus"]
 

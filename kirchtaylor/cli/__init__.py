@@ -1,6 +1,7 @@
 """The ``kirchtaylor`` command line.
 
-Each group of subcommands lives in a ``_cmd_*`` module that adds its parsers; errors in the
+Each group of subcommands lives in a module of this package that adds its parsers (shared
+argument types in `args`); errors in the
 input are one line on stderr and exit status 2, never a traceback.
 """
 
@@ -10,13 +11,15 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import __version__, _cmd_chaos, _cmd_core, _cmd_periodic
+from .. import __version__
+from . import chaos, core, periodic
+from .args import Parser
 
-_GROUPS = [_cmd_core, _cmd_periodic, _cmd_chaos]
+_GROUPS = [core, periodic, chaos]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="kirchtaylor",
         description="Static shapes of nonhomogeneous Kirchhoff rods (heyoka Taylor integrator)."
         " Start with `kirchtaylor reproduce`.",

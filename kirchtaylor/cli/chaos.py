@@ -6,40 +6,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import re
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ._cmd_core import add_rod_options, rod_from
-
-
-def _grid(text: str) -> tuple[int, int]:
-    m = re.fullmatch(r"\s*(\d+)\s*[xX*]\s*(\d+)\s*", text)
-    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
-        raise argparse.ArgumentTypeError(f"must look like 200x200 (theta x P_theta), not"
-                                         f" {text!r}")
-    return int(m.group(1)), int(m.group(2))
-
-
-def _count(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}")
-    return v
-
-
-def _positive(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive number, not {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"must be positive and finite, not {text!r}")
-    return v
+from .args import add_rod_options, count, grid, positive, real, rod_from
 
 
 def add_parsers(sub: Any) -> None:
@@ -49,18 +20,18 @@ def add_parsers(sub: Any) -> None:
         " started on a (theta, P_theta) grid, streamed chunk by chunk to an HDF5 file"
         " (resumable with --resume), with a PNG of the map beside it.")
     add_rod_options(p, omega_ratio=1.0)
-    p.add_argument("--grid", type=_grid, default=(100, 100), metavar="NTxNP",
+    p.add_argument("--grid", type=grid, default=(100, 100), metavar="NTxNP",
                    help="grid size, theta x P_theta (default 100x100)")
-    p.add_argument("--theta-range", type=float, nargs=2, default=(0.1, 3.0),
+    p.add_argument("--theta-range", type=real, nargs=2, default=(0.1, 3.0),
                    metavar=("MIN", "MAX"), help="theta range (default 0.1 3.0)")
-    p.add_argument("--p-range", type=float, nargs=2, default=(-0.5, 0.5),
+    p.add_argument("--p-range", type=real, nargs=2, default=(-0.5, 0.5),
                    metavar=("MIN", "MAX"), help="P_theta range (default -0.5 0.5)")
-    p.add_argument("--periods", type=_count, default=1000, help="periods (default 1000)")
-    p.add_argument("--renorm", type=_count, default=10,
+    p.add_argument("--periods", type=count, default=1000, help="periods (default 1000)")
+    p.add_argument("--renorm", type=count, default=10,
                    help="periods between renormalisations of the tangent vector (default 10)")
-    p.add_argument("--chunk", type=_count, default=None,
+    p.add_argument("--chunk", type=count, default=None,
                    help="periods per committed chunk, a multiple of --renorm (default ~N/20)")
-    p.add_argument("--tol", type=_positive, default=None,
+    p.add_argument("--tol", type=positive, default=None,
                    help="Taylor tolerance (default machine epsilon)")
     p.add_argument("--indicator", choices=("fli", "megno", "lyapunov"), default="fli",
                    help="what the PNG shows (all three are stored; default fli)")
@@ -68,9 +39,9 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out (same options; --periods may grow)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
-    p.add_argument("--threads", type=_count, default=None,
+    p.add_argument("--threads", type=count, default=None,
                    help="heyoka threads in this process (default all cores)")
-    p.add_argument("--workers", type=_count, default=None,
+    p.add_argument("--workers", type=count, default=None,
                    help="start a local dask cluster with N worker processes")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="use the dask scheduler at ADDRESS (e.g. tcp://host:8786)")
@@ -102,9 +73,9 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
 def _chaos(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ._chaos import chaotic_fraction, plot_indicator_map
-    from ._plot import figure, save
-    from ._store import load_map, run_indicators
+    from .._chaos import chaotic_fraction
+    from .._plot import figure, plot_indicator_map, save
+    from .._runs import load_map, run_indicators
 
     rod = rod_from(args)
     nt, npp = args.grid

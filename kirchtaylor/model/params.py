@@ -1,15 +1,16 @@
 """Mechanical parameters of a rod: the two conserved momenta, the axial force, Gamma0.
 
-This is the first stage; it imports nothing from the rest of the package.
+This is the first stage; it imports only the shared validators.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
-__all__ = ["PAPER_THETA0", "RodParameters", "check_finite", "helix_force"]
+from .._checks import check_finite
+
+__all__ = ["PAPER_THETA0", "RodParameters", "helix_force"]
 
 #: The helix angle printed in the paper's Appendix (theta0 ~ 2.043 rad).
 PAPER_THETA0 = 2.043
@@ -26,17 +27,6 @@ def helix_force(p_psi: float, p_phi: float, theta: float) -> float:
     """
     c, s = math.cos(theta), math.sin(theta)
     return (p_psi - p_phi * c) * (p_phi - p_psi * c) / s**4
-
-
-def check_finite(name: str, value: Any) -> float:
-    """``value`` as a finite float; ValueError naming ``name`` otherwise."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, but it is {value!r} instead") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, but it is {value!r} instead")
-    return v
 
 
 @dataclass(frozen=True)

@@ -4,50 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-
-def _positive(text: str) -> float:
-    v = float(text)
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"must be positive and finite, not {text!r}")
-    return v
-
-
-def _count(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, not {text!r}")
-    return v
-
-
-def add_rod_options(p: argparse.ArgumentParser, *, omega_ratio: float = 0.6) -> None:
-    """Options that fix the rod: the paper's constants unless overridden."""
-    from ._params import RodParameters
-
-    d = RodParameters()
-    p.add_argument("--omega-ratio", type=_positive, default=omega_ratio,
-                   help=f"omega/omega0, omega0 = sqrt(V''(theta0)) (default {omega_ratio})")
-    p.add_argument("--alpha", type=float, default=0.1, help="modulus amplitude (default 0.1)")
-    p.add_argument("--p-psi", type=float, default=d.p_psi)
-    p.add_argument("--p-phi", type=float, default=d.p_phi)
-    p.add_argument("--force", type=float, default=d.force,
-                   help=f"scaled force (default {d.force:.6g}, inferred from the Appendix)")
-    p.add_argument("--reading", choices=("frequency", "eq5"), default="frequency",
-                   help="how omega0 is read from the paper's eq. (5) (default frequency)")
-
-
-def rod_from(args: argparse.Namespace) -> Any:
-    from ._params import RodParameters
-    from ._rod import Rod
-
-    params = RodParameters(p_psi=args.p_psi, p_phi=args.p_phi, force=args.force)
-    return Rod.paper(omega_ratio=args.omega_ratio, alpha=args.alpha, params=params,
-                     reading=args.reading)
+from .args import add_rod_options, count, positive, rod_from
 
 
 def add_parsers(sub: Any) -> None:
@@ -64,8 +26,8 @@ def add_parsers(sub: Any) -> None:
 
     p = sub.add_parser("strobe", help="a stroboscopic map: PNG plus .npz data")
     add_rod_options(p)
-    p.add_argument("--orbits", type=_count, default=40, help="orbits on P_theta = 0")
-    p.add_argument("--periods", type=_count, default=500)
+    p.add_argument("--orbits", type=count, default=40, help="orbits on P_theta = 0")
+    p.add_argument("--periods", type=count, default=500)
     p.add_argument("--theta-min", type=float, default=0.3)
     p.add_argument("--theta-max", type=float, default=2.8)
     p.add_argument("--method", choices=("event", "grid"), default="event")
@@ -76,8 +38,8 @@ def add_parsers(sub: Any) -> None:
     add_rod_options(p)
     p.add_argument("--theta", type=float, default=None, help="theta(0) (default theta0)")
     p.add_argument("--p-theta", type=float, default=0.0)
-    p.add_argument("--periods", type=_positive, default=20.0, help="length in periods")
-    p.add_argument("--samples", type=_count, default=4001)
+    p.add_argument("--periods", type=positive, default=20.0, help="length in periods")
+    p.add_argument("--samples", type=count, default=4001)
     p.add_argument("--out", default="shape.png")
     p.set_defaults(func=_orbit)
 
@@ -90,7 +52,7 @@ def _out_path(text: str) -> Path:
 
 
 def _appendix(args: argparse.Namespace) -> int:
-    from ._appendix import appendix_report
+    from .._appendix import appendix_report
 
     if args.order < 0:
         raise ValueError(f"--order must be non-negative, but it is {args.order}")
@@ -101,8 +63,8 @@ def _appendix(args: argparse.Namespace) -> int:
 
 
 def _strobe(args: argparse.Namespace) -> int:
-    from ._plot import figure, plot_strobe, save
-    from ._strobe import strobe
+    from .._plot import figure, plot_strobe, save
+    from .._strobe import strobe
 
     rod = rod_from(args)
     out = _out_path(args.out)
@@ -111,7 +73,7 @@ def _strobe(args: argparse.Namespace) -> int:
                 progress=True)
     np.savez_compressed(out.with_suffix(".npz"), points=sm.points.astype(float),
                         status=sm.status.astype(str),
-                        provenance=json.dumps(sm.provenance))
+                        provenance=json.dumps(sm.provenance.to_dict()))
     fig = figure(figsize=(6, 5))
     plot_strobe(fig.add_subplot(), sm.points,
                 title=f"strobe map, omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g}")
@@ -121,8 +83,8 @@ def _strobe(args: argparse.Namespace) -> int:
 
 
 def _orbit(args: argparse.Namespace) -> int:
-    from ._orbit import orbit
-    from ._plot import figure, plot_shape, save
+    from .._orbit import orbit
+    from .._plot import figure, plot_shape, save
 
     rod = rod_from(args)
     out = _out_path(args.out)
@@ -131,7 +93,7 @@ def _orbit(args: argparse.Namespace) -> int:
     np.savez_compressed(out.with_suffix(".npz"), s=o.s.astype(float),
                         theta=o.theta.astype(float), p_theta=o.p_theta.astype(float),
                         psi=o.psi.astype(float), xyz=o.xyz.astype(float),
-                        provenance=json.dumps(o.provenance))
+                        provenance=json.dumps(o.provenance.to_dict()))
     fig = figure(figsize=(4, 7))
     plot_shape(fig.add_subplot(projection="3d"), o.xyz,
                title=f"omega/omega0 = {rod.omega_ratio:.3g}, theta(0) = {theta:.6g}")
@@ -142,7 +104,7 @@ def _orbit(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from ._reproduce import reproduce
+    from .._reproduce import reproduce
 
     job = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
     width = max(len(k) for k in job.timings)

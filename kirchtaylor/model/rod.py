@@ -7,9 +7,9 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Literal
 
-from . import homogeneous
-from ._params import RodParameters
-from ._profiles import CosineModulus, FourierModulus, Modulus
+from .. import homogeneous
+from .params import RodParameters
+from .profiles import CosineModulus, FourierModulus, Modulus
 
 __all__ = ["READINGS", "Rod"]
 

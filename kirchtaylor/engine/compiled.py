@@ -1,0 +1,184 @@
+"""Compiled integrators: one specification of what is integrated, one per-process cache, and
+the per-thread copies that the runner checks out.
+
+A `Spec` fixes everything that needs a compilation (profile structure, regular pole, kind of
+system, floating-point type, tolerance, SIMD lanes, whether the strobe event is installed);
+every number is a runtime parameter (`pack_pars`), so one compiled integrator serves a whole
+sweep. heyoka's own disk cache makes a compilation in a new process cheap as well.
+"""
+
+from __future__ import annotations
+
+import copy
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import heyoka as hy
+import numpy as np
+
+from ..model.equations import Kind, dimension, system
+from .fp import FloatType
+
+if TYPE_CHECKING:
+    from ..model.rod import Rod
+
+__all__ = ["Spec", "checkout", "integrator", "pack_pars", "spec_for"]
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What fixes a compiled integrator."""
+
+    structure: tuple[Any, ...]  # the profile's structure, ("none",) when homogeneous
+    pole: int  # regularised pole: +1 (theta = 0), -1 (theta = pi), 0 none
+    kind: Kind  # see kirchtaylor.model.equations
+    fp: FloatType
+    tol: float | None  # None: the type's epsilon
+    batch: int = 1  # SIMD lanes (double only)
+    strobe_event: bool = False  # non-terminal event at s = 2 pi k / par[3]
+
+    @property
+    def dim(self) -> int:
+        return dimension(self.kind)
+
+    def scalar(self) -> Spec:
+        """The same integrator with one lane (where a failing batch is redone)."""
+        return Spec(self.structure, self.pole, self.kind, self.fp, self.tol, 1,
+                    self.strobe_event)
+
+
+def spec_for(rod: Rod, kind: Kind, fp: FloatType, tol: float | None, *, batch: int = 1,
+             strobe_event: bool = False) -> Spec:
+    structure = ("none",) if rod.modulus is None else rod.modulus.structure
+    return Spec(structure, rod.params.pole, kind, fp, tol, batch, strobe_event)
+
+
+def pack_pars(rod: Rod, strobe_omega: float | None, n: int | None = None) -> list[float]:
+    """The runtime parameters of ``rod`` in the layout the compiled systems read (the
+    first ``n`` of them: an integrator's ``len(ta.pars)``)."""
+    p = rod.params
+    w = strobe_omega if strobe_omega is not None else 1.0
+    vals = () if rod.modulus is None else rod.modulus.values
+    return [p.p_psi, p.p_phi, p.force, w, *vals][:n]
+
+
+def _build(spec: Spec) -> Any:
+    sys = system(spec.structure, spec.pole, spec.kind)
+    plain = sys.sys if spec.kind == "var" else sys
+    strobe_ev = hy.sin(hy.par[3] * hy.time / 2)
+    # heyoka wants exactly as many values as the system reads (a homogeneous rod without a
+    # strobe event never reads par[3])
+    used = hy.get_params([r for _, r in plain] + ([strobe_ev] if spec.strobe_event else []))
+    n_pars = 1 + max(int(str(q)[1:]) for q in used)
+    fp = spec.fp
+    kw: dict[str, Any] = {}
+    if spec.tol is not None:
+        kw["tol"] = fp.scalar(spec.tol) if spec.batch == 1 else spec.tol
+    if spec.batch > 1:
+        if fp.name != "double":
+            raise ValueError("batch mode is available for double precision only")
+        state = np.zeros((spec.dim, spec.batch))
+        state[0] = 1.0
+        if spec.strobe_event:
+            kw["nt_events"] = [hy.nt_event_batch(strobe_ev, BatchRecorder())]
+        return hy.taylor_adaptive_batch(sys, state, pars=np.ones((n_pars, spec.batch)), **kw)
+    if spec.strobe_event:
+        kw["nt_events"] = [hy.nt_event(strobe_ev, Recorder(), fp_type=fp.hy_type)]
+    if fp.name == "real":
+        kw["prec"] = fp.prec
+    state0 = fp.array([1.0] + [0.0] * (spec.dim - 1))
+    return hy.taylor_adaptive(sys, state0, pars=fp.array([1.0] * n_pars), fp_type=fp.hy_type,
+                              **kw)
+
+
+_CACHE: dict[Spec, Any] = {}
+_LOCK = threading.Lock()
+_LOCAL = threading.local()
+
+
+def integrator(spec: Spec) -> Any:
+    """This thread's integrator for ``spec``, compiled once per process.
+
+    The same object is handed out again to the same thread: use `checkout`, which sets
+    time, state and parameters, rather than this directly.
+
+    # NOTE: a deep copy costs ~0.7 ms, more than integrating one period, so reusing one
+    # integrator per thread is what keeps Newton iterations and chunked runs cheap.
+    """
+    with _LOCK:
+        proto = _CACHE.get(spec)
+        if proto is None:
+            proto = _CACHE[spec] = _build(spec)
+    mine = _LOCAL.__dict__.setdefault("integrators", {})
+    ta = mine.get(spec)
+    if ta is None:
+        ta = mine[spec] = copy.deepcopy(proto)
+    return ta
+
+
+@contextmanager
+def checkout(spec: Spec, time: Any, state: Any, pars: Any) -> Iterator[Any]:
+    """This thread's integrator for ``spec`` set to ``time``, ``state`` (shape (dim,), or
+    (dim, batch)) and ``pars``; its event recorder is disarmed on the way out, so no later
+    use writes into a caller's buffer."""
+    ta = integrator(spec)
+    if spec.batch > 1:
+        ta.set_time(np.full(spec.batch, time) if np.ndim(time) == 0 else time)
+    else:
+        ta.time = time
+    ta.state[:] = state
+    ta.pars[:] = pars
+    try:
+        yield ta
+    finally:
+        if spec.strobe_event:
+            ta.nt_events[0].callback.disarm()
+
+
+class Recorder:
+    """Non-terminal event callback: records the dense output at s = k T exactly.
+
+    # NOTE: heyoka locates the zero of sin(omega s / 2) to about one ulp of s; the callback
+    # snaps to the exact strobe time k T (T in the integrator's own type) and evaluates the
+    # dense output there, so the strobe points do not inherit the root-finding error, which
+    # grows with s.
+    """
+
+    def __init__(self) -> None:
+        self.disarm()
+
+    def disarm(self) -> None:
+        self.setup(None, 1.0, 0)
+
+    def setup(self, out: Any, period: Any, k0: int) -> None:
+        """Record point ``k`` (``k0 <= k < k0 + len(out)``) into ``out[k - k0]``."""
+        self.out, self.period, self.k0 = out, period, k0
+        self._period_f: Any = float(period)
+
+    def __call__(self, ta: Any, t: Any, d_sgn: Any) -> None:
+        k = round(float(t) / self._period_f)
+        i = k - self.k0
+        if self.out is not None and 0 <= i < self.out.shape[0]:
+            self.out[i] = ta.update_d_output(k * self.period)[:2]
+
+
+class BatchRecorder(Recorder):
+    """The same for a SIMD batch: one call per lane; ``out`` has shape (m, lanes, 2)."""
+
+    def setup(self, out: Any, period: Any, k0: int) -> None:
+        # plain floats: numpy scalar arithmetic costs more than the rest of the callback
+        self.out, self.k0 = out, k0
+        self.period = self._period_f = float(period)
+        self._times = np.zeros(1 if out is None else out.shape[1])
+
+    def __call__(self, ta: Any, t: Any, d_sgn: Any, lane: int = 0) -> None:
+        k = round(t / self._period_f)
+        i = k - self.k0
+        if self.out is not None and 0 <= i < self.out.shape[0]:
+            # the other lanes' values are evaluated too but not read
+            np.copyto(self._times, ta.time)
+            self._times[lane] = k * self._period_f
+            self.out[i, lane] = ta.update_d_output(self._times)[:2, lane]

@@ -1,0 +1,83 @@
+"""The integration options every verb shares, validated and documented once."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._checks import check_count, check_positive
+from .fp import FloatType, resolve_fp
+
+__all__ = ["Options"]
+
+
+@dataclass(frozen=True)
+class Options:
+    """How orbits are integrated: precision, step budget, parallelism.
+
+    Parameters
+    ----------
+    tol : float, optional
+        heyoka's relative-and-absolute Taylor tolerance; default the type's epsilon. Must be
+        positive and below 1.
+    fp_type : type
+        ``float`` (default), ``numpy.longdouble``, ``heyoka.real128``, or ``heyoka.real``
+        with ``prec``.
+    prec : int, optional
+        Bits of mantissa, with ``fp_type=heyoka.real`` only.
+    max_steps : int, optional
+        Budget of Taylor steps per orbit; an orbit over budget ends with status
+        "max-steps". Each verb documents its default (10,000 steps per period of
+        integration, over ten times what the paper's fastest orbits need).
+    batch : bool, optional
+        SIMD batch integrators (double only). Default: when the orbits fill a batch.
+    threads : int, optional
+        Worker threads (heyoka releases the GIL while stepping); 1 runs in this thread.
+        Default: one per core when there is more than one work item. Results do not
+        depend on it.
+
+    Raises
+    ------
+    TypeError
+        For a ``max_steps``, ``threads`` or ``prec`` that is not an integer, or a ``tol``
+        that is not a real number.
+    ValueError
+        For ``tol`` outside (0, 1), an unknown ``fp_type``, ``prec`` without
+        ``heyoka.real``, a count below 1, or ``batch=True`` with a type other than double.
+    """
+
+    tol: float | None = None
+    fp_type: Any = float
+    prec: int | None = None
+    max_steps: int | None = None
+    batch: bool | None = None
+    threads: int | None = None
+    fp: FloatType = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fp", resolve_fp(self.fp_type, self.prec))
+        if self.tol is not None:
+            object.__setattr__(self, "tol", check_tol(self.tol))
+        for name in ("max_steps", "threads"):
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, check_count(name, v, 1))
+        if self.batch is not None and not isinstance(self.batch, (bool, np.bool_)):
+            raise TypeError(f"batch must be True, False or None, but it is {self.batch!r}"
+                            " instead")
+        if self.batch and self.fp.name != "double":
+            raise ValueError(f"batch=True needs fp_type=float, not {self.fp.name}")
+
+
+def check_tol(tol: Any) -> float | None:
+    """``tol`` as a float in (0, 1), or None."""
+    if tol is None:
+        return None
+    v = check_positive("tol", tol)
+    if not v < 1 or not math.isfinite(v):
+        raise ValueError(f"tol must be below 1 (a relative tolerance), but it is {tol!r}"
+                         " instead")
+    return v

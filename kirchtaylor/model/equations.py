@@ -1,0 +1,128 @@
+"""Hamilton's equations of the rod as heyoka expressions of runtime parameters.
+
+Every number (momenta, force, strobe frequency, profile coefficients) is a runtime parameter,
+so one compiled integrator serves any sweep. Parameter layout: ``par[0] = p_psi``,
+``par[1] = p_phi``, ``par[2] = force``, ``par[3] = strobe angular frequency``,
+``par[4:] = profile values``, then (the "shape" kind only) the scale ``1/length``.
+
+Kinds of system:
+
+* ``"map"``: ``(theta, P_theta)``, what the strobe map needs;
+* ``"shape"``: also psi, the centreline x, y, z (scaled, see `rhs`) and ``W``, the integral
+  of ``dH/ds`` (``K = H - W`` is conserved);
+* ``"var"``: the map system with its first-order variational equations (the 2x2 Jacobian of
+  the flow), from ``heyoka.var_ode_sys``;
+* ``"tangent"``: the map system with one tangent vector ``v' = J(s) v``: the first column of
+  the ``"var"`` system, which by linearity carries any initial vector.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import heyoka as hy
+
+__all__ = ["KINDS", "N_FIXED_PARS", "Kind", "dimension", "n_profile_values", "pole_terms",
+           "rhs", "system"]
+
+Kind = Literal["map", "shape", "var", "tangent"]
+KINDS: tuple[Kind, ...] = ("map", "shape", "var", "tangent")
+N_FIXED_PARS = 4
+_DIMENSION = {"map": 2, "shape": 7, "var": 6, "tangent": 4}
+
+
+def dimension(kind: Kind) -> int:
+    """Number of state variables of a kind of system."""
+    return _DIMENSION[kind]
+
+
+def n_profile_values(structure: tuple[Any, ...]) -> int:
+    """Runtime parameters a profile of this structure reads."""
+    if structure[0] in ("none", "cosine"):
+        return 0 if structure[0] == "none" else 2
+    return 1 + 2 * structure[1]
+
+
+def _profile_expressions(structure: tuple[Any, ...], s: Any) -> tuple[Any, Any]:
+    if structure[0] == "none":
+        return hy.expression(1.0), hy.expression(0.0)
+    from .profiles import CosineModulus, FourierModulus
+
+    proto: Any = (CosineModulus(alpha=0.0, omega=1.0) if structure[0] == "cosine"
+                  else FourierModulus(omega=1.0, cos_coeffs=(0.0,) * structure[1]))
+    pars = [hy.par[N_FIXED_PARS + i] for i in range(n_profile_values(structure))]
+    return proto.expressions(pars, s)
+
+
+def pole_terms(a: Any, b: Any, c: Any, s_: Any, pole: int) -> tuple[Any, Any, Any]:
+    """``(E psi', the wall force E (P_theta' - F s_), the bending term E (H - P^2/2E - F c))``
+    with the 0/0 at a regular pole removed; for heyoka expressions and numpy arrays alike.
+
+    ``pole = 0``: ``(a - b c)/s_^2, (a - b c)(b - a c)/s_^3, (a - b c)^2/(2 s_^2)``;
+    ``pole = +1`` (a = b): ``a/(1 + c), a^2 s_/(1 + c)^2, a^2 (1 - c)/(2 (1 + c))``;
+    ``pole = -1`` (a = -b): ``a/(1 - c), -a^2 s_/(1 - c)^2, a^2 (1 + c)/(2 (1 - c))``.
+    """
+    if pole == 0:
+        q = a - b * c
+        return q / s_**2, q * (b - a * c) / s_**3, q**2 / (2 * s_**2)
+    if pole == 1:
+        return a / (1 + c), a**2 * s_ / (1 + c) ** 2, a**2 * (1 - c) / (2 * (1 + c))
+    return a / (1 - c), -(a**2) * s_ / (1 - c) ** 2, a**2 * (1 + c) / (2 * (1 - c))
+
+
+def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
+        ) -> list[tuple[Any, Any]]:
+    """The plain ODE system as (variable, right-hand side) pairs.
+
+    Notes
+    -----
+    With ``a = p_psi``, ``b = p_phi``, ``c = cos theta``, ``s_ = sin theta``::
+
+        theta' = p / E,  p' = F s_ - (a - b c)(b - a c)/(E s_^3),  psi' = (a - b c)/(E s_^2)
+        x' = (s_ cos psi, s_ sin psi, c),  W' = dH/ds = -(E'/E^2)(p^2/2 + (a - b c)^2/(2 s_^2))
+
+    For ``a = b`` (pole = +1) the 0/0 at theta = 0 is removed exactly:
+    ``(a - b c)/s_^2 = a/(1 + c)`` and ``(a - b c)(b - a c)/s_^3 = a^2 s_/(1 + c)^2``; for
+    ``a = -b`` (pole = -1) likewise with ``1 - c`` and the opposite sign.
+    """
+    th, p = hy.make_vars("theta", "p_theta")
+    a, b, force = hy.par[0], hy.par[1], hy.par[2]
+    e, de = _profile_expressions(structure, hy.time)
+    c, s_ = hy.cos(th), hy.sin(th)
+    psi_rate_e, wall, bend = pole_terms(a, b, c, s_, pole)
+    inv_e = 1.0 / e
+    sys = [(th, p * inv_e), (p, force * s_ - wall * inv_e)]
+    if kind == "shape":
+        # NOTE: heyoka's error control is relative to the largest state component, and psi,
+        # x, y, z grow like s: unscaled, they would loosen the tolerance on theta and P_theta
+        # by the length of the rod. They are integrated as c psi, c x, c y, c z with the
+        # runtime parameter c = 1/length (the last parameter), which keeps them O(1).
+        scale = hy.par[N_FIXED_PARS + n_profile_values(structure)]
+        psi_c, x, y, z, w = hy.make_vars("psi_c", "x_c", "y_c", "z_c", "W")
+        psi = psi_c / scale
+        sys += [
+            (psi_c, scale * psi_rate_e * inv_e),
+            (x, scale * s_ * hy.cos(psi)),
+            (y, scale * s_ * hy.sin(psi)),
+            (z, scale * c),
+            (w, -de * inv_e**2 * (p**2 / 2 + bend)),
+        ]
+    return sys
+
+
+def system(structure: tuple[Any, ...], pole: int, kind: Kind) -> Any:
+    """What heyoka integrates for ``kind``: a list of (variable, rhs) pairs, or a
+    ``heyoka.var_ode_sys`` for ``"var"``.
+
+    State layout of ``"var"``: ``theta, P_theta, dtheta/dtheta0, dtheta/dP0, dP/dtheta0,
+    dP/dP0``; of ``"tangent"``: ``theta, P_theta, v_theta, v_P``.
+    """
+    if kind in ("map", "shape"):
+        return rhs(structure, pole, kind)
+    var = hy.var_ode_sys(rhs(structure, pole, "map"), hy.var_args.vars, order=1)
+    if kind == "var":
+        return var
+    # the equations of the first column, (dtheta/dtheta0, dP/dtheta0), are closed and linear
+    # in it: the same equations carry any tangent vector
+    eqs = var.sys
+    return [eqs[0], eqs[1], eqs[2], eqs[4]]
