@@ -736,24 +736,8 @@ def grid_points(theta: Any, p_theta: Any) -> tuple[np.ndarray, np.ndarray, np.nd
     return th, pp, np.c_[tt.ravel(), qq.ravel()]
 
 
-def indicator_map(
-    rod: Rod,
-    theta: Any,
-    p_theta: Any,
-    n_periods: int,
-    *,
-    v0: Any = None,
-    renorm: int = DEFAULT_RENORM,
-    tol: float | None = None,
-    fp_type: Any = float,
-    prec: int | None = None,
-    batch: bool | None = None,
-    threads: int | None = None,
-    max_steps: int | None = None,
-    executor: Executor | None = None,
-    block: int | None = None,
-    progress: bool = False,
-) -> IndicatorMap:
+def indicator_map(rod: Rod, theta: Any, p_theta: Any, n_periods: int,
+                  **options: Any) -> IndicatorMap:
     """Indicators of the orbits started on the grid ``theta x p_theta``.
 
     Parameters
@@ -764,8 +748,11 @@ def indicator_map(
     p_theta : array_like, shape (np,)
         Grid of initial P_theta.
     n_periods : int
-    v0, renorm, tol, fp_type, prec, batch, threads, max_steps, executor, block, progress
-        As for `indicators` (no histories are kept).
+        Periods to integrate.
+    **options
+        As for `indicators` (``v0``, ``renorm``, ``tol``, ``fp_type``, ``prec``, ``batch``,
+        ``threads``, ``max_steps``, ``executor``, ``block``, ``progress``); no histories
+        are kept.
 
     Returns
     -------
@@ -785,9 +772,9 @@ def indicator_map(
     """
     th, pp, init = grid_points(theta, p_theta)
     n_periods = check_count("n_periods", n_periods, 1)
-    ci = indicators(rod, init, n_periods, v0=v0, renorm=renorm, every=n_periods, tol=tol,
-                    fp_type=fp_type, prec=prec, batch=batch, threads=threads,
-                    max_steps=max_steps, executor=executor, block=block, progress=progress)
+    if "every" in options:
+        raise TypeError("indicator_map() got an unexpected keyword argument 'every'")
+    ci = indicators(rod, init, n_periods, every=n_periods, **options)
     return map_from(rod, th, pp, ci)
 
 

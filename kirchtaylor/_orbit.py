@@ -39,7 +39,7 @@ class Orbit(ResultRepr):
     status : str
         One of `kirchtaylor.ORBIT_STATUSES` ("ok", "non-finite", "pole", "max-steps").
     message : str
-        Empty when ok, otherwise what happened and at which arc length.
+        "completed", or what happened and at which arc length.
     steps, min_step, max_step : int, float, float
         Taylor-step statistics.
     provenance : Provenance
@@ -172,7 +172,7 @@ def orbit(
     out = out[:m]
     # a NaN step leaves a NaN time: the last grid point reached is what we know
     s_fail = float(grid[m]) if status == "pole" or not math.isfinite(t_reached) else t_reached
-    msg = "" if status == "ok" else failure_text(status, s_fail)
+    msg = "completed" if status == "ok" else failure_text(status, s_fail)
     k = _k_invariant(rod, fp, s, out) if m else np.zeros(0, dtype=x0.dtype)
     h_scale = _h_scale(rod, float(x0[0, 0]), float(x0[0, 1]))
     prov = Provenance.of(rod, fp, tol_used, opts.tol, s_start=float(s_start),

@@ -27,6 +27,7 @@ from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
 from ._plot import figure, plot_shape, plot_strobe, save
 from ._strobe import StrobeMap, strobe
+from .engine.runner import progress_bar
 from .model.rod import Rod
 
 __all__ = ["FIG1_RATIOS", "Settings", "reproduce"]
@@ -126,7 +127,7 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
         ("omega0 reading", _evidence),
         ("report", _report),
     ]
-    bar = _bar(progress, len(stages))
+    bar = progress_bar(progress, len(stages), unit="stage")
     t_start = time.perf_counter()
     for name, stage in stages:
         bar.set_description(name)
@@ -144,12 +145,6 @@ def _timed(job: Job, name: str) -> Iterator[None]:
     t0 = time.perf_counter()
     yield
     job.timings[name] = time.perf_counter() - t0
-
-
-def _bar(enabled: bool, total: int) -> Any:
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, unit="stage", disable=not enabled)
 
 
 def _add(job: Job, paths: list[Path]) -> None:

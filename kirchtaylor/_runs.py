@@ -145,6 +145,15 @@ def _prepare(path: Any, resume: bool, overwrite: bool) -> Path:
     return p
 
 
+def _take(verb: str, options: dict[str, Any], **defaults: Any) -> list[Any]:
+    """The values of ``defaults``' keys from ``options`` (a verb's ``**options``), in order;
+    TypeError for a name the verb does not take, as Python says for a keyword."""
+    unknown = sorted(set(options) - set(defaults))
+    if unknown:
+        raise TypeError(f"{verb}() got an unexpected keyword argument {unknown[0]!r}")
+    return [options.get(k, v) for k, v in defaults.items()]
+
+
 def _resume_n_periods(rf: RunFile, n_periods: int) -> None:
     """Allow a resumed run to ask for more periods only where its chunks line up."""
     settings = rf.settings
@@ -177,14 +186,8 @@ def run_strobe(
     chunk: int = 100,
     resume: bool = False,
     overwrite: bool = False,
-    method: str = "event",
-    tol: float | None = None,
-    fp_type: Any = float,
-    prec: int | None = None,
-    batch: bool | None = None,
-    threads: int | None = None,
-    progress: bool = False,
     callback: Callback | None = None,
+    **options: Any,
 ) -> RunSummary:
     """Strobe map of many orbits streamed to an HDF5 file, chunk by chunk, resumable.
 
@@ -205,10 +208,11 @@ def run_strobe(
         settings).
     overwrite : bool
         Replace an existing file instead of refusing.
-    method, tol, fp_type, prec, batch, threads, progress
-        As for `strobe`. Only float and numpy.longdouble can be stored exactly.
     callback : callable, optional
         ``callback(completed, n_periods)`` after every commit.
+    **options
+        ``method``, ``tol``, ``fp_type``, ``prec``, ``batch``, ``threads``, ``progress``: as
+        for `strobe`. Only float and numpy.longdouble can be stored exactly.
 
     Returns
     -------
@@ -239,6 +243,9 @@ def run_strobe(
     (6, (1, 7, 2))
     """
     t_start = time.perf_counter()
+    method, tol, fp_type, prec, batch, threads, progress = _take(
+        "run_strobe", options, method="event", tol=None, fp_type=float, prec=None, batch=None,
+        threads=None, progress=False)
     check_rod(rod)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
@@ -376,22 +383,11 @@ def run_indicators(
     n_periods: int,
     *,
     chunk: int | None = None,
-    renorm: int = DEFAULT_RENORM,
-    every: int | None = None,
-    v0: Any = None,
     grid: tuple[Any, Any] | None = None,
     resume: bool = False,
     overwrite: bool = False,
-    tol: float | None = None,
-    fp_type: Any = float,
-    prec: int | None = None,
-    batch: bool | None = None,
-    threads: int | None = None,
-    max_steps: int | None = None,
-    executor: Executor | None = None,
-    block: int | None = None,
-    progress: bool = False,
     callback: Callback | None = None,
+    **options: Any,
 ) -> RunSummary:
     """Chaos indicators (`kirchtaylor.indicators`) streamed to an HDF5 file, resumable.
 
@@ -405,20 +401,18 @@ def run_indicators(
     chunk : int, optional
         Periods per chunk, a multiple of ``renorm`` and of ``every`` (default: the
         multiple of ``renorm`` nearest to N/20, at least ``renorm``).
-    renorm, v0, tol, fp_type, prec, batch, threads, max_steps
-        As for `kirchtaylor.indicators`; the stored result equals ``indicators(...)``
-        with the same ``renorm`` and ``every`` bit for bit.
-    every : int, optional
-        History spacing in periods (default ``chunk``).
     grid : (theta, p_theta), optional
         Grid axes for an indicator map (``initial`` is then the grid, see
         `indicator_map`); `load_map` rebuilds the map.
-    executor, block
-        Spread each chunk's orbits over an executor in blocks (see
-        `kirchtaylor.indicators`); the file is written here, and its numbers do not depend
-        on the executor.
-    resume, overwrite, progress, callback
+    resume, overwrite, callback
         As for `run_strobe`.
+    **options
+        ``renorm``, ``v0``, ``tol``, ``fp_type``, ``prec``, ``batch``, ``threads``,
+        ``max_steps``, ``executor``, ``block``, ``progress``: as for
+        `kirchtaylor.indicators` (the stored result equals ``indicators(...)`` with the
+        same ``renorm`` and ``every`` bit for bit; the executor does not change the
+        numbers, and the file is written here); ``every``: the history spacing in periods
+        (default ``chunk``).
 
     Returns
     -------
@@ -442,6 +436,10 @@ def run_indicators(
     (1,)
     """
     t_start = time.perf_counter()
+    (renorm, every, v0, tol, fp_type, prec, batch, threads, max_steps, executor, block,
+     progress) = _take("run_indicators", options, renorm=DEFAULT_RENORM, every=None, v0=None,
+                       tol=None, fp_type=float, prec=None, batch=None, threads=None,
+                       max_steps=None, executor=None, block=None, progress=False)
     n_periods = check_count("n_periods", n_periods, 1)
     fp = Options(tol=tol, fp_type=fp_type, prec=prec).fp
     dtype = fp_dtype(fp)

@@ -436,7 +436,7 @@ def map_jacobian(rod: Rod, x0: Any, n_periods: float, *, tol: float | None = Non
         status = "non-finite"
     elif status == "ok" and rod.params.pole == 0 and not 0 < float(st[0]) < math.pi:
         status = "pole"
-    msg = "" if status == "ok" else failure_text(status, s_end)
+    msg = "completed" if status == "ok" else failure_text(status, s_end)
     prov = Provenance.of(rod, fp, integrator(spec).tol, opts.tol, n_periods=float(n_periods),
                          s0=s0)
     return MapJacobian(st[:2], st[2:6].reshape(2, 2), status, msg, s_end, int(nsteps),

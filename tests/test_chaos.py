@@ -29,16 +29,6 @@ SEA = [[0.6, 0.1], [0.5, 0.2], [1.0, 0.2], [2.0, -0.3], [0.8, 0.15], [0.7, -0.2]
        [1.2, -0.2], [1.9, 0.25]]
 
 
-@pytest.fixture(scope="module")
-def rod_sea() -> kt.Rod:
-    return kt.Rod.paper(1.0, 0.5)
-
-
-@pytest.fixture(scope="module")
-def rod_island() -> kt.Rod:
-    return kt.Rod.paper(0.6, 0.1)
-
-
 def _fixed_point(rod: kt.Rod, guess: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
     """Newton on the one-period map with heyoka's variational equations (an integrator
     independent of the tangent system under test). Returns the point and its monodromy."""
@@ -55,8 +45,8 @@ def _fixed_point(rod: kt.Rod, guess: tuple[float, float]) -> tuple[np.ndarray, n
 
 
 @pytest.fixture(scope="module")
-def centre(rod_island: kt.Rod) -> tuple[np.ndarray, np.ndarray]:
-    x, m = _fixed_point(rod_island, (2.08, 0.0))
+def centre(rod06: kt.Rod) -> tuple[np.ndarray, np.ndarray]:
+    x, m = _fixed_point(rod06, (2.08, 0.0))
     assert abs(np.trace(m)) < 2  # elliptic: the island's centre
     return x, m
 
@@ -116,12 +106,12 @@ def test_renormalisation_does_not_change_values(rod_sea: kt.Rod) -> None:
 # regular orbits
 
 
-def test_island_centre_tangent_is_monodromy_power(rod_island: kt.Rod,
+def test_island_centre_tangent_is_monodromy_power(rod06: kt.Rod,
                                                   centre: tuple[np.ndarray, np.ndarray]) -> None:
     x, m = centre
     n = 400
     v0 = np.array([1.0, 1.0]) / math.sqrt(2.0)
-    ci = lyapunov(rod_island, [x], n, v0=v0, every=1)
+    ci = lyapunov(rod06, [x], n, v0=v0, every=1)
     v, want = v0.copy(), np.empty(n)
     for k in range(n):
         v = m @ v
@@ -135,13 +125,13 @@ def test_island_centre_tangent_is_monodromy_power(rod_island: kt.Rod,
     assert ci.megno[0] < 0.5  # MEGNO -> 0 at a stable fixed point
 
 
-def test_regular_exponent_decays_like_log_n_over_n(rod_island: kt.Rod,
+def test_regular_exponent_decays_like_log_n_over_n(rod06: kt.Rod,
                                                    centre: tuple[np.ndarray, np.ndarray]
                                                    ) -> None:
     x, m = centre
     n = 2000
     starts = [x, x + [0.02, 0.0], [1.0, 0.0]]  # the centre, a torus near it, one far out
-    ci = lyapunov(rod_island, starts, n, every=20)
+    ci = lyapunov(rod06, starts, n, every=20)
     assert ci.ok
     t = ci.period
     cond = float(np.linalg.cond(np.linalg.eig(m)[1]))

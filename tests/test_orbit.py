@@ -15,11 +15,6 @@ from kirchtaylor import homogeneous as hom
 EPS = np.finfo(float).eps
 
 
-@pytest.fixture(scope="module")
-def paper_rod() -> kt.Rod:
-    return kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
-
-
 def test_homogeneous_orbit_matches_elliptic_closed_form() -> None:
     """E = 1: theta(s) against the heavy-top solution over 100 periods of theta."""
     params = kt.RodParameters()
@@ -54,8 +49,8 @@ def test_helix_centreline_matches_closed_form_at_s_1e4() -> None:
     assert o.xyz[-1, 2] / turns == pytest.approx(math.copysign(h.pitch, h.axial_rate), rel=1e-10)
 
 
-def test_invariant_k_drift_over_1e4_periods(paper_rod: kt.Rod) -> None:
-    o = kt.orbit(paper_rod, (2.08, 0.0), 1e4 * paper_rod.period, 201)
+def test_invariant_k_drift_over_1e4_periods(rod06: kt.Rod) -> None:
+    o = kt.orbit(rod06, (2.08, 0.0), 1e4 * rod06.period, 201)
     assert o.ok, o.message
     # round-off accumulates over ~2.6e5 steps: a random walk of a few eps per step stays
     # far below the 1e-10 bound of the issue, linear growth would not
@@ -70,10 +65,10 @@ def test_k_is_conserved_in_real128() -> None:
     assert o.k_drift <= 1e-30, o.k_drift
 
 
-def test_forward_then_backward_returns_to_start(paper_rod: kt.Rod) -> None:
-    s1 = 50 * paper_rod.period
-    fwd = kt.orbit(paper_rod, (2.0, 0.01), s1, 2)
-    back = kt.orbit(paper_rod, (fwd.theta[-1], fwd.p_theta[-1]), 0.0, 2, s_start=s1,
+def test_forward_then_backward_returns_to_start(rod06: kt.Rod) -> None:
+    s1 = 50 * rod06.period
+    fwd = kt.orbit(rod06, (2.0, 0.01), s1, 2)
+    back = kt.orbit(rod06, (fwd.theta[-1], fwd.p_theta[-1]), 0.0, 2, s_start=s1,
                     psi0=float(fwd.psi[-1]))
     assert back.ok
     assert abs(back.theta[-1] - 2.0) <= 1e-12
@@ -110,11 +105,11 @@ def test_regularised_pole_carries_theta_through_zero() -> None:
     assert o.k_drift <= 1e-13
 
 
-def test_orbit_failures_are_statuses(paper_rod: kt.Rod) -> None:
-    o = kt.orbit(paper_rod, (2.0, 0.0), 10 * paper_rod.period, 5, max_steps=10)
+def test_orbit_failures_are_statuses(rod06: kt.Rod) -> None:
+    o = kt.orbit(rod06, (2.0, 0.0), 10 * rod06.period, 5, max_steps=10)
     assert o.status == "max-steps"
     assert "max_steps" in o.message
-    o = kt.orbit(paper_rod, (1e-160, 0.0), 100.0, 5)  # deep in the potential wall
+    o = kt.orbit(rod06, (1e-160, 0.0), 100.0, 5)  # deep in the potential wall
     assert o.status == "non-finite"
     assert "non-finite" in o.message and "nan" not in o.message
 
@@ -134,18 +129,18 @@ def test_orbit_failures_are_statuses(paper_rod: kt.Rod) -> None:
         ({"max_steps": 0}, "max_steps must be >= 1"),
     ],
 )
-def test_orbit_rejects_bad_arguments(paper_rod: kt.Rod, kwargs: dict, match: str) -> None:
+def test_orbit_rejects_bad_arguments(rod06: kt.Rod, kwargs: dict, match: str) -> None:
     args = {"initial": (2.0, 0.0), "s_end": 10.0, "n_samples": 3}
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
-        kt.orbit(paper_rod, args.pop("initial"), args.pop("s_end"), args.pop("n_samples"),
+        kt.orbit(rod06, args.pop("initial"), args.pop("s_end"), args.pop("n_samples"),
                  **args)
 
 
-def test_orbit_in_arbitrary_precision_matches_real128(paper_rod: kt.Rod) -> None:
-    s_end = 3 * paper_rod.period
-    q = kt.orbit(paper_rod, (2.0, 0.0), s_end, 4, fp_type=hy.real128)
-    r = kt.orbit(paper_rod, (2.0, 0.0), s_end, 4, fp_type=hy.real, prec=160)
+def test_orbit_in_arbitrary_precision_matches_real128(rod06: kt.Rod) -> None:
+    s_end = 3 * rod06.period
+    q = kt.orbit(rod06, (2.0, 0.0), s_end, 4, fp_type=hy.real128)
+    r = kt.orbit(rod06, (2.0, 0.0), s_end, 4, fp_type=hy.real, prec=160)
     diff = max(abs(float(x) - float(y)) for x, y in zip(q.theta, r.theta, strict=True))
     assert diff <= 1e-31
 

@@ -21,16 +21,6 @@ EPS = float(np.finfo(float).eps)
 
 
 @pytest.fixture(scope="module")
-def rod06() -> kt.Rod:
-    return kt.Rod.paper(0.6, 0.1)
-
-
-@pytest.fixture(scope="module")
-def rod082() -> kt.Rod:
-    return kt.Rod.paper(0.82, 0.1)
-
-
-@pytest.fixture(scope="module")
 def main06(rod06: kt.Rod) -> PeriodicOrbit:
     """The centre of the large island at omega/omega0 = 0.6."""
     po = fixed_point(rod06, (2.0, 0.0))

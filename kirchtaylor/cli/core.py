@@ -98,7 +98,7 @@ def _orbit(args: argparse.Namespace) -> int:
     plot_shape(fig.add_subplot(projection="3d"), o.xyz,
                title=f"omega/omega0 = {rod.omega_ratio:.3g}, theta(0) = {theta:.6g}")
     files = save(fig, out)
-    print(f"{o.status} ({o.message or 'completed'}); max |theta - theta0| ="
+    print(f"{o.status} ({o.message}); max |theta - theta0| ="
           f" {o.max_deviation(rod.theta0):.4g}; wrote {files[0]}")
     return 0 if o.ok else 1
 

@@ -149,11 +149,12 @@ def thread_pool(threads: int | None, n_items: int) -> Iterator[ThreadPoolExecuto
         pool.shutdown()
 
 
-def progress_bar(enabled: bool, total: int, desc: str) -> Any:
-    """A tqdm bar counted in orbit-periods (a silent one when not ``enabled``)."""
+def progress_bar(enabled: bool, total: int, desc: str | None = None,
+                 unit: str = "orbit-period") -> Any:
+    """A tqdm bar counted in ``unit`` (a silent one when not ``enabled``)."""
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, desc=desc, unit="orbit-period", disable=not enabled)
+    return tqdm(total=total, desc=desc, unit=unit, disable=not enabled)
 
 
 @dataclass(frozen=True)
