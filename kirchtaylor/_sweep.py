@@ -26,7 +26,7 @@ from .engine.options import Options
 from .engine.runner import progress_bar
 from .model.params import RodParameters
 from .model.rod import READINGS, Rod
-from .results import versions
+from .results import Provenance, ResultRepr, versions
 
 __all__ = ["InlineExecutor", "SweepCell", "SweepResult", "fp_type_named", "run_cell", "sweep"]
 
@@ -96,8 +96,8 @@ def run_cell(cell: SweepCell) -> dict[str, Any]:
     return out
 
 
-@dataclass(frozen=True)
-class SweepResult:
+@dataclass(frozen=True, repr=False)
+class SweepResult(ResultRepr):
     """A sweep over ``omega_ratio x alpha`` with the same initial conditions in each cell.
 
     Attributes
@@ -114,7 +114,9 @@ class SweepResult:
     indicator_status : ndarray of str, shape (no, na, n) or None
     period : ndarray, shape (no, na)
         The strobe period of each cell.
-    provenance : dict
+    provenance : Provenance
+        The rod's constants, the precision, and the sweep's settings (the profile is the
+        cosine one, its omega and alpha the axes).
     """
 
     omega_ratio: np.ndarray
@@ -128,7 +130,32 @@ class SweepResult:
     fli: np.ndarray | None
     megno: np.ndarray | None
     indicator_status: np.ndarray | None
-    provenance: dict[str, Any] = field(repr=False)
+    provenance: Provenance = field(repr=False)
+
+    @property
+    def status(self) -> np.ndarray:
+        """Per cell and orbit, "ok" or the first failure of its strobe run or indicator run
+        (shape (no, na, n))."""
+        parts = [a for a in (self.strobe_status, self.indicator_status) if a is not None]
+        out = parts[0].astype(object).copy()
+        if len(parts) == 2:
+            out = np.where(out == "ok", parts[1], out)
+        return out
+
+    @property
+    def ok(self) -> bool:
+        """Every orbit of every cell completed."""
+        return bool(np.all(self.status == "ok"))
+
+    @property
+    def message(self) -> str:
+        """How many orbits failed, and how."""
+        bad = self.status[self.status != "ok"]
+        if bad.size == 0:
+            return "all orbits completed"
+        kinds, counts = np.unique(bad.astype(str), return_counts=True)
+        return f"{bad.size} of {self.status.size} orbits failed: " + ", ".join(
+            f"{c} {k}" for k, c in zip(kinds, counts, strict=True))
 
     def chaotic_fraction(self, *, indicator: str = "megno",
                          threshold: float | None = None) -> np.ndarray:
@@ -285,11 +312,11 @@ def sweep(
     for k in ("strobe_status", "indicator_status"):
         if arrays[k] is not None:
             arrays[k] = np.asarray(arrays[k]).astype(str)
-    prov = {"p_psi": p.p_psi, "p_phi": p.p_phi, "force": p.force, "gamma0": p.gamma0,
-            "reading": reading, "tol": tol, "fp_type": fp.name, "prec": fp.prec,
-            "renorm": renorm, "method": method, "what": what_t,
-            "executor": type(ex).__name__, **versions(),
-            "worker_versions": [dict(v) for v in sorted(worker_versions)]}
+    prov = Provenance(p.p_psi, p.p_phi, p.force, p.gamma0, {"kind": "cosine", "swept": True},
+                      float(opts.tol or fp.eps), opts.tol, fp.name, fp.prec, versions(),
+                      {"reading": reading, "renorm": renorm, "method": method, "what": what_t,
+                       "executor": type(ex).__name__,
+                       "worker_versions": [dict(v) for v in sorted(worker_versions)]})
     return SweepResult(ratios, alpha, init, n_periods, period, arrays["points"],
                        arrays["strobe_status"], arrays["lyapunov"], arrays["fli"],
                        arrays["megno"], arrays["indicator_status"], prov)
