@@ -323,8 +323,7 @@ def _integrate(setup: TangentSetup, run: TangentRun, alive: np.ndarray, k0: int,
 
     def on_segment(j: int, seg: Segment) -> None:
         i = alive[j]
-        if run.record(i, seg, s_shift):
-            assert seg.grid is not None
+        if run.record(i, seg, s_shift) and seg.grid is not None:
             out = seg.grid
             lv[i] = np.log(np.hypot(out[:, 2].astype(float), out[:, 3].astype(float)))
             ends[i] = out[-1]

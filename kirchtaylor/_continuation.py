@@ -632,7 +632,8 @@ def continuation(
         max_step = min(float(np.abs(np.diff(ws)).max()), (w_hi - w_lo) / 100)
     max_step = check_positive("max_step", max_step)
     omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
-    assert omega_ref is not None
+    if omega_ref is None:  # pragma: no cover - with_omega_ratio refuses a homogeneous rod
+        raise ValueError("continuation needs a rod with a modulus profile")
     eq = _Equation(rod, fp, tol_, k, h0, omega_ref)
 
     eq.flow.set_omega(ws[0] * omega_ref)
@@ -679,7 +680,7 @@ def _follow(eq: _Equation, first: _Point, direction: float, w_range: tuple[float
             good = t_new @ t > 0.866 and np.linalg.norm(new.y - cur.y - h * t) < 0.5 * h
         else:
             good = False
-        if not good:
+        if not good or new is None or t_new is None:
             h /= 2
             if h < min_step:
                 status = "failed"
@@ -687,7 +688,6 @@ def _follow(eq: _Equation, first: _Point, direction: float, w_range: tuple[float
                            f" {cur.theta:.10g} with the step down to {h:.3g} < min_step")
                 break
             continue
-        assert new is not None and t_new is not None
         for k_ in _KINDS:
             i0, i1 = _indicator(k_, cur), _indicator(k_, new)
             if (i0 > 0) != (i1 > 0) and i0 != 0:

@@ -289,8 +289,7 @@ def _chunk(spec: Any, pars: list[float], pts: np.ndarray, alive: np.ndarray, k0:
         i = alive[j]
         if seg.grid is not None:
             pts[i, k0 + 1 : k1 + 1] = seg.grid[1:, :2]
-        else:
-            assert seg.events is not None
+        elif seg.events is not None:
             pts[i, k0 + 1 : k1] = seg.events
             if seg.status == "ok":
                 pts[i, k1] = seg.final[:2]

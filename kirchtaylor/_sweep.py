@@ -172,8 +172,7 @@ class SweepResult(ResultRepr):
             vals = vals * self.period[..., None]
         thr = default_threshold(indicator, self.n_periods) if threshold is None else float(  # type: ignore[arg-type]
             threshold)
-        assert self.indicator_status is not None
-        ok = np.isfinite(vals) & (self.indicator_status == "ok")
+        ok = np.isfinite(vals) & (np.asarray(self.indicator_status) == "ok")
         n_ok = ok.sum(-1)
         frac = np.where(n_ok > 0, (ok & (vals > thr)).sum(-1) / np.maximum(n_ok, 1), math.nan)
         return np.asarray(frac, dtype=float)

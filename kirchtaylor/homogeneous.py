@@ -1,7 +1,8 @@
 """Closed forms for the homogeneous rod (E = 1), in arbitrary precision.
 
-This stage stands apart: it imports only `kirchtaylor.model.params`, and the integrator stages
-import it for the helix angle, the small-oscillation frequency and reference solutions.
+This stage stands apart: it imports only `kirchtaylor.model.params` and the validators'
+error type, and the integrator stages import it for the helix angle, the small-oscillation
+frequency and reference solutions.
 
 Everything is computed with mpmath. Each public function takes a keyword ``dps``: with
 ``dps=None`` it works at a modest internal precision (30 digits plus guard digits) and
@@ -38,6 +39,7 @@ from typing import Any
 import mpmath
 import numpy as np
 
+from ._checks import BadTypeError
 from .model.params import RodParameters
 
 __all__ = [
@@ -71,7 +73,9 @@ def _check_dps(dps: Any) -> int:
     if dps is None:
         return _DEFAULT_DPS
     if isinstance(dps, bool) or not isinstance(dps, numbers.Integral) or dps < 1:
-        raise ValueError(f"dps must be None or a positive integer, but it is {dps!r} instead")
+        raise (ValueError if isinstance(dps, numbers.Integral) and not isinstance(dps, bool)
+               else BadTypeError)(f"dps must be None or a positive integer, but it is"
+                                  f" {dps!r} instead")
     return int(dps)
 
 
@@ -94,11 +98,12 @@ def _out(x: Any, dps: int | None) -> Real:
 def _real(name: str, value: Any) -> Any:
     """``value`` as an mpf at the current precision; ValueError naming ``name`` otherwise."""
     if isinstance(value, (str, bytes)) or isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number, but it is {value!r} instead")
+        raise BadTypeError(f"{name} must be a real number, but it is {value!r} instead")
     try:
         v = value if isinstance(value, mpmath.mpf) else mpmath.mpf(float(value))
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, but it is {value!r} instead") from None
+        raise BadTypeError(f"{name} must be a real number, but it is {value!r} instead"
+                           ) from None
     if not mpmath.isfinite(v):
         raise ValueError(f"{name} must be finite, but it is {value!r} instead")
     return v
@@ -112,7 +117,7 @@ def _check_order(name: str, order: Any) -> int:
 
 def _abf(params: RodParameters) -> tuple[Any, Any, Any]:
     if not isinstance(params, RodParameters):
-        raise TypeError(f"params must be a RodParameters, but it is {params!r} instead")
+        raise BadTypeError(f"params must be a RodParameters, but it is {params!r} instead")
     return mpmath.mpf(params.p_psi), mpmath.mpf(params.p_phi), mpmath.mpf(params.force)
 
 
@@ -1227,7 +1232,7 @@ def localised_orbit(params: RodParameters, *, dps: int | None = None) -> Localis
     (-0.5, 0.173205080757)
     """
     if not isinstance(params, RodParameters):
-        raise TypeError(f"params must be a RodParameters, but it is {params!r} instead")
+        raise BadTypeError(f"params must be a RodParameters, but it is {params!r} instead")
     if not params.degenerate:
         raise ValueError(
             "localised_orbit needs |p_psi| = |p_phi|, but p_psi ="
