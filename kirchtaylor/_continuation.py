@@ -36,9 +36,9 @@ __all__ = ["BIFURCATIONS", "Bifurcation", "Branch", "continuation", "period_doub
 
 #: What the continuation detects between two branch points.
 BIFURCATIONS = ("fold", "period-doubling", "pitchfork", "branch-point")
-Kind = Literal["fold", "period-doubling", "pitchfork", "branch-point"]
+BifurcationKind = Literal["fold", "period-doubling", "pitchfork", "branch-point"]
 
-_KINDS: tuple[Kind, ...] = ("fold", "period-doubling", "pitchfork")
+_KINDS: tuple[BifurcationKind, ...] = ("fold", "period-doubling", "pitchfork")
 _EPS = float(np.finfo(float).eps)
 _THETA_MARGIN = 1e-3  # a branch that gets this close to a pole is stopped
 
@@ -75,7 +75,7 @@ class Bifurcation:
         Whether the refinement met its tolerance; ``message`` says more.
     """
 
-    kind: Kind
+    kind: BifurcationKind
     omega_ratio: float
     theta: float
     p_theta: float
@@ -356,7 +356,7 @@ def _illinois(f: Any, fa: float, fb: float, *, xtol: float, max_iter: int = 80
     return c, payload, False
 
 
-def _indicator(kind: Kind, pt: _Point) -> float:
+def _indicator(kind: BifurcationKind, pt: _Point) -> float:
     if kind == "fold":
         return pt.g_theta
     if kind == "period-doubling":
@@ -371,7 +371,7 @@ def _on_chord(eq: _Equation, p0: _Point, p1: _Point, tau: float) -> _Point | Non
     return _correct(eq, p0.y + tau * d, d)[0]
 
 
-def _fold_or_crossing(p0: _Point, p1: _Point, kind: Kind) -> Kind:
+def _fold_or_crossing(p0: _Point, p1: _Point, kind: BifurcationKind) -> BifurcationKind:
     """A sign change of dG/dtheta is a fold unless dG/domega changes sign too: then the
     gradient of G flips, as it does where two solution curves of G = 0 cross."""
     if kind == "fold" and (p0.g_w > 0) != (p1.g_w > 0):
@@ -379,7 +379,7 @@ def _fold_or_crossing(p0: _Point, p1: _Point, kind: Kind) -> Kind:
     return kind
 
 
-def _refine(eq: _Equation, kind: Kind, p0: _Point, p1: _Point, index: int,
+def _refine(eq: _Equation, kind: BifurcationKind, p0: _Point, p1: _Point, index: int,
             bif_tol: float) -> Bifurcation:
     """Locate the zero of the kind's indicator between two branch points, on the branch:
     points ``p0 + tau (p1 - p0)`` corrected back onto ``G = 0`` along the normal plane of
@@ -405,7 +405,7 @@ def _refine(eq: _Equation, kind: Kind, p0: _Point, p1: _Point, index: int,
                        pt.jac.copy(), ok, msg)
 
 
-def _hidden_pair(eq: _Equation, kind: Kind, p: list[_Point], index: int, bif_tol: float
+def _hidden_pair(eq: _Equation, kind: BifurcationKind, p: list[_Point], index: int, bif_tol: float
                  ) -> list[Bifurcation]:
     """Two zeros of the indicator between the last three points, which all have the same
     sign (e.g. a narrow period-doubling window: the trace dips below -2 and comes back

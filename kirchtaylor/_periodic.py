@@ -650,7 +650,7 @@ def symmetric_orbit(flow: _Flow, theta_line: float, h0: int, k: int, *, max_iter
                        theta_line=theta_line, **extra)
 
 
-Method = Literal["symmetric", "grid"]
+SearchMethod = Literal["symmetric", "grid"]
 
 
 def find_fixed_points(
@@ -659,7 +659,7 @@ def find_fixed_points(
     *,
     theta_range: tuple[float, float] = _DEFAULT_THETA_RANGE,
     n_grid: int | None = None,
-    method: Method = "symmetric",
+    method: SearchMethod = "symmetric",
     p_range: tuple[float, float] = (-0.25, 0.25),
     n_p: int = 41,
     tol: float | None = None,

@@ -42,8 +42,8 @@ from .results import Provenance, ResultRepr, orbit_summary
 
 __all__ = ["METHODS", "MapJacobian", "StrobeMap", "map_jacobian", "strobe"]
 
-Method = Literal["event", "grid"]
-METHODS: tuple[Method, ...] = ("event", "grid")
+StrobeMethod = Literal["event", "grid"]
+METHODS: tuple[StrobeMethod, ...] = ("event", "grid")
 
 #: Default number of periods integrated between restarts of the integrators.
 DEFAULT_RESTART = 100
@@ -140,7 +140,7 @@ def strobe(
     initial: Any,
     n_periods: int,
     *,
-    method: Method = "event",
+    method: StrobeMethod = "event",
     tol: float | None = None,
     fp_type: Any = float,
     prec: int | None = None,
