@@ -184,6 +184,22 @@ class TangentRun(Ledger):
         for a in (self.log_norm, self.fli, self.megno_sum, self.megno_mean_sum):
             a[i] = np.nan
 
+    #: The per-orbit arrays a run file keeps to continue a run (with ``messages``).
+    STATE: ClassVar[tuple[str, ...]] = (
+        "x", "log_norm", "fli", "megno_sum", "megno_mean_sum", "min_step", "max_step",
+        "steps", "status")
+
+    def state(self) -> dict[str, Any]:
+        """What a later block depends on, as plain arrays and a list of messages."""
+        return {**{k: getattr(self, k) for k in self.STATE}, "messages": self.messages}
+
+    def load(self, state: dict[str, Any], k: int) -> None:
+        """Continue from a `state` taken at period ``k``."""
+        for name in self.STATE:
+            getattr(self, name)[:] = state[name]
+        self.messages[:] = list(state["messages"])
+        self.k = k
+
 
 @dataclass(frozen=True)
 class TangentSetup:
@@ -394,6 +410,65 @@ class Recorder:
             self.megno[:, j] = megno
 
 
+class IndicatorStepper:
+    """An indicator computation advanced chunk by chunk: what `indicators` runs in one go and
+    `kirchtaylor.run_indicators` streams to a file.
+
+    The constructor validates and compiles; `advance` integrates to a later period and
+    returns the histories recorded on the way; `run` holds the state (`TangentRun.state`,
+    `TangentRun.load` to continue a stored run); `result` packages it.
+    """
+
+    def __init__(self, rod: Rod, initial: Any, n_periods: int, *, v0: Any = None,
+                 renorm: int = DEFAULT_RENORM, every: int | None = None,
+                 tol: float | None = None, fp_type: Any = float, prec: int | None = None,
+                 period: float | None = None, batch: bool | None = None,
+                 threads: int | None = None, max_steps: int | None = None,
+                 executor: Executor | None = None, block: int | None = None) -> None:
+        self.n_periods = check_count("n_periods", n_periods, 1)
+        self.setup = make_setup(
+            rod, tol=tol, fp_type=fp_type, prec=prec, period=period, renorm=renorm,
+            batch=batch, n=_count_rows(initial), max_steps=max_steps,
+            threads=1 if executor is not None and threads is None else threads)
+        fp = self.setup.fp
+        self.x0 = check_initial(initial, fp)
+        check_theta_inside("initial", self.x0, rod.params.pole)
+        n = self.x0.shape[0]
+        self.every = (default_every(self.n_periods) if every is None
+                      else check_count("every", every, 1))
+        self.v0 = check_v0(v0, n, fp)
+        if block is not None:
+            check_count("block", block, 1)
+        self.executor, self.block = executor, block
+        self.run = TangentRun.start(self.x0, self.v0)
+        self.ks = record_periods(self.n_periods, self.every)
+
+    def advance(self, k_end: int, on_block: Callable[[int], None] | None = None) -> Recorder:
+        """Integrate from the current period to ``k_end``; the histories at the recorded
+        periods crossed (``ks`` in ``(k, k_end]``). ``on_block(orbit_periods)`` after each
+        block of work (for progress bars)."""
+        k0 = self.run.k
+        rec = Recorder(self.x0.shape[0], self.ks[(self.ks > k0) & (self.ks <= k_end)])
+        n = self.x0.shape[0]
+        with self.setup.pool(n if self.executor is None else 1) as pool:
+            advance_on(self.setup, self.run, k_end, rec, executor=self.executor,
+                       block=self.block, pool=pool,
+                       on_block=on_block if on_block is not None else _ignore)
+        return rec
+
+    def result(self, ks: np.ndarray, log_norm: np.ndarray, fli_h: np.ndarray,
+               megno_h: np.ndarray, **settings: Any) -> ChaosIndicators:
+        """The `ChaosIndicators` of the run so far, with the given histories."""
+        return result_from(self.setup, self.run, ks, log_norm, fli_h, megno_h,
+                           settings={"renorm": self.setup.renorm, "every": self.every,
+                                     "v0": np.asarray(self.v0, float)[0].tolist(),
+                                     **settings})
+
+
+def _ignore(_: int) -> None:
+    pass
+
+
 def indicators(
     rod: Rod,
     initial: Any,
@@ -500,33 +575,19 @@ def indicators(
     >>> ci.lyapunov.shape, ci.ok
     ((1,), True)
     """
-    n_periods = check_count("n_periods", n_periods, 1)
     if chunk is not None:
         check_count("chunk", chunk, 1)
         warnings.warn("indicators(chunk=) no longer does anything (progress and results never"
                       " depended on it)", DeprecationWarning, stacklevel=2)
-    setup = make_setup(rod, tol=tol, fp_type=fp_type, prec=prec, period=period,
-                       renorm=renorm, batch=batch, n=_count_rows(initial), max_steps=max_steps,
-                       threads=1 if executor is not None and threads is None else threads)
-    fp = setup.fp
-    x0 = check_initial(initial, fp)
-    check_theta_inside("initial", x0, rod.params.pole)
-    n = x0.shape[0]
-    every = default_every(n_periods) if every is None else check_count("every", every, 1)
-    vv = check_v0(v0, n, fp)
-    run = TangentRun.start(x0, vv)
-    ks = record_periods(n_periods, every)
-    rec = Recorder(n, ks)
-    bar = progress_bar(progress, n * n_periods, "indicators")
-    with setup.pool(n if executor is None else 1) as pool:
-        try:
-            advance_on(setup, run, n_periods, rec, executor=executor, block=block, pool=pool,
-                       on_block=bar.update)
-        finally:
-            bar.close()
-    return result_from(setup, run, rec.ks, rec.log_norm, rec.fli, rec.megno,
-                       settings={"renorm": setup.renorm, "every": every,
-                                 "v0": np.asarray(vv, float)[0].tolist()})
+    st = IndicatorStepper(rod, initial, n_periods, v0=v0, renorm=renorm, every=every, tol=tol,
+                          fp_type=fp_type, prec=prec, period=period, batch=batch,
+                          threads=threads, max_steps=max_steps, executor=executor, block=block)
+    bar = progress_bar(progress, st.x0.shape[0] * st.n_periods, "indicators")
+    try:
+        rec = st.advance(st.n_periods, bar.update)
+    finally:
+        bar.close()
+    return st.result(rec.ks, rec.log_norm, rec.fli, rec.megno)
 
 
 def advance_on(setup: TangentSetup, run: TangentRun, k_end: int, rec: Recorder, *,

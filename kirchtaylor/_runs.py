@@ -21,21 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ._chaos import (
-    DEFAULT_RENORM,
-    ChaosIndicators,
-    IndicatorMap,
-    Recorder,
-    TangentRun,
-    TangentSetup,
-    advance_on,
-    check_v0,
-    grid_points,
-    make_setup,
-    map_from,
-    record_periods,
-    result_from,
-)
+from ._chaos import DEFAULT_RENORM, ChaosIndicators, IndicatorMap, IndicatorStepper, map_from
 from ._checks import check_count, check_initial, check_theta_inside
 from ._strobe import DEFAULT_RESTART, METHODS, StrobeMap, check_rod, strobe
 from .engine.compiled import integrator, spec_for
@@ -441,27 +427,19 @@ def run_indicators(
                        tol=None, fp_type=float, prec=None, batch=None, threads=None,
                        max_steps=None, executor=None, block=None, progress=False)
     n_periods = check_count("n_periods", n_periods, 1)
-    fp = Options(tol=tol, fp_type=fp_type, prec=prec).fp
-    dtype = fp_dtype(fp)
     grid_arrays: dict[str, np.ndarray] = {}
     if grid is not None:
+        from ._chaos import grid_points
+
         th, pp, pts = grid_points(*grid)
         if initial is not None:
             raise ValueError("give either initial or grid, not both")
         initial = pts
         grid_arrays = {"grid_theta": th, "grid_p_theta": pp}
-    x0 = check_initial(initial, fp)
-    n = x0.shape[0]
     renorm = check_count("renorm", renorm, 1)
-    if executor is not None and threads is None:
-        threads = 1
-    setup = make_setup(rod, tol=tol, fp_type=fp_type, prec=prec, renorm=renorm, batch=batch,
-                       n=n, max_steps=max_steps, threads=threads)
-    check_theta_inside("initial", x0, rod.params.pole)
-    p = _prepare(path, resume, overwrite)
     if resume and (chunk is None or every is None):
         # the defaults depend on n_periods, which may grow on resume: take the file's
-        saved = read_info(p)["settings"]
+        saved = read_info(_prepare(path, resume, overwrite))["settings"]
         chunk = saved["chunk"] if chunk is None else chunk
         every = saved["every"] if every is None else every
     if chunk is None:
@@ -474,10 +452,17 @@ def run_indicators(
                          f" ({every}), but it is {chunk}: the periods per commit must hold"
                          f" whole renormalisation blocks and history records, e.g."
                          f" chunk={lcm} or {2 * lcm}")
-    vv = check_v0(v0, n, fp)
+    stepper = IndicatorStepper(rod, initial, n_periods, v0=v0, renorm=renorm, every=every,
+                               tol=tol, fp_type=fp_type, prec=prec, batch=batch,
+                               threads=threads, max_steps=max_steps, executor=executor,
+                               block=block)
+    setup, fp, n = stepper.setup, stepper.setup.fp, stepper.x0.shape[0]
+    dtype = fp_dtype(fp)
+    p = _prepare(path, resume, overwrite)
     identity = _identity("indicators", rod, fp, setup.spec.tol, chunk=chunk, renorm=renorm,
                          every=every, batch=setup.spec.batch, max_steps=max_steps)
-    statics = {"initial": x0.astype(dtype), "v0": vv.astype(dtype), **grid_arrays}
+    statics = {"initial": stepper.x0.astype(dtype), "v0": stepper.v0.astype(dtype),
+               **grid_arrays}
     if resume:
         rf = RunFile.open(p, "indicators")
         try:
@@ -501,29 +486,24 @@ def run_indicators(
     try:
         done0 = rf.completed
         rf.log_session(done0, n_periods)
-        run = TangentRun.start(x0, vv)
+        run = stepper.run
         if done0:
-            _load_run(run, rf.read_state(slot(done0, chunk)), done0)
-        ks = record_periods(n_periods, every)
+            run.load(_decode_state(rf.read_state(slot(done0, chunk)), n), done0)
         bar = progress_bar(progress, n * (n_periods - done0), "indicators")
-        with setup.pool(n if executor is None else 1) as pool:
-            try:
-                while run.k < n_periods:
-                    k0 = run.k
-                    k1 = min(n_periods, (k0 // chunk + 1) * chunk)
-                    mine = ks[(ks > k0) & (ks <= k1)]
-                    rec = Recorder(n, mine)
-                    advance_on(setup, run, k1, rec, executor=executor, block=block, pool=pool,
-                               on_block=bar.update)
-                    start = int(np.count_nonzero(ks <= k0))
-                    rf.commit(k1, slot(k1, chunk),
-                              {"periods": (start, mine), "log_norm": (start, rec.log_norm),
-                               "fli": (start, rec.fli), "megno": (start, rec.megno)},
-                              _run_state(run))
-                    if callback is not None:
-                        callback(k1, n_periods)
-            finally:
-                bar.close()
+        try:
+            while run.k < n_periods:
+                k0 = run.k
+                k1 = min(n_periods, (k0 // chunk + 1) * chunk)
+                rec = stepper.advance(k1, bar.update)
+                start = int(np.count_nonzero(stepper.ks <= k0))
+                rf.commit(k1, slot(k1, chunk),
+                          {"periods": (start, rec.ks), "log_norm": (start, rec.log_norm),
+                           "fli": (start, rec.fli), "megno": (start, rec.megno)},
+                          _encode_state(run.state()))
+                if callback is not None:
+                    callback(k1, n_periods)
+        finally:
+            bar.close()
         uniq, counts = np.unique(run.status.astype(str), return_counts=True)
         return RunSummary(p, "indicators", rf.completed, n_periods, n,
                           dict(zip(uniq.tolist(), counts.tolist(), strict=True)), done0,
@@ -532,30 +512,15 @@ def run_indicators(
         rf.close()
 
 
-def _run_state(run: TangentRun) -> dict[str, Any]:
-    return {"x": run.x, **{k: getattr(run, k) for k in _IND_STATE}, "steps": run.steps,
-            "status": np.array([s.encode() for s in run.status]),
-            "messages": pack_messages(run.messages)}
+def _encode_state(state: dict[str, Any]) -> dict[str, Any]:
+    """A `TangentRun.state` as the run file stores it (statuses as bytes, messages packed)."""
+    return {**state, "status": np.array([s.encode() for s in state["status"]]),
+            "messages": pack_messages(state["messages"])}
 
 
-def _load_run(run: TangentRun, st: dict[str, np.ndarray], k: int) -> None:
-    run.x[:] = st["x"]
-    for name in _IND_STATE:
-        getattr(run, name)[:] = st[name]
-    run.steps[:] = st["steps"]
-    run.status[:] = [s.decode() for s in st["status"]]
-    run.messages[:] = unpack_messages(st["messages"], run.x.shape[0])
-    run.k = k
-
-
-def _setup_from(f: Any) -> tuple[TangentSetup, dict[str, Any]]:
-    prov = Provenance.from_dict(json.loads(f.attrs["provenance"]))
-    settings = json.loads(f.attrs["settings"])
-    ident = json.loads(f.attrs["identity"])
-    setup = make_setup(prov.rod(), tol=ident["tol"], fp_type=prov.float_type()[0],
-                       renorm=settings["renorm"], batch=_lanes(settings["batch"]) > 1,
-                       max_steps=settings["max_steps"])
-    return setup, settings
+def _decode_state(stored: dict[str, np.ndarray], n: int) -> dict[str, Any]:
+    return {**stored, "status": [s.decode() for s in stored["status"]],
+            "messages": unpack_messages(stored["messages"], n)}
 
 
 def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
@@ -568,17 +533,20 @@ def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
         done = int(f.attrs["completed"])
         if done == 0:
             raise ValueError(f"{path} has no completed chunk yet")
-        setup, settings = _setup_from(f)
+        prov = Provenance.from_dict(json.loads(f.attrs["provenance"]))
+        settings = json.loads(f.attrs["settings"])
+        ident = json.loads(f.attrs["identity"])
         x0 = f["initial"][()]
-        run = TangentRun.start(x0, f["v0"][()])
-        _load_run(run, {k: v[slot(done, settings["chunk"])] for k, v in f["state"].items()},
-                    done)
+        stepper = IndicatorStepper(
+            prov.rod(), x0, settings["n_periods"], v0=f["v0"][()], renorm=settings["renorm"],
+            every=settings["every"], tol=ident["tol"], fp_type=prov.float_type()[0],
+            batch=_lanes(settings["batch"]) > 1, max_steps=settings["max_steps"])
+        stored = {k: v[slot(done, settings["chunk"])] for k, v in f["state"].items()}
+        stepper.run.load(_decode_state(stored, x0.shape[0]), done)
         ks = f["periods"][()]
         m = int(np.count_nonzero(ks <= done))
         hist = [f[name][:, :m] for name in ("log_norm", "fli", "megno")]
-    return result_from(setup, run, ks[:m], *hist,
-                       settings={"renorm": settings["renorm"], "every": settings["every"],
-                                 "chunk": settings["chunk"], "completed": done})
+    return stepper.result(ks[:m], *hist, chunk=settings["chunk"], completed=done)
 
 
 def load_map(path: str | os.PathLike[str]) -> IndicatorMap:
