@@ -12,10 +12,10 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from . import chaos, core, periodic
+from . import chaos, core, explore, periodic
 from .args import Parser
 
-_GROUPS = [core, periodic, chaos]
+_GROUPS = [core, periodic, chaos, explore]
 
 
 def build_parser() -> argparse.ArgumentParser:
