@@ -50,6 +50,10 @@ FULL_VIEW = (0.15, math.pi - 0.15, -0.3, 0.3)
 # NOTE: the strobe verb's own chunk (100 periods): each chunk restarts at s = 0, so a map
 # streamed in chunks of this size is bit-identical to one `strobe` call over all periods.
 CHUNK = _strobe.DEFAULT_CHUNK
+# NOTE: each update re-renders the map in the browser (about 0.1-0.3 s for 15k points in
+# headless chromium on a loaded machine): updates of a fast job are merged, which took a
+# seeded orbit of 300 periods from 0.95 s to the figure below (benchmarks/explorer.py).
+SEND_EVERY = 0.25  # seconds between two updates of one job
 ROD_PERIODS = 10  # the 3D rod and theta(s) of the selected orbit span this many periods
 ROD_SAMPLES = 1200
 MAX_PERIODS = 100_000
@@ -142,7 +146,8 @@ class Explorer:
     doc : bokeh.document.Document
         The page; the layout is added to it.
     executor : concurrent.futures.Executor, optional
-        Where computations run; default a thread pool of this page (shut down with the
+        Where computations run; default two threads of this page, one for the map, fixed
+        points and indicators, one for seeded orbits and the rod (shut down with the
         session).
     post : callable, optional
         ``post(fn)`` runs ``fn()`` where the document may be changed; default
@@ -162,7 +167,12 @@ class Explorer:
                  settings: dict[str, str] | None = None) -> None:
         self.doc = doc
         self._own_pool = executor is None
-        self.executor = ThreadPoolExecutor(max_workers=3) if executor is None else executor
+        # NOTE: two lanes of one thread each (heyoka threads each strobe call itself): the map
+        # and what follows it (fixed points, indicators) queue behind one another instead of
+        # sharing the cores (side by side, the fixed-point search slowed the map 2-3x), and
+        # a click never waits behind the map.
+        self.executor = ThreadPoolExecutor(1) if executor is None else executor
+        self._quick = ThreadPoolExecutor(1) if executor is None else executor
         self._post = doc.add_next_tick_callback if post is None else post
         self._lock = threading.Lock()
         self._gen = dict.fromkeys(_KINDS, 0)
@@ -196,10 +206,12 @@ class Explorer:
             Slider,
             TextInput,
         )
-        from bokeh.palettes import Turbo256, Viridis256
+        from bokeh.palettes import Viridis256
         from bokeh.plotting import figure
 
-        self._palettes = {"orbit": Turbo256, "fli": Viridis256, "megno": Viridis256}
+        # greys for the map's own orbits, so that the seeded ones stand out in colour
+        greys = tuple(f"#{v:02x}{v:02x}{v:02x}" for v in np.linspace(60, 175, 32).astype(int))
+        self._palettes = {"orbit": greys, "fli": Viridis256, "megno": Viridis256}
         self.inputs = {key: TextInput(title=_LABELS[key], value=self.initial[key], name=key,
                                       width=140)
                        for key in ("omega_ratio", "alpha", "p_psi", "p_phi", "periods",
@@ -211,6 +223,7 @@ class Explorer:
         self.message = Div(text="", name="message", width=300,
                            styles={"color": "#b00020", "font-weight": "bold"})
         self.status = Div(text="", name="status", width=300)
+        self.note = Div(text="", name="note", width=300)  # the indicators' progress
 
         self.map_source = ColumnDataSource(
             {"theta": [], "p_theta": [], "orbit": [], "c": []}, name="map_points")
@@ -230,13 +243,14 @@ class Explorer:
         p.add_tools(BoxSelectTool(dimensions="both"))
         p.toolbar.active_drag = None
         p.toolbar.logo = None
-        self.mapper = LinearColorMapper(palette=Turbo256, low=0, high=1)
+        self.mapper = LinearColorMapper(palette=self._palettes["orbit"], low=0, high=1,
+                                        nan_color="#c8c8c8")
         self.map_renderer = p.scatter(
             "theta", "p_theta", source=self.map_source, size=1.6, line_color=None,
             fill_color={"field": "c", "transform": self.mapper}, fill_alpha=0.8)
         self.map_renderer.nonselection_glyph = None
         self.map_renderer.selection_glyph = None
-        p.scatter("theta", "p_theta", source=self.seed_source, size=3, color="colour",
+        p.scatter("theta", "p_theta", source=self.seed_source, size=3.5, color="colour",
                   name="seeds")
         self.fixed_renderer = p.scatter(
             "theta", "p_theta", source=self.fixed_source, size=11, marker="marker",
@@ -321,7 +335,7 @@ class Explorer:
         i = self.inputs
         settings = column(
             Div(text="<b>rod</b>"), row(i["omega_ratio"], i["alpha"]), row(i["p_psi"], i["p_phi"]),
-            row(i["reading"], i["periods"]), i["orbits"], self.message, self.status,
+            row(i["reading"], i["periods"]), i["orbits"], self.message, self.status, self.note,
             Div(text="<b>map</b>"), self.fixed_toggle, Div(text="colour by"), self.colour_choice,
             row(self.back_button, self.reset_button), self.orbit_list, row(remove, clear),
             row(csv, png))
@@ -339,23 +353,26 @@ class Explorer:
                 self._gen[k] += 1
         if self._own_pool:
             self.executor.shutdown(wait=False, cancel_futures=True)
+            self._quick.shutdown(wait=False, cancel_futures=True)
 
     # ------------------------------------------------------------- plumbing
-    def _submit(self, kind: str, fn: Callable[..., None], *args: Any,
-                cancel: bool = True) -> None:
-        """Run ``fn(kind, gen, *args)`` on the executor; ``cancel``: as the newest job of
-        ``kind``, which makes the older ones stop."""
+    def _submit(self, kind: str, fn: Callable[..., None], *args: Any) -> None:
+        """Run ``fn(kind, gen, *args)`` on the executor as the newest job of ``kind``, which
+        makes the older ones stop."""
         with self._lock:
-            self._gen[kind] += cancel
+            self._gen[kind] += 1
             gen = self._gen[kind]
         self.futures = [f for f in self.futures if not f.done()]
-        self.futures.append(self.executor.submit(self._guard, kind, gen, fn, *args))
+        lane = self._quick if kind in ("seeds", "rod") else self.executor
+        self.futures.append(lane.submit(self._guard, kind, gen, fn, *args))
 
     def _current(self, kind: str, gen: int) -> bool:
         return self._gen[kind] == gen
 
     def _guard(self, kind: str, gen: int, fn: Callable[..., None], *args: Any) -> None:
         """Run a job; a numerical or unexpected failure becomes a message in the page."""
+        if not self._current(kind, gen):  # overtaken while queued
+            return
         try:
             fn(kind, gen, *args)
         except Exception as exc:  # the page must survive any failure of one job
@@ -411,10 +428,17 @@ class Explorer:
         self._next_id += 1
         self.seeds[sid] = (float(theta), float(p_theta))
         self._refresh_list()
-        # another seed does not cancel the ones in flight; a new rod does
-        self._submit("seeds", self._seeds_job, self.rod, self.periods,
-                     {sid: self.seeds[sid]}, cancel=False)
-        self.select(sid)
+        self.selected = sid
+        self.orbit_list.value = str(sid)
+        xy, seeds_gen = self.seeds[sid], self._gen["seeds"]
+
+        # NOTE: the rod after the strobe points, in the same job: computed and drawn beside
+        # them it delayed the points in the browser from 0.2 s to 0.5-0.6 s (300 periods).
+        def points_then_rod(kind: str, gen: int, rod: Rod, periods: int) -> None:
+            # as one more seed, not cancelling those in flight (a new rod does)
+            self._seeds_job("seeds", seeds_gen, rod, periods, {sid: xy})
+            self._rod_job(kind, gen, rod, xy)
+        self._submit("rod", points_then_rod, self.rod, self.periods)
 
     def remove_selected(self) -> None:
         """Remove the selected seeded orbit."""
@@ -487,9 +511,13 @@ class Explorer:
             raise ValueError(f"mode must be 'orbit', 'fli' or 'megno', but it is {mode!r}")
         self.colour = mode
         if mode != "orbit" and self._indicator_values is None:
-            self._submit("indicators", self._indicators_job, self.rod, self.periods,
-                         self._map_seeds)
+            self._start_indicators()
         self._recolour()
+
+    def _start_indicators(self) -> None:
+        self.note.text = "FLI and MEGNO: computing"
+        self._submit("indicators", self._indicators_job, self.rod, self.periods,
+                     self._map_seeds)
 
     # ------------------------------------------------------------- document side
     def _on_box(self, event: Any) -> None:
@@ -517,8 +545,7 @@ class Explorer:
         self._indicator_values = None
         self._submit("map", self._map_job, self.rod, self.periods, self._map_seeds)
         if self.colour != "orbit":
-            self._submit("indicators", self._indicators_job, self.rod, self.periods,
-                         self._map_seeds)
+            self._start_indicators()
 
     def _colour_values(self, orbit_ids: np.ndarray) -> np.ndarray:
         if self.colour == "orbit":
@@ -543,12 +570,16 @@ class Explorer:
         self.map_source.data["c"] = self._colour_values(ids)
 
     def _map_chunk(self, first: bool, block: dict[str, np.ndarray], text: str) -> None:
+        t = time.perf_counter()
         block["c"] = self._colour_values(block["orbit"])
         if first:
+            self.timings["map_update"] = 0.0
             self.map_source.data = block
         else:
             self.map_source.stream(block)
         self.status.text = text
+        # the page's own cost: building and serialising the change (sent after this returns)
+        self.timings["map_update"] += time.perf_counter() - t
 
     def _seed_chunk(self, sid: int, first: bool, block: dict[str, np.ndarray]) -> None:
         if sid not in self.seeds:
@@ -571,11 +602,13 @@ class Explorer:
     # ------------------------------------------------------------- jobs (executor side)
     def _chunks(self, kind: str, gen: int, rod: Rod, x0: np.ndarray,
                 periods: int) -> Any:
-        """Strobe ``x0`` (n, 2) chunk by chunk while the job is current: yields the periods
-        done and the new points as flat columns (NaN-free), the first chunk with the seeds."""
+        """Strobe ``x0`` (n, 2) chunk by chunk while the job is current. Yields the periods
+        done, the new points as flat columns (NaN-free; the first block starts with the
+        seeds) and whether the block is the first, at most every `SEND_EVERY` seconds."""
         ids = np.arange(len(x0))
         x = np.asarray(x0, dtype=float)
-        k = 0
+        k, first, sent = 0, True, time.perf_counter()
+        held: list[dict[str, np.ndarray]] = []
         while k < periods and ids.size and self._current(kind, gen):
             m = min(CHUNK, periods - k)
             t = time.perf_counter()
@@ -586,27 +619,29 @@ class Explorer:
             th, q = block[..., 0].ravel(), block[..., 1].ravel()
             good = np.isfinite(th) & np.isfinite(q)
             orb = np.repeat(ids, block.shape[1])
+            held.append({"theta": th[good], "p_theta": q[good], "orbit": orb[good]})
             alive = sm.status == "ok"
             ids, x = ids[alive], pts[alive, -1]
             k += m
-            yield k, {"theta": th[good], "p_theta": q[good], "orbit": orb[good]}
+            if k == periods or not ids.size or time.perf_counter() - sent >= SEND_EVERY:
+                yield k, {c: np.concatenate([h[c] for h in held]) for c in held[0]}, first
+                first, sent, held = False, time.perf_counter(), []
 
     def _map_job(self, kind: str, gen: int, rod: Rod, periods: int, seeds: np.ndarray) -> None:
         self.timings[kind] = 0.0
-        for k, block in self._chunks(kind, gen, rod, seeds, periods):
+        for k, block, first in self._chunks(kind, gen, rod, seeds, periods):
             text = f"map: {len(seeds)} orbits, {k}/{periods} periods"
             if k == periods:
-                text += f" ({self.timings[kind]:.2f} s of integration)"
-            self._update(kind, gen, lambda b=block, t=text, f=k <= CHUNK:
-                         self._map_chunk(f, b, t))
+                text += f" ({self.timings[kind]:.3f} s of integration)"
+            self._update(kind, gen, lambda b=block, t=text, f=first: self._map_chunk(f, b, t))
 
     def _seeds_job(self, kind: str, gen: int, rod: Rod, periods: int,
                    seeds: dict[int, tuple[float, float]]) -> None:
         for sid, xy in seeds.items():
             self.timings[kind] = 0.0
-            for k, block in self._chunks(kind, gen, rod, np.array([xy]), periods):
+            for _, block, first in self._chunks(kind, gen, rod, np.array([xy]), periods):
                 block["orbit"] = np.full(block["orbit"].shape, sid)
-                self._update(kind, gen, lambda s=sid, b=block, f=k <= CHUNK:
+                self._update(kind, gen, lambda s=sid, b=block, f=first:
                              self._seed_chunk(s, f, b))
 
     def _fixed_job(self, kind: str, gen: int, rod: Rod) -> None:
@@ -631,8 +666,12 @@ class Explorer:
         values = {"fli": np.asarray(res.fli, dtype=float),
                   "megno": np.asarray(res.megno, dtype=float)}
 
+        text = f"FLI and MEGNO of {len(seeds)} orbits over {periods} periods" \
+            f" ({self.timings[kind]:.3f} s)"
+
         def show() -> None:
             self._indicator_values = values
+            self.note.text = text
             self._recolour()
         # a newer map has other seeds: the values belong to the map they were computed for
         if self._map_seeds is seeds:
@@ -664,7 +703,8 @@ def _free_port(address: str) -> int:
 
 
 def make_server(port: int = 0, *, io_loop: Any = None,
-                settings: dict[str, str] | None = None) -> Any:
+                settings: dict[str, str] | None = None,
+                on_page: Callable[[Explorer], None] | None = None) -> Any:
     """A Bokeh server with the explorer at ``/`` on 127.0.0.1 (not started).
 
     Parameters
@@ -675,6 +715,8 @@ def make_server(port: int = 0, *, io_loop: Any = None,
         Default the current thread's.
     settings : dict of str to str, optional
         Initial field values of every page (see `Explorer`).
+    on_page : callable, optional
+        Called with each new page's `Explorer` (benchmarks read its ``timings``).
 
     Returns
     -------
@@ -689,7 +731,11 @@ def make_server(port: int = 0, *, io_loop: Any = None,
     address = "127.0.0.1"
     if port == 0:
         port = _free_port(address)
-    app = Application(FunctionHandler(lambda doc: Explorer(doc, settings=settings)))
+    def page(doc: Any) -> None:
+        e = Explorer(doc, settings=settings)
+        if on_page is not None:
+            on_page(e)
+    app = Application(FunctionHandler(page))
     origins = [f"127.0.0.1:{port}", f"localhost:{port}"]
     kw = {} if io_loop is None else {"io_loop": io_loop}
     return Server({"/": app}, address=address, port=port, allow_websocket_origin=origins,
@@ -733,6 +779,7 @@ class BackgroundServer:
     def __init__(self, port: int = 0, *, settings: dict[str, str] | None = None) -> None:
         self.port = port
         self.settings = settings
+        self.pages: list[Explorer] = []  # every page served, newest last
         self.url = ""
         self._ready = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -746,7 +793,8 @@ class BackgroundServer:
         asyncio.set_event_loop(asyncio.new_event_loop())
         try:
             self._loop = IOLoop.current()
-            self.server = make_server(self.port, io_loop=self._loop, settings=self.settings)
+            self.server = make_server(self.port, io_loop=self._loop, settings=self.settings,
+                                      on_page=self.pages.append)
             self.server.start()
             self.url = f"http://127.0.0.1:{self.server.port}/"
         except BaseException as exc:  # reported to the starting thread

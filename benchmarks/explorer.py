@@ -1,0 +1,235 @@
+"""How fast the explorer's page answers, measured in a real browser (headless chromium).
+
+Run ``python benchmarks/explorer.py`` (about a minute; needs the ``explore`` extra, selenium,
+and Debian's ``chromium`` + ``chromium-driver``). It writes its section of
+``benchmarks/RESULTS.md`` (the section "Explorer (issue 12)", replaced in place; the other
+sections are left as they are) and, with ``--screenshots DIR``, the guide's screenshots.
+
+Measured, on the default page (48 orbits x 300 periods, fixed points on), compile cache warm
+(the page has loaded once):
+
+* change -> map shown: from setting omega/omega0 in the page (as typing it and pressing Enter
+  does) to the browser holding all 48 x 301 points of the new map;
+* click -> seeded orbit shown: from the pointer going down on the map to the browser holding
+  the orbit's 301 points;
+* the page's own cost: the server's time in the document updates that stream the map
+  (building and serialising each change) against the integration time of the same map, and
+  the end-to-end time minus the integration (which also holds the browser's share and the
+  fixed-point job running beside the map).
+
+Targets (issue 12): map < 3 s, seeded orbit < 0.5 s, update cost < 20 % of the computation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
+import kirchtaylor as kt
+from kirchtaylor import _explore as ex
+
+HERE = Path(__file__).resolve().parent
+SECTION = "# Explorer (issue 12)"
+
+_WATCH = """
+const [name, key, want, done] = [arguments[0], arguments[1], arguments[2], arguments[3]];
+const src = Bokeh.documents[0].get_model_by_name(name);
+const old = src.data[key].length ? src.data[key][src.data[key].length - 1] : null;
+window._kt = {t0: null, t1: null};
+const tick = () => {
+  const col = src.data[key];
+  if (window._kt.t0 !== null && col.length === want && col[col.length - 1] !== old) {
+    window._kt.t1 = performance.now();
+  } else { setTimeout(tick, 2); }
+};
+tick();
+"""
+
+
+def _driver() -> webdriver.Chrome:
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = "/usr/bin/chromium"
+    for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage",
+              "--window-size=1600,940", "--disable-gpu"):
+        opts.add_argument(a)
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+
+
+def _wait(drv: webdriver.Chrome, timeout: float = 60.0) -> float:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        t = drv.execute_script("return window._kt.t1 === null ? null :"
+                               " window._kt.t1 - window._kt.t0")
+        if t is not None:
+            return float(t) / 1000
+        time.sleep(0.01)
+    raise RuntimeError("the page did not update in time")
+
+
+def _n(drv: webdriver.Chrome, name: str) -> int:
+    return int(drv.execute_script(
+        "return Bokeh.documents[0].get_model_by_name(arguments[0]).data.theta.length", name))
+
+
+def _pixel(drv: webdriver.Chrome, theta: float, p: float) -> tuple[int, int]:
+    x, y = drv.execute_script("""
+        const view = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name("map"));
+        const r = view.canvas_view.el.getBoundingClientRect();
+        return [r.left + view.frame.x_scale.compute(arguments[0]),
+                r.top + view.frame.y_scale.compute(arguments[1])];""", theta, p)
+    return round(x), round(y)
+
+
+def _click(drv: webdriver.Chrome, theta: float, p: float) -> None:
+    actions = ActionBuilder(drv)
+    actions.pointer_action.move_to_location(*_pixel(drv, theta, p)).click()
+    actions.perform()
+
+
+def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
+    out: dict[str, list[float]] = {"map": [], "integration": [], "update": [], "seed": [],
+                                   "direct": [], "load": []}
+    bg = ex.BackgroundServer()
+    with bg as url:
+        drv = _driver()
+        try:
+            drv.get(url)
+            n_map = 48 * 301
+            end = time.monotonic() + 120
+            while time.monotonic() < end:  # first load: compiles, fills the cache
+                try:
+                    if _n(drv, "map_points") == n_map:
+                        break
+                except Exception:  # BokehJS still loading
+                    pass
+                time.sleep(0.1)
+            page = bg.pages[-1]
+            time.sleep(2.0)  # let the first fixed-point search finish
+            for k in range(reps):
+                omega = f"{0.62 + 0.04 * k:.2f}"
+                drv.execute_script(_WATCH, "map_points", "theta", n_map, True)
+                drv.execute_script("""window._kt.t0 = performance.now();
+                    Bokeh.documents[0].get_model_by_name("omega_ratio").value = arguments[0];
+                    """, omega)
+                out["map"].append(_wait(drv))
+                end = time.monotonic() + 10
+                while not re.search(r"300/300 periods", page.status.text) and \
+                        time.monotonic() < end:
+                    time.sleep(0.01)
+                out["integration"].append(page.timings["map"])
+                out["update"].append(page.timings["map_update"])
+                time.sleep(1.5)  # the fixed points of this omega
+                # the same map by one direct call, the page idle: the machine's speed now
+                t = time.perf_counter()
+                kt.strobe(page.rod, ex.seed_grid(ex.FULL_VIEW, 48), 300)
+                out["direct"].append(time.perf_counter() - t)
+                out["load"].append(os.getloadavg()[0])
+            for k in range(reps):
+                target = (2.2 + 0.03 * k, 0.02 * k)
+                want = 301 * (k + 1)
+                drv.execute_script(_WATCH, "seed_points", "theta", want, True)
+                drv.execute_script("""window.addEventListener("pointerdown",
+                    () => { window._kt.t0 = performance.now(); },
+                    {capture: true, once: true});""")
+                _click(drv, *target)
+                out["seed"].append(_wait(drv))
+                time.sleep(0.5)
+            if shots is not None:
+                _screenshots(drv, page, shots)
+        finally:
+            drv.quit()
+    return out
+
+
+def _screenshots(drv: webdriver.Chrome, page: ex.Explorer, shots: Path) -> None:
+    shots.mkdir(parents=True, exist_ok=True)
+    drv.execute_script('Bokeh.documents[0].get_model_by_name("omega_ratio").value = "0.6";')
+    time.sleep(3)
+    drv.execute_script("""Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name("clear"))
+        .button_el.click();""")
+    time.sleep(0.5)
+    for xy in ((2.45, 0.0), (1.2, 0.0), (0.6, 0.13)):
+        _click(drv, *xy)
+        time.sleep(0.8)
+    time.sleep(2)
+    drv.save_screenshot(str(shots / "explorer.png"))
+    drv.execute_script('Bokeh.documents[0].get_model_by_name("colour").active = 1;')
+    end = time.monotonic() + 60
+    while page._indicator_values is None and time.monotonic() < end:
+        time.sleep(0.1)
+    time.sleep(1)
+    drv.save_screenshot(str(shots / "explorer_fli.png"))
+
+
+def _section(r: dict[str, list[float]]) -> str:
+    med = {k: statistics.median(v) for k, v in r.items()}
+    top = {k: max(v) for k, v in r.items()}
+    reps = len(r["map"])
+    share = med["update"] / med["integration"]
+    e2e = (med["map"] - med["integration"]) / med["integration"]
+    lines = [
+        SECTION, "",
+        "`python benchmarks/explorer.py`: the default page (48 orbits x 300 periods, fixed"
+        " points on) in headless Debian chromium on this machine (2 cores shared with other"
+        f" work), compile cache warm; median and worst of {reps} changes / clicks.", "",
+        "| measure | median | worst | target |", "| --- | --- | --- | --- |",
+        f"| change of omega -> new map in the browser | {med['map']:.2f} s |"
+        f" {top['map']:.2f} s | < 3 s |",
+        f"| click -> seeded orbit (300 periods) in the browser | {med['seed']:.3f} s |"
+        f" {top['seed']:.3f} s | < 0.5 s |",
+        f"| integration of the map (strobe calls in the page) | {med['integration']:.2f} s |"
+        f" {top['integration']:.2f} s | |",
+        f"| the same map by one direct kt.strobe call, page idle | {med['direct']:.2f} s |"
+        f" {top['direct']:.2f} s | |",
+        f"| page updates on the server (build + serialise) | {med['update'] * 1e3:.1f} ms |"
+        f" {top['update'] * 1e3:.1f} ms | |",
+        f"| page updates / integration | {share:.1%} | | < 20 % |",
+        f"| (end-to-end - integration) / integration | {e2e:.1%} | | |", "",
+        "The last row is an upper bound on the page's cost: it also holds the message from"
+        " the browser, the rod's construction and the browser's decoding; the fixed-point"
+        " search queues behind the map (one lane), the seeded orbits use the other lane."
+        f" Load average (1 min) during the runs: {min(r['load']):.1f} to {max(r['load']):.1f}"
+        " on 2 cores: the times scale with it (compare the direct call with its 0.5 s on an"
+        " idle machine).", ""]
+    return "\n".join(lines)
+
+
+def _write(text: str, path: Path) -> None:
+    old = path.read_text() if path.exists() else ""
+    if SECTION in old:  # replace our section (up to the next top-level heading) only
+        head, rest = old.split(SECTION, 1)
+        nxt = re.search(r"^# ", rest, flags=re.M)
+        tail = rest[nxt.start():] if nxt else ""
+        new = head + text + ("\n" + tail if tail else "")
+    else:
+        new = old.rstrip("\n") + "\n\n" + text
+    path.write_text(new)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--screenshots", type=Path, default=None, help="write the guide's PNGs here")
+    ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
+    args = ap.parse_args()
+    r = measure(args.reps, args.screenshots)
+    text = _section(r)
+    print(text)
+    _write(text, args.out)
+    ok = (max(r["map"]) < 3 and max(r["seed"]) < 0.5
+          and statistics.median(r["update"]) < 0.2 * statistics.median(r["integration"]))
+    print("targets met" if ok else "TARGETS MISSED")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
