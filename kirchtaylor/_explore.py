@@ -23,6 +23,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ThreadPoolExecutor
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -191,59 +192,49 @@ class Explorer:
 
     # ---------------------------------------------------------------- layout
     def _build(self) -> None:
+        from bokeh import models
         from bokeh.layouts import column, row
-        from bokeh.models import (
-            BoxSelectTool,
-            Button,
-            Checkbox,
-            ColorBar,
-            ColumnDataSource,
-            CustomJS,
-            Div,
-            LinearColorMapper,
-            RadioButtonGroup,
-            Select,
-            Slider,
-            TextInput,
-        )
         from bokeh.palettes import Viridis256
         from bokeh.plotting import figure
+
+        bm: Any = models  # Bokeh's stubs do not list the widgets it exports
 
         # greys for the map's own orbits, so that the seeded ones stand out in colour
         greys = tuple(f"#{v:02x}{v:02x}{v:02x}" for v in np.linspace(60, 175, 32).astype(int))
         self._palettes = {"orbit": greys, "fli": Viridis256, "megno": Viridis256}
-        self.inputs = {key: TextInput(title=_LABELS[key], value=self.initial[key], name=key,
+        self.inputs = {key: bm.TextInput(title=_LABELS[key], value=self.initial[key], name=key,
                                       width=140)
                        for key in ("omega_ratio", "alpha", "p_psi", "p_phi", "periods",
                                    "orbits")}
-        self.inputs["reading"] = Select(title="omega0 reading", value=self.initial["reading"],
+        self.inputs["reading"] = bm.Select(title="omega0 reading", value=self.initial["reading"],
                                         options=list(READINGS), name="reading", width=140)
         for w in self.inputs.values():
             w.on_change("value", lambda attr, old, new: self.apply_settings())
-        self.message = Div(text="", name="message", width=300,
+        self.message = bm.Div(text="", name="message", width=300,
                            styles={"color": "#b00020", "font-weight": "bold"})
-        self.status = Div(text="", name="status", width=300)
-        self.note = Div(text="", name="note", width=300)  # the indicators' progress
+        self.status = bm.Div(text="", name="status", width=300)
+        self.note = bm.Div(text="", name="note", width=300)  # the indicators' progress
 
-        self.map_source = ColumnDataSource(
+        self.map_source = bm.ColumnDataSource(
             {"theta": [], "p_theta": [], "orbit": [], "c": []}, name="map_points")
-        self.seed_source = ColumnDataSource(
+        self.seed_source = bm.ColumnDataSource(
             {"theta": [], "p_theta": [], "orbit": [], "colour": []}, name="seed_points")
-        self.fixed_source = ColumnDataSource(
+        self.fixed_source = bm.ColumnDataSource(
             {"theta": [], "p_theta": [], "stability": [], "colour": [], "marker": []},
             name="fixed_points")
-        self.rod_source = ColumnDataSource({"u": [], "v": [], "s": []}, name="rod_points")
-        self.theta_source = ColumnDataSource({"s": [], "theta": []}, name="theta_points")
+        self.rod_source = bm.ColumnDataSource({"u": [], "v": [], "s": []}, name="rod_points")
+        self.theta_source = bm.ColumnDataSource({"s": [], "theta": []}, name="theta_points")
 
         t0, t1, p0, p1 = FULL_VIEW
-        p = figure(name="map", width=760, height=480, x_range=(t0, t1), y_range=(p0, p1),
+        p: Any = figure(name="map", width=760, height=480, x_range=bm.Range1d(t0, t1),
+                        y_range=bm.Range1d(p0, p1),
                    tools="tap,pan,wheel_zoom,save", x_axis_label="theta",
                    y_axis_label="P_theta", title="strobe map: click seeds an orbit, box"
                    " select zooms in", output_backend="canvas")
-        p.add_tools(BoxSelectTool(dimensions="both"))
+        p.add_tools(bm.BoxSelectTool(dimensions="both"))
         p.toolbar.active_drag = None
         p.toolbar.logo = None
-        self.mapper = LinearColorMapper(palette=self._palettes["orbit"], low=0, high=1,
+        self.mapper = bm.LinearColorMapper(palette=self._palettes["orbit"], low=0, high=1,
                                         nan_color="#c8c8c8")
         self.map_renderer = p.scatter(
             "theta", "p_theta", source=self.map_source, size=1.6, line_color=None,
@@ -258,34 +249,34 @@ class Explorer:
             name="fixed")
         p.legend.location = "top_left"
         p.legend.background_fill_alpha = 0.6
-        self.colorbar = ColorBar(color_mapper=self.mapper, width=10, visible=False,
+        self.colorbar = bm.ColorBar(color_mapper=self.mapper, width=10, visible=False,
                                  title="FLI")
         p.add_layout(self.colorbar, "right")
         p.on_event("tap", lambda ev: self.seed(ev.x, ev.y))
         p.on_event("selectiongeometry", self._on_box)
         self.map_figure = p
 
-        self.fixed_toggle = Checkbox(label="symmetric fixed points", active=True, name="fixed")
+        self.fixed_toggle = bm.Checkbox(label="symmetric fixed points", active=True, name="fixed")
         self.fixed_toggle.on_change("active", lambda a, o, n: self.show_fixed(n))
-        self.colour_choice = RadioButtonGroup(labels=["orbit", "FLI", "MEGNO"], active=0,
+        self.colour_choice = bm.RadioButtonGroup(labels=["orbit", "FLI", "MEGNO"], active=0,
                                               name="colour")
         self.colour_choice.on_change(
             "active", lambda a, o, n: self.colour_by(("orbit", "fli", "megno")[n]))
-        self.back_button = Button(label="back", name="back", width=70)
+        self.back_button = bm.Button(label="back", name="back", width=70)
         self.back_button.on_click(self.back)
-        self.reset_button = Button(label="reset", name="reset", width=70)
+        self.reset_button = bm.Button(label="reset", name="reset", width=70)
         self.reset_button.on_click(self.reset)
-        self.orbit_list = Select(title="seeded orbits", options=[], name="orbits_list",
+        self.orbit_list = bm.Select(title="seeded orbits", options=[], name="orbits_list",
                                  width=300)
         self.orbit_list.on_change(
             "value", lambda a, o, n: self.select(int(n) if n else None))
-        remove = Button(label="remove", name="remove", width=90)
+        remove = bm.Button(label="remove", name="remove", width=90)
         remove.on_click(self.remove_selected)
-        clear = Button(label="clear", name="clear", width=90)
+        clear = bm.Button(label="clear", name="clear", width=90)
         clear.on_click(self.clear_seeds)
 
-        csv = Button(label="download CSV", name="csv", width=140)
-        csv.js_on_click(CustomJS(args={"m": self.map_source, "s": self.seed_source}, code="""
+        csv = bm.Button(label="download CSV", name="csv", width=140)
+        csv.js_on_click(bm.CustomJS(args={"m": self.map_source, "s": self.seed_source}, code="""
             const rows = ["kind,orbit,theta,p_theta"];
             for (const [kind, src] of [["map", m], ["seeded", s]]) {
               const d = src.data;
@@ -298,8 +289,8 @@ class Explorer:
             a.download = "kirchtaylor_points.csv";
             document.body.appendChild(a); a.click(); a.remove();
         """))
-        png = Button(label="download PNG", name="png", width=140)
-        png.js_on_click(CustomJS(args={"fig": p}, code="""
+        png = bm.Button(label="download PNG", name="png", width=140)
+        png.js_on_click(bm.CustomJS(args={"fig": p}, code="""
             const view = Bokeh.index.find_one(fig);
             view.export("png").to_blob().then((blob) => {
               const a = document.createElement("a");
@@ -313,15 +304,15 @@ class Explorer:
                    title="selected orbit's rod (orthographic view)", tools="pan,wheel_zoom,save",
                    output_backend="canvas")
         r.toolbar.logo = None
-        self.rod_mapper = LinearColorMapper(palette=Viridis256, low=0, high=1)
+        self.rod_mapper = bm.LinearColorMapper(palette=Viridis256, low=0, high=1)
         r.line("u", "v", source=self.rod_source, color="#999999", line_width=1)
         r.scatter("u", "v", source=self.rod_source, size=3, line_color=None,
                   fill_color={"field": "s", "transform": self.rod_mapper})
         r.xaxis.visible = r.yaxis.visible = False
         self.rod_figure = r
-        self.azimuth = Slider(title="azimuth (deg)", start=-180, end=180, value=30, step=1,
+        self.azimuth = bm.Slider(title="azimuth (deg)", start=-180, end=180, value=30, step=1,
                               name="azimuth", width=380)
-        self.elevation = Slider(title="elevation (deg)", start=-90, end=90, value=20, step=1,
+        self.elevation = bm.Slider(title="elevation (deg)", start=-90, end=90, value=20, step=1,
                                 name="elevation", width=380)
         for s in (self.azimuth, self.elevation):
             s.on_change("value", lambda a, o, n: self._draw_rod())
@@ -334,9 +325,10 @@ class Explorer:
 
         i = self.inputs
         settings = column(
-            Div(text="<b>rod</b>"), row(i["omega_ratio"], i["alpha"]), row(i["p_psi"], i["p_phi"]),
-            row(i["reading"], i["periods"]), i["orbits"], self.message, self.status, self.note,
-            Div(text="<b>map</b>"), self.fixed_toggle, Div(text="colour by"), self.colour_choice,
+            bm.Div(text="<b>rod</b>"), row(i["omega_ratio"], i["alpha"]),
+            row(i["p_psi"], i["p_phi"]), row(i["reading"], i["periods"]), i["orbits"],
+            self.message, self.status, self.note, bm.Div(text="<b>map</b>"), self.fixed_toggle,
+            bm.Div(text="colour by"), self.colour_choice,
             row(self.back_button, self.reset_button), self.orbit_list, row(remove, clear),
             row(csv, png))
         self.layout = row(settings, p, column(r, self.azimuth, self.elevation, th),
@@ -633,7 +625,7 @@ class Explorer:
             text = f"map: {len(seeds)} orbits, {k}/{periods} periods"
             if k == periods:
                 text += f" ({self.timings[kind]:.3f} s of integration)"
-            self._update(kind, gen, lambda b=block, t=text, f=first: self._map_chunk(f, b, t))
+            self._update(kind, gen, partial(self._map_chunk, first, block, text))
 
     def _seeds_job(self, kind: str, gen: int, rod: Rod, periods: int,
                    seeds: dict[int, tuple[float, float]]) -> None:
@@ -641,8 +633,7 @@ class Explorer:
             self.timings[kind] = 0.0
             for _, block, first in self._chunks(kind, gen, rod, np.array([xy]), periods):
                 block["orbit"] = np.full(block["orbit"].shape, sid)
-                self._update(kind, gen, lambda s=sid, b=block, f=first:
-                             self._seed_chunk(s, f, b))
+                self._update(kind, gen, partial(self._seed_chunk, sid, first, block))
 
     def _fixed_job(self, kind: str, gen: int, rod: Rod) -> None:
         t = time.perf_counter()

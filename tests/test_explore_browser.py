@@ -107,17 +107,22 @@ def set_field(drv: Any, name: str, text: str) -> None:
     box.send_keys(text, Keys.ENTER)
 
 
-def click_data(drv: Any, theta: float, p: float) -> None:
-    from selenium.webdriver.common.actions.action_builder import ActionBuilder
-
+def pixel(drv: Any, theta: float, p: float) -> tuple[int, int]:
+    """Where the map shows the data point ``(theta, p)``, in the page's CSS pixels."""
     x, y = drv.execute_script("""
         const doc = Bokeh.documents[0];
         const view = Bokeh.index.find_one(doc.get_model_by_name("map"));
         const r = view.canvas_view.el.getBoundingClientRect();
         return [r.left + view.frame.x_scale.compute(arguments[0]),
                 r.top + view.frame.y_scale.compute(arguments[1])];""", theta, p)
+    return round(x), round(y)
+
+
+def click_data(drv: Any, theta: float, p: float) -> None:
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
     actions = ActionBuilder(drv)
-    actions.pointer_action.move_to_location(round(x), round(y)).click()
+    actions.pointer_action.move_to_location(*pixel(drv, theta, p)).click()
     actions.perform()
 
 
@@ -149,7 +154,6 @@ def test_omega_changes_the_fixed_point_overlay(driver, url):
 
 
 def test_alpha_2_shows_a_message_and_keeps_the_map(driver, url, tmp_path):
-    from selenium.webdriver.common.by import By
 
     open_page(driver, url)
     before = columns(driver, "map_points", "theta")["theta"]
@@ -166,3 +170,58 @@ def test_alpha_2_shows_a_message_and_keeps_the_map(driver, url, tmp_path):
     shot = tmp_path / "explorer.png"
     assert driver.save_screenshot(str(shot))
     assert shot.stat().st_size > 20_000
+
+
+def press(drv: Any, name: str) -> None:
+    drv.execute_script("""const doc = Bokeh.documents[0];
+        Bokeh.index.find_one(doc.get_model_by_name(arguments[0])).button_el.click();""", name)
+
+
+def test_downloads_csv_of_the_points_and_png_of_the_map(driver, url, tmp_path):
+    driver.execute_cdp_cmd("Browser.setDownloadBehavior",
+                           {"behavior": "allow", "downloadPath": str(tmp_path)})
+    open_page(driver, url)
+    press(driver, "csv")
+    csv = until(lambda: (f := tmp_path / "kirchtaylor_points.csv").exists() and f,
+                what="the CSV")
+    rows = until(lambda: (r := csv.read_text().splitlines()) and len(r) == N_MAP + 1 and r,
+                 what="the whole CSV")
+    assert rows[0] == "kind,orbit,theta,p_theta"
+    d = columns(driver, "map_points", "theta", "p_theta")
+    kind, orbit, theta, p = rows[1].split(",")
+    assert kind == "map" and float(theta) == d["theta"][0] and float(p) == d["p_theta"][0]
+    press(driver, "png")
+    png = until(lambda: (f := tmp_path / "kirchtaylor_map.png").exists() and f
+                and f.stat().st_size > 10_000 and f, what="the PNG")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def drag_box(drv: Any, a: tuple[float, float], b: tuple[float, float]) -> None:
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
+    drv.execute_script("""const fig = Bokeh.documents[0].get_model_by_name("map");
+        fig.toolbar.tools.find((t) => t.type == "BoxSelectTool").active = true;""")
+    actions = ActionBuilder(drv)
+    (actions.pointer_action.move_to_location(*pixel(drv, *a)).pointer_down()
+     .move_to_location(*pixel(drv, *b)).pointer_up())
+    actions.perform()
+
+
+def test_box_select_zooms_in_and_back_and_reset_return(driver, url):
+    open_page(driver, url)
+    rng = """const f = Bokeh.documents[0].get_model_by_name("map");
+        return [f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end];"""
+    for button in ("back", "reset"):
+        drag_box(driver, (1.8, 0.1), (2.4, -0.1))
+        box = until(lambda: (r := driver.execute_script(rng))[0] > 1 and r, what="the zoom")
+        np.testing.assert_allclose(box, [1.8, 2.4, -0.1, 0.1], atol=0.01)
+
+        def seeds_in_box(box=box) -> bool:  # the new map's orbits start inside the box
+            d = columns(driver, "map_points", "theta", "p_theta")
+            if len(d["theta"]) != N_MAP:
+                return False
+            th, p = np.array(d["theta"])[::41], np.array(d["p_theta"])[::41]
+            return bool(((th > box[0]) & (th < box[1]) & (p > box[2]) & (p < box[3])).all())
+        until(seeds_in_box, what="the map of the box")
+        press(driver, button)
+        until(lambda: driver.execute_script(rng) == list(ex.FULL_VIEW), what=button)
