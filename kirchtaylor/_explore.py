@@ -202,16 +202,17 @@ class Explorer:
         # greys for the map's own orbits, so that the seeded ones stand out in colour
         greys = tuple(f"#{v:02x}{v:02x}{v:02x}" for v in np.linspace(60, 175, 32).astype(int))
         self._palettes = {"orbit": greys, "fli": Viridis256, "megno": Viridis256}
-        self.inputs = {key: bm.TextInput(title=_LABELS[key], value=self.initial[key], name=key,
-                                      width=140)
+        self.inputs = {key: bm.TextInput(title=_LABELS[key], value=self.initial[key],
+                                         name=key, width=140)
                        for key in ("omega_ratio", "alpha", "p_psi", "p_phi", "periods",
                                    "orbits")}
-        self.inputs["reading"] = bm.Select(title="omega0 reading", value=self.initial["reading"],
-                                        options=list(READINGS), name="reading", width=140)
+        self.inputs["reading"] = bm.Select(title="omega0 reading", options=list(READINGS),
+                                           value=self.initial["reading"], name="reading",
+                                           width=140)
         for w in self.inputs.values():
             w.on_change("value", lambda attr, old, new: self.apply_settings())
         self.message = bm.Div(text="", name="message", width=300,
-                           styles={"color": "#b00020", "font-weight": "bold"})
+                              styles={"color": "#b00020", "font-weight": "bold"})
         self.status = bm.Div(text="", name="status", width=300)
         self.note = bm.Div(text="", name="note", width=300)  # the indicators' progress
 
@@ -227,39 +228,41 @@ class Explorer:
 
         t0, t1, p0, p1 = FULL_VIEW
         p: Any = figure(name="map", width=760, height=480, x_range=bm.Range1d(t0, t1),
-                        y_range=bm.Range1d(p0, p1),
-                   tools="tap,pan,wheel_zoom,save", x_axis_label="theta",
-                   y_axis_label="P_theta", title="strobe map: click seeds an orbit, box"
-                   " select zooms in", output_backend="canvas")
+                        y_range=bm.Range1d(p0, p1), tools="tap,pan,wheel_zoom,save",
+                        x_axis_label="theta", y_axis_label="P_theta",
+                        title="strobe map: click seeds an orbit, box select zooms in",
+                        output_backend="canvas")
         p.add_tools(bm.BoxSelectTool(dimensions="both"))
         p.toolbar.active_drag = None
         p.toolbar.logo = None
         self.mapper = bm.LinearColorMapper(palette=self._palettes["orbit"], low=0, high=1,
-                                        nan_color="#c8c8c8")
+                                           nan_color="#c8c8c8")
         self.map_renderer = p.scatter(
             "theta", "p_theta", source=self.map_source, size=1.6, line_color=None,
             fill_color={"field": "c", "transform": self.mapper}, fill_alpha=0.8)
-        self.map_renderer.nonselection_glyph = None
-        self.map_renderer.selection_glyph = None
-        p.scatter("theta", "p_theta", source=self.seed_source, size=3.5, color="colour",
-                  name="seeds")
+        seeds = p.scatter("theta", "p_theta", source=self.seed_source, size=3.5,
+                          color="colour", name="seeds")
         self.fixed_renderer = p.scatter(
             "theta", "p_theta", source=self.fixed_source, size=11, marker="marker",
             line_color="colour", fill_color=None, line_width=2.5, legend_field="stability",
             name="fixed")
+        for rend in (self.map_renderer, seeds, self.fixed_renderer):
+            # taps and boxes are commands here, not selections: nothing fades
+            rend.selection_glyph = rend.nonselection_glyph = None
         p.legend.location = "top_left"
         p.legend.background_fill_alpha = 0.6
         self.colorbar = bm.ColorBar(color_mapper=self.mapper, width=10, visible=False,
-                                 title="FLI")
+                                    title="FLI")
         p.add_layout(self.colorbar, "right")
         p.on_event("tap", lambda ev: self.seed(ev.x, ev.y))
         p.on_event("selectiongeometry", self._on_box)
         self.map_figure = p
 
-        self.fixed_toggle = bm.Checkbox(label="symmetric fixed points", active=True, name="fixed")
+        self.fixed_toggle = bm.Checkbox(label="symmetric fixed points", active=True,
+                                        name="fixed")
         self.fixed_toggle.on_change("active", lambda a, o, n: self.show_fixed(n))
         self.colour_choice = bm.RadioButtonGroup(labels=["orbit", "FLI", "MEGNO"], active=0,
-                                              name="colour")
+                                                 name="colour")
         self.colour_choice.on_change(
             "active", lambda a, o, n: self.colour_by(("orbit", "fli", "megno")[n]))
         self.back_button = bm.Button(label="back", name="back", width=70)
@@ -267,7 +270,7 @@ class Explorer:
         self.reset_button = bm.Button(label="reset", name="reset", width=70)
         self.reset_button.on_click(self.reset)
         self.orbit_list = bm.Select(title="seeded orbits", options=[], name="orbits_list",
-                                 width=300)
+                                    width=300)
         self.orbit_list.on_change(
             "value", lambda a, o, n: self.select(int(n) if n else None))
         remove = bm.Button(label="remove", name="remove", width=90)
@@ -310,10 +313,10 @@ class Explorer:
                   fill_color={"field": "s", "transform": self.rod_mapper})
         r.xaxis.visible = r.yaxis.visible = False
         self.rod_figure = r
-        self.azimuth = bm.Slider(title="azimuth (deg)", start=-180, end=180, value=30, step=1,
-                              name="azimuth", width=380)
-        self.elevation = bm.Slider(title="elevation (deg)", start=-90, end=90, value=20, step=1,
-                                name="elevation", width=380)
+        self.azimuth = bm.Slider(title="azimuth (deg)", start=-180, end=180, value=30,
+                                 step=1, name="azimuth", width=380)
+        self.elevation = bm.Slider(title="elevation (deg)", start=-90, end=90, value=20,
+                                   step=1, name="elevation", width=380)
         for s in (self.azimuth, self.elevation):
             s.on_change("value", lambda a, o, n: self._draw_rod())
         th = figure(name="theta_s", width=380, height=220, x_axis_label="s",
@@ -348,11 +351,12 @@ class Explorer:
             self._quick.shutdown(wait=False, cancel_futures=True)
 
     # ------------------------------------------------------------- plumbing
-    def _submit(self, kind: str, fn: Callable[..., None], *args: Any) -> None:
-        """Run ``fn(kind, gen, *args)`` on the executor as the newest job of ``kind``, which
-        makes the older ones stop."""
+    def _submit(self, kind: str, fn: Callable[..., None], *args: Any,
+                cancel: bool = True) -> None:
+        """Run ``fn(kind, gen, *args)`` on the executor; ``cancel``: as the newest job of
+        ``kind``, which makes the older ones stop (else beside them)."""
         with self._lock:
-            self._gen[kind] += 1
+            self._gen[kind] += cancel
             gen = self._gen[kind]
         self.futures = [f for f in self.futures if not f.done()]
         lane = self._quick if kind in ("seeds", "rod") else self.executor
@@ -422,15 +426,19 @@ class Explorer:
         self._refresh_list()
         self.selected = sid
         self.orbit_list.value = str(sid)
-        xy, seeds_gen = self.seeds[sid], self._gen["seeds"]
+        xy = self.seeds[sid]
+        with self._lock:  # this rod replaces the one shown or being computed
+            self._gen["rod"] += 1
+            rod_gen = self._gen["rod"]
 
         # NOTE: the rod after the strobe points, in the same job: computed and drawn beside
         # them it delayed the points in the browser from 0.2 s to 0.5-0.6 s (300 periods).
         def points_then_rod(kind: str, gen: int, rod: Rod, periods: int) -> None:
-            # as one more seed, not cancelling those in flight (a new rod does)
-            self._seeds_job("seeds", seeds_gen, rod, periods, {sid: xy})
-            self._rod_job(kind, gen, rod, xy)
-        self._submit("rod", points_then_rod, self.rod, self.periods)
+            self._seeds_job(kind, gen, rod, periods, {sid: xy})
+            if self._current("rod", rod_gen):
+                self._rod_job("rod", rod_gen, rod, xy)
+        # one more seed does not cancel those in flight (a new rod does)
+        self._submit("seeds", points_then_rod, self.rod, self.periods, cancel=False)
 
     def remove_selected(self) -> None:
         """Remove the selected seeded orbit."""
@@ -515,7 +523,8 @@ class Explorer:
     def _on_box(self, event: Any) -> None:
         g = event.geometry
         if event.final and g.get("type") == "rect":
-            self.map_source.selected.indices = []
+            for src in (self.map_source, self.seed_source, self.fixed_source):
+                src.selected.indices = []
             self.zoom(g["x0"], g["x1"], g["y0"], g["y1"])
 
     def _refresh_list(self) -> None:

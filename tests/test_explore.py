@@ -156,6 +156,20 @@ def test_a_newer_request_cancels_an_older_one():
     np.testing.assert_allclose(e.fixed_source.data["theta"], want)
 
 
+def test_clicks_in_quick_succession_keep_every_orbit():
+    pool = Deferred()
+    e = page(pool)
+    pool.run()
+    e.seed(2.3, 0.04)
+    e.seed(1.2, 0.0)  # before the first click's job has started
+    pool.run()
+    assert set(e.seed_source.data["orbit"]) == {0, 1}
+    assert len(e.seed_source.data["theta"]) == 2 * 21
+    rod = e.rod
+    o = kt.orbit(rod, (1.2, 0.0), ex.ROD_PERIODS * rod.period, ex.ROD_SAMPLES)
+    np.testing.assert_allclose(e.theta_source.data["theta"], o.theta)  # the newest's rod
+
+
 def test_box_zoom_back_and_reset():
     e = page()
     rod = e.rod
