@@ -60,6 +60,15 @@ ROD_SAMPLES = 1200
 MAX_PERIODS = 100_000
 MAX_ORBITS = 2000
 _KINDS = ("map", "seeds", "fixed", "indicators", "rod")
+# the browser saves a blob as a download (no round trip to the server)
+_SAVE_JS = """
+function save(blob, name) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  document.body.appendChild(a); a.click(); a.remove();
+}
+"""
 _SEED_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
                  "#e377c2", "#17becf", "#bcbd22", "#000000")
 _STABILITY_COLOUR = {"elliptic": "#2ca02c", "hyperbolic": "#d62728", "flip": "#9467bd",
@@ -279,28 +288,21 @@ class Explorer:
         clear.on_click(self.clear_seeds)
 
         csv = bm.Button(label="download CSV", name="csv", width=140)
-        csv.js_on_click(bm.CustomJS(args={"m": self.map_source, "s": self.seed_source}, code="""
+        csv.js_on_click(bm.CustomJS(args={"m": self.map_source, "s": self.seed_source},
+                                    code=_SAVE_JS + """
             const rows = ["kind,orbit,theta,p_theta"];
             for (const [kind, src] of [["map", m], ["seeded", s]]) {
               const d = src.data;
               for (let i = 0; i < d.theta.length; i++)
                 rows.push(`${kind},${d.orbit[i]},${d.theta[i]},${d.p_theta[i]}`);
             }
-            const blob = new Blob([rows.join("\\n") + "\\n"], {type: "text/csv"});
-            const a = document.createElement("a");
-            a.href = URL.createObjectURL(blob);
-            a.download = "kirchtaylor_points.csv";
-            document.body.appendChild(a); a.click(); a.remove();
+            save(new Blob([rows.join("\\n") + "\\n"], {type: "text/csv"}),
+                 "kirchtaylor_points.csv");
         """))
         png = bm.Button(label="download PNG", name="png", width=140)
-        png.js_on_click(bm.CustomJS(args={"fig": p}, code="""
-            const view = Bokeh.index.find_one(fig);
-            view.export("png").to_blob().then((blob) => {
-              const a = document.createElement("a");
-              a.href = URL.createObjectURL(blob);
-              a.download = "kirchtaylor_map.png";
-              document.body.appendChild(a); a.click(); a.remove();
-            });
+        png.js_on_click(bm.CustomJS(args={"fig": p}, code=_SAVE_JS + """
+            Bokeh.index.find_one(fig).export("png").to_blob()
+              .then((blob) => save(blob, "kirchtaylor_map.png"));
         """))
 
         r = figure(name="rod", width=380, height=380, match_aspect=True,
@@ -605,7 +607,8 @@ class Explorer:
                 periods: int) -> Any:
         """Strobe ``x0`` (n, 2) chunk by chunk while the job is current. Yields the periods
         done, the new points as flat columns (NaN-free; the first block starts with the
-        seeds) and whether the block is the first, at most every `SEND_EVERY` seconds."""
+        seeds), whether the block is the first, and how many orbits have stopped (a pole,
+        the step budget: see `strobe`), at most every `SEND_EVERY` seconds."""
         ids = np.arange(len(x0))
         x = np.asarray(x0, dtype=float)
         k, first, sent = 0, True, time.perf_counter()
@@ -625,14 +628,17 @@ class Explorer:
             ids, x = ids[alive], pts[alive, -1]
             k += m
             if k == periods or not ids.size or time.perf_counter() - sent >= SEND_EVERY:
-                yield k, {c: np.concatenate([h[c] for h in held]) for c in held[0]}, first
+                merged = {c: np.concatenate([h[c] for h in held]) for c in held[0]}
+                yield k, merged, first, len(x0) - ids.size
                 first, sent, held = False, time.perf_counter(), []
 
     def _map_job(self, kind: str, gen: int, rod: Rod, periods: int, seeds: np.ndarray) -> None:
         self.timings[kind] = 0.0
-        for k, block, first in self._chunks(kind, gen, rod, seeds, periods):
+        for k, block, first, stopped in self._chunks(kind, gen, rod, seeds, periods):
             text = f"map: {len(seeds)} orbits, {k}/{periods} periods"
-            if k == periods:
+            if stopped:
+                text += f", {stopped} stopped early"
+            if k == periods or stopped == len(seeds):
                 text += f" ({self.timings[kind]:.3f} s of integration)"
             self._update(kind, gen, partial(self._map_chunk, first, block, text))
 
@@ -640,7 +646,7 @@ class Explorer:
                    seeds: dict[int, tuple[float, float]]) -> None:
         for sid, xy in seeds.items():
             self.timings[kind] = 0.0
-            for _, block, first in self._chunks(kind, gen, rod, np.array([xy]), periods):
+            for _, block, first, _ in self._chunks(kind, gen, rod, np.array([xy]), periods):
                 block["orbit"] = np.full(block["orbit"].shape, sid)
                 self._update(kind, gen, partial(self._seed_chunk, sid, first, block))
 

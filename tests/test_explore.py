@@ -233,6 +233,19 @@ def test_a_failing_job_is_a_message_not_a_dead_page(monkeypatch):
     assert len(e.map_source.data["theta"]) == 6 * 21
 
 
+def test_orbits_that_stop_are_counted_and_keep_their_points(monkeypatch):
+    real = kt.strobe
+
+    def tight(*args, **kwargs):  # a step budget that stops every orbit after a few periods
+        return real(*args, max_steps=60, **kwargs)
+    monkeypatch.setattr(ex, "strobe", tight)
+    e = page()
+    assert "6 stopped early" in e.status.text, e.status.text
+    want = kt.strobe(e.rod, ex.seed_grid(ex.FULL_VIEW, 6), 20, max_steps=60).points
+    np.testing.assert_array_equal(map_points(e), want[np.isfinite(want).all(axis=2)])
+    assert 6 < len(e.map_source.data["theta"]) < 6 * 21
+
+
 def test_parse_settings_builds_the_rod():
     rod, periods, n = ex.parse_settings({**ex.DEFAULTS, "p_psi": "0.09", "reading": "eq5",
                                          "omega_ratio": "0.5"})
