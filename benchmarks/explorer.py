@@ -97,7 +97,7 @@ def _click(drv: webdriver.Chrome, theta: float, p: float) -> None:
 
 def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {"map": [], "integration": [], "update": [], "seed": [],
-                                   "direct": [], "load": []}
+                                   "direct": [], "direct_seed": [], "load": []}
     bg = ex.BackgroundServer()
     with bg as url:
         drv = _driver()
@@ -142,6 +142,9 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                     {capture: true, once: true});""")
                 _click(drv, *target)
                 out["seed"].append(_wait(drv))
+                t = time.perf_counter()
+                kt.strobe(page.rod, [page.seeds[max(page.seeds)]], 300)
+                out["direct_seed"].append(time.perf_counter() - t)
                 time.sleep(0.5)
             if shots is not None:
                 _screenshots(drv, page, shots)
@@ -192,7 +195,10 @@ def _section(r: dict[str, list[float]]) -> str:
         f" {top['direct']:.2f} s | |",
         f"| page updates on the server (build + serialise) | {med['update'] * 1e3:.1f} ms |"
         f" {top['update'] * 1e3:.1f} ms | |",
+        f"| the same orbit by one direct kt.strobe call | {med['direct_seed']:.3f} s |"
+        f" {top['direct_seed']:.3f} s | |",
         f"| page updates / integration | {share:.1%} | | < 20 % |",
+        f"| (change -> map) / direct call | {med['map'] / med['direct']:.2f} | | |",
         f"| (end-to-end - integration) / integration | {e2e:.1%} | | |", "",
         "The last row is an upper bound on the page's cost: it also holds the message from"
         " the browser, the rod's construction and the browser's decoding; the fixed-point"
