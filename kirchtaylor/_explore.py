@@ -28,13 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from . import _strobe
 from ._chaos import indicators
 from ._orbit import orbit
-from ._params import RodParameters
 from ._periodic import find_fixed_points
-from ._rod import READINGS, Rod
-from ._strobe import strobe
+from ._strobe import DEFAULT_RESTART, strobe
+from .model.params import RodParameters
+from .model.rod import READINGS, Rod
 
 __all__ = ["DEFAULTS", "Explorer", "make_server", "parse_settings", "serve"]
 
@@ -48,9 +47,10 @@ _LABELS = {"omega_ratio": "omega/omega0", "alpha": "alpha", "p_psi": "P_psi",
 #: (theta_min, theta_max, p_min, p_max) of the full map.
 FULL_VIEW = (0.15, math.pi - 0.15, -0.3, 0.3)
 #: Periods integrated between two updates of the page.
-# NOTE: the strobe verb's own chunk (100 periods): each chunk restarts at s = 0, so a map
-# streamed in chunks of this size is bit-identical to one `strobe` call over all periods.
-CHUNK = _strobe.DEFAULT_CHUNK
+# NOTE: the strobe verb's own restart interval (100 periods): it restarts the integrators at
+# s = 0 there anyway, so a map streamed in chunks of this size is bit-identical to one
+# `strobe` call over all periods.
+CHUNK = DEFAULT_RESTART
 # NOTE: each update re-renders the map in the browser (about 0.1-0.3 s for 15k points in
 # headless chromium on a loaded machine): updates of a fast job are merged, which took a
 # seeded orbit of 300 periods from 0.95 s to the figure below (benchmarks/explorer.py).
