@@ -425,9 +425,7 @@ class Explorer:
         sid = self._next_id
         self._next_id += 1
         self.seeds[sid] = (float(theta), float(p_theta))
-        self._refresh_list()
         self.selected = sid
-        self.orbit_list.value = str(sid)
         xy = self.seeds[sid]
         with self._lock:  # this rod replaces the one shown or being computed
             self._gen["rod"] += 1
@@ -437,6 +435,8 @@ class Explorer:
         # them it delayed the points in the browser from 0.2 s to 0.5-0.6 s (300 periods).
         def points_then_rod(kind: str, gen: int, rod: Rod, periods: int) -> None:
             self._seeds_job(kind, gen, rod, periods, {sid: xy})
+            # the list after the points too: its re-layout in the browser delayed them
+            self._update(kind, gen, partial(self._refresh_list, sid))
             if self._current("rod", rod_gen):
                 self._rod_job("rod", rod_gen, rod, xy)
         # one more seed does not cancel those in flight (a new rod does)
@@ -529,11 +529,13 @@ class Explorer:
                 src.selected.indices = []
             self.zoom(g["x0"], g["x1"], g["y0"], g["y1"])
 
-    def _refresh_list(self) -> None:
+    def _refresh_list(self, shown: int | None = None) -> None:
         self.orbit_list.options = [
             (str(k), f"{k}: theta={t:.5f}, P_theta={q:+.5f}") for k, (t, q) in self.seeds.items()]
         if not self.seeds:
             self.orbit_list.value = ""
+        elif shown is not None and shown == self.selected:
+            self.orbit_list.value = str(shown)
 
     def _clear_rod(self) -> None:
         self._rod_xyz = None

@@ -118,6 +118,7 @@ def test_a_click_seeds_an_orbit_in_its_own_colour_with_its_rod():
         assert len(set(np.asarray(d["colour"])[mine])) == 1
     assert set(d["colour"]) == {ex._SEED_COLOURS[0], ex._SEED_COLOURS[1]}
     assert [k for k, _ in e.orbit_list.options] == ["0", "1"] and e.selected == 1
+    assert e.orbit_list.value == "1"
     # the selected orbit's rod and theta(s): kt.orbit over ROD_PERIODS periods
     o = kt.orbit(rod, (1.2, 0.0), ex.ROD_PERIODS * rod.period, ex.ROD_SAMPLES)
     np.testing.assert_allclose(e.theta_source.data["theta"], o.theta)
