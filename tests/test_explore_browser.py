@@ -154,14 +154,13 @@ def test_omega_changes_the_fixed_point_overlay(driver, url):
 
 
 def test_alpha_2_shows_a_message_and_keeps_the_map(driver, url, tmp_path):
-
     open_page(driver, url)
     before = columns(driver, "map_points", "theta")["theta"]
     set_field(driver, "alpha", "2")
     # what the page shows: the text rendered by the message's view (in its shadow root)
     shown = """const doc = Bokeh.documents[0];
         const view = Bokeh.index.find_one(doc.get_model_by_name('message'));
-        return view.shadow_el.textContent;"""
+        return view.markup_el.textContent;"""
     msg = until(lambda: (t := driver.execute_script(shown)) and "alpha must" in t and t,
                 what="the message")
     assert "alpha must satisfy 0 <= alpha < 1, but it is 2.0" in msg
@@ -170,6 +169,11 @@ def test_alpha_2_shows_a_message_and_keeps_the_map(driver, url, tmp_path):
     shot = tmp_path / "explorer.png"
     assert driver.save_screenshot(str(shot))
     assert shot.stat().st_size > 20_000
+    # the page carries on: a good value clears the message and computes its map
+    set_field(driver, "alpha", "0.2")
+    until(lambda: driver.execute_script(shown) == "", what="the message to clear")
+    until(lambda: (t := columns(driver, "map_points", "theta")["theta"]) != before
+          and len(t) == N_MAP, what="the map of alpha = 0.2")
 
 
 def press(drv: Any, name: str) -> None:
