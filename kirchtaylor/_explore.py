@@ -22,7 +22,7 @@ import socket
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ThreadPoolExecutor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from functools import partial
 from typing import Any
 
@@ -186,7 +186,6 @@ class Explorer:
         self._post = doc.add_next_tick_callback if post is None else post
         self._lock = threading.Lock()
         self._gen = dict.fromkeys(_KINDS, 0)
-        self.futures: list[Future[Any]] = []
         self.timings: dict[str, float] = {}  # seconds of computation of the last jobs
         self.initial = {**DEFAULTS, **(settings or {})}
         self.rod, self.periods, self.n_orbits = parse_settings(self.initial)
@@ -360,9 +359,8 @@ class Explorer:
         with self._lock:
             self._gen[kind] += cancel
             gen = self._gen[kind]
-        self.futures = [f for f in self.futures if not f.done()]
         lane = self._quick if kind in ("seeds", "rod") else self.executor
-        self.futures.append(lane.submit(self._guard, kind, gen, fn, *args))
+        lane.submit(self._guard, kind, gen, fn, *args)
 
     def _current(self, kind: str, gen: int) -> bool:
         return self._gen[kind] == gen
@@ -384,15 +382,6 @@ class Explorer:
 
     def _say(self, error: str) -> None:
         self.message.text = error
-
-    def wait(self, timeout: float = 60.0) -> None:
-        """Block until every submitted job has finished (for tests and scripts)."""
-        end = time.monotonic() + timeout
-        while True:
-            pending = [f for f in self.futures if not f.done()]
-            if not pending:
-                return
-            pending[0].result(timeout=max(0.0, end - time.monotonic()))
 
     # ------------------------------------------------------------- handlers
     def apply_settings(self) -> None:
@@ -421,6 +410,9 @@ class Explorer:
     def seed(self, theta: float, p_theta: float) -> None:
         """Seed an orbit at ``(theta, P_theta)``: it gets its own colour and is selected."""
         if not (math.isfinite(theta) and math.isfinite(p_theta)):
+            return
+        if not 0 < theta < math.pi:  # a panned view can show the poles and beyond
+            self._say(f"seed: theta must be in (0, pi), but it is {theta:.6g}")
             return
         sid = self._next_id
         self._next_id += 1

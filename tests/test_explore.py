@@ -132,6 +132,9 @@ def test_a_click_seeds_an_orbit_in_its_own_colour_with_its_rod():
     assert set(e.seed_source.data["orbit"]) == {1} and list(e.seeds) == [1]
     e.clear_seeds()
     assert len(e.seed_source.data["theta"]) == 0 and e.orbit_list.options == []
+    e.seed(-0.1, 0.0)  # beyond the pole: a message, no orbit
+    assert "seed: theta must be in (0, pi), but it is -0.1" in e.message.text
+    assert e.seeds == {}
     assert len(e.rod_source.data["u"]) == 0
 
 
