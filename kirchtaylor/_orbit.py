@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
+from . import _geometry
 from ._checks import check_count, check_finite, check_initial, check_theta_inside
 from ._strobe import check_rod
 from .engine.compiled import checkout, pack_pars, spec_for
@@ -32,6 +34,11 @@ class Orbit(ResultRepr):
         Arc lengths of the samples (``m <= n_samples``: fewer when the orbit failed).
     theta, p_theta, psi : ndarray, shape (m,)
         Euler angle theta, its momentum, and the precession angle psi (psi(0) = 0).
+    phi : ndarray, shape (m,)
+        The third Euler angle (rotation of the material frame about the tangent), from
+        ``phi' = P_phi/(Gamma0 mu) - psi' cos theta`` with ``mu = 1``: the centreline does
+        not depend on mu (it enters only through phi), so this is the twist of a rod of
+        uniform twist stiffness Gamma0. ``phi(0) = 0``.
     xyz : ndarray, shape (m, 3)
         Centreline ``x(s)``, ``x(0) = 0``, ``e3`` along the force.
     K : ndarray, shape (m,)
@@ -46,12 +53,18 @@ class Orbit(ResultRepr):
         Rod, precision, versions, ``s_start``, ``s_end``.
     h_scale : float
         The largest term of H at the start, the scale of `k_drift`.
+
+    Geometry along the rod (see `kirchtaylor._geometry` for the formulas): ``curvature``,
+    ``torsion``, ``twist`` (twist density), ``accumulated_twist`` (arrays, shape (m,)),
+    ``writhe`` (float, turns), ``writhe_along`` (array), ``twist_number`` and
+    ``linking_number`` (floats, turns), ``frame`` (d1, d2, d3); `save` writes files.
     """
 
     s: np.ndarray
     theta: np.ndarray
     p_theta: np.ndarray
     psi: np.ndarray
+    phi: np.ndarray
     xyz: np.ndarray
     K: np.ndarray
     status: str
@@ -66,6 +79,64 @@ class Orbit(ResultRepr):
     def ok(self) -> bool:
         """The integration reached ``s_end``."""
         return self.status == "ok"
+
+    @cached_property
+    def rod(self) -> Rod:
+        """The rod integrated (rebuilt from the provenance)."""
+        return self.provenance.rod()
+
+    # the formulas live in _geometry (arrays in, arrays out); these only feed them
+    @property
+    def curvature(self) -> np.ndarray:
+        """Curvature of the centreline, ``sqrt(theta'^2 + psi'^2 sin^2 theta)``, shape (m,)."""
+        return _geometry.curvature(self.rod, self.s, self.theta, self.p_theta)
+
+    @property
+    def torsion(self) -> np.ndarray:
+        """Frenet torsion of the centreline, shape (m,) (``psi' cos theta`` on a helix)."""
+        return _geometry.torsion(self.rod, self.s, self.theta, self.p_theta)
+
+    @property
+    def twist(self) -> np.ndarray:
+        """Twist density ``phi' + psi' cos theta`` (rad per unit length), shape (m,)."""
+        return _geometry.twist_density(self.rod, self.s)
+
+    @property
+    def accumulated_twist(self) -> np.ndarray:
+        """Integral of the twist density from the start (rad), shape (m,)."""
+        return _geometry.accumulated_twist(self.rod, self.s)
+
+    @property
+    def writhe_along(self) -> np.ndarray:
+        """Fuller's writhe about the force axis from the start to each sample (turns)."""
+        return _geometry.writhe_along(self.rod, self.s, self.psi, self.phi)
+
+    @property
+    def writhe(self) -> float:
+        """Fuller's writhe of the whole piece about the force axis (turns)."""
+        return _geometry.last(self.writhe_along)
+
+    @property
+    def twist_number(self) -> float:
+        """``Tw``: the accumulated twist of the whole piece in turns."""
+        return _geometry.last(self.accumulated_twist) / (2 * math.pi)
+
+    @property
+    def linking_number(self) -> float:
+        """``Lk = Tw + Wr`` (turns): the rotation of the end frame about the force axis."""
+        return self.twist_number + self.writhe
+
+    @property
+    def frame(self) -> np.ndarray:
+        """The material frame ``(d1, d2, d3)`` at each sample, shape (m, 3, 3)."""
+        return _geometry.material_frame(self.theta, self.psi, self.phi)
+
+    def save(self, path: Any) -> Any:
+        """Write this orbit to ``path``: ``.csv``, ``.npz``, ``.h5``/``.hdf5`` or ``.vtp``
+        (ParaView) by suffix; see `kirchtaylor._export.save_orbit`. Returns the path."""
+        from ._export import save_orbit
+
+        return save_orbit(self, path)
 
     @property
     def k_drift(self) -> float:
@@ -125,9 +196,10 @@ def orbit(
 
     Notes
     -----
-    The state ``(theta, P_theta, psi, x, y, z, W)`` obeys Hamilton's equations (paper eq. 1),
-    ``psi' = (P_psi - P_phi cos theta)/(E sin^2 theta)``, the tangent of eq. (7) and
-    ``W' = dH/ds``; ``K = H - W`` is conserved for any ``E(s)``.
+    The state ``(theta, P_theta, psi, x, y, z, W, phi)`` obeys Hamilton's equations (paper
+    eq. 1), ``psi' = (P_psi - P_phi cos theta)/(E sin^2 theta)``, the tangent of eq. (7) and
+    ``W' = dH/ds``; ``K = H - W`` is conserved for any ``E(s)``;
+    ``phi' = P_phi/Gamma0 - psi' cos theta`` (twist stiffness ``Gamma0 mu`` with ``mu = 1``).
 
     Examples
     --------
@@ -154,14 +226,15 @@ def orbit(
     grid = np.array([s0 + (s1 - s0) * fp.scalar(i) / fp.scalar(n_samples - 1)
                      for i in range(n_samples)], dtype=x0.dtype)
     grid[-1] = s1
-    pars = np.concatenate([fp.array(pack_pars(rod, rod.omega)), [scale]])
-    state = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0])
+    pars = np.concatenate([fp.array(pack_pars(rod, rod.omega)),
+                           [scale, 1 / fp.scalar(rod.params.gamma0)]])
+    state = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0, 0])
     with checkout(spec, s0, state, pars) as ta:
         outcome, min_h, max_h, nsteps, *_, out = ta.propagate_grid(grid, max_steps=budget)
         t_reached, tol_used = float(ta.time), ta.tol
     status = outcome_status(outcome)
     m = 0 if out is None else out.shape[0]
-    out = np.zeros((0, 7), dtype=x0.dtype) if out is None else out
+    out = np.zeros((0, 8), dtype=x0.dtype) if out is None else out
     if status == "ok" and rod.params.pole == 0:
         th = out[:, 0].astype(float)
         outside = ~((th > 0) & (th < math.pi))
@@ -177,8 +250,9 @@ def orbit(
     h_scale = _h_scale(rod, float(x0[0, 0]), float(x0[0, 1]))
     prov = Provenance.of(rod, fp, tol_used, opts.tol, s_start=float(s_start),
                          s_end=float(s_end))
-    return Orbit(s, out[:, 0], out[:, 1], out[:, 2] / scale, out[:, 3:6] / scale, k, status, msg,
-                 int(nsteps), abs(float(min_h)) if nsteps else math.nan,
+    return Orbit(s, out[:, 0], out[:, 1], out[:, 2] / scale, out[:, 7] / scale,
+                 out[:, 3:6] / scale, k, status, msg, int(nsteps),
+                 abs(float(min_h)) if nsteps else math.nan,
                  abs(float(max_h)) if nsteps else math.nan, prov, h_scale)
 
 

@@ -3,13 +3,14 @@
 Every number (momenta, force, strobe frequency, profile coefficients) is a runtime parameter,
 so one compiled integrator serves any sweep. Parameter layout: ``par[0] = p_psi``,
 ``par[1] = p_phi``, ``par[2] = force``, ``par[3] = strobe angular frequency``,
-``par[4:] = profile values``, then (the "shape" kind only) the scale ``1/length``.
+``par[4:] = profile values``, then (the "shape" kind only) the scale ``1/length`` and
+``1/Gamma0``.
 
 Kinds of system:
 
 * ``"map"``: ``(theta, P_theta)``, what the strobe map needs;
-* ``"shape"``: also psi, the centreline x, y, z (scaled, see `rhs`) and ``W``, the integral
-  of ``dH/ds`` (``K = H - W`` is conserved);
+* ``"shape"``: also psi, the centreline x, y, z (scaled, see `rhs`), ``W``, the integral
+  of ``dH/ds`` (``K = H - W`` is conserved), and phi (scaled), the twist angle;
 * ``"var"``: the map system with its first-order variational equations (the 2x2 Jacobian of
   the flow), from ``heyoka.var_ode_sys``;
 * ``"tangent"``: the map system with one tangent vector ``v' = J(s) v``: the first column of
@@ -28,7 +29,7 @@ __all__ = ["KINDS", "N_FIXED_PARS", "Kind", "dimension", "n_profile_values", "po
 Kind = Literal["map", "shape", "var", "tangent"]
 KINDS: tuple[Kind, ...] = ("map", "shape", "var", "tangent")
 N_FIXED_PARS = 4
-_DIMENSION = {"map": 2, "shape": 7, "var": 6, "tangent": 4}
+_DIMENSION = {"map": 2, "shape": 8, "var": 6, "tangent": 4}
 
 
 def dimension(kind: Kind) -> int:
@@ -80,6 +81,7 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
 
         theta' = p / E,  p' = F s_ - (a - b c)(b - a c)/(E s_^3),  psi' = (a - b c)/(E s_^2)
         x' = (s_ cos psi, s_ sin psi, c),  W' = dH/ds = -(E'/E^2)(p^2/2 + (a - b c)^2/(2 s_^2))
+        phi' = b / Gamma0 - c psi'   (the twist angle; mu = 1, see `kirchtaylor.Orbit`)
 
     For ``a = b`` (pole = +1) the 0/0 at theta = 0 is removed exactly:
     ``(a - b c)/s_^2 = a/(1 + c)`` and ``(a - b c)(b - a c)/s_^3 = a^2 s_/(1 + c)^2``; for
@@ -96,16 +98,19 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
         # NOTE: heyoka's error control is relative to the largest state component, and psi,
         # x, y, z grow like s: unscaled, they would loosen the tolerance on theta and P_theta
         # by the length of the rod. They are integrated as c psi, c x, c y, c z with the
-        # runtime parameter c = 1/length (the last parameter), which keeps them O(1).
+        # runtime parameter c = 1/length (the parameter after the profile's), which keeps
+        # them O(1); phi, which grows like s too, likewise.
         scale = hy.par[N_FIXED_PARS + n_profile_values(structure)]
-        psi_c, x, y, z, w = hy.make_vars("psi_c", "x_c", "y_c", "z_c", "W")
+        psi_c, x, y, z, w, phi_c = hy.make_vars("psi_c", "x_c", "y_c", "z_c", "W", "phi_c")
         psi = psi_c / scale
+        inv_gamma0 = hy.par[N_FIXED_PARS + n_profile_values(structure) + 1]
         sys += [
             (psi_c, scale * psi_rate_e * inv_e),
             (x, scale * s_ * hy.cos(psi)),
             (y, scale * s_ * hy.sin(psi)),
             (z, scale * c),
             (w, -de * inv_e**2 * (p**2 / 2 + bend)),
+            (phi_c, scale * (b * inv_gamma0 - c * psi_rate_e * inv_e)),
         ]
     return sys
 
