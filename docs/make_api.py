@@ -38,6 +38,8 @@ STAGES: tuple[tuple[str, str, str], ...] = (
     ("kirchtaylor.model.rod", "The rod", "Parameters plus a profile; the paper's setting."),
     ("kirchtaylor._orbit", "Orbits and rod shapes",
      "One orbit, its centreline x(s) and the invariant K."),
+    ("kirchtaylor._render", "Drawing rods",
+     "A rod as a shaded tube with a stripe along its material direction."),
     ("kirchtaylor._strobe", "Strobe maps",
      "(theta, P_theta) at s = k T for many orbits; the map's Jacobian."),
     ("kirchtaylor._periodic", "Periodic orbits",

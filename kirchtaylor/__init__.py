@@ -29,6 +29,7 @@ from ._checks import BadTypeError
 from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
 from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, classify, find_fixed_points, fixed_point
+from ._render import plot_rod
 from ._runs import (
     RunSummary,
     load_indicators,
@@ -96,6 +97,7 @@ __all__ = [
     "map_jacobian",
     "orbit",
     "period_doubling_branch",
+    "plot_rod",
     "read_info",
     "resume_run",
     "run_indicators",

@@ -25,8 +25,10 @@ from ._appendix import appendix_report, appendix_rows
 from ._continuation import Branch, continuation
 from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
-from ._plot import figure, plot_shape, plot_strobe, save
+from ._plot import figure, plot_strobe, save
+from ._render import plot_rod_figure, save_rod_figure
 from ._strobe import StrobeMap, strobe
+from ._viewer import viewer_html
 from .engine.runner import progress_bar
 from .model.rod import Rod
 
@@ -338,20 +340,11 @@ def _shapes(job: Job) -> None:
               "fig3": "Fig. 3: centre of the left island",
               "fig4": "Fig. 4: omega = omega0, centre island for small alpha"}
     for name, items in panels.items():
-        with_helix = name != "fig4"
-        n = len(items) + with_helix
-        fig = figure(figsize=(2.6 * n, 6), layout="constrained")
-        cells = ([("homogeneous helix", helix)] if with_helix else []) + items
-        for i, (label, o) in enumerate(cells):
-            ax = fig.add_subplot(1, n, i + 1, projection="3d")
-            if o is None:
-                ax.set_title(f"{label}\n(no such centre found)")
-                continue
-            dev = o.max_deviation(th0)
-            plot_shape(ax, o.xyz, title=f"{label}\nmax|theta - theta0| = {dev:.3g}")
+        cells = ([("homogeneous helix", helix)] if name != "fig4" else []) + items
         amp = "" if name == "fig4" else f", alpha = {ALPHA}"
-        fig.suptitle(f"{titles[name]} (rod length {st.shape_length:g}{amp})")
-        _add(job, save(fig, job.out / f"{name}_shapes", pdf=True))
+        fig = plot_rod_figure(cells, th0, suptitle=f"{titles[name]} (rod length"
+                              f" {st.shape_length:g}{amp}; red stripe: material direction d1)")
+        _add(job, save_rod_figure(fig, job.out / f"{name}_shapes", pdf=True))
     _save_arrays(job, "shapes.npz", {k: o.xyz.astype(float) for k, o in job.shapes.items()})
     for k, o in job.shapes.items():
         job.deviations[k] = o.max_deviation(th0)
@@ -541,8 +534,21 @@ def _report(job: Job) -> None:
     lines += [f"- {k}: {v:.1f}" for k, v in job.timings.items()]
     md = "\n".join(lines) + "\n"
     (job.out / "report.md").write_text(md)
-    (job.out / "report.html").write_text(_html(md, job.out))
+    (job.out / "report.html").write_text(_html(md, job.out).replace(
+        "<h2>Figures</h2>", viewer_html(_shape_labels(job)) + "<h2>Figures</h2>", 1))
     _add(job, [job.out / "report.md", job.out / "report.html"])
+
+
+def _shape_labels(job: Job) -> dict[str, tuple[str, Orbit]]:
+    """The rods of Figs. 2-4 with a label each, for the 3D viewer."""
+    names = {"helix": "homogeneous helix (E = 1)", "main": "Fig. 2, main island",
+             "left": "Fig. 3, left island", "resonant": "Fig. 4, omega = omega0"}
+    out = {}
+    for key, o in job.shapes.items():
+        kind, _, value = key.partition("_")
+        what = ("alpha = " if kind == "resonant" else "omega/omega0 = ") + value
+        out[key] = (names[kind] + (f", {what}" if value else ""), o)
+    return out
 
 
 def _html(md: str, folder: Path) -> str:

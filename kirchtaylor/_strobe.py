@@ -92,6 +92,13 @@ class StrobeMap(ResultRepr):
         """Every orbit completed."""
         return bool(np.all(self.status == "ok"))
 
+    def save(self, path: Any) -> Any:
+        """Write the map to ``.csv``, ``.npz`` or ``.h5``/``.hdf5`` by suffix (see
+        `kirchtaylor._export.save_strobe`); returns the path."""
+        from ._export import save_strobe
+
+        return save_strobe(self, path)
+
     @property
     def s(self) -> np.ndarray:
         """Arc lengths of the strobe points, shape (n_periods + 1,)."""

@@ -40,6 +40,9 @@ def test_reproduce_quick_writes_every_file_and_a_verdict_per_statement(tmp_path:
     assert "inferred" in report and "V''(theta0)" in report
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") >= 6  # figures inline: self-contained
+    assert "id='kt-canvas'" in html and "id='kt-rods'" in html  # the 3D viewer
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", html)  # works offline
+    assert len(html.encode()) < 10_000_000
     assert "statements of the paper agree" in run.stdout
 
 

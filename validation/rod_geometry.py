@@ -94,9 +94,9 @@ def main(quick: bool = False) -> int:
         curves.append((label, [length / (n - 1) for n in ns], errs))
         ok = all(1.9 < q < 2.1 for q in orders)
 
-        rep.para(f"{label} (a symmetric periodic orbit): theta(0) = {theta_start:.10f}, max |theta - theta0| ="
-                 f" {ref.max_deviation(rod.theta0):.3f}; Wr = {ref.writhe:.12f} turns over"
-                 f" s in [0, {length:g}] (from psi and phi).")
+        rep.para(f"{label} (a symmetric periodic orbit): theta(0) = {theta_start:.10f},"
+                 f" max |theta - theta0| = {ref.max_deviation(rod.theta0):.3f};"
+                 f" Wr = {ref.writhe:.12f} turns over s in [0, {length:g}] (from psi and phi).")
         rep.check(f"writhe of {label}: polygon sum converges to it at order 2", ok,
                   "orders " + ", ".join(f"{q:.3f}" for q in orders))
     rep.table(["orbit", "samples", "spacing h", "|Wr_polygon - Wr|", "observed order"],
@@ -124,8 +124,8 @@ def main(quick: bool = False) -> int:
               " helical repeat of DNA, about 1/3.5 turns per nm, in the paper's unit of"
               " length), which the paper does not state. With DeltaLk = Lk the relaxed"
               f" density would be {hel.linking_number / length / 0.05:.4f} turns per unit, with"
-              f" DeltaLk = Tw it would be {hel.twist_number / length / 0.05:.4f}: the statement is recorded, not"
-              " checked.")
+              f" DeltaLk = Tw it would be {hel.twist_number / length / 0.05:.4f}: the"
+              " statement is recorded, not checked.")
 
     fig = figure(figsize=(10, 4), layout="constrained")
     ax = fig.add_subplot(1, 2, 1)

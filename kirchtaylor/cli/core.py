@@ -40,7 +40,10 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--p-theta", type=float, default=0.0)
     p.add_argument("--periods", type=positive, default=20.0, help="length in periods")
     p.add_argument("--samples", type=count, default=4001)
-    p.add_argument("--out", default="shape.png")
+    p.add_argument("--out", default="shape.png",
+                   help="PNG path (rod and theta - theta0); the orbit's .npz beside it")
+    p.add_argument("--save", nargs="+", default=[], metavar="PATH",
+                   help="also write the orbit to these files (.csv .npz .h5 .vtp by suffix)")
     p.set_defaults(func=_orbit)
 
 
@@ -83,23 +86,26 @@ def _strobe(args: argparse.Namespace) -> int:
 
 
 def _orbit(args: argparse.Namespace) -> int:
+    from .._export import check_path
     from .._orbit import orbit
-    from .._plot import figure, plot_shape, save
+    from .._render import plot_rod_figure, save_rod_figure
 
     rod = rod_from(args)
     out = _out_path(args.out)
+    for p in args.save:  # a bad suffix fails before the work
+        check_path(p)
     theta = rod.theta0 if args.theta is None else args.theta
     o = orbit(rod, (theta, args.p_theta), args.periods * rod.period, args.samples)
     np.savez_compressed(out.with_suffix(".npz"), s=o.s.astype(float),
                         theta=o.theta.astype(float), p_theta=o.p_theta.astype(float),
                         psi=o.psi.astype(float), xyz=o.xyz.astype(float),
                         provenance=json.dumps(o.provenance.to_dict()))
-    fig = figure(figsize=(4, 7))
-    plot_shape(fig.add_subplot(projection="3d"), o.xyz,
-               title=f"omega/omega0 = {rod.omega_ratio:.3g}, theta(0) = {theta:.6g}")
-    files = save(fig, out)
+    saved = [o.save(p) for p in args.save]
+    fig = plot_rod_figure([(f"omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g},"
+                            f" theta(0) = {theta:.6g}", o)], rod.theta0)
+    files = save_rod_figure(fig, out) + saved
     print(f"{o.status} ({o.message}); max |theta - theta0| ="
-          f" {o.max_deviation(rod.theta0):.4g}; wrote {files[0]}")
+          f" {o.max_deviation(rod.theta0):.4g}; wrote {', '.join(map(str, files))}")
     return 0 if o.ok else 1
 
 

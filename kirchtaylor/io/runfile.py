@@ -81,6 +81,21 @@ def flat_attrs(prefix: str, d: dict[str, Any]) -> dict[str, Any]:
 
 
 
+#: ``(axes, units)`` of each dataset of a run file, written as its attributes.
+_PER_RECORD = "(orbit, record j at s = periods[j] T)"
+DATASET_META = {
+    "initial": ("(orbit, [theta, p_theta]) at s = 0", "rad, scaled momentum"),
+    "v0": ("(orbit, [d theta, d p_theta]): initial tangent vector", "1"),
+    "grid_theta": ("(grid column)", "rad"),
+    "grid_p_theta": ("(grid row)", "scaled momentum"),
+    "points": ("(orbit, strobe point k at s = k T, [theta, p_theta])", "rad, scaled momentum"),
+    "periods": ("(record j)", "periods T of the profile"),
+    "log_norm": (_PER_RECORD, "log of the tangent vector's norm"),
+    "fli": (_PER_RECORD, "fast Lyapunov indicator (max of log_norm so far)"),
+    "megno": (_PER_RECORD, "MEGNO (dimensionless)"),
+}
+
+
 class RunFile:
     """An open run file: creation, validation on resume, chunk commits."""
 
@@ -114,15 +129,24 @@ class RunFile:
             f.attrs["completed"] = 0
             f.attrs["sessions"] = "[]"
             for name, arr in static.items():
-                f.create_dataset(name, data=arr)
+                f.create_dataset(name, data=arr, compression="gzip")
             for name, (shape, dtype) in series.items():
                 # growing along axis 1 (axis 0 for 1-D series)
                 ax = 1 if len(shape) > 1 else 0
                 maxshape = tuple(None if i == ax else s for i, s in enumerate(shape))
                 chunks = storage_chunks(shape, ax, np.dtype(dtype).itemsize)
+                # NOTE: gzip level 1 with shuffle: measured on 40000 orbits x 100 periods
+                # per commit (64 MB), 1.8 s a commit against 0.46 s uncompressed, which is
+                # under 1% of integrating those periods; higher levels cost more and gain
+                # little on doubles
                 f.create_dataset(name, shape=shape, maxshape=maxshape, dtype=dtype,
-                                 chunks=chunks)
+                                 chunks=chunks, compression="gzip", compression_opts=1,
+                                 shuffle=True)
+            for name in (*static, *series):
+                f[name].attrs["axes"], f[name].attrs["units"] = DATASET_META.get(name, ("", ""))
             g = f.create_group("state")
+            g.attrs["axes"] = ("(slot, ...): the state to resume from, double-buffered: slot"
+                               " (completed // chunk) % 2 belongs to the last commit")
             for name, (shape, dtype) in state.items():
                 g.create_dataset(name, shape=(2, *shape), dtype=dtype)
         os.replace(tmp, path)
@@ -177,6 +201,8 @@ class RunFile:
 
     def set_settings(self, settings: dict[str, Any]) -> None:
         self.f.attrs["settings"] = canonical(settings)
+        for k, v in flat_attrs("", settings).items():  # the readable copies too
+            self.f.attrs[k] = v
         self.f.flush()
 
     def log_session(self, resumed_from: int, n_periods: int) -> None:

@@ -1,0 +1,222 @@
+"""Files others can open: an orbit (or a strobe map) as CSV, NPZ, HDF5, and a rod as VTK
+polydata (``.vtp``) for ParaView.
+
+Every array is named and has a unit; the rod (omega/omega0, omega, omega0, alpha), the
+status and the full provenance go with it as attributes. "Scaled units" are the paper's:
+lengths in the unit that makes the bending stiffness at E = 1 equal to 1 (arc length s,
+positions, 1/curvature), angles in radians, momenta and forces in the matching units.
+
+HDF5 rather than netCDF through xarray: h5py is already a dependency (run files), HDF5 files
+open in netCDF4-aware tools as they are, and xarray would add a dependency for labelling
+that attributes already carry. A ``.vtp`` is VTK's XML polydata, written here directly (it
+is a few lines of XML; the ``vtk`` package is 100+ MB and only the tests read it back).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+__all__ = ["ORBIT_UNITS", "check_path", "orbit_arrays", "orbit_attributes", "save_orbit",
+           "save_strobe"]
+
+#: unit of each array `save_orbit` writes.
+ORBIT_UNITS = {
+    "s": "scaled length", "theta": "rad", "p_theta": "scaled momentum", "psi": "rad",
+    "phi": "rad", "x": "scaled length", "y": "scaled length", "z": "scaled length",
+    "K": "scaled energy (H - integral of dH/ds)", "curvature": "1/scaled length",
+    "torsion": "1/scaled length", "twist": "rad/scaled length", "accumulated_twist": "rad",
+    "writhe_along": "turns (Fuller, about the force axis)",
+    **{f"d{i}_{c}": "1 (unit vector)" for i in (1, 2, 3) for c in "xyz"},
+}
+_SUFFIXES = (".csv", ".npz", ".h5", ".hdf5", ".vtp")
+
+
+def orbit_arrays(o: Any) -> dict[str, Any]:
+    """The columns of an orbit file, each shape (m,), as float64."""
+    frame = o.frame
+    out = {"s": o.s, "theta": o.theta, "p_theta": o.p_theta, "psi": o.psi, "phi": o.phi,
+           "x": o.xyz[:, 0], "y": o.xyz[:, 1], "z": o.xyz[:, 2], "K": o.K,
+           "curvature": o.curvature, "torsion": o.torsion, "twist": o.twist,
+           "accumulated_twist": o.accumulated_twist, "writhe_along": o.writhe_along}
+    for i in range(3):
+        for j, c in enumerate("xyz"):
+            out[f"d{i + 1}_{c}"] = frame[:, i, j]
+    return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+
+
+def _rod_attributes(rod: Any) -> dict[str, Any]:
+    mod = rod.modulus
+    return {"omega_ratio": rod.omega_ratio if rod.omega_ratio is not None else math.nan,
+            "omega": rod.omega if rod.omega is not None else math.nan,
+            "omega0": rod.omega0, "theta0": rod.theta0,
+            "alpha": float(getattr(mod, "alpha", 0.0)) if mod is not None else 0.0,
+            "profile": "homogeneous" if mod is None else mod.kind}
+
+
+def orbit_attributes(o: Any) -> dict[str, Any]:
+    """Scalars (and JSON text) that describe an orbit file."""
+    attrs = {**_rod_attributes(o.rod), "status": o.status, "message": o.message,
+             "writhe": o.writhe, "twist_number": o.twist_number,
+             "linking_number": o.linking_number, "units": "scaled units (see docs/guide.md)",
+             "provenance": json.dumps(o.provenance.to_dict(), default=str)}
+    return attrs
+
+
+def check_path(path: Any, allowed: tuple[str, ...] = _SUFFIXES) -> Path:
+    """``path`` as a Path whose suffix is one of ``allowed``, its folder created."""
+    if not isinstance(path, (str, Path)):
+        raise TypeError(f"path must be a str or Path, but it is {path!r} instead")
+    p = Path(path)
+    if p.suffix.lower() not in allowed:
+        raise ValueError(f"path must end in one of {', '.join(allowed)}, but it is"
+                         f" {str(path)!r}")
+    p.parent.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
+    """Write orbit ``o`` to ``path`` in the format its suffix names.
+
+    ``.csv``: ``# key: value`` lines with the attributes and units, a header line, one row
+    per sample (17 significant digits). ``.npz``: compressed, one array per column plus
+    ``attributes`` and ``units`` (JSON text). ``.h5``/``.hdf5``: one gzip-compressed
+    dataset per column with ``units`` and ``axis`` attributes, the attributes on the root.
+    ``.vtp``: the centreline as one polyline with every column as point data, ``d1``,
+    ``d2``, ``d3`` as vectors and ``tube_radius`` (``radius``, default
+    `kirchtaylor._render.default_radius`) for ParaView's Tube filter; the attributes as
+    field data.
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a str or Path.
+    ValueError
+        For another suffix.
+    """
+    p = check_path(path, _SUFFIXES)
+    cols, attrs = orbit_arrays(o), orbit_attributes(o)
+    suffix = p.suffix.lower()
+    if suffix == ".csv":
+        _write_csv(p, cols, attrs, ORBIT_UNITS)
+    elif suffix == ".npz":
+        np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
+                            units=json.dumps({k: ORBIT_UNITS[k] for k in cols}))
+    elif suffix == ".vtp":
+        from ._render import default_radius
+
+        radius = default_radius(o) if radius is None else radius
+        _write_vtp(p, np.asarray(o.xyz, dtype=float), cols, attrs, float(radius))
+    else:
+        _write_h5(p, cols, attrs, {k: (ORBIT_UNITS[k], "sample along the rod (s)")
+                                   for k in cols})
+    return p
+
+
+def save_strobe(sm: Any, path: Any) -> Path:
+    """Write strobe map ``sm`` to ``.csv`` (one row per orbit and strobe point), ``.npz``
+    or ``.h5``/``.hdf5`` (``theta``, ``p_theta`` of shape (n_orbits, n_periods + 1), ``s``
+    of shape (n_periods + 1,), per-orbit ``status`` and ``steps``), with the rod's
+    attributes and the provenance."""
+    p = check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
+    pts = np.asarray(sm.points, dtype=float)
+    prov = sm.provenance
+    attrs = {"period": float(sm.period), "method": sm.method,
+             "first_period": int(sm.first_period),
+             "units": "scaled units (see docs/guide.md)",
+             "provenance": json.dumps(prov.to_dict(), default=str)}
+    attrs = {**_rod_attributes(prov.rod()), **attrs}
+    if p.suffix.lower() == ".csv":
+        n, k = pts.shape[:2]
+        cols = {"orbit": np.repeat(np.arange(n), k).astype(float),
+                "k": np.tile(np.arange(k), n).astype(float),
+                "s": np.tile(np.asarray(sm.s, dtype=float), n),
+                "theta": pts[:, :, 0].ravel(), "p_theta": pts[:, :, 1].ravel()}
+        units = {"orbit": "index", "k": "strobe index", "s": "scaled length",
+                 "theta": "rad", "p_theta": "scaled momentum"}
+        _write_csv(p, cols, {**attrs, "status": " ".join(map(str, sm.status))}, units)
+        return p
+    arrays: dict[str, Any] = {"theta": pts[:, :, 0], "p_theta": pts[:, :, 1],
+              "s": np.asarray(sm.s, dtype=float), "status": np.asarray(sm.status, dtype=str),
+              "steps": np.asarray(sm.steps)}
+    if p.suffix.lower() == ".npz":
+        np.savez_compressed(p, **arrays, attributes=json.dumps(attrs))
+    else:
+        per = "(orbit, strobe point k: s = k T)"
+        _write_h5(p, arrays, attrs, {"theta": ("rad", per), "p_theta": ("scaled momentum", per),
+                                     "s": ("scaled length", "(strobe point k)"),
+                                     "status": ("", "(orbit)"), "steps": ("", "(orbit)")})
+    return p
+
+
+def _write_csv(p: Path, cols: dict[str, Any], attrs: dict[str, Any],
+               units: dict[str, str]) -> None:
+    lines = [f"# {k}: {v}" for k, v in attrs.items()]
+    lines.append("# column_units: " + json.dumps({k: units[k] for k in cols}))
+    lines.append(",".join(cols))
+    data = np.column_stack(list(cols.values())) if cols else np.zeros((0, 0))
+    body = "\n".join(",".join(f"{v:.17g}" for v in row) for row in data)
+    p.write_text("\n".join(lines) + "\n" + body + ("\n" if body else ""))
+
+
+def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
+              meta: dict[str, tuple[str, str]]) -> None:
+    import h5py
+
+    with h5py.File(p, "w") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        for k, v in arrays.items():
+            if v.dtype.kind == "U":
+                d = f.create_dataset(k, data=v.astype(object), dtype=h5py.string_dtype())
+            else:
+                d = f.create_dataset(k, data=v, compression="gzip", shuffle=True)
+            d.attrs["units"], d.attrs["axes"] = meta[k]
+
+
+def _vtk_array(name: str, values: np.ndarray, components: int = 1) -> str:
+    flat = np.asarray(values, dtype=float).ravel()
+    text = " ".join(f"{v:.17g}" for v in flat)
+    # NumberOfTuples is what VTK reads the size of a FieldData array from
+    return (f'<DataArray type="Float64" Name="{escape(name)}" NumberOfComponents='
+            f'"{components}" NumberOfTuples="{flat.size // components}" format="ascii">'
+            f'{text}</DataArray>')
+
+
+def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, Any],
+               radius: float) -> None:
+    m = xyz.shape[0]
+    vectors = {f"d{i}": np.column_stack([cols[f"d{i}_{c}"] for c in "xyz"]) for i in (1, 2, 3)}
+    scalars = {k: v for k, v in cols.items() if k[:1] != "d" and k not in ("x", "y", "z")}
+    point_data = [_vtk_array("tube_radius", np.full(m, radius))]
+    point_data += [_vtk_array(k, v) for k, v in scalars.items()]
+    point_data += [_vtk_array(k, v, 3) for k, v in vectors.items()]
+    numeric = {k: v for k, v in attrs.items() if isinstance(v, (int, float))}
+    field = [_vtk_array(k, np.array([v])) for k, v in numeric.items()]
+    text_attrs = {k: v for k, v in attrs.items() if k not in numeric}
+    comment = escape(json.dumps(text_attrs, default=str)).replace("--", "- -")
+    piece = (f'<Piece NumberOfPoints="{m}" NumberOfVerts="0" NumberOfLines="{1 if m else 0}"'
+             ' NumberOfStrips="0" NumberOfPolys="0">')
+    lines = ('<Lines><DataArray type="Int64" Name="connectivity" format="ascii">'
+             f'{" ".join(map(str, range(m)))}</DataArray>'
+             '<DataArray type="Int64" Name="offsets" format="ascii">'
+             f'{m if m else ""}</DataArray></Lines>')
+    xml = f"""<?xml version="1.0"?>
+<!-- kirchtaylor rod: {comment} -->
+<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">
+<PolyData>
+<FieldData>{''.join(field)}</FieldData>
+{piece}
+<PointData Scalars="tube_radius" Vectors="d1">{''.join(point_data)}</PointData>
+<Points>{_vtk_array("Points", xyz, 3)}</Points>
+{lines}
+</Piece>
+</PolyData>
+</VTKFile>
+"""
+    p.write_text(xml)
