@@ -7,10 +7,12 @@ The public surface; the stages below it, each importing only from the ones befor
 * ``engine``: heyoka plumbing only (number types, the compile cache, the one chunk runner,
   the shared options);
 * ``results``: the result convention (status vocabularies, typed provenance);
-* the verbs ``_orbit``, ``_strobe``, ``_periodic``, ``_continuation``, ``_chaos``,
-  ``_sweep``, and ``_runs`` (long runs streamed to ``io.runfile``);
-* presentation: ``_plot`` (every figure), ``_appendix``, ``_reproduce`` (the main job) and
-  the command line ``cli``.
+* the verbs ``_orbit`` (geometry along the rod in ``_geometry``), ``_strobe``,
+  ``_periodic``, ``_continuation``, ``_chaos``, ``_sweep``, and ``_runs`` (long runs
+  streamed to ``io.runfile``);
+* presentation: ``_plot`` (every figure but the rods), ``_render`` (rods as tubes),
+  ``_export`` (orbit and map files), ``_viewer`` (the report's 3D view), ``_appendix``,
+  ``_reproduce`` (the main job) and the command line ``cli``.
 """
 
 from . import homogeneous

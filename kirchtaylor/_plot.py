@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["BIFURCATION_STYLE", "STABILITY_STYLE", "figure", "plot_branches",
-           "plot_indicator_map", "plot_shape", "plot_strobe", "save"]
+           "plot_indicator_map", "plot_strobe", "save"]
 
 #: Marker, colour and line style of a periodic orbit by its stability.
 STABILITY_STYLE: dict[str, tuple[str, str, str]] = {
@@ -81,20 +81,6 @@ def plot_strobe(ax: Any, points: np.ndarray, *, title: str = "", marker_size: fl
     mark_fixed_points(ax, fixed_points)
     ax.set_xlabel(r"$\theta$ (rad)")
     ax.set_ylabel(r"$P_\theta$ (scaled units)")
-    if title:
-        ax.set_title(title)
-
-
-def plot_shape(ax: Any, xyz: np.ndarray, *, title: str = "", colour: str = "tab:blue") -> None:
-    """Draw a rod centreline on a 3D axis with equal aspect."""
-    x = np.asarray(xyz, dtype=float)
-    ax.plot(x[:, 0], x[:, 1], x[:, 2], color=colour, lw=0.8)
-    lo, hi = x.min(0), x.max(0)
-    ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-9 * max(1.0, float(np.ptp(x))))))
-    ax.tick_params(labelsize=6, pad=0)
-    ax.set_xlabel("x", fontsize=7, labelpad=-6)
-    ax.set_ylabel("y", fontsize=7, labelpad=-6)
-    ax.set_zlabel("z (along F)", fontsize=7, labelpad=-4)
     if title:
         ax.set_title(title)
 
