@@ -6,10 +6,11 @@ status and the full provenance go with it as attributes. "Scaled units" are the 
 lengths in the unit that makes the bending stiffness at E = 1 equal to 1 (arc length s,
 positions, 1/curvature), angles in radians, momenta and forces in the matching units.
 
-HDF5 rather than netCDF through xarray: h5py is already a dependency (run files), HDF5 files
-open in netCDF4-aware tools as they are, and xarray would add a dependency for labelling
-that attributes already carry. A ``.vtp`` is VTK's XML polydata, written here directly (it
-is a few lines of XML; the ``vtk`` package is 100+ MB and only the tests read it back).
+HDF5 rather than netCDF through xarray: h5py is already a dependency (the run files), and
+xarray (with a netCDF backend) would add dependencies for labelling that per-dataset
+``units`` and ``axes`` attributes already carry. A ``.vtp`` is VTK's XML polydata, written
+here directly: it is a few lines of XML, while the ``vtk`` wheel installs over 500 MB, so
+only the tests use it (to read the files back with VTK's own reader).
 """
 
 from __future__ import annotations

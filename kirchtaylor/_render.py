@@ -12,6 +12,7 @@ occlusion (faces sorted back to front, back faces culled).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +50,7 @@ def tube_mesh(xyz: np.ndarray, frame: np.ndarray, radius: float, n_around: int =
 
 
 def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth: float = -90.0,
-             elevation: float = 0.0, stripe: bool = True, n_around: int = 14,
+             elevation: float = 0.0, stripe: bool = True, n_around: int = 16,
              max_rings: int = 600,
              colour: Any = None, stripe_colour: Any = None, title: str = "") -> Any:
     """Draw ``orbit``'s rod as a shaded tube with a stripe along d1 (the twist made visible).
@@ -66,7 +67,7 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
     azimuth, elevation : float
         Direction of view, degrees: ``azimuth`` about the force axis (default -90: the
         viewer looks along +y, so x runs up the page), ``elevation`` towards -e3 (default 0:
-    side-on, so the horizontal coordinate is z itself; a tilt makes the far and near
+        side-on, so the horizontal coordinate is z itself; a tilt makes the far and near
         halves of a coil separate but bends the arcs of an extended helix into arches
         that read as cusps, and mixes depth into the horizontal coordinate).
     stripe : bool
@@ -191,6 +192,9 @@ def _rgb(colour: Any, default: np.ndarray) -> np.ndarray:
 def plot_rod_figure(cases: list[tuple[str, Any]], theta0: float, *, suptitle: str = "") -> Any:
     """One row per case: the rod (along the page) paired with ``theta(s) - theta0``.
 
+    A long rod spans the width above its theta panel (cut into up to six pieces drawn one
+    under another when it is over ~12 times longer than wide); a compact one sits beside it.
+
     ``cases`` holds ``(label, orbit or None)``; a missing orbit leaves a note in its row.
     Each theta panel has its own vertical scale, so a deviation of 1e-3 is as visible as one
     of 0.5 (the title gives its size).
@@ -200,21 +204,25 @@ def plot_rod_figure(cases: list[tuple[str, Any]], theta0: float, *, suptitle: st
     # a long rod: its panel spans the ~10 inch width, as tall as equal scale needs (plus
     # title, ticks and label), theta below; a compact one (it would be over 3.5 inches
     # tall): the rod on the left, theta beside it; a missing orbit: a thin row
-    rows: list[tuple[str, float, float]] = []
+    rows: list[tuple[str, float, float, int]] = []
     for _, o in cases:
         if o is None or o.s.size < 2:
-            rows.append(("none", 0.5, 0.0))
+            rows.append(("none", 0.5, 0.0, 0))
             continue
         x = o.xyz.astype(float)
         tube = 3 * default_radius(o)
         aspect = (float(np.ptp(x[:, 0])) + tube) / max(float(np.ptp(x[:, 2])) + tube, 1e-9)
-        if 10.0 * aspect <= 3.5:
-            rows.append(("stacked", 10.0 * aspect + 0.9 + 1.2, 10.0 * aspect + 0.9))
-        else:
-            rows.append(("beside", 3.9, min(6.0, 3.1 / aspect)))
-    fig = figure(figsize=(11, sum(h for _, h, _ in rows) + 0.5), layout="constrained")
-    subs = np.atleast_1d(fig.subfigures(len(rows), 1, height_ratios=[h for _, h, _ in rows]))
-    for sub, (label, o), (kind, height, size) in zip(subs, cases, rows, strict=True):
+        if 10.0 * aspect > 3.5:
+            rows.append(("beside", 3.9, min(6.0, 3.1 / aspect), 1))
+            continue
+        # a rod over ~12 times longer than wide is cut into pieces drawn one under another
+        # (like lines of text), each at most ~12 times longer than wide
+        pieces = min(6, max(1, math.ceil(0.08 / aspect)))
+        rod_h = pieces * (10.0 * pieces * aspect + 0.9)
+        rows.append(("stacked", rod_h + 1.2, rod_h, pieces))
+    fig = figure(figsize=(11, sum(r[1] for r in rows) + 0.5), layout="constrained")
+    subs = np.atleast_1d(fig.subfigures(len(rows), 1, height_ratios=[r[1] for r in rows]))
+    for sub, (label, o), (kind, height, size, pieces) in zip(subs, cases, rows, strict=True):
         if kind == "none":
             sub.suptitle(f"{label}: no such orbit found", x=0.01, ha="left", fontsize=10)
             continue
@@ -222,18 +230,32 @@ def plot_rod_figure(cases: list[tuple[str, Any]], theta0: float, *, suptitle: st
         sub.suptitle(f"{label}    max|theta - theta0| = {np.max(np.abs(dev)):.3g},"
                      f"  Wr = {o.writhe:.3f}, Tw = {o.twist_number:.3f} turns",
                      x=0.01, ha="left", fontsize=10)
-        cell = (sub.add_gridspec(2, 1, height_ratios=[size, height - size])
+        cell = (sub.add_gridspec(pieces + 1, 1, height_ratios=[size / pieces] * pieces
+                                 + [height - size])
                 if kind == "stacked" else
                 sub.add_gridspec(1, 2, width_ratios=[size, 10.2 - size]))
-        ax_rod = sub.add_subplot(cell[0])
         # NOTE: no sharex across subfigures: matplotlib redraws the whole figure on every
         # limit change of an axis shared with another (sub)figure (6 s for Fig. 3)
-        ax_th = sub.add_subplot(cell[1])
-        plot_rod(o, ax_rod)
-        for ax in (ax_rod, ax_th):
+        ax_th = sub.add_subplot(cell[-1])
+        radius = default_radius(o)
+        cuts = np.linspace(0, o.s.size - 1, pieces + 1).round().astype(int)
+        rod_axes = []
+        for i in range(pieces):
+            ax_rod = sub.add_subplot(cell[i])
+            rod_axes.append(ax_rod)
+            a, b = cuts[i], cuts[i + 1] + 1
+            piece = o if pieces == 1 else replace(
+                o, s=o.s[a:b], theta=o.theta[a:b], p_theta=o.p_theta[a:b], psi=o.psi[a:b],
+                phi=o.phi[a:b], xyz=o.xyz[a:b], K=o.K[a:b])
+            plot_rod(piece, ax_rod, radius=radius)
+            if pieces > 1:
+                ax_rod.set_title(f"s = {float(o.s[a]):.4g} to {float(o.s[b - 1]):.4g}",
+                                 loc="left", fontsize=8)
+        for ax in (*rod_axes, ax_th):
             ax.tick_params(labelsize=8)
-        ax_rod.xaxis.label.set_size(8)
-        ax_rod.yaxis.label.set_size(8)
+        for ax_rod in rod_axes:
+            ax_rod.xaxis.label.set_size(8)
+            ax_rod.yaxis.label.set_size(8)
         ax_th.plot(o.s.astype(float), dev, lw=0.9, color="tab:blue")
         ax_th.axhline(0.0, color="0.6", lw=0.6, ls=":")
         lo, hi = min(float(dev.min()), -1e-3), max(float(dev.max()), 1e-3)

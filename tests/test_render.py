@@ -49,9 +49,11 @@ def test_figure_pairs_rod_and_theta_deviation(helix: kt.Orbit) -> None:
                           rod.theta0)
     axes = fig.axes
     assert len(axes) == 4  # two rods, two theta panels; the missing orbit only a title
-    line = axes[3].lines[0]
+    theta_axes = [ax for ax in axes if "theta" in ax.get_ylabel()]
+    assert len(theta_axes) == 2
+    line = theta_axes[1].lines[0]
     np.testing.assert_allclose(line.get_ydata(), o.theta - rod.theta0)
-    lo, hi = axes[3].get_ylim()
+    lo, hi = theta_axes[1].get_ylim()
     dev = o.theta - rod.theta0
     assert hi < 1.5 * dev.max() and lo > 1.5 * dev.min()  # scaled to the deviation
     titles = [sub.get_suptitle() for sub in fig.subfigs]
@@ -63,3 +65,15 @@ def test_plot_rod_rejects_bad_arguments(helix: kt.Orbit) -> None:
         kt.plot_rod(helix, radius=-1.0)
     with pytest.raises(ValueError, match="n_around must be at least 4"):
         kt.plot_rod(helix, n_around=2)
+
+
+def test_very_long_rod_is_cut_into_pieces_one_under_another() -> None:
+    rod = kt.Rod(kt.RodParameters())
+    o = kt.orbit(rod, (rod.theta0, 0.0), 1000.0, 2001)  # 454 along the force, 14 wide
+    fig = plot_rod_figure([("long", o)], rod.theta0)
+    rods = [ax for ax in fig.axes if ax.get_title(loc="left").startswith("s = ")]
+    assert len(rods) == 3
+    spans = [sorted(ax.get_xlim()) for ax in rods]
+    assert spans[0][1] > spans[1][1] > spans[2][1]  # consecutive pieces down the force axis
+    z = o.xyz[:, 2]
+    assert spans[2][0] <= z.min() and spans[0][1] >= z.max()
