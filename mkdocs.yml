@@ -1,0 +1,79 @@
+# The documentation site: `pip install '.[docs]' && mkdocs build --strict` (site/ is the output).
+site_name: kirchtaylor
+site_description: Static shapes of nonhomogeneous Kirchhoff rods with heyoka's Taylor integrator
+docs_dir: docs
+site_dir: site
+strict: true
+use_directory_urls: false
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.indexes
+    - content.code.copy
+  palette:
+    primary: indigo
+
+nav:
+  - Home: index.md
+  - User guide: guide.md
+  - Units and conventions: units.md
+  - Tutorials:
+      - tutorials/index.md
+      - The Appendix at any precision: tutorials/appendix.md
+      - A strobe map and its island centres: tutorials/strobe.md
+      - Continuation in omega: tutorials/continuation.md
+      - A chaos map, stored and resumed: tutorials/chaos.md
+      - A rod in 3D and its files: tutorials/rod.md
+  - API reference:
+      - api/index.md
+      - Parameters, profiles, the rod: api/model.md
+      - Orbits and strobe maps: api/maps.md
+      - Periodic orbits and continuation: api/periodic.md
+      - Chaos indicators: api/chaos.md
+      - Runs on HDF5: api/store.md
+      - Sweeps: api/sweep.md
+      - kirchtaylor.homogeneous: api/homogeneous.md
+  - Validation and benchmarks: results.md
+
+hooks:
+  - docs/hooks.py
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - md_in_html
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.details
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+plugins:
+  - search
+  - markdown-exec
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          inventories: []
+          options:
+            docstring_style: numpy
+            docstring_section_style: table
+            show_root_heading: true
+            show_root_full_path: true
+            show_root_members_full_path: false
+            show_object_full_path: false
+            show_source: false
+            show_bases: false
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: true
+            members_order: source
+            merge_init_into_class: true
+            show_if_no_docstring: true
+            filters: ["!^_"]
+            heading_level: 2
