@@ -3,7 +3,13 @@ site_name: kirchtaylor
 site_description: Static shapes of nonhomogeneous Kirchhoff rods with heyoka's Taylor integrator
 docs_dir: docs
 site_dir: site
+exclude_docs: |
+  *.py
 strict: true
+# the reports copied in by docs/hooks.py are reached from results.md, not from the menu
+not_in_nav: |
+  results/validation/*
+  results/benchmarks/*
 use_directory_urls: false
 
 theme:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import re
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -115,6 +116,13 @@ def nonpublic_mentions(pkg: Any = None) -> list[str]:
     return found
 
 
+def on_config(config: Any) -> Any:
+    # the executed pages import their helpers (docs/_tutorial.py) by name
+    if str(ROOT / "docs") not in sys.path:
+        sys.path.insert(0, str(ROOT / "docs"))
+    return config
+
+
 def on_pre_build(config: Any) -> None:
     for path in undocumented():
         log.warning(f"{path} is public but has no docstring (nor an Attributes entry)")
@@ -139,10 +147,13 @@ def on_files(files: Any, config: Any) -> Any:
     return files
 
 
+def unlinked_reports(markdown: str) -> list[str]:
+    """The site paths of the reports (.md) that the results page's text does not link."""
+    return [uri for _, uri in report_files() if uri.endswith(".md") and f"]({uri})" not in markdown]
+
+
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
     if page.file.src_uri == RESULTS_PAGE:
-        for _, uri in report_files():
-            rel = uri  # results.md sits at the top of the site
-            if uri.endswith(".md") and f"]({rel})" not in markdown:
-                log.warning(f"{RESULTS_PAGE} does not link the report {rel}")
+        for uri in unlinked_reports(markdown):
+            log.warning(f"{RESULTS_PAGE} does not link the report {uri}")
     return markdown

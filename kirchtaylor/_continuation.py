@@ -71,8 +71,14 @@ class Bifurcation:
     half_jacobian : ndarray, shape (2, 2)
         ``[[a, b], [c, d]]``, the Jacobian of the half orbit there (``a d = 0`` at a period
         doubling tells which symmetry line the period-2k orbit is born on).
+    period : int
+        k, the period of the branch's orbits (in strobe periods).
+    line : {"0", "T/2"}
+        The symmetry line of the branch.
     refined : bool
         Whether the refinement met its tolerance; ``message`` says more.
+    message : str
+        How the refinement ended.
     """
 
     kind: BifurcationKind
@@ -120,6 +126,14 @@ class Branch:
         The rod (its profile's frequency is replaced along the branch).
     reading : str
         How omega0 is read (see `kirchtaylor.READINGS`).
+    message : str
+        Why the branch ended.
+    omega_ref : float
+        The omega0 that ``omega_ratio`` multiplies (under ``reading``).
+    evaluations : int
+        Evaluations of the half-orbit function G made along the branch.
+    provenance : dict
+        Rod, profile, tolerance, precision, versions and the continuation's settings.
     """
 
     omega_ratio: np.ndarray
@@ -154,10 +168,12 @@ class Branch:
 
     @property
     def folds(self) -> tuple[Bifurcation, ...]:
+        """The bifurcations of kind "fold", in the order met."""
         return tuple(b for b in self.bifurcations if b.kind == "fold")
 
     @property
     def period_doublings(self) -> tuple[Bifurcation, ...]:
+        """The bifurcations of kind "period-doubling", in the order met."""
         return tuple(b for b in self.bifurcations if b.kind == "period-doubling")
 
     def rod_at(self, omega_ratio: float) -> Rod:

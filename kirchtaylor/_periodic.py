@@ -125,6 +125,8 @@ class PeriodicOrbit(ResultRepr):
         Where the orbit crosses that line (theta at ``s = 0`` or ``s = T/2``).
     rod : Rod
         The rod the orbit belongs to.
+    provenance : dict
+        Rod, profile, tolerance, precision and versions of the computation.
     """
 
     theta: Any

@@ -805,6 +805,8 @@ class EllipticOrbit:
         Increase of ``psi`` over one period of ``theta``.
     z_advance : float or mpf
         Increase of ``z = integral of cos theta`` over one period of ``theta``.
+    p_psi, p_phi, force : float
+        The rod's constants the orbit was built with.
     """
 
     theta: Real

@@ -1,5 +1,7 @@
-"""The documentation runs: the examples of docs/guide.md and README.md execute, docs/api.md
-is what docs/make_api.py generates, and the docstring examples of the public modules pass.
+"""The documentation runs: the examples of docs/guide.md and README.md execute, the API pages
+cover the public surface and every public member is documented (the checks the site build
+runs), and the docstring examples of the public modules pass. The site itself (its executed
+tutorials, warnings as errors) is built by `mkdocs build --strict` in .ci/run.
 """
 
 from __future__ import annotations
@@ -96,46 +98,65 @@ def test_examples_run(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert elapsed < 120, f"the examples of {name} took {elapsed:.0f} s"
 
 
-def _load_make_api() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("make_api", DOCS / "make_api.py")
+def _load_hooks() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("docs_hooks", DOCS / "hooks.py")
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
-def test_api_reference_is_up_to_date() -> None:
-    make_api = _load_make_api()
-    current = (DOCS / "api.md").read_text()
-    assert make_api.generate() == current, (
-        "docs/api.md is stale: run `python docs/make_api.py`")
-
-
-def test_api_reference_covers_the_public_surface() -> None:
+def test_api_pages_cover_the_public_surface() -> None:
+    """Every public name has its ``::: kirchtaylor.NAME`` block on an API page (the
+    homogeneous submodule as one block), and no page reaches into a private module."""
     import kirchtaylor as kt
-    from kirchtaylor import homogeneous
 
-    text = (DOCS / "api.md").read_text()
+    text = "\n".join(p.read_text() for p in sorted((DOCS / "api").glob("*.md")))
+    blocks = re.findall(r"^::: (\S+)", text, re.M)
     for name in kt.__all__:
-        if name != "homogeneous":
-            assert f"### `kt.{name}`" in text, name
-    for name in homogeneous.__all__:
-        assert f"### `kt.homogeneous.{name}`" in text, name
-    assert " at 0x" not in text  # no memory addresses: the output is deterministic
+        assert f"kirchtaylor.{name}" in blocks, f"no API page documents kt.{name}"
+    private = [b for b in blocks if any(part.startswith("_") for part in b.split("."))]
+    assert not private, f"API pages name private paths: {private}"
 
 
-def test_api_generator_is_deterministic() -> None:
-    make_api = _load_make_api()
-    assert make_api.generate() == make_api.generate()
+def test_public_surface_is_documented() -> None:
+    """The checks the site build runs (docs/hooks.py): every public name and public class
+    member has a docstring or an Attributes entry; no docstring names a private name."""
+    hooks = _load_hooks()
+    pkg = hooks._load()
+    assert hooks.undocumented(pkg) == []
+    assert hooks.nonpublic_mentions(pkg) == []
 
 
-def test_make_api_check_flags_a_stale_file(tmp_path: Path) -> None:
-    make_api = _load_make_api()
-    stale = tmp_path / "api.md"
-    stale.write_text("# old\n")
-    assert make_api.main(["--check", "--out", str(stale)]) == 1
-    assert make_api.main(["--out", str(stale)]) == 0
-    assert make_api.main(["--check", "--out", str(stale)]) == 0
+def test_documentation_checks_flag_what_they_should(tmp_path: Path) -> None:
+    import griffe
+
+    pkg = tmp_path / "fakept"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text(
+        '"""A package."""\nfrom . import homogeneous\nfrom ._a import Thing, act\n'
+        '__all__ = ["Thing", "act", "homogeneous"]\n')
+    (pkg / "homogeneous.py").write_text('"""Closed forms."""\n__all__ = ["f"]\n'
+                                         "def f():\n    return 1\n")
+    (pkg / "_a.py").write_text(
+        '"""Private."""\nLIMIT = 3\n\n\nclass Thing:\n'
+        '    """A thing.\n\n    Attributes\n    ----------\n    a, b : int\n        Two.\n    """\n\n'
+        "    a: int\n    b: int\n    c: int\n\n"
+        "    @property\n    def ok(self) -> bool:\n        return True\n\n\n"
+        'def act(n):\n    """Act ``n`` times, at most `LIMIT`."""\n')
+    hooks = _load_hooks()
+    loaded = griffe.load("fakept", search_paths=[str(tmp_path)], docstring_parser="numpy")
+    assert hooks.undocumented(loaded) == [
+        "kirchtaylor.Thing.c", "kirchtaylor.Thing.ok", "kirchtaylor.homogeneous.f"]
+    assert hooks.nonpublic_mentions(loaded) == ["kirchtaylor.act: LIMIT"]
+
+
+def test_results_page_links_every_report() -> None:
+    hooks = _load_hooks()
+    reports = [uri for _, uri in hooks.report_files() if uri.endswith(".md")]
+    assert any("validation" in r for r in reports) and any("benchmarks" in r for r in reports)
+    missing = hooks.unlinked_reports((DOCS / hooks.RESULTS_PAGE).read_text())
+    assert not missing, f"{hooks.RESULTS_PAGE} does not link {missing}"
 
 
 @pytest.mark.parametrize("module", DOCTEST_MODULES)

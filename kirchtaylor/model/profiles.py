@@ -53,6 +53,7 @@ class CosineModulus:
     alpha: float
     omega: float
     kind: ClassVar[str] = "cosine"
+    """The profile's kind, "cosine" (names it in provenance and in run files)."""
 
     def __post_init__(self) -> None:
         a = check_finite("alpha", self.alpha)
@@ -73,6 +74,7 @@ class CosineModulus:
 
     @property
     def period(self) -> float:
+        """The period ``2 pi / omega`` of E(s) (the strobe period)."""
         return 2 * math.pi / self.omega
 
     @property
@@ -82,6 +84,7 @@ class CosineModulus:
 
     @property
     def min_modulus(self) -> float:
+        """The smallest value of E(s), ``1 - alpha``."""
         return 1.0 - self.alpha
 
     def expressions(self, pars: Sequence[Any], s: Any) -> tuple[Any, Any]:
@@ -95,9 +98,11 @@ class CosineModulus:
         return 1.0 + self.alpha * np.cos(self.omega * np.asarray(s, dtype=float))
 
     def derivative(self, s: Any) -> np.ndarray:
+        """``dE/ds`` at the arc lengths ``s`` (array_like), as a float array of their shape."""
         return -self.alpha * self.omega * np.sin(self.omega * np.asarray(s, dtype=float))
 
     def describe(self) -> str:
+        """The profile as one line of text, e.g. ``E(s) = 1 + 0.1 cos(0.12 s)``."""
         return f"E(s) = 1 + {self.alpha:g} cos({self.omega:.10g} s)"
 
 
@@ -132,6 +137,7 @@ class FourierModulus:
     cos_coeffs: tuple[float, ...] = ()
     sin_coeffs: tuple[float, ...] = ()
     kind: ClassVar[str] = "fourier"
+    """The profile's kind, "fourier" (names it in provenance and in run files)."""
     _min: float = field(init=False, repr=False, compare=False, default=math.nan)
 
     def __post_init__(self) -> None:
@@ -167,29 +173,36 @@ class FourierModulus:
 
     @property
     def n_harmonics(self) -> int:
+        """The number n of harmonics (the length of ``cos_coeffs`` and ``sin_coeffs``)."""
         return len(self.cos_coeffs)
 
     @property
     def structure(self) -> tuple[Any, ...]:
+        """What fixes the compiled system: the kind and ``n_harmonics``."""
         return ("fourier", self.n_harmonics)
 
     @property
     def values(self) -> tuple[float, ...]:
+        """The runtime parameters: ``omega``, the cosine, then the sine coefficients."""
         return (self.omega, *self.cos_coeffs, *self.sin_coeffs)
 
     @property
     def period(self) -> float:
+        """The period ``2 pi / omega`` of E(s) (the strobe period)."""
         return 2 * math.pi / self.omega
 
     @property
     def is_even(self) -> bool:
+        """E(-s) = E(s) (no sine terms): the strobe map is reversible."""
         return all(d == 0 for d in self.sin_coeffs)
 
     @property
     def min_modulus(self) -> float:
+        """The smallest value of E(s) over a period (Newton from a fine grid)."""
         return self._min
 
     def expressions(self, pars: Sequence[Any], s: Any) -> tuple[Any, Any]:
+        """``(E, dE/ds)`` as heyoka expressions of ``pars`` (laid out as `values`) and ``s``."""
         import heyoka as hy
 
         n = self.n_harmonics
@@ -216,10 +229,12 @@ class FourierModulus:
         return 1.0 + ((ck * cos_k + dk * sin_k) / k).sum(0)
 
     def derivative(self, s: Any) -> np.ndarray:
+        """``dE/ds`` at the arc lengths ``s`` (array_like), as a float array of their shape."""
         cos_k, sin_k, ck, dk = self._harmonics(s)
         return self.omega * (dk * cos_k - ck * sin_k).sum(0)
 
     def describe(self) -> str:
+        """The profile as one line of text, ``E(s) = 1 +c1 cos(1 w s) ..., w = omega``."""
         terms = [f"{c:+g} cos({k} w s)" for k, c in enumerate(self.cos_coeffs, 1) if c]
         terms += [f"{d:+g} sin({k} w s)" for k, d in enumerate(self.sin_coeffs, 1) if d]
         return f"E(s) = 1 {' '.join(terms)}, w = {self.omega:.10g}"

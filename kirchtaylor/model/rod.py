@@ -18,6 +18,8 @@ __all__ = ["READINGS", "Rod"]
 #: validation/omega0_reading.py). "eq5": the paper's eq. (5) taken literally, which is
 #: V''(theta0) itself, the square of that frequency.
 READINGS = ("frequency", "eq5")
+"""How ``omega_ratio`` becomes omega: "frequency" (omega0 = sqrt(V''(theta0)), the default)
+or "eq5" (omega0 = V''(theta0), the paper's eq. (5) as printed)."""
 Reading = Literal["frequency", "eq5"]
 
 
