@@ -80,6 +80,6 @@ plugins:
             signature_crossrefs: true
             members_order: source
             merge_init_into_class: true
-            show_if_no_docstring: true
+            show_if_no_docstring: false
             filters: ["!^_"]
             heading_level: 2

@@ -11,6 +11,7 @@ import doctest
 import importlib
 import importlib.util
 import re
+import textwrap
 import time
 from pathlib import Path
 from types import ModuleType
@@ -21,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 
 #: Files whose ```python blocks must run, each in a fresh namespace, blocks in order.
-EXAMPLE_FILES = ("docs/guide.md", "README.md")
+EXAMPLE_FILES = ("docs/guide.md", "docs/index.md", "README.md")
 
 #: Modules whose docstring examples are run (a module that does not exist yet is skipped).
 DOCTEST_MODULES = (
@@ -128,22 +129,54 @@ def test_public_surface_is_documented() -> None:
     assert hooks.nonpublic_mentions(pkg) == []
 
 
+FAKE_PACKAGE = {
+    "__init__.py": """
+        \"\"\"A package.\"\"\"
+        from . import homogeneous
+        from ._a import Thing, act
+        __all__ = ["Thing", "act", "homogeneous"]
+    """,
+    "homogeneous.py": """
+        \"\"\"Closed forms.\"\"\"
+        __all__ = ["f"]
+        def f():
+            return 1
+    """,
+    "_a.py": """
+        \"\"\"Private.\"\"\"
+        LIMIT = 3
+
+        class Thing:
+            \"\"\"A thing.
+
+            Attributes
+            ----------
+            a, b : int
+                Two.
+            \"\"\"
+
+            a: int
+            b: int
+            c: int
+
+            @property
+            def ok(self) -> bool:
+                return True
+
+        def act(n):
+            \"\"\"Act ``n`` times, at most `LIMIT`.\"\"\"
+    """,
+}
+
+
 def test_documentation_checks_flag_what_they_should(tmp_path: Path) -> None:
+    """On a package with an undocumented field, property and function and a docstring naming
+    a private constant, the checks name exactly those."""
     import griffe
 
-    pkg = tmp_path / "fakept"
-    pkg.mkdir()
-    (pkg / "__init__.py").write_text(
-        '"""A package."""\nfrom . import homogeneous\nfrom ._a import Thing, act\n'
-        '__all__ = ["Thing", "act", "homogeneous"]\n')
-    (pkg / "homogeneous.py").write_text('"""Closed forms."""\n__all__ = ["f"]\n'
-                                         "def f():\n    return 1\n")
-    (pkg / "_a.py").write_text(
-        '"""Private."""\nLIMIT = 3\n\n\nclass Thing:\n'
-        '    """A thing.\n\n    Attributes\n    ----------\n    a, b : int\n        Two.\n    """\n\n'
-        "    a: int\n    b: int\n    c: int\n\n"
-        "    @property\n    def ok(self) -> bool:\n        return True\n\n\n"
-        'def act(n):\n    """Act ``n`` times, at most `LIMIT`."""\n')
+    (tmp_path / "fakept").mkdir()
+    for name, src in FAKE_PACKAGE.items():
+        (tmp_path / "fakept" / name).write_text(textwrap.dedent(src))
     hooks = _load_hooks()
     loaded = griffe.load("fakept", search_paths=[str(tmp_path)], docstring_parser="numpy")
     assert hooks.undocumented(loaded) == [
