@@ -8,11 +8,15 @@ import base64
 import io
 import os
 from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
 from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
+
+#: The repository's root (the pages read its files wherever mkdocs is started from).
+ROOT = Path(__file__).resolve().parent.parent
 
 #: ``KIRCHTAYLOR_DOCS_FULL=1 mkdocs build`` runs the full studies; the default (and CI) the
 #: quick ones, which keep the site's build to about a minute.
