@@ -11,6 +11,12 @@ not_in_nav: |
   results/validation/*
   results/benchmarks/*
 use_directory_urls: false
+# every kind of broken link a warning (so an error under strict), anchors included
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 
 theme:
   name: material
