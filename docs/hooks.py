@@ -124,9 +124,10 @@ def on_config(config: Any) -> Any:
 
 
 def on_pre_build(config: Any) -> None:
-    for path in undocumented():
+    pkg = _load()
+    for path in undocumented(pkg):
         log.warning(f"{path} is public but has no docstring (nor an Attributes entry)")
-    for mention in nonpublic_mentions():
+    for mention in nonpublic_mentions(pkg):
         log.warning(f"a public docstring names a non-public name: {mention}")
 
 
