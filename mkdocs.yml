@@ -46,6 +46,8 @@ nav:
       - Chaos indicators: api/chaos.md
       - Runs on HDF5: api/store.md
       - Sweeps: api/sweep.md
+      - Results, options, errors: api/results.md
+      - The paper's Appendix: api/appendix.md
       - kirchtaylor.homogeneous: api/homogeneous.md
   - Validation and benchmarks: results.md
 

@@ -15,8 +15,8 @@ from .model.params import PAPER_THETA0, RodParameters, helix_force
 
 __all__ = ["PAPER_COEFFICIENTS", "PAPER_THETA0", "appendix_report", "appendix_rows"]
 
-#: The coefficients of ``(theta - theta0)^k`` printed in the Appendix, to four decimals.
 PAPER_COEFFICIENTS: dict[int, float] = {2: 0.0205, 3: 0.0227, 4: 0.0235, 5: 0.0257, 6: 0.0275}
+"""The coefficients of ``(theta - theta0)^k`` printed in the Appendix, to four decimals."""
 
 #: Half a unit in the last printed place: the largest discrepancy rounding can explain.
 _COEFF_TOL = 0.5e-4

@@ -107,6 +107,7 @@ class ChaosIndicators(ResultRepr):
 
     @property
     def ok(self) -> bool:
+        """Every orbit completed (``status`` all "ok")."""
         return bool(np.all(self.status == "ok"))
 
     @property
@@ -515,8 +516,8 @@ def indicators(
     max_steps : int, optional
         Budget of Taylor steps per orbit (an orbit over budget ends with "max-steps"). In
         SIMD batch mode the lanes of a batch step together, so the budget is checked per
-        batch against its busiest orbit. Default: strobe's `STEPS_PER_PERIOD` for each
-        block of periods, which stops runaway orbits instead of hanging.
+        batch against its busiest orbit. Default: 10 000 steps per period (as `strobe`)
+        for each block of periods, which stops runaway orbits instead of hanging.
     chunk : int, optional
         Periods per call of the block driver, rounded up to a multiple of ``renorm`` (it
         does not change the result).

@@ -71,7 +71,7 @@ class Bifurcation:
     half_jacobian : ndarray, shape (2, 2)
         ``[[a, b], [c, d]]``, the Jacobian of the half orbit there (``a d = 0`` at a period
         doubling tells which symmetry line the period-2k orbit is born on).
-    period : int
+    order : int
         k, the period of the branch's orbits (in strobe periods).
     line : {"0", "T/2"}
         The symmetry line of the branch.

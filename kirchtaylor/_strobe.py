@@ -351,6 +351,8 @@ class MapJacobian(ResultRepr):
         equations.
     status : str
         One of `kirchtaylor.ORBIT_STATUSES`; ``message`` says where a failure happened.
+    message : str
+        What happened, in words.
     s : float
         Arc length reached.
     steps, min_step, max_step : int, float, float

@@ -37,6 +37,7 @@ class InlineExecutor(Executor):
     """An executor that runs each task at once, in the calling thread (the default)."""
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        """Run ``fn(*args, **kwargs)`` now; a done future holds its result or exception."""
         fut: Future[Any] = Future()
         try:
             fut.set_result(fn(*args, **kwargs))
@@ -55,7 +56,25 @@ def fp_type_named(name: str, prec: int | None = None) -> Any:
 
 @dataclass(frozen=True)
 class SweepCell:
-    """One cell of a sweep: everything a worker needs, as plain picklable data."""
+    """One cell of a sweep: everything a worker needs, as plain picklable data.
+
+    Attributes
+    ----------
+    params : RodParameters
+    omega_ratio, alpha : float
+        The cell's frequency ratio and amplitude.
+    reading : str
+        How omega0 is read (see `kirchtaylor.READINGS`).
+    initial : ndarray, shape (n, 2)
+        The initial conditions, float64.
+    n_periods : int
+    what : tuple of str
+        "strobe" and/or "indicators".
+    tol, fp_name, prec, renorm, method, threads
+        The integration settings, as for `sweep`.
+    index : tuple of int
+        The cell's (omega, alpha) position in the sweep.
+    """
 
     params: RodParameters
     omega_ratio: float
@@ -73,6 +92,7 @@ class SweepCell:
     index: tuple[int, int] = (0, 0)
 
     def rod(self) -> Rod:
+        """The cell's rod."""
         return Rod.paper(self.omega_ratio, self.alpha, params=self.params,
                          reading=self.reading)  # type: ignore[arg-type]
 

@@ -24,15 +24,14 @@ if TYPE_CHECKING:
 __all__ = ["BRANCH_STATUSES", "NEWTON_STATUSES", "ORBIT_STATUSES", "Provenance", "ResultRepr",
            "orbit_summary", "versions"]
 
-#: How one integrated orbit ended (`Orbit`, `StrobeMap`, `ChaosIndicators`, `MapJacobian`).
 ORBIT_STATUSES: dict[str, str] = {
     "ok": "completed",
     "non-finite": "the state became non-finite",
     "pole": "theta left (0, pi)",
     "max-steps": "the step budget (max_steps) ran out",
 }
+"""How one integrated orbit ended (`Orbit`, `StrobeMap`, `ChaosIndicators`, `MapJacobian`)."""
 
-#: How a periodic-orbit solve ended (`PeriodicOrbit`).
 NEWTON_STATUSES: dict[str, str] = {
     "converged": "the fixed-point residual reached the tolerance or the rounding floor",
     "max-iterations": "the iteration limit was reached first",
@@ -40,8 +39,8 @@ NEWTON_STATUSES: dict[str, str] = {
     "singular": "M - I is singular (a parabolic orbit): Newton's method cannot proceed",
     "flow-failed": "the map could not be evaluated (an integration failed)",
 }
+"""How a periodic-orbit solve ended (`PeriodicOrbit`)."""
 
-#: How a continuation ended (`Branch`).
 BRANCH_STATUSES: dict[str, str] = {
     "ok": "the branch reached the end of the requested range",
     "left-range": "the branch turned back and left the requested range at its other end",
@@ -50,6 +49,7 @@ BRANCH_STATUSES: dict[str, str] = {
     "flow-failed": "an integration along the branch failed",
     "max-points": "the point limit was reached",
 }
+"""How a continuation ended (`Branch`)."""
 
 
 def versions() -> dict[str, str]:
@@ -82,7 +82,9 @@ class Provenance:
     tol_requested : float or None
         What was asked for (None: the default).
     fp_type : str
-        "double", "longdouble", "real128" or "real"; ``prec`` its bits of mantissa.
+        "double", "longdouble", "real128" or "real".
+    prec : int
+        Its bits of mantissa.
     versions : dict
         Package versions.
     settings : dict
@@ -104,6 +106,7 @@ class Provenance:
     @classmethod
     def of(cls, rod: Rod, fp: FloatType, tol: Any, tol_requested: float | None = None,
            **settings: Any) -> Provenance:
+        """The provenance of a result computed for ``rod`` in type ``fp`` at ``tol``."""
         p = rod.params
         prof: dict[str, Any] = {"kind": "homogeneous"}
         if rod.modulus is not None:
@@ -141,6 +144,7 @@ class Provenance:
         return key in self.to_dict()
 
     def get(self, key: str, default: Any = None) -> Any:
+        """``prov[key]``, or ``default`` when the flat form has no such key."""
         return self.to_dict().get(key, default)
 
     def rod(self) -> Rod:

@@ -39,6 +39,11 @@ class Options:
         Default: one per core when there is more than one work item. Results do not
         depend on it.
 
+    Attributes
+    ----------
+    fp : FloatType
+        The resolved floating-point type (from ``fp_type`` and ``prec``).
+
     Raises
     ------
     TypeError

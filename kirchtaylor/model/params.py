@@ -12,8 +12,8 @@ from .._checks import check_finite
 
 __all__ = ["PAPER_THETA0", "RodParameters", "helix_force"]
 
-#: The helix angle printed in the paper's Appendix (theta0 ~ 2.043 rad).
 PAPER_THETA0 = 2.043
+"""The helix angle printed in the paper's Appendix (theta0 ~ 2.043 rad)."""
 _PAPER_P_PSI = 0.086
 _PAPER_P_PHI = 0.043
 
