@@ -32,6 +32,8 @@ REPORTS = (
 RESULTS_PAGE = "results.md"
 
 _TICKED = re.compile(r"``?([A-Za-z_][A-Za-z0-9_]*)(?:\(\))?``?")
+#: A backquoted dotted path with a private part, e.g. `kirchtaylor._export.save_orbit`.
+_PRIVATE_PATH = re.compile(r"`([A-Za-z_][\w]*(?:\.[\w]+)*\._[A-Za-z0-9][\w.]*)`")
 
 
 def _load() -> Any:
@@ -87,7 +89,8 @@ def undocumented(pkg: Any = None) -> list[str]:
 def nonpublic_mentions(pkg: Any = None) -> list[str]:
     """``"where: name"`` for every backquoted name in a public docstring that is defined in a
     private module of the package and is not public itself (nor a member of a public class,
-    nor a parameter of the documented function)."""
+    nor a parameter of the documented function), and every backquoted dotted path through a
+    private module."""
     pkg = _load() if pkg is None else pkg
     objects = public_objects(pkg)
     public = {p.rsplit(".", 1)[-1] for p in objects}
@@ -113,6 +116,7 @@ def nonpublic_mentions(pkg: Any = None) -> list[str]:
             for name in _TICKED.findall(item.docstring.value):
                 if name in private and name not in params:
                     found.append(f"{where}: {name}")
+            found += [f"{where}: {path}" for path in _PRIVATE_PATH.findall(item.docstring.value)]
     return found
 
 

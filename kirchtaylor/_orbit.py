@@ -54,7 +54,7 @@ class Orbit(ResultRepr):
     h_scale : float
         The largest term of H at the start, the scale of `k_drift`.
 
-    Geometry along the rod (see `kirchtaylor._geometry` for the formulas): ``curvature``,
+    Geometry along the rod (each property's docstring gives its formula): ``curvature``,
     ``torsion``, ``twist`` (twist density), ``accumulated_twist`` (arrays, shape (m,)),
     ``writhe`` (float, turns), ``writhe_along`` (array), ``twist_number`` and
     ``linking_number`` (floats, turns), ``frame`` (d1, d2, d3); `save` writes files.
@@ -133,7 +133,8 @@ class Orbit(ResultRepr):
 
     def save(self, path: Any) -> Any:
         """Write this orbit to ``path``: ``.csv``, ``.npz``, ``.h5``/``.hdf5`` or ``.vtp``
-        (ParaView) by suffix; see `kirchtaylor._export.save_orbit`. Returns the path."""
+        (ParaView) by suffix: every column with its units and the attributes (CSV ``# key:
+        value`` lines, NPZ/HDF5 metadata, VTK field data). Returns the path."""
         from ._export import save_orbit
 
         return save_orbit(self, path)

@@ -62,8 +62,8 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
     ax : matplotlib Axes, optional
         A 2-D axes; a new wide figure when omitted.
     radius : float, optional
-        Tube radius in scaled units; default `default_radius` (8% of the smallest radius
-        of curvature).
+        Tube radius in scaled units; by default 8% of the smallest radius of curvature
+        (at least 0.1% of the arc length).
     azimuth, elevation : float
         Direction of view, degrees: ``azimuth`` about the force axis (default -90: the
         viewer looks along +y, so x runs up the page), ``elevation`` towards -e3 (default 0:

@@ -93,8 +93,8 @@ class StrobeMap(ResultRepr):
         return bool(np.all(self.status == "ok"))
 
     def save(self, path: Any) -> Any:
-        """Write the map to ``.csv``, ``.npz`` or ``.h5``/``.hdf5`` by suffix (see
-        `kirchtaylor._export.save_strobe`); returns the path."""
+        """Write the map to ``.csv``, ``.npz`` or ``.h5``/``.hdf5`` by suffix, with its
+        attributes and units; returns the path."""
         from ._export import save_strobe
 
         return save_strobe(self, path)

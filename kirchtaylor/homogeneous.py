@@ -344,7 +344,7 @@ def potential_taylor(
     rounding error; every coefficient is correct to working precision.
 
     For the paper's parameters the Appendix prints ``c2..c6`` to four decimals; see
-    `kirchtaylor._appendix` for the comparison.
+    `kirchtaylor.appendix_rows` for the comparison.
 
     References
     ----------

@@ -164,7 +164,7 @@ FAKE_PACKAGE = {
                 return True
 
         def act(n):
-            \"\"\"Act ``n`` times, at most `LIMIT`.\"\"\"
+            \"\"\"Act ``n`` times, at most `LIMIT` (see `fakept._a.LIMIT`).\"\"\"
     """,
 }
 
@@ -181,7 +181,8 @@ def test_documentation_checks_flag_what_they_should(tmp_path: Path) -> None:
     loaded = griffe.load("fakept", search_paths=[str(tmp_path)], docstring_parser="numpy")
     assert hooks.undocumented(loaded) == [
         "kirchtaylor.Thing.c", "kirchtaylor.Thing.ok", "kirchtaylor.homogeneous.f"]
-    assert hooks.nonpublic_mentions(loaded) == ["kirchtaylor.act: LIMIT"]
+    assert hooks.nonpublic_mentions(loaded) == ["kirchtaylor.act: LIMIT",
+                                                "kirchtaylor.act: fakept._a.LIMIT"]
 
 
 def test_results_page_links_every_report() -> None:
