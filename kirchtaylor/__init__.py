@@ -27,8 +27,18 @@ from ._chaos import (
     indicators,
     lyapunov,
 )
+from ._chart import Chart, axis_roots, chart
 from ._checks import BadTypeError
 from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
+from ._loci import (
+    LOCUS_KINDS,
+    PARAMETERS,
+    Codim2,
+    Locus,
+    ParameterBranch,
+    locus,
+    resonance_points,
+)
 from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, classify, find_fixed_points, fixed_point
 from ._render import plot_rod
@@ -54,6 +64,8 @@ __version__ = "0.2.0"
 
 __all__ = [
     "BRANCH_STATUSES",
+    "LOCUS_KINDS",
+    "PARAMETERS",
     "PAPER_COEFFICIENTS",
     "PAPER_THETA0",
     "InlineExecutor",
@@ -68,6 +80,14 @@ __all__ = [
     "BadTypeError",
     "Bifurcation",
     "Branch",
+    "Chart",
+    "Codim2",
+    "Locus",
+    "ParameterBranch",
+    "axis_roots",
+    "chart",
+    "locus",
+    "resonance_points",
     "ChaosIndicators",
     "CosineModulus",
     "FourierModulus",

@@ -79,6 +79,14 @@ class Bifurcation:
         Whether the refinement met its tolerance; ``message`` says more.
     message : str
         How the refinement ended.
+    value : float
+        The continuation parameter there (``omega_ratio`` for a branch in omega).
+    parameter : str
+        Which parameter the branch was continued in.
+    rod : Rod
+        The rod at the bifurcation's parameter (its frequency as on the branch's start),
+        with ``omega_ref`` the omega of ``omega/omega0 = 1``: what `kirchtaylor.locus`
+        starts from.
     """
 
     kind: BifurcationKind
@@ -93,6 +101,10 @@ class Bifurcation:
     half_jacobian: np.ndarray = field(repr=False)
     refined: bool = True
     message: str = ""
+    value: float = math.nan
+    parameter: str = "omega_ratio"
+    rod: Rod | None = field(default=None, repr=False, compare=False)
+    omega_ref: float = field(default=math.nan, repr=False)
 
 
 @dataclass(frozen=True)
@@ -165,6 +177,16 @@ class Branch:
         warnings.warn("Branch.period is now .order (the strobe period T is rod.period)",
                       DeprecationWarning, stacklevel=2)
         return self.order
+
+    @property
+    def parameter(self) -> str:
+        """What the branch was continued in: "omega_ratio" here."""
+        return "omega_ratio"
+
+    @property
+    def values(self) -> np.ndarray:
+        """The continuation parameter along the branch (here ``omega_ratio``)."""
+        return self.omega_ratio
 
     @property
     def folds(self) -> tuple[Bifurcation, ...]:
@@ -418,7 +440,8 @@ def _refine(eq: _Equation, kind: BifurcationKind, p0: _Point, p1: _Point, index:
     msg = "refined" if ok else "the refinement did not meet its tolerance"
     kind = _fold_or_crossing(p0, p1, kind)
     return Bifurcation(kind, pt.w, th, pth, pt.theta, pt.trace, index, eq.k, LINES[eq.h0],
-                       pt.jac.copy(), ok, msg)
+                       pt.jac.copy(), ok, msg, pt.w, rod=getattr(eq.flow, "rod", None),
+                       omega_ref=eq.omega_ref)
 
 
 def _hidden_pair(eq: _Equation, kind: BifurcationKind, p: list[_Point], index: int, bif_tol: float
@@ -532,8 +555,10 @@ def continuation(
     bif_tol: float = 1e-10,
     parabolic_tol: float = 1e-9,
     period: int | None = None,
+    parameter: str = "omega_ratio",
 ) -> Branch:
-    """Follow one branch of symmetric period-k orbits as ``omega/omega0`` changes.
+    """Follow one branch of symmetric period-k orbits as ``omega/omega0`` (or another rod
+    parameter) changes.
 
     Parameters
     ----------
@@ -567,6 +592,15 @@ def continuation(
         Relative accuracy in omega of the bifurcation points (at most 1e-7 is promised).
     parabolic_tol : float
         As for `classify`.
+    parameter : {"omega_ratio", "alpha", "force", "p_psi", "p_phi"}
+        What moves: ``omega_ratios`` then holds that parameter's values (it must be named:
+        alpha-like values never give an omega branch by accident). For a parameter other
+        than omega_ratio the result is a `kirchtaylor.ParameterBranch` (``.values`` the
+        parameter, ``.omega_ratio`` each point's omega/omega0; omega stays fixed), its
+        steps are in units of the values' range, and the derivative in the parameter comes
+        from the variational equations (see `kirchtaylor.locus`). A profile that is not
+        even, with a ``(theta, p_theta)`` or PeriodicOrbit start, is followed on the full
+        2-D equation ``P^k(x) = x`` (in any parameter, omega_ratio included).
 
     Returns
     -------
@@ -620,6 +654,21 @@ def continuation(
     >>> str(br.stability[0]), str(br.stability[-1])
     ('elliptic', 'hyperbolic')
     """
+    full = isinstance(rod, Rod) and not rod.is_even and (
+        isinstance(start, PeriodicOrbit) or np.ndim(start) > 0)
+    if parameter != "omega_ratio" or full:
+        # other parameters, and profiles that are not even (the full 2-D fixed-point
+        # equation from a (theta, p_theta) start): kirchtaylor._loci
+        from ._loci import PARAMETERS, parameter_continuation
+
+        if parameter not in PARAMETERS:
+            raise ValueError(f"parameter must be one of {PARAMETERS}, but it is"
+                             f" {parameter!r} instead")
+        return parameter_continuation(
+            rod, start, omega_ratios, parameter=parameter, order=order, period=period, line=line,
+            reading=reading, tol=tol, fp_type=fp_type, prec=prec, max_step=max_step,
+            min_step=min_step, max_points=max_points, bif_tol=bif_tol,
+            parabolic_tol=parabolic_tol)
     if not isinstance(rod, Rod):
         raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
     if rod.modulus is None:

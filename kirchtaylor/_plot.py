@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BIFURCATION_STYLE", "STABILITY_STYLE", "figure", "plot_branches",
-           "plot_indicator_map", "plot_strobe", "save"]
+__all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE", "figure",
+           "plot_branches", "plot_chart", "plot_indicator_map", "plot_strobe", "save"]
 
 #: Marker, colour and line style of a periodic orbit by its stability.
 STABILITY_STYLE: dict[str, tuple[str, str, str]] = {
@@ -140,3 +140,71 @@ def _colours(n: int) -> list[Any]:
 
     cmap = matplotlib.colormaps["viridis"]
     return [cmap(v) for v in np.linspace(0, 1, max(n, 1))]
+
+
+#: Colour and line style of a locus by its kind (`plot_chart`).
+LOCUS_STYLE: dict[str, tuple[str, Any]] = {
+    "fold": ("k", "-"), "period-doubling": ("tab:purple", "--"),
+    "pitchfork": ("tab:blue", "-."), "1:3": ("tab:orange", ":"),
+    "1:4": ("tab:green", (0, (5, 2, 1, 2))),
+}
+#: Marker and size of a codim-2 point of a locus by its kind.
+CODIM2_MARK: dict[str, tuple[str, float]] = {
+    "cusp": ("*", 11), "turn-omega": ("<", 6), "turn-parameter": ("v", 6), "root": ("o", 6),
+}
+
+
+def plot_chart(chart: Any, ax: Any = None) -> Any:
+    """The resonance chart (`kirchtaylor.Chart`) on ``ax``: the shading, the loci by kind
+    and order, their codim-2 points, the seed line with the paper's nine frequencies, and
+    the roots of `kirchtaylor.axis_roots` on the axis. Returns the axes."""
+    from ._chart import PAPER_RATIOS, axis_roots
+
+    if ax is None:
+        ax = figure(figsize=(10, 7)).add_subplot(111)
+    sh = np.ma.masked_invalid(chart.shade)
+    mesh = ax.pcolormesh(chart.shade_omega, chart.shade_alpha, sh, shading="nearest",
+                         cmap="Blues", vmin=0.0, vmax=max(0.05, float(np.nanmax(
+                             chart.shade)) if np.isfinite(chart.shade).any() else 1.0),
+                         rasterized=True)
+    ax.figure.colorbar(mesh, ax=ax, pad=0.01,
+                       label=r"helix-born orbit: $\max_s|\theta-\theta_0|$ (rad)")
+    seen: set[str] = set()
+    for loc in chart.loci:
+        col, ls = LOCUS_STYLE[loc.kind]
+        name = loc.kind if loc.order == 1 else f"{loc.kind} (period {loc.order})"
+        lab = None if name in seen else name
+        seen.add(name)
+        ax.plot(loc.omega_ratio, loc.values, color=col, ls=ls, label=lab,
+                lw=1.3 if loc.order == 1 else 0.8, alpha=1.0 if loc.order == 1 else 0.55)
+    marked: set[str] = set()
+    for loc in chart.loci:
+        for c in loc.codim2:
+            m, ms = CODIM2_MARK[c.kind]
+            lab = None if c.kind in marked else c.kind
+            marked.add(c.kind)
+            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="tab:red", mec="k",
+                    mew=0.5, label=lab, zorder=5)
+    ax.axhline(chart.alpha_line, color="0.4", lw=0.8, ls=(0, (2, 2)))
+    r = [w for w in PAPER_RATIOS if chart.omega_range[0] <= w <= chart.omega_range[1]]
+    ax.plot(r, [chart.alpha_line] * len(r), "|", color="k", ms=10, mew=1.5,
+            label=f"the paper's nine frequencies (alpha = {chart.alpha_line:g})")
+    for kind, ws in axis_roots(chart.omega_range).items():
+        col = LOCUS_STYLE[kind][0]
+        ax.plot(ws, [0.0] * len(ws), "^", color=col, ms=5, clip_on=False, zorder=6)
+    ax.set_xscale("log")
+    ax.set_xlim(*chart.omega_range)
+    ax.set_ylim(*chart.alpha_range)
+    ticks = [t for t in (0.2, 0.25, 1 / 3, 0.4, 0.5, 2 / 3, 1, 2, 3, 4, 5)
+             if chart.omega_range[0] <= t <= chart.omega_range[1]]
+    ax.set_xticks(ticks)
+    ax.set_xticklabels([f"{t:.3g}" for t in ticks])
+    ax.minorticks_off()
+    ax.set_xlabel(r"$\omega/\omega_0$")
+    ax.set_ylabel(r"$\alpha$")
+    ax.set_title("Loci of the symmetric period-1 (and period-2) orbits; triangles on the"
+                 " axis: where the"
+                 r" helix's trace at $\alpha = 0$ meets each condition", fontsize=10)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=5, fontsize=8,
+              frameon=False)
+    return ax

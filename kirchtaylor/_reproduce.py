@@ -96,6 +96,7 @@ class Job:
     statements: list[Statement] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
     files: list[Path] = field(default_factory=list)
+    chart: Any = None
 
 
 def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
@@ -127,6 +128,7 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
         ("Fig. 5 branches", _fig5),
         ("Figs. 2-4 shapes", _shapes),
         ("omega0 reading", _evidence),
+        ("resonance chart", _chart),
         ("report", _report),
     ]
     bar = progress_bar(progress, len(stages), unit="stage")
@@ -374,6 +376,16 @@ def _evidence(job: Job) -> None:
     _add(job, save(fig, job.out / "omega0_reading_eq5", pdf=True))
 
 
+def _chart(job: Job) -> None:
+    """Beyond the paper: the coarse resonance chart (`kirchtaylor.chart`, quick)."""
+    from ._chart import chart
+
+    # NOTE: the quick chart adds ~10 s to the ~72 s of the full job (cold), inside the
+    # 2-minute budget for the main job; the full chart is `kirchtaylor chart`
+    job.chart = chart(job.rod0, alpha_line=ALPHA, quick=True)
+    _add(job, job.chart.save(job.out / "chart.png"))
+
+
 # ------------------------------------------------------------------------------- report
 
 
@@ -526,6 +538,24 @@ def _report(job: Job) -> None:
         freq = _nearest_centre(job.centres.get(r, []), job.rod0.theta0)
         lines.append(f"| {r:g} | {_fmt(freq)} | {_fmt(_nearest_centre(pos, job.rod0.theta0))}"
                      " |")
+    if job.chart is not None:
+        ch = job.chart
+        lines += ["", "## Beyond the paper: the resonance chart", "",
+                  f"The folds, period doublings and 1:3 / 1:4 points of the symmetric period-1"
+                  f" orbits on the line alpha = {ALPHA} followed in the (omega/omega0, alpha)"
+                  f" plane ({len(ch.loci)} loci, a coarse chart computed in"
+                  f" {sum(ch.timings.values()):.0f} s; `kirchtaylor chart` draws the full"
+                  " one). Where the folds and period doublings cross the paper's line:", "",
+                  "| kind | omega/omega0 | theta on the symmetry line |", "|---|---|---|"]
+        lines += [f"| {k} | {w:.9f} | {t:.6f} |" for k, w, t in ch.crossings(ALPHA)
+                  if k in ("fold", "period-doubling")]
+        roots = sorted({round(c.omega_ratio, 4) for loc in ch.loci for c in loc.codim2
+                        if c.kind == "root"})
+        lines += ["", f"The loci reach alpha = 0 at omega/omega0 = {', '.join(map(str, roots))}:"
+                  " the helix's resonances (omega0/n for folds, 2 omega0/(2n+1) for period"
+                  " doublings, ...) and 0.8022, the smallest oscillation frequency of the"
+                  " homogeneous rod, where the paper's left island is born. Status:"
+                  f" {ch.status}" + ("" if ch.ok else f" ({ch.message})") + "."]
     lines += ["", "## Figures", ""]
     for f in job.files:
         if f.suffix == ".png":

@@ -34,6 +34,7 @@ DOCTEST_MODULES = (
     "kirchtaylor.homogeneous",
     "kirchtaylor._periodic",
     "kirchtaylor._continuation",
+    "kirchtaylor._loci",
     "kirchtaylor._chaos",
     "kirchtaylor._runs",
     "kirchtaylor._sweep",

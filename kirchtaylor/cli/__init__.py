@@ -12,10 +12,10 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from . import chaos, core, explore, periodic
+from . import chaos, chart, core, explore, periodic
 from .args import Parser
 
-_GROUPS = [core, periodic, chaos, explore]
+_GROUPS = [core, periodic, chaos, explore, chart]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,335 @@
+"""The resonance chart against one-parameter continuation, independent fixed points, a
+brute-force grid, and the small-alpha response at omega = omega0.
+
+1. Loci seeded on the line alpha = 0.05 (not the paper's line) cross alpha = 0.1 where the
+   one-parameter continuation in omega at alpha = 0.1 finds its folds and period doublings.
+2. At random points of every locus of the full chart, an independent `kt.fixed_point`
+   (Newton's method on the strobe map, integrated in s rather than in omega s, order-1
+   variational equations) gives the locus' trace.
+3. A brute-force grid of `kt.find_fixed_points` over the (omega/omega0, alpha) plane: the
+   number of orbits and of elliptic / flip orbits changes between neighbouring cells exactly
+   where a locus passes.
+4. Continuation in alpha at omega = omega0 against `kt.fixed_point` from alpha = 1e-4 to
+   0.1, and the response exponent of max |theta - theta0| (1/3 for a cubic nonlinearity
+   driven at resonance).
+5. Timings of the full and the quick chart.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+import kirchtaylor as kt
+from kirchtaylor._chart import _seed_branches, max_deviation
+
+from ._common import Report, figure
+
+NAME = "chart"
+#: The one-parameter bifurcations at alpha = 0.1 the issue names (omega/omega0).
+LINE_BIFURCATIONS = (("fold", 0.922246), ("fold", 0.817411), ("period-doubling", 1.995184),
+                     ("period-doubling", 2.013283))
+WINDOW = (0.35, 2.7)  # theta window of the grid comparison (inside the chart's seed window)
+INNER = (0.4, 2.65)  # an orbit crossing a window's edge changes one count, not both
+
+
+def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
+    rep.heading("1. Loci seeded at alpha = 0.05 crossing alpha = 0.1")
+    rod10 = kt.Rod.paper(0.85, 0.1)
+    one = []
+    for start, ws in ((rod10.theta0, [0.85, 0.95]), (0.72, [0.82, 0.80]),
+                      (rod10.theta0, [1.2, 2.1])):
+        r = rod10.with_omega_ratio(ws[0])
+        po = min(kt.find_fixed_points(r, theta_range=(0.3, 2.75), n_grid=300),
+                 key=lambda q: abs(float(q.theta_line or 0) - start))
+        br = kt.continuation(r, po, ws, max_step=0.005)
+        one += [b for b in br.bifurcations if b.kind in ("fold", "period-doubling")]
+    rod05 = kt.Rod.paper(0.85, 0.05)
+    branches = _seed_branches(rod05, [0.85, 1.9] if quick else [0.85, 1.2, 1.9], (0.7, 2.2),
+                              0.02 if quick else 0.01)
+    seeds = [b for br in branches for b in br.bifurcations
+             if b.kind in ("fold", "period-doubling")]
+    loci = [kt.locus(b, "alpha", (0.0, 0.3), omega_range=(0.5, 3.0), max_step=0.01)
+            for b in seeds]
+    rows = []
+    worst = 0.0
+    for kind, w_issue in LINE_BIFURCATIONS:
+        b1 = min((b for b in one if b.kind == kind), key=lambda b: abs(b.omega_ratio - w_issue))
+        cands = [(w, t) for loc in loci if loc.kind == kind for w, t, _ in loc.at(0.1)]
+        w_loc, t_loc = min(cands, key=lambda p: abs(p[0] - b1.omega_ratio)) if cands \
+            else (math.nan, math.nan)
+        d = abs(w_loc - b1.omega_ratio)
+        worst = max(worst, d) if math.isfinite(d) else math.inf
+        rows.append((kind, f"{w_issue:.6f}", f"{b1.omega_ratio:.10f}", f"{w_loc:.10f}", d,
+                     abs(t_loc - b1.theta_line)))
+    rep.table(["kind", "issue", "continuation in omega at alpha = 0.1",
+               "locus from alpha = 0.05, refined at alpha = 0.1", "|d omega/omega0|",
+               "|d theta_line|"], rows,
+              caption=f"{len(seeds)} folds / period doublings on alpha = 0.05 (omega/omega0"
+                      " in (0.7, 2.2)) were followed in alpha; each locus' crossing of"
+                      " alpha = 0.1 is refined on the bordered system at that alpha"
+                      " (`Locus.at`).")
+    rep.check("loci cross alpha = 0.1 at the one-parameter bifurcations to 1e-7", worst < 1e-7,
+              f"largest difference {worst:.2e}")
+    rep.check("the issue's values to 6 decimals",
+              all(abs(float(r[2]) - float(r[1])) < 5e-7 for r in rows),
+              ", ".join(r[2] for r in rows))
+    return loci
+
+
+def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> None:
+    rep.heading("2. Random points of every locus against an independent fixed point")
+    rows = []
+    worst = 0.0
+    for i, loc in enumerate(chart.loci):
+        if len(loc.values) < 2:
+            continue
+        target = kt._loci.LOCUS_TRACE[loc.kind]
+        errs = []
+        for j in rng.choice(len(loc.values), size=min(10, len(loc.values)), replace=False):
+            rod = loc.rod_at(int(j))
+            th = float(loc.theta[j])
+            guess = (th, 0.0)
+            if loc.line != "0":  # back half a period to the strobe point at s = 0
+                o = kt.orbit(rod, (th, 0.0), -rod.period / 2, 2)  # type: ignore[operator]
+                guess = (float(o.theta[-1]), float(o.p_theta[-1]))
+            po = kt.fixed_point(rod, guess, order=loc.order)
+            errs.append(abs(po.trace - target) if po.converged else math.inf)
+        e = max(errs)
+        worst = max(worst, e)
+        rows.append((i, loc.kind, loc.order, f"{target:g}", len(errs), e))
+    rep.table(["locus", "kind", "period", "trace on the locus", "points",
+               "max |trace - target|"], rows,
+              caption="kt.fixed_point from the locus point (its strobe point at s = 0), then"
+                      " the trace of its monodromy.")
+    rep.check("|trace - target| < 1e-8 at 10 random points of every locus", worst < 1e-8,
+              f"largest {worst:.2e} over {sum(r[4] for r in rows)} points")
+
+
+def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
+    rep.heading("3. Brute-force grid")
+    nw, na = (8, 4) if quick else (60, 40)
+    ws = np.geomspace(0.2, 5.0, nw) * (1 + 1.3e-3)
+    ws = ws[ws < 5.0]
+    alphas = np.linspace(0.66 / na, 0.66, na)
+    count = np.zeros((2, na, len(ws)), int)  # in WINDOW and in INNER
+    n_ell = np.zeros_like(count)
+    n_flip = np.zeros_like(count)
+    n_tr3 = np.zeros_like(count)  # orbits with trace < -1
+    n_tr4 = np.zeros_like(count)  # orbits with trace < 0
+    dev = np.full((na, len(ws)), np.nan)
+    t0 = time.perf_counter()
+    for a_i, a in enumerate(alphas):
+        for w_i, w in enumerate(ws):
+            rod = kt.Rod.paper(float(w), float(a))
+            found = [p for p in kt.find_fixed_points(rod, theta_range=(0.3, 2.75),
+                                                     n_grid=300)
+                     if p.converged and p.theta_line is not None]
+            for c, (lo, hi) in enumerate((WINDOW, INNER)):
+                pos = [p for p in found if lo < float(p.theta_line) < hi]  # type: ignore[arg-type]
+                count[c, a_i, w_i] = len(pos)
+                n_ell[c, a_i, w_i] = sum(abs(p.trace) < 2 for p in pos)
+                n_flip[c, a_i, w_i] = sum(p.trace < -2 for p in pos)
+                n_tr3[c, a_i, w_i] = sum(p.trace < -1 for p in pos)
+                n_tr4[c, a_i, w_i] = sum(p.trace < 0 for p in pos)
+            pos = [p for p in found if WINDOW[0] < float(p.theta_line) < WINDOW[1]]  # type: ignore[arg-type]
+            if pos:
+                near = min(pos, key=lambda p: abs(float(p.theta_line) - rod.theta0))
+                dev[a_i, w_i] = max_deviation(rod, float(near.theta_line), near.symmetry or "0")
+    t_grid = time.perf_counter() - t0
+    rep.para(f"A {len(ws)} x {na} grid (omega/omega0 geometric in [0.2, 5], alpha in"
+             f" [{alphas[0]:.4f}, 0.66]); at each point every symmetric period-1 orbit"
+             f" (kt.find_fixed_points, 300 theta grid points in (0.3, 2.75)) with theta on the"
+             f" line in {WINDOW}; {t_grid:.0f} s.")
+    # what changes between neighbouring cells of a row, and where the loci cross the rows
+    tests = (("fold", "number of orbits", count), ("period-doubling", "number of flip orbits",
+                                                   n_flip),
+             ("1:3", "orbits with trace < -1", n_tr3), ("1:4", "orbits with trace < 0", n_tr4))
+    rows = []
+    events_all: dict[str, Any] = {}
+    for kind, what, arr in tests:
+        crossing = np.zeros((na, len(ws) - 1), bool)
+        at_rows: list[list[float]] = [[] for _ in alphas]
+        for loc in chart.loci:
+            if loc.order != 1 or (loc.kind != kind and not (kind == "fold"
+                                                              and loc.kind == "pitchfork")):
+                continue
+            for a_i, a in enumerate(alphas):
+                v = loc.values - a
+                for i in np.nonzero((v[:-1] < 0) != (v[1:] < 0))[0]:
+                    s = v[i] / (v[i] - v[i + 1])
+                    w = loc.omega_ratio[i] + s * (loc.omega_ratio[i + 1] - loc.omega_ratio[i])
+                    t = loc.theta[i] + s * (loc.theta[i + 1] - loc.theta[i])
+                    if not INNER[0] < t < INNER[1]:
+                        continue
+                    j = int(np.searchsorted(ws, w)) - 1
+                    if 0 <= j < len(ws) - 1:
+                        crossing[a_i, j] ^= True  # two crossings in one cell cancel out
+                        at_rows[a_i].append(float(w))
+        # a crossing the grid can resolve: a grid point lies between it and each of its
+        # neighbouring crossings on the row (a tongue narrower than a cell, e.g. the period
+        # doublings near 2 omega0/3 ~ alpha^3 wide, holds no grid point)
+        resolvable = np.zeros_like(crossing)
+        for a_i, row in enumerate(at_rows):
+            row = sorted(row)
+            cells = np.searchsorted(ws, row)
+            for m, c in enumerate(cells):
+                left = m == 0 or cells[m - 1] != c
+                right = m == len(row) - 1 or cells[m + 1] != c
+                if left and right and 1 <= c < len(ws):
+                    resolvable[a_i, c - 1] = True
+        change = (np.diff(arr[0], axis=1) != 0) & (np.diff(arr[1], axis=1) != 0)
+        # a change one cell away from a crossing counts (the locus passes near a cell edge)
+        near = crossing | np.roll(crossing, 1, axis=1) | np.roll(crossing, -1, axis=1)
+        near_c = change | np.roll(change, 1, axis=1) | np.roll(change, -1, axis=1)
+        n_cross, n_change = int(crossing.sum()), int(change.sum())
+        n_res = int((crossing & resolvable).sum())
+        seen = int((crossing & resolvable & near_c).sum())
+        explained = int((change & near).sum())
+        rows.append((kind, what, n_cross, n_res, seen, n_change, explained))
+        events_all[kind] = (crossing, change)
+    rep.table(["locus kind", "grid quantity", "locus crossings of grid rows",
+               "of which the grid can resolve", "of those, the grid shows a change (+-1 cell)",
+               "changes in the grid", "of which a locus explains (+-1 cell)"], rows,
+              caption="Between two neighbouring cells of a row the grid quantity changes where"
+                      " an orbit is born or dies (fold), turns flip (period doubling) or its"
+                      " trace passes -1 / 0; a change counts when it shows in both theta"
+                      f" windows {WINDOW} and {INNER} (an orbit that only crosses a window's"
+                      " edge changes one of them); the loci are the chart's period-1 loci"
+                      " (seeded on alpha = 0.1), their crossings with theta in the inner"
+                      " window. A crossing is resolvable when a grid point lies between it"
+                      " and the next crossing on each side.")
+    if not quick:  # the quick grid is too coarse to resolve the tongues
+        for r in rows[:2]:
+            rep.check(f"resolvable {r[0]} crossings show in the grid (at least 90 %)",
+                      r[4] >= 0.9 * r[3], f"{r[4]} of {r[3]} ({r[2]} crossings in all)")
+    rep.para("Changes the loci do not explain are orbits of families the chart's seeds on"
+             " alpha = 0.1 never meet (tongues above or below the line, families near the"
+             " theta window's edges) or pairs of crossings inside one cell; they are listed in"
+             " chart_grid.csv.")
+    out = rep.directory / "chart_grid.csv"
+    with out.open("w") as fh:
+        fh.write("kind,omega_ratio_left,omega_ratio_right,alpha,explained\n")
+        for kind, (crossing, change) in events_all.items():
+            near = crossing | np.roll(crossing, 1, axis=1) | np.roll(crossing, -1, axis=1)
+            for a_i, j in np.argwhere(change):
+                fh.write(f"{kind},{ws[j]:.6f},{ws[j + 1]:.6f},{alphas[a_i]:.6f},"
+                         f"{int(near[a_i, j])}\n")
+    np.savez_compressed(rep.directory / "chart_grid.npz", omega_ratio=ws, alpha=alphas,
+                        count=count[0], n_elliptic=n_ell[0], n_flip=n_flip[0],
+                        n_trace_below_m1=n_tr3[0], n_trace_below_0=n_tr4[0], max_deviation=dev)
+    return {"ws": ws, "alphas": alphas, "dev": dev,
+            "events": events_all}
+
+
+def _small_alpha(rep: Report, quick: bool) -> None:
+    rep.heading("4. Continuation in alpha at omega = omega0")
+    a_lo = 1e-6 if not quick else 1e-4
+    rod = kt.Rod.paper(1.0, a_lo)
+    po = min(kt.find_fixed_points(rod, theta_range=(1.5, 2.6), n_grid=400),
+             key=lambda q: abs(float(q.theta) - rod.theta0))
+    # small steps in units of the range: the orbit moves like alpha^(1/3) near alpha = 0
+    br = kt.continuation(rod, po, [a_lo, 0.1], parameter="alpha", max_step=0.002)
+    alphas = np.geomspace(a_lo, 0.1, 7 if quick else 21)
+    rows = []
+    worst = 0.0
+    devs = []
+    for a in alphas:
+        on = br.at(float(a))
+        r = kt.Rod.paper(1.0, float(a))
+        # an independent Newton run from a guess 1e-3 off
+        ref = kt.fixed_point(r, (float(on[0].theta) + 1e-3, 0.0)) if on else None
+        d = abs(float(on[0].theta) - float(ref.theta)) if on and ref and ref.converged \
+            else math.inf
+        worst = max(worst, d)
+        dv = max_deviation(r, float(on[0].theta)) if on else math.nan
+        devs.append(dv)
+        rows.append((f"{a:.3e}", f"{float(on[0].theta):.13f}" if on else "-", d, dv))
+    # branch points themselves (integrated in omega s) against fixed_point at their alpha
+    sel = np.linspace(0, len(br.values) - 1, 8).astype(int)
+    bp = 0.0
+    for i in sel:
+        ref = kt.fixed_point(br.rod_at(float(br.values[i])), (float(br.theta[i]) + 1e-3, 0.0))
+        bp = max(bp, abs(float(ref.theta) - float(br.theta[i])))
+    expo = [math.log(devs[i + 1] / devs[i]) / math.log(alphas[i + 1] / alphas[i])
+            for i in range(len(devs) - 1)]
+    rows = [(*r, f"{e:.4f}" if e is not None else "-")
+            for r, e in zip(rows, [None, *expo], strict=True)]
+    rep.table(["alpha", "theta (branch.at)", "|theta - fixed_point|", "max |theta - theta0|",
+               "local exponent d log(dev)/d log(alpha)"], rows,
+              caption=f"Branch: {len(br.values)} points, status {br.status}. At 8 branch"
+                      f" points themselves |theta - fixed_point| <= {bp:.1e}.")
+    rep.check(f"continuation in alpha reproduces fixed_point to 1e-10 ({a_lo:g} <= alpha <="
+              " 0.1)",
+              worst < 1e-10 and bp < 1e-10, f"{worst:.1e} (branch.at), {bp:.1e} (points)")
+    rep.check("the response exponent tends to 1/3 as alpha -> 0",
+              abs(expo[0] - 1 / 3) < 0.01 and abs(expo[0] - 1 / 3) < abs(expo[-1] - 1 / 3),
+              f"{expo[0]:.4f} between alpha = {alphas[0]:.1e} and {alphas[1]:.1e},"
+              f" {expo[-1]:.4f} at the top")
+
+
+def _timings(rep: Report, quick: bool) -> kt.Chart:
+    rep.heading("5. Timings")
+    rows = []
+    t0 = time.perf_counter()
+    ch_q = kt.chart(quick=True)
+    tq = time.perf_counter() - t0
+    rows.append(("kt.chart(quick=True)", f"{tq:.1f}", len(ch_q.loci),
+                 ", ".join(f"{k} {v:.1f} s" for k, v in ch_q.timings.items())))
+    ch = ch_q
+    if not quick:
+        t0 = time.perf_counter()
+        ch = kt.chart()
+        tf = time.perf_counter() - t0
+        rows.append(("kt.chart()", f"{tf:.1f}", len(ch.loci),
+                     ", ".join(f"{k} {v:.1f} s" for k, v in ch.timings.items())))
+        # timings are checked in the full run only (a quick run is a CI test: no timed
+        # assertions there)
+        rep.check("full chart under 10 minutes", tf < 600, f"{tf:.0f} s")
+        rep.check("quick chart under 30 s", tq < 30, f"{tq:.1f} s")
+    rep.table(["run", "wall time (s)", "loci", "stages"], rows,
+              caption="One process, sequential, on the shared 2-core machine (the first run"
+                      " includes compiling the order-2 variational integrator).")
+    rows = [(i, loc.kind, loc.order, loc.status, len(loc.values), ", ".join(
+        f"{c.kind} ({c.omega_ratio:.4f}, {c.value:.4f})" for c in loc.codim2))
+        for i, loc in enumerate(ch.loci)]
+    rep.table(["locus", "kind", "period", "status", "points",
+               "codim-2 points (omega/omega0, alpha)"],
+              rows, caption="The loci of the chart used in sections 2 and 3.")
+    return ch
+
+
+def main(quick: bool = False) -> int:
+    rep = Report(NAME, "The resonance chart: loci against continuation, fixed points and a"
+                 " brute-force grid",
+                 "Fold / period-doubling / 1:3 / 1:4 loci of the symmetric period-1 orbits"
+                 " (kt.locus, kt.chart) against one-parameter continuation at alpha = 0.1,"
+                 " independent kt.fixed_point runs, a brute-force kt.find_fixed_points grid,"
+                 " and the small-alpha response at omega = omega0.", quick=quick)
+    rng = np.random.default_rng(11)
+    _crossings(rep, quick)
+    ch = _timings(rep, quick)
+    _random_points(rep, ch, rng)
+    g = _grid(rep, ch, quick)
+    _small_alpha(rep, quick)
+    fig = figure(figsize=(11, 7))
+    ax = fig.add_subplot(111)
+    ch.plot(ax)
+    ws, al = g["ws"], g["alphas"]
+    wm = np.sqrt(ws[:-1] * ws[1:])
+    for kind, mk in (("fold", "x"), ("period-doubling", "+")):
+        crossing, change = g["events"][kind]
+        ii, jj = np.nonzero(change)
+        ax.plot(wm[jj], al[ii], mk, color="tab:red", ms=4,
+                label=f"grid: {'orbit count' if kind == 'fold' else 'flip count'} changes")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=4, fontsize=8,
+              frameon=False)
+    return rep.write(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main(quick="--quick" in sys.argv))
