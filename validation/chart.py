@@ -158,6 +158,7 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
     events_all: dict[str, Any] = {}
     for kind, what, arr in tests:
         crossing = np.zeros((na, len(ws) - 1), bool)
+        partial = np.zeros_like(crossing)  # crossings of loci that stopped early
         at_rows: list[list[float]] = [[] for _ in alphas]
         for loc in chart.loci:
             if loc.order != 1 or (loc.kind != kind and not (kind == "fold"
@@ -175,9 +176,12 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
                     if 0 <= j < len(ws) - 1:
                         crossing[a_i, j] ^= True  # two crossings in one cell cancel out
                         at_rows[a_i].append(float(w))
+                        partial[a_i, j] |= not loc.ok
         # a crossing the grid can resolve: a grid point lies between it and each of its
         # neighbouring crossings on the row (a tongue narrower than a cell, e.g. the period
-        # doublings near 2 omega0/3 ~ alpha^3 wide, holds no grid point)
+        # doublings near 2 omega0/3 ~ alpha^3 wide, holds no grid point). A locus that
+        # stopped early (the 2 omega0/5 tongue, ~alpha^5 wide) may lack the partner that
+        # would cancel its crossings, so those are not counted as resolvable.
         resolvable = np.zeros_like(crossing)
         for a_i, row in enumerate(at_rows):
             row = sorted(row)
@@ -185,7 +189,7 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
             for m, c in enumerate(cells):
                 left = m == 0 or cells[m - 1] != c
                 right = m == len(row) - 1 or cells[m + 1] != c
-                if left and right and 1 <= c < len(ws):
+                if left and right and 1 <= c < len(ws) and not partial[a_i, c - 1]:
                     resolvable[a_i, c - 1] = True
         change = (np.diff(arr[0], axis=1) != 0) & (np.diff(arr[1], axis=1) != 0)
         # a change one cell away from a crossing counts (the locus passes near a cell edge)
@@ -193,12 +197,14 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
         near_c = change | np.roll(change, 1, axis=1) | np.roll(change, -1, axis=1)
         n_cross, n_change = int(crossing.sum()), int(change.sum())
         n_res = int((crossing & resolvable).sum())
+        n_partial = int((crossing & partial).sum())
         seen = int((crossing & resolvable & near_c).sum())
         explained = int((change & near).sum())
-        rows.append((kind, what, n_cross, n_res, seen, n_change, explained))
+        rows.append((kind, what, n_cross, n_partial, n_res, seen, n_change, explained))
         events_all[kind] = (crossing, change)
     rep.table(["locus kind", "grid quantity", "locus crossings of grid rows",
-               "of which the grid can resolve", "of those, the grid shows a change (+-1 cell)",
+               "of them on loci that stopped early", "resolvable by the grid",
+               "of those, the grid shows a change (+-1 cell)",
                "changes in the grid", "of which a locus explains (+-1 cell)"], rows,
               caption="Between two neighbouring cells of a row the grid quantity changes where"
                       " an orbit is born or dies (fold), turns flip (period doubling) or its"
@@ -211,7 +217,8 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
     if not quick:  # the quick grid is too coarse to resolve the tongues
         for r in rows[:2]:
             rep.check(f"resolvable {r[0]} crossings show in the grid (at least 90 %)",
-                      r[4] >= 0.9 * r[3], f"{r[4]} of {r[3]} ({r[2]} crossings in all)")
+                      r[5] >= 0.9 * r[4], f"{r[5]} of {r[4]} ({r[2]} crossings in all,"
+                                          f" {r[3]} on loci that stopped early)")
     rep.para("Changes the loci do not explain are orbits of families the chart's seeds on"
              " alpha = 0.1 never meet (tongues above or below the line, families near the"
              " theta window's edges) or pairs of crossings inside one cell; they are listed in"
@@ -225,7 +232,8 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
                 fh.write(f"{kind},{ws[j]:.6f},{ws[j + 1]:.6f},{alphas[a_i]:.6f},"
                          f"{int(near[a_i, j])}\n")
     np.savez_compressed(rep.directory / "chart_grid.npz", omega_ratio=ws, alpha=alphas,
-                        count=count[0], n_elliptic=n_ell[0], n_flip=n_flip[0],
+                        count=count[0], count_inner=count[1], n_elliptic=n_ell[0],
+                        n_flip=n_flip[0], n_flip_inner=n_flip[1],
                         n_trace_below_m1=n_tr3[0], n_trace_below_0=n_tr4[0], max_deviation=dev)
     return {"ws": ws, "alphas": alphas, "dev": dev,
             "events": events_all}
