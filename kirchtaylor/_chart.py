@@ -56,7 +56,8 @@ def max_deviation(rod: Rod, theta_line: float, line: str = "0", order: int = 1, 
     other half is its mirror image."""
     fp = resolve_fp(float)
     spec = spec_for(rod, "map", fp, tol)
-    assert rod.period is not None
+    if rod.period is None:
+        raise ValueError("a homogeneous rod has no period")
     s0 = 0.0 if line == "0" else rod.period / 2
     grid = s0 + np.linspace(0.0, order * rod.period / 2, n_samples)
     with checkout(spec, s0, [theta_line, 0.0], pack_pars(rod, rod.omega)) as ta:

@@ -130,7 +130,8 @@ def _scaled_system(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any
 
 def _var_integrator(rod: Rod, fp: FloatType, tol: float | None, idx: tuple[int, ...],
                     order: int) -> Any:
-    assert rod.modulus is not None
+    if rod.modulus is None:
+        raise ValueError("a homogeneous rod has no frequency")
     key = (rod.modulus.structure, rod.params.pole, idx, order, fp.name, fp.prec, tol)
     ta = _CACHE.get(key)
     if ta is None:
@@ -289,7 +290,8 @@ class _ParamEquation(_Equation):
 
 
 def _rod_with(rod: Rod, parameter: str, value: float, omega_ref: float) -> Rod:
-    assert rod.modulus is not None
+    if rod.modulus is None:
+        raise ValueError("a homogeneous rod has no frequency")
     if parameter == "omega_ratio":
         return replace(rod, modulus=replace(rod.modulus, omega=value * omega_ref))
     if parameter == "alpha":
@@ -374,7 +376,8 @@ def _solve_on_line(flow: Any, theta: float, h0: int, k: int) -> tuple[float, boo
 def _omega_ratio_of(rod: Rod, parameter: str, value: float, omega_ref: float) -> float:
     """omega/omega0 of the rod with the parameter at ``value`` (omega itself fixed; for the
     force and the momenta omega0 is that point's own small-oscillation frequency)."""
-    assert rod.omega is not None
+    if rod.omega is None:
+        raise ValueError("a homogeneous rod has no frequency")
     if parameter in ("force", "p_psi", "p_phi"):
         p = rod.params.replace(**{parameter: value})
         return rod.omega / float(homogeneous.omega0(p))
@@ -436,7 +439,8 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
         max_step = min(float(np.abs(np.diff(vs)).max()) / scale, 0.01)
     max_step = check_positive("max_step", max_step)
     omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
-    assert omega_ref is not None
+    if omega_ref is None:
+        raise ValueError("a homogeneous rod has no frequency")
     rod0 = _rod_with(rod, parameter, float(vs[0]), omega_ref)
     flow = _VFlow(rod0, fp, tol_, (parameter,), 1, omega_ref)
     eq = _ParamEquation(flow, k, h0, lo, scale)
@@ -549,7 +553,8 @@ class Locus:
 
     @property
     def _omega_ref(self) -> float:
-        assert self.provenance is not None
+        if self.provenance is None:
+            raise ValueError("the locus carries no provenance (omega_ref)")
         return float(self.provenance.settings["omega_ref"])
 
     @property
@@ -817,7 +822,8 @@ def _follow_locus(eq: Any, first: tuple[Any, ...], t: np.ndarray,
                                       len(pts) - 1))
                 break
             continue
-        assert new is not None
+        if new is None:  # pragma: no cover - good implies a point
+            break
         zn = new[0]
         inside = v_lo <= zn[2] <= v_hi and w_lo <= zn[1] <= w_hi
         turn_w = (t[1] > 0) != (t_new[1] > 0)
@@ -963,7 +969,8 @@ def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: 
     else:
         arr = np.asarray(start, dtype=float).ravel()
         if arr.size != 2 or not np.all(np.isfinite(arr)):
-            assert rod.modulus is not None
+            if rod.modulus is None:
+                raise ValueError("a homogeneous rod has no frequency")
             raise ValueError(
                 f"the profile {rod.modulus.describe()} is not even in s, so there are no"
                 " symmetric orbits on a line; pass start as a (theta, p_theta) point or a"
@@ -975,7 +982,8 @@ def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: 
     step = min(float(np.abs(np.diff(vs)).max()) / scale, 0.01) if max_step is None \
         else check_positive("max_step", max_step)
     omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
-    assert omega_ref is not None
+    if omega_ref is None:
+        raise ValueError("a homogeneous rod has no frequency")
     rod0 = _rod_with(rod, parameter, float(vs[0]), omega_ref)
     flow = _VFlow(rod0, fp, tol, (parameter,), 1, omega_ref)
     eq = _Full(flow, k, lo, scale)
