@@ -86,6 +86,11 @@ class Chart:
         max |theta - theta0| along the rod on the helix-born orbit (followed in alpha from
         the helix at alpha = 0); NaN where it has met a fold in alpha and is gone.
     alpha_line : float
+        The line the seeds were found on.
+    omega_range, alpha_range : (float, float)
+        The chart's window.
+    rod : Rod
+        The rod of the chart (its alpha and omega are the axes).
     timings : dict
         Seconds per stage.
     status, message
@@ -108,6 +113,7 @@ class Chart:
 
     @property
     def ok(self) -> bool:
+        """Every locus ended well."""
         return self.status == "ok"
 
     def crossings(self, alpha: float) -> list[tuple[str, float, float]]:
@@ -117,8 +123,7 @@ class Chart:
         return sorted(out, key=lambda p: p[1])
 
     def plot(self, ax: Any = None) -> Any:
-        """Draw the chart on ``ax`` (a new figure when None); returns the axes
-        (`kirchtaylor._plot.plot_chart`)."""
+        """Draw the chart on ``ax`` (a new figure when None); returns the axes."""
         from ._plot import plot_chart
 
         return plot_chart(self, ax)

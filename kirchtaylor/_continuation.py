@@ -84,9 +84,10 @@ class Bifurcation:
     parameter : str
         Which parameter the branch was continued in.
     rod : Rod
-        The rod at the bifurcation's parameter (its frequency as on the branch's start),
-        with ``omega_ref`` the omega of ``omega/omega0 = 1``: what `kirchtaylor.locus`
-        starts from.
+        The rod at the bifurcation's parameter (its frequency as on the branch's start):
+        what `kirchtaylor.locus` starts from.
+    omega_ref : float
+        The omega of ``omega/omega0 = 1`` under the branch's reading.
     """
 
     kind: BifurcationKind

@@ -42,10 +42,11 @@ from .results import Provenance
 __all__ = ["LOCUS_KINDS", "PARAMETERS", "Codim2", "Locus", "ParameterBranch", "locus",
            "parameter_continuation", "resonance_points"]
 
-#: The rod parameters a branch or a locus can be continued in.
 PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi")
-#: What a locus follows: the trace condition on the monodromy of the orbit.
+"""The rod parameters a branch or a locus can be continued in."""
 LOCUS_KINDS = ("fold", "period-doubling", "pitchfork", "1:3", "1:4")
+"""What a locus follows: the trace condition on the monodromy of the orbit (trace 2, -2,
+2, -1 and 0)."""
 #: The trace of the monodromy on each kind of locus.
 LOCUS_TRACE = {"fold": 2.0, "pitchfork": 2.0, "period-doubling": -2.0, "1:3": -1.0, "1:4": 0.0}
 
@@ -314,6 +315,11 @@ class ParameterBranch(Branch):
         The parameter along the branch (``omega_ratio`` holds ``omega/omega0`` of each
         point: constant for ``alpha``, and for the force and the momenta the fixed omega
         over each point's own omega0).
+    param_name, param_values
+        The stored form of ``parameter`` and ``values``.
+    omega_ratio, theta, p_theta, theta_line, trace, stability, residual, bifurcations,
+    order, line, status, message, rod, reading, omega_ref, evaluations, provenance
+        As for `Branch`.
 
     Each bifurcation's ``value`` is the parameter there and its ``rod`` the rod there.
     """
@@ -323,10 +329,12 @@ class ParameterBranch(Branch):
 
     @property
     def parameter(self) -> str:
+        """The parameter the branch was continued in."""
         return self.param_name
 
     @property
     def values(self) -> np.ndarray:
+        """The parameter along the branch, shape (n,)."""
         return self.param_values
 
     def rod_at(self, value: float) -> Rod:
@@ -491,6 +499,8 @@ def _wrap(br: Branch, eq: _ParamEquation, parameter: str, rod: Rod) -> Parameter
 class Codim2:
     """A special point of a locus.
 
+    Attributes
+    ----------
     kind : {"turn-omega", "turn-parameter", "cusp", "root"}
         "turn-omega" / "turn-parameter": the locus turns back in omega/omega0 / in the
         parameter (an extremum of the curve in the plane, placed by linear interpolation
@@ -498,6 +508,12 @@ class Codim2:
         locus meet in a cusp of the plane curve, e.g. two fold loci meeting); "root": the
         locus reaches the lower end of the parameter range (for alpha from 0, the tongue's
         root on the alpha = 0 axis), solved on the bordered system at that value.
+    omega_ratio, value : float
+        Where it is: omega/omega0 and the locus's second parameter.
+    theta : float
+        theta of the orbit on its symmetry line there.
+    index : int
+        The locus point it follows.
     """
 
     kind: str
@@ -528,7 +544,19 @@ class Locus:
         Turning points, cusps and roots met along the locus.
     status : str
         "ok" (both ends left the ranges) or the first end's failure: "pole", "failed",
-        "max-points", "closed" (the locus is a closed curve); ``message`` gives both ends.
+        "max-points", "closed" (the locus is a closed curve).
+    message : str
+        How both ends ended.
+    parameter : str
+        The second parameter (one of `PARAMETERS`).
+    order, line
+        The orbits' order k and the symmetry line they are parametrised on.
+    rod : Rod
+        The rod the locus started from.
+    evaluations : int
+        Integrations spent.
+    provenance : Provenance
+        Rod, precision, settings (``omega_ref`` among them).
     """
 
     kind: str
@@ -549,6 +577,7 @@ class Locus:
 
     @property
     def ok(self) -> bool:
+        """Both ends left the ranges, or the locus closed on itself."""
         return self.status in ("ok", "closed")
 
     @property
