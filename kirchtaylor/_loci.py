@@ -15,7 +15,6 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any, cast
 
-import heyoka as hy
 import numpy as np
 
 from . import homogeneous
@@ -30,11 +29,10 @@ from ._continuation import (
     _start_from,
 )
 from ._periodic import LINES, Line, PeriodicOrbit, _Flow, _line_h0, check_order, symmetric_orbit
-from .engine.compiled import pack_pars
+from .engine.compiled import Spec, checkout, integrator, pack_pars
 from .engine.fp import FloatType, resolve_fp
 from .engine.options import check_tol
 from .engine.runner import outcome_status
-from .model.equations import pole_terms
 from .model.profiles import CosineModulus
 from .model.rod import Rod
 from .results import Provenance
@@ -104,51 +102,6 @@ def _check_values(values: Any, *, at_least: int = 2) -> np.ndarray:
 
 # --------------------------------------------------------------------------- the flow
 
-_CACHE: dict[tuple[Any, ...], Any] = {}
-
-
-def _scaled_system(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any]]:
-    """Hamilton's equations in ``sigma = omega s`` (``omega = par[3]``).
-
-    ``dtheta/dsigma = P/(omega E)``, ``dP/dsigma = (F sin theta - wall/E)/omega`` with
-    ``E`` the profile at unit frequency evaluated at sigma (its frequency slot is the
-    constant 1; see `kirchtaylor.model.equations.rhs` for the wall term)."""
-    th, p = hy.make_vars("theta", "p_theta")
-    a, b, force, omega = hy.par[0], hy.par[1], hy.par[2], hy.par[3]
-    if structure[0] == "none":
-        raise ValueError("a homogeneous rod has no frequency")
-    n_vals = 2 if structure[0] == "cosine" else 1 + 2 * structure[1]
-    from .model.profiles import FourierModulus
-
-    proto: Any = (CosineModulus(alpha=0.0, omega=1.0) if structure[0] == "cosine"
-                  else FourierModulus(omega=1.0, cos_coeffs=(0.0,) * structure[1]))
-    pars = [hy.expression(1.0)] + [hy.par[4 + i] for i in range(1, n_vals)]
-    e, _ = proto.expressions(pars, hy.time)
-    _, wall, _ = pole_terms(a, b, hy.cos(th), hy.sin(th), pole)
-    inv = 1.0 / omega
-    return [(th, p * inv / e), (p, (force * hy.sin(th) - wall / e) * inv)]
-
-
-def _var_integrator(rod: Rod, fp: FloatType, tol: float | None, idx: tuple[int, ...],
-                    order: int) -> Any:
-    if rod.modulus is None:
-        raise ValueError("a homogeneous rod has no frequency")
-    key = (rod.modulus.structure, rod.params.pole, idx, order, fp.name, fp.prec, tol)
-    ta = _CACHE.get(key)
-    if ta is None:
-        sys = _scaled_system(rod.modulus.structure, rod.params.pole)
-        th, p = sys[0][0], sys[1][0]
-        vs = hy.var_ode_sys(sys, [th, p, *[hy.par[i] for i in idx]], order=order)
-        kw: dict[str, Any] = {} if tol is None else {"tol": fp.scalar(tol)}
-        if fp.name == "real":
-            kw["prec"] = fp.prec
-        n_pars = len(pack_pars(rod, rod.omega))
-        ta = hy.taylor_adaptive(vs, fp.array([1.0, 0.0]), pars=fp.array([1.0] * n_pars),
-                                fp_type=fp.hy_type, **kw)
-        _CACHE[key] = ta
-    return ta
-
-
 class _VFlow:
     """The half orbit from ``(theta, 0)`` with its derivatives in theta, P_theta and the
     moving parameters ``names`` (order 1 or 2), the parameters set by `set_values`.
@@ -162,7 +115,11 @@ class _VFlow:
         self.rod, self.fp, self.tol, self.names = rod, fp, tol, names
         self.order, self.omega_ref = order, omega_ref
         self.idx = tuple(_PAR_INDEX[n] for n in names)
-        self.ta = _var_integrator(rod, fp, tol, self.idx, order)
+        if rod.modulus is None:
+            raise ValueError("a homogeneous rod has no frequency")
+        self.spec = Spec(rod.modulus.structure, rod.params.pole, "param-var", fp, tol,
+                         var_pars=self.idx, var_order=order)
+        self.ta = integrator(self.spec)  # this thread's: for the layout of the state
         self.pole = rod.params.pole
         self.evaluations = 0
         self._m = 2 + len(names)
@@ -205,18 +162,17 @@ class _VFlow:
 
     def integrate(self, x: Any, h0: int, nh: int) -> tuple[np.ndarray, str]:
         """The whole variational state from ``x`` at ``sigma = h0 pi`` to ``(h0 + nh) pi``."""
-        fp, ta = self.fp, self.ta
+        fp = self.fp
         if not self.valid:
-            return np.full(len(ta.state), np.nan), "domain"
+            return np.full(len(self._init), np.nan), "domain"
         st0 = self._init.copy()
         st0[0], st0[1] = fp.scalar(x[0]), fp.scalar(x[1])
-        ta.time = h0 * fp.pi()
-        ta.state[:] = st0
-        ta.pars[:] = self.pars
-        res = ta.propagate_until((h0 + nh) * fp.pi(), max_steps=_MAX_STEPS * max(1, abs(nh)))
+        with checkout(self.spec, h0 * fp.pi(), st0, self.pars) as ta:
+            res = ta.propagate_until((h0 + nh) * fp.pi(),
+                                     max_steps=_MAX_STEPS * max(1, abs(nh)))
+            st = np.array(ta.state).astype(float)
         self.evaluations += 1
         status = outcome_status(res[0])
-        st = np.array(ta.state).astype(float)
         if status == "ok":
             if not np.isfinite(st).all():
                 status = "non-finite"

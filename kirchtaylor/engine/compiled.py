@@ -13,7 +13,7 @@ import copy
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import heyoka as hy
@@ -39,6 +39,8 @@ class Spec:
     tol: float | None  # None: the type's epsilon
     batch: int = 1  # SIMD lanes (double only)
     strobe_event: bool = False  # non-terminal event at s = 2 pi k / par[3]
+    var_pars: tuple[int, ...] = ()  # "param-var": the runtime parameters differentiated in
+    var_order: int = 1  # "param-var": the order of the variational equations
 
     @property
     def dim(self) -> int:
@@ -46,8 +48,7 @@ class Spec:
 
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone)."""
-        return Spec(self.structure, self.pole, self.kind, self.fp, self.tol, 1,
-                    self.strobe_event)
+        return replace(self, batch=1)
 
 
 def spec_for(rod: Rod, kind: Kind, fp: FloatType, tol: float | None, *, batch: int = 1,
@@ -66,8 +67,9 @@ def pack_pars(rod: Rod, strobe_omega: float | None, n: int | None = None) -> lis
 
 
 def _build(spec: Spec) -> Any:
-    sys = system(spec.structure, spec.pole, spec.kind)
-    plain = sys.sys if spec.kind == "var" else sys
+    sys = system(spec.structure, spec.pole, spec.kind, spec.var_pars, spec.var_order)
+    plain = sys.sys if isinstance(sys, hy.var_ode_sys) else sys
+    dim = len(plain)
     strobe_ev = hy.sin(hy.par[3] * hy.time / 2)
     # heyoka wants exactly as many values as the system reads (a homogeneous rod without a
     # strobe event never reads par[3])
@@ -80,7 +82,7 @@ def _build(spec: Spec) -> Any:
     if spec.batch > 1:
         if fp.name != "double":
             raise ValueError("batch mode is available for double precision only")
-        state = np.zeros((spec.dim, spec.batch))
+        state = np.zeros((dim, spec.batch))
         state[0] = 1.0
         if spec.strobe_event:
             kw["nt_events"] = [hy.nt_event_batch(strobe_ev, BatchRecorder())]
@@ -89,7 +91,7 @@ def _build(spec: Spec) -> Any:
         kw["nt_events"] = [hy.nt_event(strobe_ev, Recorder(), fp_type=fp.hy_type)]
     if fp.name == "real":
         kw["prec"] = fp.prec
-    state0 = fp.array([1.0] + [0.0] * (spec.dim - 1))
+    state0 = fp.array([1.0] + [0.0] * (dim - 1))
     return hy.taylor_adaptive(sys, state0, pars=fp.array([1.0] * n_pars), fp_type=fp.hy_type,
                               **kw)
 

@@ -14,7 +14,10 @@ Kinds of system:
 * ``"var"``: the map system with its first-order variational equations (the 2x2 Jacobian of
   the flow), from ``heyoka.var_ode_sys``;
 * ``"tangent"``: the map system with one tangent vector ``v' = J(s) v``: the first column of
-  the ``"var"`` system, which by linearity carries any initial vector.
+  the ``"var"`` system, which by linearity carries any initial vector;
+* ``"param-var"``: the map system in the phase ``sigma = omega s`` (`scaled_rhs`), with its
+  variational equations of a given order in ``theta``, ``P_theta`` and chosen runtime
+  parameters (what continuation in a rod parameter and the bifurcation loci need).
 """
 
 from __future__ import annotations
@@ -24,16 +27,16 @@ from typing import Any, Literal
 import heyoka as hy
 
 __all__ = ["KINDS", "N_FIXED_PARS", "Kind", "dimension", "n_profile_values", "pole_terms",
-           "rhs", "system"]
+           "rhs", "scaled_rhs", "system"]
 
-Kind = Literal["map", "shape", "var", "tangent"]
-KINDS: tuple[Kind, ...] = ("map", "shape", "var", "tangent")
+Kind = Literal["map", "shape", "var", "tangent", "param-var"]
+KINDS: tuple[Kind, ...] = ("map", "shape", "var", "tangent", "param-var")
 N_FIXED_PARS = 4
 _DIMENSION = {"map": 2, "shape": 8, "var": 6, "tangent": 4}
 
 
 def dimension(kind: Kind) -> int:
-    """Number of state variables of a kind of system."""
+    """Number of state variables of a kind of system (not fixed for "param-var")."""
     return _DIMENSION[kind]
 
 
@@ -115,15 +118,46 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
     return sys
 
 
-def system(structure: tuple[Any, ...], pole: int, kind: Kind) -> Any:
+def scaled_rhs(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any]]:
+    """Hamilton's equations in the phase ``sigma = omega s`` (``omega = par[3]``).
+
+    ``dtheta/dsigma = P/(omega E)``, ``dP/dsigma = (F sin theta - wall/E)/omega`` with ``E``
+    the profile at unit frequency evaluated at sigma (its frequency slot is the constant 1),
+    so a period always ends at ``sigma = 2 pi`` and omega enters as a plain parameter (the
+    variational equations can differentiate with respect to it).
+    """
+    if structure[0] == "none":
+        raise ValueError("a homogeneous rod has no frequency")
+    th, p = hy.make_vars("theta", "p_theta")
+    a, b, force, omega = hy.par[0], hy.par[1], hy.par[2], hy.par[3]
+    from .profiles import CosineModulus, FourierModulus
+
+    proto: Any = (CosineModulus(alpha=0.0, omega=1.0) if structure[0] == "cosine"
+                  else FourierModulus(omega=1.0, cos_coeffs=(0.0,) * structure[1]))
+    n_vals = n_profile_values(structure)
+    pars = [hy.expression(1.0)] + [hy.par[N_FIXED_PARS + i] for i in range(1, n_vals)]
+    e, _ = proto.expressions(pars, hy.time)
+    _, wall, _ = pole_terms(a, b, hy.cos(th), hy.sin(th), pole)
+    inv = 1.0 / omega
+    return [(th, p * inv / e), (p, (force * hy.sin(th) - wall / e) * inv)]
+
+
+def system(structure: tuple[Any, ...], pole: int, kind: Kind,
+           var_pars: tuple[int, ...] = (), var_order: int = 1) -> Any:
     """What heyoka integrates for ``kind``: a list of (variable, rhs) pairs, or a
-    ``heyoka.var_ode_sys`` for ``"var"``.
+    ``heyoka.var_ode_sys`` for ``"var"`` and ``"param-var"`` (the latter of order
+    ``var_order`` in theta, P_theta and the runtime parameters ``var_pars``).
 
     State layout of ``"var"``: ``theta, P_theta, dtheta/dtheta0, dtheta/dP0, dP/dtheta0,
-    dP/dP0``; of ``"tangent"``: ``theta, P_theta, v_theta, v_P``.
+    dP/dP0``; of ``"tangent"``: ``theta, P_theta, v_theta, v_P``; of ``"param-var"``:
+    heyoka's (``get_mindex`` names each component).
     """
     if kind in ("map", "shape"):
         return rhs(structure, pole, kind)
+    if kind == "param-var":
+        sys = scaled_rhs(structure, pole)
+        args = [sys[0][0], sys[1][0], *[hy.par[i] for i in var_pars]]
+        return hy.var_ode_sys(sys, args, order=var_order)
     var = hy.var_ode_sys(rhs(structure, pole, "map"), hy.var_args.vars, order=1)
     if kind == "var":
         return var
