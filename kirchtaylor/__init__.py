@@ -17,6 +17,7 @@ The public surface; the stages below it, each importing only from the ones befor
 
 from . import homogeneous
 from ._appendix import PAPER_COEFFICIENTS, appendix_report, appendix_rows
+from ._certify import METHODS, Certificate, StrobeEnclosure, certify, enclose_strobe
 from ._chaos import (
     ChaosIndicators,
     IndicatorMap,
@@ -74,6 +75,7 @@ __all__ = [
     "appendix_rows",
     "default_threshold",
     "run_cell",
+    "METHODS",
     "NEWTON_STATUSES",
     "ORBIT_STATUSES",
     "READINGS",
@@ -88,6 +90,7 @@ __all__ = [
     "chart",
     "locus",
     "resonance_points",
+    "Certificate",
     "ChaosIndicators",
     "CosineModulus",
     "FourierModulus",
@@ -100,11 +103,14 @@ __all__ = [
     "Rod",
     "RodParameters",
     "RunSummary",
+    "StrobeEnclosure",
     "StrobeMap",
     "SweepResult",
+    "certify",
     "chaotic_fraction",
     "classify",
     "continuation",
+    "enclose_strobe",
     "find_fixed_points",
     "fixed_point",
     "fli",

@@ -201,16 +201,19 @@ def _apriori(P: _Balls, w0: Sequence[Any], s0: Any, h: Any) -> list[Any] | None:
 
     box = image(w0)
     for _ in range(_MAX_INFLATIONS):
-        grown = [arb(b.mid(), 1.5 * b.rad() + 1e-30 * (1 + abs(b.mid()))) for b in box]
+        # NOTE: epsilon-inflation (Rump): B = image(B) widened by 10% plus an absolute
+        # slack, needed for components whose image is exact at the start (V_11 = 1); a
+        # doubling-and-union rule never converged there, because the coupled components
+        # (V_12 feeding V_22) grew at the same rate
+        grown = [arb(b.mid(), 1.1 * b.rad() + 1e-15 * (1 + abs(b.mid()))) for b in box]
         try:
-            new = image(grown)
+            box = image(grown)
         except ZeroDivisionError:
             return None
-        if not all(x.is_finite() for x in new):
+        if not all(x.is_finite() for x in box):
             return None
-        if all(g.contains_interior(x) for g, x in zip(grown, new, strict=True)):
-            return new
-        box = [g.union(x) for g, x in zip(grown, new, strict=True)]
+        if all(g.contains_interior(x) for g, x in zip(grown, box, strict=True)):
+            return box
     return None
 
 
