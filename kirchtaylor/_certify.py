@@ -17,16 +17,13 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from ._periodic import PeriodicOrbit
 from ._profiles import CosineModulus
 from ._rod import Rod
-
-if TYPE_CHECKING:
-    from flint import arb, arb_mat
 
 __all__ = ["METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_strobe"]
 
@@ -238,27 +235,26 @@ def _mat(rows: Any) -> Any:
 
 def _qr(b_mid: np.ndarray, r_rad: np.ndarray) -> np.ndarray:
     """Q of Lohner's QR step: columns ordered by the size of the set along them."""
-    order = np.argsort(-np.linalg.norm(b_mid, axis=0) * r_rad)
-    q, _ = np.linalg.qr(b_mid[:, order])
+    cols = np.argsort(-np.linalg.norm(b_mid, axis=0) * r_rad)
+    q, _ = np.linalg.qr(b_mid[:, cols])
     return q
 
 
-def _period(P: _Balls, centre: Sequence[float], radius: Sequence[float], *, order: int,
-            method: Method, steps: int | None, max_steps: int, s_start: Any = None,
-            s_end: Any = None) -> _Path:
-    """Enclose the flow over ``[s_start, s_end]`` (default one period) of the box
-    ``centre +- radius`` and its Jacobian over the box."""
+def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
+            method: Method, steps: int | None, max_steps: int, end: Any = None) -> _Path:
+    """Enclose the flow over one period (or up to ``s = end``) of the box ``centre +-
+    radius`` and its Jacobian over the box."""
     from flint import arb, arb_mat
 
-    s = arb(0) if s_start is None else s_start
-    end = P.period if s_end is None else s_end
+    s = arb(0)
+    end = P.period if end is None else end
     y = [arb(float(c)) for c in centre]  # the set is y + A r
     amat = _mat([[1, 0], [0, 1]])
     r = [arb(0, float(rr)) if rr > 0 else arb(0) for rr in radius]
     jac = _mat([[1, 0], [0, 1]])
     fixed_h = None if steps is None else (end - s) / steps
     widths: list[float] = []
-    n = order + 1
+    n = taylor_order + 1
     rem_tol = max(1e-25, 2.0 ** (20 - _flint().ctx.prec))
     h_rule = math.inf  # a cap on the next step after a remainder that was too large
     k = 0
@@ -271,9 +267,9 @@ def _period(P: _Balls, centre: Sequence[float], radius: Sequence[float], *, orde
         last = False
         if fixed_h is not None:
             h = fixed_h
-            last = k == steps - 1
+            last = k == (steps or 0) - 1
         else:
-            h_try = min(_step_size(ycoef, order), h_rule)
+            h_try = min(_step_size(ycoef, taylor_order), h_rule)
             h_rule = math.inf
             remaining = end - s
             if remaining.upper() <= h_try * 1.0001:
@@ -293,7 +289,7 @@ def _period(P: _Balls, centre: Sequence[float], radius: Sequence[float], *, orde
                            f" {float(h.mid()):.3g} at s = {float(s.mid()):.6g}")
         hh = h * _unit()
         # the Lagrange remainder: coefficient order+1 over the enclosure B and [s, s + h]
-        rem = [c[-1] * h ** (order + 1) for c in _coefficients(P, b, s + hh, n + 1)]
+        rem = [c[-1] * h ** (taylor_order + 1) for c in _coefficients(P, b, s + hh, n + 1)]
         big = max(float(abs(v).upper()) for v in rem[:2])
         if fixed_h is None and big > rem_tol and float(h.mid()) > 1e-6:
             # NOTE: over the whole enclosure B the high coefficient is overestimated, so
@@ -337,12 +333,12 @@ def _period(P: _Balls, centre: Sequence[float], radius: Sequence[float], *, orde
             return _Path(box, jac, k, widths)
 
 
-def _step_size(coef: list[list[Any]], order: int) -> float:
+def _step_size(coef: list[list[Any]], taylor_order: int) -> float:
     """A step from the decay of the last two Taylor coefficients (Jorba and Zou's rule):
-    ``h = rho / e^2`` with ``rho = min_n |x_n|^(-1/n)``, n = order - 1, order."""
+    ``h = rho / e^2`` with ``rho = min_n |x_n|^(-1/n)``, n = taylor_order - 1, taylor_order."""
     rho = math.inf
     for comp in coef:
-        for n in (order - 1, order):
+        for n in (taylor_order - 1, taylor_order):
             v = float(abs(comp[n]).upper())
             if v > 0:
                 rho = min(rho, v ** (-1.0 / n))
@@ -416,9 +412,11 @@ def _inside(box: np.ndarray, point: Sequence[Any]) -> bool:
                    for (lo, hi), v in zip(box, point, strict=True))
 
 
-def _options(order: Any, prec: Any, steps: Any, method: Any, max_steps: Any) -> None:
-    if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 4:
-        raise ValueError(f"order must be an integer >= 4, but it is {order!r} instead")
+def _options(taylor_order: Any, prec: Any, steps: Any, method: Any, max_steps: Any) -> None:
+    if isinstance(taylor_order, bool) or not isinstance(taylor_order, int | np.integer) \
+            or taylor_order < 4:
+        raise ValueError(f"taylor_order must be an integer >= 4, but it is {taylor_order!r}"
+                         " instead")
     if isinstance(prec, bool) or not isinstance(prec, int | np.integer) or prec < 53:
         raise ValueError(f"prec must be an integer >= 53 (bits), but it is {prec!r} instead")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int | np.integer)
@@ -462,9 +460,9 @@ def _provenance(rod: Rod, **extra: Any) -> dict[str, Any]:
 
 
 def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[float] = 0.0,
-                   order: int = 20, prec: int = 128, steps: int | None = None,
+                   taylor_order: int = 20, prec: int = 128, steps: int | None = None,
                    method: Method = "lohner", param_radius: Mapping[str, float] | None = None,
-                   max_steps: int = 20_000) -> StrobeEnclosure:
+                   max_steps: int = 20_000, period: float | None = None) -> StrobeEnclosure:
     """Rigorous enclosure of the strobe map ``P`` over one period for the box
     ``x +- radius``, and of its Jacobian over that box.
 
@@ -476,7 +474,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
         Centre ``(theta, P_theta)`` of the input box at ``s = 0``.
     radius : float or sequence of 2 floats
         Half-widths of the input box (0: the single point x).
-    order : int
+    taylor_order : int
         Taylor order (>= 4).
     prec : int
         arb working precision in bits.
@@ -493,6 +491,10 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
         "force", "alpha", "omega"``); by default the exact doubles.
     max_steps : int
         Steps allowed before ``status="step_limit"``.
+    period : float or None
+        Strobe at this arc length (its exact double value) instead of ``T = 2 pi / omega``
+        (a ball); `kirchtaylor.strobe` samples at the double ``rod.period`` even in
+        real128, so comparing with it needs ``period=rod.period``.
 
     Returns
     -------
@@ -503,7 +505,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     TypeError
         If ``rod`` is not a Rod or ``param_radius`` is not a mapping.
     ValueError
-        For a bad ``x``, ``radius``, ``order``, ``prec``, ``steps``, ``method`` or
+        For a bad ``x``, ``radius``, ``taylor_order``, ``prec``, ``steps``, ``method`` or
         ``param_radius``.
 
     Notes
@@ -517,7 +519,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     Examples
     --------
     >>> import kirchtaylor as kt
-    >>> enc = kt.enclose_strobe(kt.Rod.paper(1.6), (2.0, 0.0), order=12)
+    >>> enc = kt.enclose_strobe(kt.Rod.paper(1.6), (2.0, 0.0), taylor_order=12)
     >>> enc.ok, enc.width < 1e-20
     (True, True)
     """
@@ -531,10 +533,12 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     if not np.all(np.isfinite(rad)) or np.any(rad < 0):
         raise ValueError(f"radius must be non-negative and finite, but it is {radius!r}"
                          " instead")
-    _options(order, prec, steps, method, max_steps)
+    _options(taylor_order, prec, steps, method, max_steps)
     pr = _check_radius(param_radius)
-    prov = _provenance(rod, order=order, prec=prec, steps=steps, method=method,
-                       param_radius=pr)
+    if period is not None and not (math.isfinite(float(period)) and float(period) > 0):
+        raise ValueError(f"period must be positive and finite, but it is {period!r} instead")
+    prov = _provenance(rod, taylor_order=taylor_order, prec=prec, steps=steps, method=method,
+                       param_radius=pr, period=period)
     t0 = time.perf_counter()
     nan = np.full((2, 2), np.nan)
 
@@ -545,10 +549,13 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     why = _unsupported(rod)
     if why is not None:
         return failed("unsupported", why)
-    with _Precision(prec, order + 3):
+    with _Precision(prec, taylor_order + 3):
         try:
-            path = _period(_Balls.of(rod, pr), centre, rad, order=order, method=method,
-                           steps=steps, max_steps=max_steps)
+            from flint import arb
+
+            path = _period(_Balls.of(rod, pr), centre, rad, taylor_order=taylor_order,
+                           method=method, steps=steps, max_steps=max_steps,
+                           end=None if period is None else arb(float(period)))
         except _Failure as exc:
             return failed(exc.status, str(exc))
         box = np.array([_bounds(v) for v in path.box])
@@ -662,7 +669,7 @@ def _check_boxes(box: Any, k: int) -> np.ndarray:
 
 
 def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
-            order: int = 20, prec: int = 128, steps: int | None = None,
+            taylor_order: int = 20, prec: int = 128, steps: int | None = None,
             method: Method = "lohner", param_radius: Mapping[str, float] | None = None,
             max_steps: int = 20_000) -> Certificate:
     """Prove that a periodic orbit of the strobe map exists, is unique in a box, and has a
@@ -679,7 +686,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
     box : array_like, shape (2, 2) or (k, 2, 2), or None
         Test exactly this box (``((theta_lo, theta_hi), (p_lo, p_hi))`` per point) instead;
         its centre is where the map is evaluated.
-    order, prec, steps, method, param_radius, max_steps
+    taylor_order, prec, steps, method, param_radius, max_steps
         As for `enclose_strobe`. With ``param_radius`` the proof holds for every parameter
         in the balls.
 
@@ -712,7 +719,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
     --------
     >>> import kirchtaylor as kt
     >>> po = kt.fixed_point(kt.Rod.paper(1.6), (2.02, 0.0))
-    >>> cert = kt.certify(po, order=12)
+    >>> cert = kt.certify(po, taylor_order=12)
     >>> cert.proved, cert.stability
     (True, 'elliptic')
     """
@@ -725,15 +732,15 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
                              " instead")
     k = int(po.period)
     tested = None if box is None else _check_boxes(box, k)
-    _options(order, prec, steps, method, max_steps)
+    _options(taylor_order, prec, steps, method, max_steps)
     pr = _check_radius(param_radius)
     rod = po.rod
-    prov = _provenance(rod, order=order, prec=prec, steps=steps, method=method,
+    prov = _provenance(rod, taylor_order=taylor_order, prec=prec, steps=steps, method=method,
                        param_radius=pr, period=k)
     t0 = time.perf_counter()
     log: list[str] = [f"certify period-{k} orbit at theta={float(po.theta)!r},"
                       f" p_theta={float(po.p_theta)!r}; {rod.describe()}",
-                      f"order={order} prec={prec} method={method} steps={steps}"
+                      f"taylor_order={taylor_order} prec={prec} method={method} steps={steps}"
                       f" param_radius={pr}"]
     centres = (np.array([[float(v) for v in pt] for pt in po.points]) if tested is None
                else tested.mean(axis=2))
@@ -761,11 +768,15 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
         return result("unsupported", why, start_r)
     from flint import arb, arb_mat
 
-    opts = dict(order=order, method=method, steps=steps, max_steps=max_steps)
-    with _Precision(prec, order + 3):
+    with _Precision(prec, taylor_order + 3):
         balls = _Balls.of(rod, pr)
+
+        def one_period(c: np.ndarray, rr: Any) -> _Path:
+            return _period(balls, c, rr, taylor_order=taylor_order, method=method,
+                           steps=steps, max_steps=max_steps)
+
         try:
-            images = [_period(balls, c, (0.0, 0.0), **opts) for c in centres]  # type: ignore[arg-type]
+            images = [one_period(c, (0.0, 0.0)) for c in centres]
         except _Failure as exc:
             return result(exc.status, str(exc), start_r)
         n = 2 * k
@@ -780,8 +791,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
         tries = 1 if (radius is not None or tested is not None) else 4
         for attempt in range(tries):
             try:
-                paths = [_period(balls, c, rr, **opts)  # type: ignore[arg-type]
-                         for c, rr in zip(centres, radii, strict=True)]
+                paths = [one_period(c, rr) for c, rr in zip(centres, radii, strict=True)]
             except _Failure as exc:
                 return result(exc.status, str(exc), radii)
             df = arb_mat(n, n)
