@@ -829,7 +829,8 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
                               f" <= {norm:.3g} is not below 1 on a box of radius"
                               f" {float(np.max(radii)):.3g} (box too wide, or parameter"
                               " balls too wide)", radii)
-            radii = np.maximum(radii, 4 * step_size / (1 - norm))
+            if attempt < tries - 1:
+                radii = np.maximum(radii, 4 * step_size / (1 - norm))
         else:
             return result("krawczyk_failed", "the Krawczyk test failed: K(Z) is not inside"
                           f" Z (|C F(c)| <= {step_size:.3g} against a radius of"

@@ -12,10 +12,10 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from . import chaos, chart, core, explore, periodic
+from . import certify, chaos, chart, core, explore, periodic
 from .args import Parser
 
-_GROUPS = [core, periodic, chaos, explore, chart]
+_GROUPS = [core, periodic, chaos, explore, chart, certify]
 
 
 def build_parser() -> argparse.ArgumentParser:
