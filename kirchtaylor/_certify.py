@@ -13,10 +13,12 @@ balls.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -859,3 +861,38 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
         claims.append(f"for every parameter in the balls {pr}")
     return result("proved", words, radii, proved=True, trace=trace, stab=stab, encl=encl,
                   claims=tuple(claims), n_steps=paths[0].steps)
+
+
+# ------------------------------------------------------------- cached certificates
+
+#: Certificates of the main job's island centres, written by ``python -m
+#: validation.certify`` (with their proof logs), read by ``kirchtaylor reproduce``.
+CACHE_FILE = Path(__file__).resolve().parent / "certified_centres.json"
+
+
+def cached_certificates(path: str | Path | None = None) -> list[dict[str, Any]]:
+    """The cached certificates (plain dicts as written by validation/certify.py); an empty
+    list when there is no cache."""
+    p = CACHE_FILE if path is None else Path(path)
+    if not p.exists():
+        return []
+    return list(json.loads(p.read_text())["certificates"])
+
+
+def match_certificate(entries: Sequence[Mapping[str, Any]], rod: Rod,
+                      po: PeriodicOrbit) -> Mapping[str, Any] | None:
+    """The cached certificate of ``po``: same rod (constants, alpha, omega/omega0), same
+    period, and ``po``'s strobe point inside its box; None if there is none."""
+    m = rod.modulus
+    if not isinstance(m, CosineModulus) or rod.omega_ratio is None:
+        return None
+    for e in entries:
+        prov = e.get("provenance", {})
+        same_rod = (prov.get("p_psi") == rod.params.p_psi and prov.get("p_phi")
+                    == rod.params.p_phi and prov.get("force") == rod.params.force
+                    and prov.get("profile", {}).get("alpha") == m.alpha
+                    and abs(e["omega_ratio"] - rod.omega_ratio) < 1e-9)
+        if same_rod and e["period"] == po.period and _inside(np.array(e["box"]),
+                                                                (po.theta, po.p_theta)):
+            return e
+    return None

@@ -556,6 +556,7 @@ def _report(job: Job) -> None:
                   " doublings, ...) and 0.8022, the smallest oscillation frequency of the"
                   " homogeneous rod, where the paper's left island is born. Status:"
                   f" {ch.status}" + ("" if ch.ok else f" ({ch.message})") + "."]
+    lines += _certified_section(job)
     lines += ["", "## Figures", ""]
     for f in job.files:
         if f.suffix == ".png":
@@ -579,6 +580,38 @@ def _shape_labels(job: Job) -> dict[str, tuple[str, Orbit]]:
         what = ("alpha = " if kind == "resonant" else "omega/omega0 = ") + value
         out[key] = (names[kind] + (f", {what}" if value else ""), o)
     return out
+
+
+def _certified_section(job: Job) -> list[str]:
+    """The island centres with the "certified" column: interval proofs (kt.certify) cached
+    with their logs by ``python -m validation.certify``, matched to this run's centres."""
+    from ._certify import cached_certificates, match_certificate
+
+    entries = cached_certificates()
+    rows = [(r, po) for r, pos in job.centres.items() for po in pos]
+    rows += [(0.60, po) for po in _small_island(job)]
+    lines = ["", "## Certified island centres", "",
+             "Existence, uniqueness in the box and stability proved by interval arithmetic"
+             " (Krawczyk test on arb-ball Taylor enclosures of the strobe map, kt.certify);"
+             " cached with their proof logs in kirchtaylor/certified_centres.json by"
+             " `python -m validation.certify`, and matched to this run's centre (same rod,"
+             " centre inside the proved box).", "",
+             "| omega/omega0 | period | theta | trace | certified | proved trace interval |"
+             " proved stability |", "|---|---|---|---|---|---|---|"]
+    for r, po in rows:
+        e = match_certificate(entries, Rod.paper(omega_ratio=r, alpha=ALPHA), po)
+        if e is None:
+            cert, tr, stab = "not in cache", "-", "-"
+        elif e["proved"]:
+            width = max(hi - lo for lo, hi in e["box"])
+            cert = f"yes (box width {width:.1e})"
+            tr = "-" if e["trace"] is None else f"[{e['trace'][0]:.9f}, {e['trace'][1]:.9f}]"
+            stab = e["stability"] or "not proved"
+        else:
+            cert, tr, stab = f"no ({e['status']})", "-", "-"
+        lines.append(f"| {r:.2f} | {po.period} | {float(po.theta):.6f} | {float(po.trace):.6f}"
+                     f" | {cert} | {tr} | {stab} |")
+    return lines
 
 
 def _html(md: str, folder: Path) -> str:

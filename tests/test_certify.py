@@ -7,6 +7,7 @@ validation/certify.py.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -129,3 +130,40 @@ def test_lohner_narrower_than_direct() -> None:
          for m in kt.METHODS}
     assert w["lohner"] < w["direct"]
     assert all(v < 1e-18 for v in w.values())
+
+
+def test_cli_certify(capsys: pytest.CaptureFixture[str]) -> None:
+    from kirchtaylor.cli import main
+
+    rc = main(["certify", "--omega-ratio", "1.6", "--theta-min", "1.9", "--theta-max", "2.2"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "proved 1 of 1" in out and "elliptic" in out
+
+
+def test_cli_certify_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
+    from kirchtaylor.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["certify", "--order", "0"])
+    assert exc.value.code == 2
+    assert "positive integer" in capsys.readouterr().err
+
+
+def test_cached_certificate_matching(tmp_path: Path, cert16: kt.Certificate,
+                                     centre16: kt.PeriodicOrbit) -> None:
+    import json
+
+    from kirchtaylor._certify import cached_certificates, match_certificate
+
+    entry = {"omega_ratio": 1.6, "period": 1, "proved": True, "box": [list(b) for b in
+                                                                       cert16.box],
+             "provenance": cert16.provenance}
+    path = tmp_path / "cache.json"
+    path.write_text(json.dumps({"certificates": [entry]}, default=str))
+    entries = cached_certificates(path)
+    assert match_certificate(entries, centre16.rod, centre16) is not None
+    other = kt.fixed_point(centre16.rod, (2.788, 0.0))  # the other island centre
+    assert match_certificate(entries, centre16.rod, other) is None
+    assert match_certificate(entries, kt.Rod.paper(omega_ratio=1.0), centre16) is None
+    assert cached_certificates(tmp_path / "missing.json") == []
