@@ -51,7 +51,7 @@ def _flint() -> Any:
     try:
         import flint
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError("kirchtaylor.certify needs python-flint: pip install"
+        raise ImportError("certify needs python-flint (the arb ball arithmetic): pip install"
                           " 'kirchtaylor[certify]'") from exc
     return flint
 
@@ -293,11 +293,13 @@ def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
         # the Lagrange remainder: coefficient order+1 over the enclosure B and [s, s + h]
         rem = [c[-1] * h ** (taylor_order + 1) for c in _coefficients(P, b, s + hh, n + 1)]
         big = max(float(abs(v).upper()) for v in rem[:2])
-        if fixed_h is None and big > rem_tol and float(h.mid()) > 1e-6:
+        # a remainder far below the width of the set itself buys nothing
+        floor = max(rem_tol, 1e-4 * max(2 * float(v.rad()) for v in x))
+        if fixed_h is None and big > floor and float(h.mid()) > 1e-6:
             # NOTE: over the whole enclosure B the high coefficient is overestimated, so
             # the step rule alone left remainders of 1e-12 at 0.82 omega0; shrinking the
             # step until the remainder is below rem_tol keeps F(c) near 1e-20
-            h_rule = min(h_rule, float(h.mid()) * max(0.3, (rem_tol / big) ** (1 / n)) * 0.9)
+            h_rule = min(h_rule, float(h.mid()) * max(0.3, (floor / big) ** (1 / n)) * 0.9)
             continue
         xcoef = _coefficients(P, x + [arb(1), arb(0), arb(0), arb(1)], s, n)
         step_jac = [_horner(xcoef[2 + i], h) + rem[2 + i] for i in range(4)]
@@ -521,7 +523,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     Examples
     --------
     >>> import kirchtaylor as kt
-    >>> enc = kt.enclose_strobe(kt.Rod.paper(1.6), (2.0, 0.0), taylor_order=12)
+    >>> enc = kt.enclose_strobe(kt.Rod.paper(1.6), (2.0, 0.0))
     >>> enc.ok, enc.width < 1e-20
     (True, True)
     """
@@ -548,6 +550,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
         return StrobeEnclosure(False, status, message, nan, np.full((2, 2, 2), np.nan), 0,
                                np.zeros(0), time.perf_counter() - t0, prov)
 
+    _flint()
     why = _unsupported(rod)
     if why is not None:
         return failed("unsupported", why)
@@ -721,7 +724,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
     --------
     >>> import kirchtaylor as kt
     >>> po = kt.fixed_point(kt.Rod.paper(1.6), (2.02, 0.0))
-    >>> cert = kt.certify(po, taylor_order=12)
+    >>> cert = kt.certify(po)
     >>> cert.proved, cert.stability
     (True, 'elliptic')
     """
@@ -762,6 +765,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
                            trace, stab, claims, time.perf_counter() - t0, n_steps,
                            float(np.max(radii)), po, tuple(log), prov)
 
+    _flint()  # a clear ImportError without python-flint
     if not po.converged:
         return result("not_converged", "the periodic orbit did not converge"
                       f" ({po.message}); nothing to certify", start_r)

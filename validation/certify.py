@@ -129,8 +129,8 @@ def _shifted(rep: Report, quick: bool) -> None:
 def _balls(rep: Report, quick: bool) -> dict[str, list[tuple[float, bool, float]]]:
     rod = kt.Rod.paper(omega_ratio=1.6)
     po = kt.fixed_point(rod, (2.0218, 0.0))
-    radii = (1e-12, 5e-2) if quick else (1e-14, 1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-3, 3e-3,
-                                         1e-2, 3e-2, 5e-2)
+    radii = (1e-12, 1e-2) if quick else (1e-14, 1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5, 3e-5,
+                                         1e-4, 3e-4, 1e-3, 1e-2)
     out: dict[str, list[tuple[float, bool, float]]] = {}
     rows = []
     for name in ("alpha",) if quick else ("alpha", "omega"):

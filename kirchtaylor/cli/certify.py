@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from .args import add_rod_options, count, positive, real, rod_from
@@ -28,9 +29,14 @@ def add_parsers(sub: Any) -> None:
 
 
 def _certify(args: argparse.Namespace) -> int:
-    from .._certify import certify
+    from .._certify import _flint, certify
     from .._periodic import find_fixed_points
 
+    try:
+        _flint()
+    except ImportError as exc:
+        print(f"kirchtaylor certify: error: {exc}", file=sys.stderr)
+        return 2
     rod = rod_from(args)
     orbits = find_fixed_points(rod, args.order, theta_range=(args.theta_min, args.theta_max))
     print(f"# {rod.describe()}")
