@@ -242,6 +242,25 @@ def _qr(b_mid: np.ndarray, r_rad: np.ndarray) -> np.ndarray:
     return q
 
 
+def _carry(image: list[Any], bmat: Any, r: list[Any], method: Method) -> tuple[Any, Any, Any]:
+    """One step of a set ``y + A r`` whose image is ``image + B r`` (``image`` encloses the
+    image of y, ``B = [D] A``): the new ``(y, A, r)`` with y the midpoint of ``image``.
+    ``"lohner"``: A from a QR factorisation of mid(B); ``"mean-value"``: A = I."""
+    from flint import arb, arb_mat
+
+    y = [arb(v.mid()) for v in image]
+    z = arb_mat([[image[0] - y[0]], [image[1] - y[1]]])
+    if method == "lohner":
+        bmid = np.array([[float(bmat[i, j].mid()) for j in range(2)] for i in range(2)])
+        q = _qr(bmid, np.array([float(v.rad()) for v in r]))
+        amat = arb_mat([[float(q[i, j]) for j in range(2)] for i in range(2)])
+    else:
+        amat = _mat([[1, 0], [0, 1]])
+    ainv = amat.inv()
+    rnew = (ainv * bmat) * arb_mat([[r[0]], [r[1]]]) + ainv * z
+    return y, amat, [rnew[0, 0], rnew[1, 0]]
+
+
 def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
             method: Method, steps: int | None, max_steps: int, end: Any = None) -> _Path:
     """Enclose the flow over one period (or up to ``s = end``) of the box ``centre +-
@@ -253,7 +272,10 @@ def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
     y = [arb(float(c)) for c in centre]  # the set is y + A r
     amat = _mat([[1, 0], [0, 1]])
     r = [arb(0, float(rr)) if rr > 0 else arb(0) for rr in radius]
-    jac = _mat([[1, 0], [0, 1]])
+    # the Jacobian's columns j, each a set y + A r like the state
+    jy = [[arb(1), arb(0)], [arb(0), arb(1)]]
+    ja = [_mat([[1, 0], [0, 1]]) for _ in range(2)]
+    jr = [[arb(0), arb(0)] for _ in range(2)]
     fixed_h = None if steps is None else (end - s) / steps
     widths: list[float] = []
     n = taylor_order + 1
@@ -309,24 +331,20 @@ def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
             new = [_horner(xcoef[i], h) + rem[i] for i in range(2)]
             y = [arb(v.mid()) for v in new]
             r = [v - yy for v, yy in zip(new, y, strict=True)]
-            amat = _mat([[1, 0], [0, 1]])
         else:
-            y_new = [arb(v.mid()) for v in image_y]
-            z = arb_mat([[image_y[0] - y_new[0]], [image_y[1] - y_new[1]]])
-            bmat = dmat * amat
-            if method == "lohner":
-                bmid = np.array([[float(bmat[i, j].mid()) for j in range(2)]
-                                 for i in range(2)])
-                q = _qr(bmid, np.array([float(v.rad()) for v in r]))
-                amat = arb_mat([[float(q[i, j]) for j in range(2)] for i in range(2)])
+            y, amat, r = _carry(image_y, dmat * amat, r, method)
+        # NOTE: the columns of the Jacobian are carried like the set (they obey the same
+        # linear map D): a plain interval product of the step Jacobians wrapped so much over
+        # the 400-950 steps of the orbits near theta = 2.8 that ||I - C DF|| reached 1e3-1e14
+        for j in range(2):
+            if method == "direct":  # the plain interval product D (y + r)
+                col = [dmat[i, 0] * (jy[j][0] + jr[j][0]) + dmat[i, 1] * (jy[j][1] + jr[j][1])
+                       for i in range(2)]
+                jy[j] = [arb(v.mid()) for v in col]
+                jr[j] = [v - m for v, m in zip(col, jy[j], strict=True)]
             else:
-                amat = _mat([[1, 0], [0, 1]])
-            ainv = amat.inv()
-            rvec = arb_mat([[r[0]], [r[1]]])
-            rnew = (ainv * bmat) * rvec + ainv * z
-            r = [rnew[0, 0], rnew[1, 0]]
-            y = y_new
-        jac = dmat * jac
+                col = [dmat[i, 0] * jy[j][0] + dmat[i, 1] * jy[j][1] for i in range(2)]
+                jy[j], ja[j], jr[j] = _carry(col, dmat * ja[j], jr[j], method)
         s = s + h
         k += 1
         box = [y[i] + amat[i, 0] * r[0] + amat[i, 1] * r[1] for i in range(2)]
@@ -334,6 +352,9 @@ def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
             raise _Failure("blow_up", f"the enclosure is no longer finite after step {k}")
         widths.append(max(2 * float(v.rad()) for v in box))
         if last:
+            cols = [[jy[j][i] + ja[j][i, 0] * jr[j][0] + ja[j][i, 1] * jr[j][1]
+                     for i in range(2)] for j in range(2)]
+            jac = arb_mat([[cols[0][0], cols[1][0]], [cols[0][1], cols[1][1]]])
             return _Path(box, jac, k, widths)
 
 
