@@ -23,9 +23,10 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ._checks import BadTypeError
 from ._periodic import PeriodicOrbit
-from ._profiles import CosineModulus
-from ._rod import Rod
+from .model.profiles import CosineModulus
+from .model.rod import Rod
 
 __all__ = ["METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_strobe"]
 
@@ -90,7 +91,7 @@ def _check_radius(param_radius: Mapping[str, float] | None) -> dict[str, float]:
     if param_radius is None:
         return {}
     if not isinstance(param_radius, Mapping):
-        raise TypeError(f"param_radius must be a mapping of parameter name to radius, but it"
+        raise BadTypeError(f"param_radius must be a mapping of parameter name to radius, but it"
                         f" is {param_radius!r} instead")
     out = {}
     for k, v in param_radius.items():
@@ -549,7 +550,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     (True, True)
     """
     if not isinstance(rod, Rod):
-        raise TypeError(f"rod must be a Rod, but it is {rod!r} instead")
+        raise BadTypeError(f"rod must be a Rod, but it is {rod!r} instead")
     centre = np.asarray(x, dtype=float)
     if centre.shape != (2,) or not np.all(np.isfinite(centre)):
         raise ValueError(f"x must be two finite numbers (theta, p_theta), but it is {x!r}"
@@ -750,19 +751,19 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
     (True, 'elliptic')
     """
     if not isinstance(po, PeriodicOrbit):
-        raise TypeError(f"po must be a PeriodicOrbit, but it is {po!r} instead")
+        raise BadTypeError(f"po must be a PeriodicOrbit, but it is {po!r} instead")
     if radius is not None:
         r = float(radius)
         if not (math.isfinite(r) and r > 0):
             raise ValueError(f"radius must be positive and finite, but it is {radius!r}"
                              " instead")
-    k = int(po.period)
+    k = int(po.order)
     tested = None if box is None else _check_boxes(box, k)
     _options(taylor_order, prec, steps, method, max_steps)
     pr = _check_radius(param_radius)
     rod = po.rod
     prov = _provenance(rod, taylor_order=taylor_order, prec=prec, steps=steps, method=method,
-                       param_radius=pr, period=k)
+                       param_radius=pr, order=k)
     t0 = time.perf_counter()
     log: list[str] = [f"certify period-{k} orbit at theta={float(po.theta)!r},"
                       f" p_theta={float(po.p_theta)!r}; {rod.describe()}",
@@ -917,7 +918,7 @@ def match_certificate(entries: Sequence[Mapping[str, Any]], rod: Rod,
                     == rod.params.p_phi and prov.get("force") == rod.params.force
                     and prov.get("profile", {}).get("alpha") == m.alpha
                     and abs(e["omega_ratio"] - rod.omega_ratio) < 1e-9)
-        if same_rod and e["period"] == po.period and _inside(np.array(e["box"]),
+        if same_rod and e["order"] == po.order and _inside(np.array(e["box"]),
                                                                 (po.theta, po.p_theta)):
             return e
     return None

@@ -596,7 +596,7 @@ def _certified_section(job: Job) -> list[str]:
              " cached with their proof logs in kirchtaylor/certified_centres.json by"
              " `python -m validation.certify`, and matched to this run's centre (same rod,"
              " centre inside the proved box).", "",
-             "| omega/omega0 | period | theta | trace | certified | proved trace interval |"
+             "| omega/omega0 | order k | theta | trace | certified | proved trace interval |"
              " proved stability |", "|---|---|---|---|---|---|---|"]
     for r, po in rows:
         e = match_certificate(entries, Rod.paper(omega_ratio=r, alpha=ALPHA), po)
@@ -609,7 +609,7 @@ def _certified_section(job: Job) -> list[str]:
             stab = e["stability"] or "not proved"
         else:
             cert, tr, stab = f"no ({e['status']})", "-", "-"
-        lines.append(f"| {r:.2f} | {po.period} | {float(po.theta):.6f} | {float(po.trace):.6f}"
+        lines.append(f"| {r:.2f} | {po.order} | {float(po.theta):.6f} | {float(po.trace):.6f}"
                      f" | {cert} | {tr} | {stab} |")
     return lines
 

@@ -76,7 +76,7 @@ def _cert_row(r: float, po: kt.PeriodicOrbit, c: kt.Certificate,
     inside = None if po128 is None else c.contains(po128.theta, po128.p_theta)
     tr_in = c.trace is not None and c.trace[0] <= po.trace <= c.trace[1]
     trace = "-" if c.trace is None else f"[{c.trace[0]:.10f}, {c.trace[1]:.10f}]"
-    return (f"{r:.2f}", po.period, f"{float(po.theta):.10f}", c.proved, c.width, inside, trace,
+    return (f"{r:.2f}", po.order, f"{float(po.theta):.10f}", c.proved, c.width, inside, trace,
             tr_in, c.stability or "-", c.steps, f"{c.elapsed:.1f}")
 
 
@@ -228,14 +228,14 @@ def _widths(rep: Report, quick: bool) -> dict[tuple[str, float], list[tuple[int,
 
 def _period2(rep: Report) -> None:
     rod = kt.Rod.paper(omega_ratio=0.6)
-    found = [p for p in kt.find_fixed_points(rod, period=2, theta_range=(0.3, 0.7))
+    found = [p for p in kt.find_fixed_points(rod, order=2, theta_range=(0.3, 0.7))
              if p.stability == "elliptic"]
     rep.heading("5. The period-2 island at 0.6 omega0 (parallel shooting)")
     if not found:
         rep.check("period-2 island found", False)
         return
     po = found[0]
-    po128 = kt.fixed_point(rod, (po.theta, po.p_theta), period=2, fp_type=hy.real128)
+    po128 = kt.fixed_point(rod, (po.theta, po.p_theta), order=2, fp_type=hy.real128)
     c = kt.certify(po)
     rep.table(HEAD, [_cert_row(0.6, po, c, po128)])
     rep.check("period-2 island at 0.6 omega0 proved elliptic, real128 solution in the box",
@@ -253,15 +253,15 @@ def _cache(rep: Report) -> list[float]:
         todo += [(r, po) for po in kt.find_fixed_points(rod)
                  if THETA_WINDOW[0] < float(po.theta) < THETA_WINDOW[1]]
     rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
-    todo += [(0.6, po) for po in kt.find_fixed_points(rod, period=2, theta_range=(0.3, 0.7))
+    todo += [(0.6, po) for po in kt.find_fixed_points(rod, order=2, theta_range=(0.3, 0.7))
              if po.stability == "elliptic" and abs(float(po.p_theta)) < 1e-9]
     for r, po in todo:
         c = kt.certify(po)
-        if po.period == 1 and c.proved:
+        if po.order == 1 and c.proved:
             times.append(c.elapsed)
         row = _cert_row(r, po, c, None)
         rows.append(row[:5] + row[6:])
-        entries.append({"omega_ratio": r, "alpha": 0.1, "period": po.period,
+        entries.append({"omega_ratio": r, "alpha": 0.1, "order": po.order,
                         "theta": float(po.theta), "p_theta": float(po.p_theta),
                         "trace_double": float(po.trace), "proved": c.proved,
                         "status": c.status, "message": c.message,
