@@ -92,7 +92,7 @@ def _check_radius(param_radius: Mapping[str, float] | None) -> dict[str, float]:
         return {}
     if not isinstance(param_radius, Mapping):
         raise BadTypeError(f"param_radius must be a mapping of parameter name to radius, but it"
-                        f" is {param_radius!r} instead")
+                           f" is {param_radius!r} instead")
     out = {}
     for k, v in param_radius.items():
         if k not in BALL_PARAMETERS:
@@ -551,7 +551,11 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     """
     if not isinstance(rod, Rod):
         raise BadTypeError(f"rod must be a Rod, but it is {rod!r} instead")
-    centre = np.asarray(x, dtype=float)
+    try:
+        centre = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise BadTypeError(f"x must be two numbers (theta, p_theta), but it is {x!r}"
+                           " instead") from None
     if centre.shape != (2,) or not np.all(np.isfinite(centre)):
         raise ValueError(f"x must be two finite numbers (theta, p_theta), but it is {x!r}"
                          " instead")
