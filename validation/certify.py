@@ -282,6 +282,43 @@ def _cache(rep: Report) -> list[float]:
     return times
 
 
+def _plot(widths: dict[tuple[str, float], list[tuple[int, float]]],
+          balls: dict[str, list[tuple[float, bool, float]]], quick: bool) -> Any:
+    fig = figure(figsize=(11, 4.2))
+    ax1, ax2 = fig.subplots(1, 2)
+    styles = {"lohner": ("o-", "tab:blue"), "mean-value": ("s--", "tab:orange"),
+              "direct": ("^:", "tab:red")}
+    for (m, radius), pts in widths.items():
+        n, w = zip(*pts, strict=True)
+        mk, col = styles[m]
+        ax1.loglog(n, w, mk, color=col, alpha=1.0 if radius == 0 else 0.5,
+                   label=f"{m}, {'point' if radius == 0 else 'box r = 1e-10'}")
+    counts = [n for n, _ in next(iter(widths.values()))]
+    ax1.set_xticks(counts, [str(n) for n in counts])
+    ax1.minorticks_off()
+    ax1.set_xlabel("equal steps per period")
+    ax1.set_ylabel("width of the enclosure of P(X)")
+    ax1.set_title(f"{0.6 if not quick else 1.6} omega0 centre: width against steps")
+    ax1.legend(fontsize=7)
+    ax1.grid(True, which="both", alpha=0.3)
+    for name, mk in (("alpha", "o-"), ("omega", "s--"))[:len(balls)]:
+        rad = [r for r, _, _ in balls[name]]
+        w = [wd if ok else np.nan for _, ok, wd in balls[name]]
+        ax2.loglog(rad, w, mk, label=f"{name} ball: box width when proved")
+        bad = [r for r, ok, _ in balls[name] if not ok]
+        if bad:
+            ax2.axvline(min(bad), color="tab:red" if name == "alpha" else "tab:purple",
+                        ls=":" if name == "alpha" else "--", lw=2 if name == "alpha" else 1,
+                        label=f"{name}: first failure ({min(bad):.0e})")
+    ax2.set_xlabel("radius of the parameter ball")
+    ax2.set_ylabel("width of the proved box")
+    ax2.set_title("1.6 omega0 centre: one proof for a parameter range")
+    ax2.legend(fontsize=7)
+    ax2.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def main(quick: bool = False) -> int:
     rep = Report(NAME, "Certified periodic orbits: interval proofs against independent"
                  " computations",
@@ -306,35 +343,7 @@ def main(quick: bool = False) -> int:
     rep.check("time per certified period-1 orbit under a minute (median)",
               statistics.median(times) < 60, f"{statistics.median(times):.1f} s")
 
-    fig = figure(figsize=(11, 4.2))
-    ax1, ax2 = fig.subplots(1, 2)
-    styles = {"lohner": ("o-", "tab:blue"), "mean-value": ("s--", "tab:orange"),
-              "direct": ("^:", "tab:red")}
-    for (m, radius), pts in widths.items():
-        n, w = zip(*pts, strict=True)
-        mk, col = styles[m]
-        ax1.loglog(n, w, mk, color=col, alpha=1.0 if radius == 0 else 0.5,
-                   label=f"{m}, {'point' if radius == 0 else 'box r = 1e-10'}")
-    ax1.set_xlabel("equal steps per period")
-    ax1.set_ylabel("width of the enclosure of P(X)")
-    ax1.set_title(f"{0.6 if not quick else 1.6} omega0 centre: width against steps")
-    ax1.legend(fontsize=7)
-    ax1.grid(True, which="both", alpha=0.3)
-    for name, mk in (("alpha", "o-"), ("omega", "s--"))[:len(balls)]:
-        rad = [r for r, _, _ in balls[name]]
-        w = [wd if ok else np.nan for _, ok, wd in balls[name]]
-        ax2.loglog(rad, w, mk, label=f"{name} ball: box width when proved")
-        bad = [r for r, ok, _ in balls[name] if not ok]
-        if bad:
-            ax2.axvline(min(bad), color="tab:red" if name == "alpha" else "tab:purple",
-                        ls=":", label=f"{name}: first failure")
-    ax2.set_xlabel("radius of the parameter ball")
-    ax2.set_ylabel("width of the proved box")
-    ax2.set_title("1.6 omega0 centre: one proof for a parameter range")
-    ax2.legend(fontsize=7)
-    ax2.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    return rep.write(fig)
+    return rep.write(_plot(widths, balls, quick))
 
 
 if __name__ == "__main__":
