@@ -186,11 +186,12 @@ def _random_starts(rep: Report, quick: bool) -> None:
     rep.check(f"the enclosure holds the bare real128 strobe point for {n} random starts",
               ok_all)
     rep.para(f"kt.strobe(..., fp_type=heyoka.real128) itself lies {min(off):.1e} to"
-             f" {max(off):.1e} from the bare real128 point, so it is outside the"
-             " 1e-25-wide enclosures: its strobe points are about one ulp of s (in double)"
-             " off s = T. This is a finding about the strobe driver (its event callback works"
-             " in doubles), not about the enclosure: the bare real128 integrator and mpmath"
-             " agree with the enclosure.")
+             f" {max(off):.1e} from the bare real128 point, far outside the 1e-24-wide ball"
+             " enclosures (the 'inside' column uses the box rounded outwards to doubles, a"
+             " few ulps wide). The offsets match theta' times about one ulp of s in double,"
+             " so kt.strobe's real128 points look sampled about an ulp of s off s = T (cause"
+             " not located). This is a finding about kirchtaylor's strobe driver, not about"
+             " the enclosure: the bare real128 integrator and mpmath agree with it.")
     if not quick:
         x = starts[0]
         ref = _mpmath_strobe(rod, x, rod.period)
