@@ -43,6 +43,7 @@ nav:
       - Parameters, profiles, the rod: api/model.md
       - Orbits and strobe maps: api/maps.md
       - Periodic orbits and continuation: api/periodic.md
+      - Certified periodic orbits: api/certify.md
       - Chaos indicators: api/chaos.md
       - Runs on HDF5: api/store.md
       - Sweeps: api/sweep.md

@@ -33,6 +33,8 @@ __all__ = ["METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_stro
 Method = Literal["lohner", "mean-value", "direct"]
 #: How the set is carried from step to step (wrapping control), see `enclose_strobe`.
 METHODS: tuple[Method, ...] = ("lohner", "mean-value", "direct")
+"""The wrapping controls of `enclose_strobe` and `certify`: "lohner" (Lohner's QR method),
+"mean-value" (the mean-value form, re-centred each step) and "direct" (none)."""
 #: Parameters that can be given as balls (``param_radius`` keys).
 BALL_PARAMETERS = ("p_psi", "p_phi", "force", "alpha", "omega")
 
