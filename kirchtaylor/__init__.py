@@ -17,7 +17,7 @@ The public surface; the stages below it, each importing only from the ones befor
 
 from . import homogeneous
 from ._appendix import PAPER_COEFFICIENTS, appendix_report, appendix_rows
-from ._certify import METHODS, Certificate, StrobeEnclosure, certify, enclose_strobe
+from ._certify import WRAPPING_METHODS, Certificate, StrobeEnclosure, certify, enclose_strobe
 from ._chaos import (
     ChaosIndicators,
     IndicatorMap,
@@ -75,7 +75,7 @@ __all__ = [
     "appendix_rows",
     "default_threshold",
     "run_cell",
-    "METHODS",
+    "WRAPPING_METHODS",
     "NEWTON_STATUSES",
     "ORBIT_STATUSES",
     "READINGS",

@@ -28,11 +28,11 @@ from ._periodic import PeriodicOrbit
 from .model.profiles import CosineModulus
 from .model.rod import Rod
 
-__all__ = ["METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_strobe"]
+__all__ = ["WRAPPING_METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_strobe"]
 
-Method = Literal["lohner", "mean-value", "direct"]
+WrappingMethod = Literal["lohner", "mean-value", "direct"]
 #: How the set is carried from step to step (wrapping control), see `enclose_strobe`.
-METHODS: tuple[Method, ...] = ("lohner", "mean-value", "direct")
+WRAPPING_METHODS: tuple[WrappingMethod, ...] = ("lohner", "mean-value", "direct")
 """The wrapping controls of `enclose_strobe` and `certify`: "lohner" (Lohner's QR method),
 "mean-value" (the mean-value form, re-centred each step) and "direct" (none)."""
 #: Parameters that can be given as balls (``param_radius`` keys).
@@ -245,7 +245,8 @@ def _qr(b_mid: np.ndarray, r_rad: np.ndarray) -> np.ndarray:
     return q
 
 
-def _carry(image: list[Any], bmat: Any, r: list[Any], method: Method) -> tuple[Any, Any, Any]:
+def _carry(image: list[Any], bmat: Any, r: list[Any], method: WrappingMethod
+           ) -> tuple[Any, Any, Any]:
     """One step of a set ``y + A r`` whose image is ``image + B r`` (``image`` encloses the
     image of y, ``B = [D] A``): the new ``(y, A, r)`` with y the midpoint of ``image``.
     ``"lohner"``: A from a QR factorisation of mid(B); ``"mean-value"``: A = I."""
@@ -265,7 +266,7 @@ def _carry(image: list[Any], bmat: Any, r: list[Any], method: Method) -> tuple[A
 
 
 def _period(P: _Balls, centre: Any, radius: Any, *, taylor_order: int,
-            method: Method, steps: int | None, max_steps: int, end: Any = None) -> _Path:
+            method: WrappingMethod, steps: int | None, max_steps: int, end: Any = None) -> _Path:
     """Enclose the flow over one period (or up to ``s = end``) of the box ``centre +-
     radius`` and its Jacobian over the box."""
     from flint import arb, arb_mat
@@ -451,8 +452,8 @@ def _options(taylor_order: Any, prec: Any, steps: Any, method: Any, max_steps: A
                               or steps < 1):
         raise ValueError(f"steps must be a positive integer or None, but it is {steps!r}"
                          " instead")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
+    if method not in WRAPPING_METHODS:
+        raise ValueError(f"method must be one of {WRAPPING_METHODS}, but it is {method!r} instead")
     if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) \
             or max_steps < 1:
         raise ValueError(f"max_steps must be a positive integer, but it is {max_steps!r}"
@@ -489,8 +490,9 @@ def _provenance(rod: Rod, **extra: Any) -> dict[str, Any]:
 
 def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[float] = 0.0,
                    taylor_order: int = 20, prec: int = 128, steps: int | None = None,
-                   method: Method = "lohner", param_radius: Mapping[str, float] | None = None,
-                   max_steps: int = 20_000, period: float | None = None) -> StrobeEnclosure:
+                   method: WrappingMethod = "lohner",
+                   param_radius: Mapping[str, float] | None = None, max_steps: int = 20_000,
+                   period: float | None = None) -> StrobeEnclosure:
     """Rigorous enclosure of the strobe map ``P`` over one period for the box
     ``x +- radius``, and of its Jacobian over that box.
 
@@ -703,7 +705,7 @@ def _check_boxes(box: Any, k: int) -> np.ndarray:
 
 def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
             taylor_order: int = 20, prec: int = 128, steps: int | None = None,
-            method: Method = "lohner", param_radius: Mapping[str, float] | None = None,
+            method: WrappingMethod = "lohner", param_radius: Mapping[str, float] | None = None,
             max_steps: int = 20_000) -> Certificate:
     """Prove that a periodic orbit of the strobe map exists, is unique in a box, and has a
     given linear stability.

@@ -127,7 +127,7 @@ def test_enclosure_holds_real128_strobe_points() -> None:
 def test_lohner_narrower_than_direct() -> None:
     rod = kt.Rod.paper(omega_ratio=1.6)
     w = {m: kt.enclose_strobe(rod, (2.0218, 0.0), steps=24, method=m).width
-         for m in kt.METHODS}
+         for m in kt.WRAPPING_METHODS}
     assert w["lohner"] < w["direct"]
     assert all(v < 1e-18 for v in w.values())
 
