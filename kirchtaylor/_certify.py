@@ -523,8 +523,7 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
         Steps allowed before ``status="step_limit"``.
     period : float or None
         Strobe at this arc length (its exact double value) instead of ``T = 2 pi / omega``
-        (a ball); `kirchtaylor.strobe` samples at the double ``rod.period`` even in
-        real128, so comparing with it needs ``period=rod.period``.
+        (a ball), which is where `kirchtaylor.strobe` samples in every type.
 
     Returns
     -------

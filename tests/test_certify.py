@@ -97,8 +97,8 @@ def test_bad_arguments(centre16: kt.PeriodicOrbit) -> None:
 
 
 def _bare_real128_strobe(rod: kt.Rod, x: np.ndarray) -> np.ndarray:
-    """P(x) by a heyoka real128 integrator of our own, propagated to the exact double
-    rod.period (independent of kirchtaylor's drivers)."""
+    """P(x) by a heyoka real128 integrator of our own over T = 2 pi / omega of the double
+    omega (independent of kirchtaylor's drivers)."""
     r128 = hy.real128
     th, p = hy.make_vars("th", "p")
     e = 1.0 + r128(rod.modulus.alpha) * hy.cos(r128(rod.modulus.omega) * hy.time)
@@ -106,7 +106,8 @@ def _bare_real128_strobe(rod: kt.Rod, x: np.ndarray) -> np.ndarray:
     c, s = hy.cos(th), hy.sin(th)
     ta = hy.taylor_adaptive([(th, p / e), (p, f * s - (a - b * c) * (b - a * c) / (e * s**3))],
                             [r128(float(v)) for v in x], fp_type=r128)
-    ta.propagate_until(r128(rod.period))
+    pi = r128("3.14159265358979323846264338327950288")
+    ta.propagate_until(2 * pi / r128(rod.modulus.omega))
     return ta.state
 
 
@@ -115,13 +116,14 @@ def test_enclosure_holds_real128_strobe_points() -> None:
     rng = np.random.default_rng(15)
     starts = np.c_[rng.uniform(1.5, 2.5, 3), rng.uniform(-0.02, 0.02, 3)]
     for x in starts:
-        enc = kt.enclose_strobe(rod, x, period=rod.period)
+        enc = kt.enclose_strobe(rod, x)
         assert enc.ok, enc.message
         assert enc.width < 1e-18
         assert enc.contains(*_bare_real128_strobe(rod, x))
-        # kt.strobe in real128 samples about an ulp of s off k T (see validation/certify.py)
-        sm = kt.strobe(rod, x[None], 1)
-        assert np.all(np.abs(sm.points[0, 1] - enc.box.mean(axis=1)) < 1e-13)
+        # kt.strobe's own real128 point too (before the doubles were converted exactly to
+        # real128 it lay 1e-16 away, outside)
+        sm = kt.strobe(rod, x[None], 1, fp_type=hy.real128, tol=1e-32)
+        assert enc.contains(*sm.points[0, 1])
 
 
 def test_lohner_narrower_than_direct() -> None:

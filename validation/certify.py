@@ -55,7 +55,7 @@ def _bare_real128(rod: kt.Rod, x: Any, s_end: Any) -> np.ndarray:
     return ta.state.copy()
 
 
-def _mpmath_strobe(rod: kt.Rod, x: Any, s_end: float) -> list[Any]:
+def _mpmath_strobe(rod: kt.Rod, x: Any, s_end: Any) -> list[Any]:
     import mpmath as mp
 
     mp.mp.dps = 30
@@ -164,38 +164,43 @@ def _random_starts(rep: Report, quick: bool) -> None:
     rng = np.random.default_rng(2026)
     n = 2 if quick else 20
     starts = np.c_[rng.uniform(1.9, 2.3, n), rng.uniform(-0.01, 0.01, n)]
+    # T = 2 pi / omega for the double omega the rod holds, in real128
+    t_end = kt.Options(fp_type=hy.real128).fp.period(rod.modulus.omega)
     rows, ok_all, off = [], True, []
     for x in starts:
-        enc = kt.enclose_strobe(rod, x, period=rod.period)
-        bare = _bare_real128(rod, x, hy.real128(rod.period))
+        enc = kt.enclose_strobe(rod, x)
+        bare = _bare_real128(rod, x, t_end)
         sm = kt.strobe(rod, np.array([exact_fp(x, hy.real128)], dtype=object), 1,
-                       fp_type=hy.real128)
+                       fp_type=hy.real128, tol=1e-32)
         kt_pt = sm.points[0, 1]
         inside, kt_inside = enc.contains(*bare), enc.contains(*kt_pt)
         dist = max(abs(float(kt_pt[i] - bare[i])) for i in range(2))
         off.append(dist)
-        ok_all &= enc.ok and inside
+        ok_all &= enc.ok and inside and kt_inside
         rows.append((f"{x[0]:.6f}", f"{x[1]:+.6f}", enc.steps, enc.width, inside, kt_inside,
                      dist, f"{enc.elapsed:.2f}"))
     rep.heading("3. The one-period enclosure against real128 strobe points")
     rep.table(("theta0", "p0", "steps", "enclosure width", "bare real128 point inside",
                "kt.strobe real128 point inside", "|kt.strobe - bare| (real128)", "time (s)"),
-              rows, f"{n} random starts near the main island at {r} omega0, strobed at the"
-              " double rod.period (what kt.strobe samples at). 'bare': a heyoka real128"
-              " taylor_adaptive built here from the equations, propagate_until(rod.period).")
-    rep.check(f"the enclosure holds the bare real128 strobe point for {n} random starts",
-              ok_all)
-    rep.para(f"kt.strobe(..., fp_type=heyoka.real128) itself lies {min(off):.1e} to"
-             f" {max(off):.1e} from the bare real128 point, far outside the 1e-24-wide ball"
-             " enclosures (the 'inside' column uses the box rounded outwards to doubles, a"
-             " few ulps wide). The offsets match theta' times about one ulp of s in double,"
-             " so kt.strobe's real128 points look sampled about an ulp of s off s = T (cause"
-             " not located). This is a finding about kirchtaylor's strobe driver, not about"
-             " the enclosure: the bare real128 integrator and mpmath agree with it.")
+              rows, f"{n} random starts near the main island at {r} omega0, over one period"
+              " T = 2 pi / omega of the double omega the rod holds. 'bare': a heyoka real128"
+              " taylor_adaptive built here from the equations, propagate_until(T);"
+              " kt.strobe at fp_type=heyoka.real128, tol=1e-32.")
+    rep.check(f"the enclosure holds the real128 strobe points of kt.strobe and of a bare"
+              f" integrator for {n} random starts", ok_all,
+              f"|kt.strobe - bare| <= {max(off):.1e}")
+    rep.para("Before the fix of the conversion of doubles to wider types (a double was read"
+             " through its shortest repr, another number in real128), kt.strobe's real128"
+             " points lay 2e-17 to 2e-16 from these, outside the enclosures: this comparison"
+             " found it.")
     if not quick:
+        import mpmath as mp
+
         x = starts[0]
-        ref = _mpmath_strobe(rod, x, rod.period)
-        enc = kt.enclose_strobe(rod, x, period=rod.period)
+        with mp.workdps(40):
+            s_end = 2 * mp.pi / mp.mpf(rod.modulus.omega)
+        ref = _mpmath_strobe(rod, x, s_end)
+        enc = kt.enclose_strobe(rod, x)
         rep.check("mpmath odefun (30 digits) strobe point inside the enclosure (one start)",
                   enc.contains(*ref), f"mpmath theta = {ref[0]}")
 

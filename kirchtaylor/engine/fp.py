@@ -54,11 +54,19 @@ class FloatType:
 
 
 def _text(v: Any) -> str:
-    """Exact decimal text of a number, so no precision is lost on the way in."""
-    if isinstance(v, (float, np.floating)) and not isinstance(v, np.longdouble):
-        return repr(float(v))
-    if isinstance(v, np.longdouble):
-        return np.format_float_positional(v, unique=True) if np.isfinite(v) else str(float(v))
+    """Exact decimal text of a number, so that no precision is lost on the way in.
+
+    # NOTE: a binary float ``m / 2^k`` is written exactly as ``m 5^k e-k``. Its shortest
+    # repr (``repr(0.12144641358210854)``) read in a wider type is another number: it put
+    # the real128 strobe period 2e-15 away from 2 pi / omega for the double omega the rod
+    # holds (found by the interval enclosures of kt.certify, which take doubles exactly).
+    """
+    if isinstance(v, (float, np.floating)):
+        if not np.isfinite(v):
+            return str(float(v))
+        num, den = v.as_integer_ratio()
+        k = den.bit_length() - 1
+        return f"{num * 5**k}e-{k}"
     return str(v)
 
 

@@ -4,11 +4,18 @@ Run with the package of a named commit installed or on the path:
 
     python tests/data/make_regression.py tests/data/regression.npz [NOTE]
 
-The stored file was made by commit 0e484a5 (the last before the engine refactor) with one
-deliberate change applied, tests/data/tangent_from_var_ode_sys.patch: the tangent equations
-of the chaos indicators taken from heyoka's var_ode_sys, as the engine now builds them, in
-place of the hand-differentiated ones (the same equations, rounded differently: indicators
-moved by up to 1e-9 at alpha = 0.3, everything else was bit-identical without the patch).
+The stored file was made by commit 0e484a5 (the last before the engine refactor) with two
+deliberate changes applied, each a patch beside this script:
+
+* tangent_from_var_ode_sys.patch: the tangent equations of the chaos indicators taken from
+  heyoka's var_ode_sys, as the engine now builds them, in place of the hand-differentiated
+  ones (the same equations, rounded differently: indicators moved by up to 1e-9 at alpha =
+  0.3);
+* exact_binary_inputs.patch: a double handed to a wider type (long double, real128, real) is
+  converted exactly instead of through its shortest repr, which is another number there
+  (the long-double strobe points moved by up to 5e-14 over 40 periods).
+
+Without the patches everything else was bit-identical to 0e484a5 too.
 
 It calls only the public API, with every restart schedule given explicitly, so the same
 script run on later code must reproduce the file bit for bit (on the same kind of machine:
