@@ -41,7 +41,7 @@ from ._loci import (
     resonance_points,
 )
 from ._orbit import Orbit, orbit
-from ._periodic import PeriodicOrbit, classify, find_fixed_points, fixed_point
+from ._periodic import FixedPoints, PeriodicOrbit, classify, find_fixed_points, fixed_point
 from ._render import plot_rod
 from ._runs import (
     RunSummary,
@@ -64,6 +64,7 @@ from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenanc
 __version__ = "0.2.0"
 
 __all__ = [
+    "FixedPoints",
     "BRANCH_STATUSES",
     "LOCUS_KINDS",
     "PARAMETERS",

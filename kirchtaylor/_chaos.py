@@ -770,10 +770,13 @@ class IndicatorMap(ResultRepr):
 
     @property
     def extent(self) -> tuple[float, float, float, float]:
-        """``(theta_min, theta_max, p_min, p_max)``: the grid's end points (the centres of
-        the corner cells; ``imshow`` wants the outer edges: `theta_edges`)."""
-        return (float(self.theta[0]), float(self.theta[-1]), float(self.p_theta[0]),
-                float(self.p_theta[-1]))
+        """``(left, right, bottom, top)``: the outer edges of the corner cells, as
+        ``imshow(values, extent=..., origin="lower")`` wants them, so every cell is drawn
+        centred on its grid point (the grid's end points would shift the cells by up to
+        half a spacing). For a non-uniform grid use `theta_edges`, `p_theta_edges` and
+        ``pcolormesh``."""
+        te, pe = self.theta_edges, self.p_theta_edges
+        return float(te[0]), float(te[-1]), float(pe[0]), float(pe[-1])
 
 
 def _edges(axis: np.ndarray) -> np.ndarray:

@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from typing import Any
 
 import numpy as np
 
 __all__ = ["BadTypeError", "check_count", "check_finite", "check_initial", "check_positive",
-           "check_theta_inside",
-           "short_repr"]
+           "check_fits",
+           "check_theta_inside", "short_repr"]
 
 
 class BadTypeError(TypeError, ValueError):
@@ -41,12 +42,19 @@ def check_finite(name: str, value: Any) -> float:
     return v
 
 
-def check_count(name: str, value: Any, minimum: int) -> int:
-    """``value`` as an int >= ``minimum`` (`BadTypeError` for a non-integer)."""
+#: The largest count any argument may have: it must fit a signed 64-bit integer (HDF5
+#: attributes, heyoka's step budgets) with room for sums.
+MAX_COUNT = 2**62
+
+
+def check_count(name: str, value: Any, minimum: int, maximum: int = MAX_COUNT) -> int:
+    """``value`` as an int in ``[minimum, maximum]`` (`BadTypeError` for a non-integer)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise BadTypeError(f"{name} must be an integer, but it is {short_repr(value)} instead")
     if value < minimum:
         raise ValueError(f"{name} must be >= {minimum}, but it is {value!r} instead")
+    if value > maximum:
+        raise ValueError(f"{name} must be <= {maximum:.3g}, but it is {value!r} instead")
     return int(value)
 
 
@@ -107,3 +115,24 @@ def check_theta_inside(name: str, x: np.ndarray, pole: int) -> None:
         i = int(np.argmax(bad))
         raise ValueError(f"{name} must have {lo:.6g} < theta < {hi:.6g} (theta is singular"
                          f" there for these momenta), but row {i} has theta = {th[i]!r}")
+
+
+def memory_bytes() -> int:
+    """Physical memory of this machine in bytes (a large number when it cannot be read)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return 1 << 50
+
+
+def check_fits(what: str, nbytes: float) -> None:
+    """Refuse up front a request whose arrays need more than half the physical memory.
+
+    ``what`` names the request (e.g. ``"n_samples = 1000000000"``); ``nbytes`` is its
+    estimated size. Without this a numpy MemoryError (or an hour of swapping) comes later,
+    after the work has started.
+    """
+    have = memory_bytes()
+    if nbytes > have / 2:
+        raise ValueError(f"{what} needs about {nbytes / 2**30:.3g} GiB of memory, more than"
+                         f" half of this machine's {have / 2**30:.3g} GiB: ask for less")

@@ -557,6 +557,7 @@ def continuation(
     parabolic_tol: float = 1e-9,
     period: int | None = None,
     parameter: str = "omega_ratio",
+    start_tol: float = 0.1,
 ) -> Branch:
     """Follow one branch of symmetric period-k orbits as ``omega/omega0`` (or another rod
     parameter) changes.
@@ -602,6 +603,10 @@ def continuation(
         from the variational equations (see `kirchtaylor.locus`). A profile that is not
         even, with a ``(theta, p_theta)`` or PeriodicOrbit start, is followed on the full
         2-D equation ``P^k(x) = x`` (in any parameter, omega_ratio included).
+    start_tol : float
+        How far (in theta, rad) the correction of ``start`` at fixed omega may move it: a
+        start that Newton's method carries further has found another orbit, and the branch
+        ends at once with status "failed" and a message saying where it went.
 
     Returns
     -------
@@ -697,6 +702,10 @@ def continuation(
     if max_step is None:
         max_step = min(float(np.abs(np.diff(ws)).max()), (w_hi - w_lo) / 100)
     max_step = check_positive("max_step", max_step)
+    if min_step > max_step:
+        raise ValueError(f"min_step must not exceed max_step, but they are {min_step!r} and"
+                         f" {max_step!r}")
+    start_tol = check_positive("start_tol", start_tol)
     omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
     if omega_ref is None:  # pragma: no cover - with_omega_ratio refuses a homogeneous rod
         raise ValueError("continuation needs a rod with a modulus profile")
@@ -704,6 +713,16 @@ def continuation(
 
     eq.flow.set_omega(ws[0] * omega_ref)
     t_start, ok = _solve_theta(eq.flow, theta0, h0, k)
+    if ok and abs(float(t_start) - theta0) > start_tol:
+        # NOTE: damped Newton from a poor guess can land on another orbit (1.1 rad away
+        # at 0.6 omega0 from theta = 1.0): following that one under status ok would be a
+        # silently different branch.
+        msg = (f"Newton's method moved the start from theta = {theta0:.10g} to"
+               f" {float(t_start):.10g} ({abs(float(t_start) - theta0):.3g} rad, more than"
+               f" start_tol = {start_tol:g}): that is another orbit; start nearer to the one"
+               " wanted (find_fixed_points lists them) or raise start_tol")
+        return _make_branch(eq, [], [], "failed", msg, rod, reading, omega_ref,
+                            parabolic_tol, tol_, fp)
     first = _evaluate(eq, t_start, float(ws[0])) if ok else None
     if first is None:
         msg = (f"no symmetric period-{k} orbit near theta = {theta0:.10g} on the line"

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from . import _geometry
-from ._checks import check_count, check_finite, check_initial, check_theta_inside
+from ._checks import check_count, check_finite, check_fits, check_initial, check_theta_inside
 from ._strobe import check_rod
 from .engine.compiled import checkout, pack_pars, spec_for
 from .engine.options import Options
@@ -217,9 +217,19 @@ def orbit(
     for name, v in (("s_end", s_end), ("s_start", s_start), ("psi0", psi0)):
         check_finite(name, v)
     n_samples = check_count("n_samples", n_samples, 2)
+    # the grid, heyoka's output and this result's arrays: ~3 copies of 8 numbers a sample
+    check_fits(f"n_samples = {n_samples}", 24.0 * n_samples * max(8, x0.itemsize))
+    h_scale = _h_scale(rod, float(x0[0, 0]), float(x0[0, 1]))
+    if not abs(float(x0[0, 1])) < 1e154:  # P_theta^2/2 would not fit a double
+        # (a start deep in the pole's wall is integrated, and ends "non-finite")
+        raise ValueError(f"initial {x0[0].tolist()!r} has a P_theta too large: its energy"
+                         " P_theta^2/2 overflows a double")
     ref_period = rod.period if rod.period is not None else 2 * math.pi / rod.omega0
-    budget = (default_step_budget(abs(float(s_end) - float(s_start)) / ref_period)
-              if opts.max_steps is None else opts.max_steps)
+    n_per = abs(float(s_end) - float(s_start)) / ref_period
+    if opts.max_steps is None and default_step_budget(n_per) >= 2**62:
+        raise ValueError(f"s_end - s_start spans {n_per:.3g} periods, beyond what a step"
+                         " budget can count (about 4.6e14 periods): ask for fewer")
+    budget = default_step_budget(n_per) if opts.max_steps is None else opts.max_steps
     spec = spec_for(rod, "shape", fp, opts.tol)
     # psi and x are integrated scaled by 1/length (see model.equations.rhs)
     scale = fp.scalar(1.0) / max(fp.scalar(1.0), abs(fp.scalar(s_end) - fp.scalar(s_start)))
@@ -227,6 +237,12 @@ def orbit(
     grid = np.array([s0 + (s1 - s0) * fp.scalar(i) / fp.scalar(n_samples - 1)
                      for i in range(n_samples)], dtype=x0.dtype)
     grid[-1] = s1
+    steps = np.diff(grid.astype(float)) if fp.name == "double" else np.diff(grid)
+    if not (np.all(steps > 0) or np.all(steps < 0)):
+        # heyoka would say "A non-monotonic time grid was passed to propagate_grid()"
+        raise ValueError(f"s_end = {float(s_end)!r} and s_start = {float(s_start)!r} do not"
+                         f" leave room for {n_samples} distinct samples in {fp.name}"
+                         " (equal ends, or a span below the rounding of s there)")
     pars = np.concatenate([fp.array(pack_pars(rod, rod.omega)),
                            [scale, 1 / fp.scalar(rod.params.gamma0)]])
     state = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0, 0])
@@ -248,7 +264,6 @@ def orbit(
     s_fail = float(grid[m]) if status == "pole" or not math.isfinite(t_reached) else t_reached
     msg = "completed" if status == "ok" else failure_text(status, s_fail)
     k = _k_invariant(rod, fp, s, out) if m else np.zeros(0, dtype=x0.dtype)
-    h_scale = _h_scale(rod, float(x0[0, 0]), float(x0[0, 1]))
     prov = Provenance.of(rod, fp, tol_used, opts.tol, s_start=float(s_start),
                          s_end=float(s_end))
     return Orbit(s, out[:, 0], out[:, 1], out[:, 2] / scale, out[:, 7] / scale,
@@ -287,4 +302,5 @@ def _h_scale(rod: Rod, theta: float, p: float) -> float:
     a, b, force = rod.params.p_psi, rod.params.p_phi, rod.params.force
     sn = math.sin(theta)
     bend = (a - b * math.cos(theta)) ** 2 / (2 * sn**2) if sn else 0.0
-    return max(p**2 / 2, bend, abs(force * math.cos(theta)), abs(force))
+    # p * p (not p**2, which raises OverflowError): an overflow shows as inf
+    return max(p * p / 2, bend, abs(force * math.cos(theta)), abs(force))

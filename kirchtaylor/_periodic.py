@@ -60,10 +60,21 @@ def classify(trace: float, *, parabolic_tol: float = 1e-9) -> Stability:
     ``"hyperbolic"`` (``trace > 2``: real positive multipliers) or ``"flip"`` (``trace <
     -2``: real negative multipliers, inverse hyperbolic).
 
+    Notes
+    -----
+    ``parabolic_tol`` is absolute, and the default 1e-9 is only right where ``|trace| - 2``
+    is of order one. Near a resonance, or for a small amplitude alpha, it is not: at
+    ``alpha = 1e-8`` the elliptic centre near theta0 has ``trace - 2 = -9e-11`` and is
+    called "parabolic". The trace itself is good to about ``det_error`` (the rounding of
+    the monodromy matrix), so read `PeriodicOrbit.margin` (``|trace| - 2``) beside it, and
+    pass a ``parabolic_tol`` a few times ``det_error`` (or 0) when the margin is small.
+
     Examples
     --------
     >>> classify(0.5), classify(2.5), classify(-2.5), classify(2.0)
     ('elliptic', 'hyperbolic', 'flip', 'parabolic')
+    >>> classify(2 - 9e-11), classify(2 - 9e-11, parabolic_tol=1e-14)
+    ('parabolic', 'elliptic')
     """
     t = float(trace)
     if not math.isfinite(t):
@@ -154,6 +165,13 @@ class PeriodicOrbit(ResultRepr):
     def ok(self) -> bool:
         """Newton's method converged."""
         return self.converged
+
+    @property
+    def margin(self) -> float:
+        """``|trace| - 2``: negative inside the elliptic range, positive outside; compare
+        it with ``det_error`` (how well the trace is known) and with the ``parabolic_tol``
+        the stability was classified with (see `classify`). NaN when the map failed."""
+        return abs(float(self.trace)) - 2.0
 
     @property
     def period(self) -> int:
@@ -468,7 +486,9 @@ def fixed_point(
     trust_radius : float
         Largest Newton step in the (theta, P_theta) plane.
     parabolic_tol : float
-        ``||tr M| - 2|`` below which the orbit is called "parabolic".
+        ``||tr M| - 2|`` below which the orbit is called "parabolic". Absolute: scale it
+        when the margin ``|tr M| - 2`` is small (small alpha, near resonance), see
+        `classify`; the result's ``margin`` reports it.
     period, max_step
         Deprecated names of ``order`` and ``trust_radius``.
 
@@ -575,8 +595,8 @@ def _root_on_line(flow: _Flow, h0: int, k: int, lo: float, hi: float, g_lo: floa
     return t, False
 
 
-def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | None
-               ) -> list[tuple[float, float, float, float]]:
+def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | None,
+               failures: list[str] | None = None) -> list[tuple[float, float, float, float]]:
     """Brackets ``(lo, hi, G(lo), G(hi))`` of sign changes of G on the grid ``thetas``.
 
     # NOTE: the scan is a double-precision strobe run of all grid points at once (SIMD
@@ -588,11 +608,49 @@ def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | No
                 first_period=h0, method="grid", tol=tol)
     g = sm.points[:, k, 1].astype(float)
     ok = (sm.status == "ok") & np.isfinite(g)
+    if failures is not None:
+        failures += _scan_failures(thetas, sm.status, g, f"the line {LINES[h0]}")
     out = []
     for i in range(len(thetas) - 1):
         if ok[i] and ok[i + 1] and (g[i] == 0 or (g[i] > 0) != (g[i + 1] > 0)):
             out.append((float(thetas[i]), float(thetas[i + 1]), float(g[i]), float(g[i + 1])))
     return out
+
+
+class FixedPoints(list["PeriodicOrbit"]):
+    """The list `find_fixed_points` returns, with what the search could not look at.
+
+    Attributes
+    ----------
+    failures : list of str
+        One line per scan point whose integration failed (its status and theta), and per
+        bracket whose refinement failed: orbits may be missing there. Empty when the whole
+        range was searched.
+    """
+
+    failures: list[str]
+
+    def __init__(self, orbits: Any = (), failures: Any = ()) -> None:
+        super().__init__(orbits)
+        self.failures = list(failures)
+
+    @property
+    def complete(self) -> bool:
+        """Every scan point and every refinement ran (no orbit can be missing for that
+        reason)."""
+        return not self.failures
+
+
+def _scan_failures(thetas: np.ndarray, status: np.ndarray, g: np.ndarray, what: str
+                   ) -> list[str]:
+    bad = np.flatnonzero((status != "ok") | ~np.isfinite(g))
+    if bad.size == 0:
+        return []
+    kinds = ", ".join(f"{c} {k}" for k, c in zip(*np.unique(status[bad].astype(str),
+                                                           return_counts=True), strict=True))
+    return [f"{bad.size} of {thetas.size} scan points on {what} failed ({kinds}), theta"
+            f" {float(thetas[bad[0]]):.6g} to {float(thetas[bad[-1]]):.6g}: orbits there"
+            " are not searched"]
 
 
 def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, float]:
@@ -671,7 +729,7 @@ def find_fixed_points(
     same_tol: float = 1e-9,
     parabolic_tol: float = 1e-9,
     period: int | None = None,
-) -> list[PeriodicOrbit]:
+) -> FixedPoints:
     """Every symmetric period-k orbit of the strobe map (or, with ``method="grid"``, the
     periodic orbits Newton's method reaches from a grid of seeds).
 
@@ -703,10 +761,13 @@ def find_fixed_points(
 
     Returns
     -------
-    list of PeriodicOrbit
+    FixedPoints (a list of PeriodicOrbit)
         Sorted by theta (of the strobe point at ``s = 0``), each orbit once and only orbits
         of least period k. An orbit whose polish did not converge is kept with
-        ``converged=False``.
+        ``converged=False``. Scan points whose integration failed, and refinements that
+        failed, are listed in ``.failures`` (and warned about with a RuntimeWarning):
+        orbits can be missing there, so an empty list is not "no orbit" unless
+        ``.complete``.
 
     Raises
     ------
@@ -779,20 +840,30 @@ def find_fixed_points(
             " apply; use method='grid' (Newton from a grid of seeds)")
     thetas = np.linspace(lo, hi, n_grid)
     found: list[PeriodicOrbit] = []
+    failures: list[str] = []
     for h0 in (0, 1) if k % 2 == 0 else (0,):
         scan_tol = tol_ if fp.name == "double" else None
-        for a, b, ga, gb in _scan_line(rod, k, h0, thetas, tol=scan_tol):
+        for a, b, ga, gb in _scan_line(rod, k, h0, thetas, tol=scan_tol, failures=failures):
             t, ok = (a, True) if ga == 0 else _root_on_line(flow, h0, k, a, b, ga, gb)
             if not ok:
+                failures.append(f"the refinement of the sign change between theta = {a:.6g}"
+                                f" and {b:.6g} on the line {LINES[h0]} failed")
                 continue
             found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
                                          parabolic_tol=parabolic_tol, method="symmetric"))
-    return _dedupe(found, flow, same_tol)
+    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+
+
+def _report(fps: FixedPoints) -> FixedPoints:
+    if fps.failures:
+        warnings.warn("find_fixed_points: " + "; ".join(fps.failures), RuntimeWarning,
+                      stacklevel=3)
+    return fps
 
 
 def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
                  pr: tuple[float, float, int], *, max_iter: int, same_tol: float,
-                 parabolic_tol: float) -> list[PeriodicOrbit]:
+                 parabolic_tol: float) -> FixedPoints:
     from ._strobe import strobe
 
     thetas = np.linspace(*th)
@@ -809,10 +880,11 @@ def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
     neigh = np.stack([padded[1 + i : 1 + i + r.shape[0], 1 + j : 1 + j + r.shape[1]]
                       for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)])
     minima = np.argwhere(np.isfinite(r) & (r <= neigh.min(0)))
+    failures = _scan_failures(seeds[:, 0], sm.status, d[:, 0], "the seed grid")
     found = []
     for i, j in minima:
         nr = _newton(flow, flow.fp.array([tt[i, j], pp[i, j]]), k, max_iter=max_iter,
                      ftol=None, trust_radius=0.25)
         if nr.converged:
             found.append(_orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="grid"))
-    return _dedupe(found, flow, same_tol)
+    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))

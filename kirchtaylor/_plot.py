@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from .io.atomic import write_with
+
 __all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE", "figure",
            "plot_branches", "plot_chart", "plot_indicator_map", "plot_strobe", "save"]
 
@@ -60,11 +62,14 @@ def save(fig: Any, path: str | Path, *, pdf: bool = False, dpi: int = 300) -> li
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     out = [p.with_suffix(".png")]
-    fig.savefig(out[0], dpi=dpi, bbox_inches="tight")
-    if pdf:
-        out.append(p.with_suffix(".pdf"))
-        fig.savefig(out[1], bbox_inches="tight")
-    plt.close(fig)
+    # written under temporary names and renamed: a kill never leaves a truncated figure
+    try:
+        write_with(out[0], lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight"))
+        if pdf:
+            out.append(p.with_suffix(".pdf"))
+            write_with(out[1], lambda tmp: fig.savefig(tmp, bbox_inches="tight"))
+    finally:
+        plt.close(fig)
     return out
 
 

@@ -8,9 +8,9 @@ Fig. 5 and the report.
 
 from __future__ import annotations
 
-import base64
 import json
 import math
+import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -27,12 +27,17 @@ from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
 from ._plot import figure, plot_strobe, save
 from ._render import plot_rod_figure, save_rod_figure
+from ._report_html import cell, markdown_to_html
 from ._strobe import StrobeMap, strobe
 from ._viewer import viewer_html
 from .engine.runner import progress_bar
+from .io.atomic import write_text, write_with
 from .model.rod import Rod
 
-__all__ = ["FIG1_RATIOS", "Settings", "reproduce"]
+__all__ = ["FIG1_RATIOS", "INCOMPLETE", "Settings", "reproduce"]
+
+#: The marker file a running (or killed) reproduction leaves in its folder.
+INCOMPLETE = "INCOMPLETE"
 
 #: omega/omega0 of the nine panels of Fig. 1.
 FIG1_RATIOS = (0.60, 0.82, 0.85, 0.90, 0.92, 1.00, 1.20, 1.60, 2.00)
@@ -121,6 +126,12 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
     settings = Settings.quick() if quick else Settings()
     job = Job(Path(out), settings, Rod.paper(omega_ratio=1.0, alpha=ALPHA))
     job.out.mkdir(parents=True, exist_ok=True)
+    # NOTE: every file is written under a temporary name and renamed; this marker says the
+    # folder may still mix files of this run and an earlier one until the run ends.
+    marker = job.out / INCOMPLETE
+    write_text(marker, f"kirchtaylor reproduce (pid {os.getpid()}) started"
+               f" {time.strftime('%Y-%m-%d %H:%M:%S')} and has not finished: the files here"
+               " may mix this run and an earlier one\n")
     stages: list[tuple[str, Callable[[Job], None]]] = [
         ("appendix", _appendix),
         ("island centres", _centres),
@@ -141,6 +152,7 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
     bar.close()
     job.timings["total"] = time.perf_counter() - t_start
     _write_timings(job)
+    marker.unlink()
     return job
 
 
@@ -156,7 +168,7 @@ def _add(job: Job, paths: list[Path]) -> None:
 
 
 def _save_arrays(job: Job, name: str, arrays: dict[str, Any]) -> None:
-    np.savez_compressed(job.out / name, **arrays)
+    write_with(job.out / name, lambda tmp: np.savez_compressed(tmp, **arrays))
     _add(job, [job.out / name])
 
 
@@ -165,9 +177,9 @@ def _save_arrays(job: Job, name: str, arrays: dict[str, Any]) -> None:
 
 def _appendix(job: Job) -> None:
     text = appendix_report()
-    (job.out / "appendix.txt").write_text(text + "\n")
+    write_text(job.out / "appendix.txt", text + "\n")
     rows = appendix_rows()
-    (job.out / "appendix.json").write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    write_text(job.out / "appendix.json", json.dumps(rows, indent=1, default=str) + "\n")
     _add(job, [job.out / "appendix.txt", job.out / "appendix.json"])
     coeffs = [r for r in rows if r["name"].startswith("c") and r["paper"] is not None]
     worst = max(coeffs, key=lambda r: abs(float(r["difference"])))
@@ -199,7 +211,7 @@ def _centres(job: Job) -> None:
         lines += [f"{r:.2f},{float(p.theta):.12g},{float(p.p_theta):.3g},{float(p.trace):.9g},"
                   f"{p.stability},{float(p.residual):.2g}" for p in pos]
     path = job.out / "fixed_points.csv"
-    path.write_text("\n".join(lines) + "\n")
+    write_text(path, "\n".join(lines) + "\n")
     _add(job, [path])
 
 
@@ -525,7 +537,8 @@ def _report(job: Job) -> None:
         "|---|---|---|---|---|",
     ]
     for s in job.statements:
-        lines.append(f"| {s.key} | {s.paper} | {s.computed} | **{s.verdict}** | {s.note} |")
+        lines.append(f"| {cell(s.key)} | {cell(s.paper)} | {cell(s.computed)} |"
+                     f" **{cell(s.verdict)}** | {cell(s.note)} |")
     lines += ["", "## The omega0 reading", "",
               "The paper's eq. (5) equals V''(theta0), the square of the small-oscillation"
               " frequency. The statements above are checked with omega0 = sqrt(V'') (a"
@@ -564,8 +577,8 @@ def _report(job: Job) -> None:
     lines += ["", "## Timings (s)", ""]
     lines += [f"- {k}: {v:.1f}" for k, v in job.timings.items()]
     md = "\n".join(lines) + "\n"
-    (job.out / "report.md").write_text(md)
-    (job.out / "report.html").write_text(_html(md, job.out).replace(
+    write_text(job.out / "report.md", md)
+    write_text(job.out / "report.html", markdown_to_html(md, job.out).replace(
         "<h2>Figures</h2>", viewer_html(_shape_labels(job)) + "<h2>Figures</h2>", 1))
     _add(job, [job.out / "report.md", job.out / "report.html"])
 
@@ -614,46 +627,6 @@ def _certified_section(job: Job) -> list[str]:
     return lines
 
 
-def _html(md: str, folder: Path) -> str:
-    """A self-contained HTML page: the markdown table as a table, figures inline."""
-    import html
-
-    body: list[str] = []
-    in_table = False
-    for line in md.splitlines():
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= set("-"):
-                continue
-            tag = "th" if not in_table else "td"
-            if not in_table:
-                body.append("<table border=1 cellpadding=4>")
-                in_table = True
-            body.append("<tr>" + "".join(f"<{tag}>{html.escape(c).replace('**', '')}</{tag}>"
-                                         for c in cells) + "</tr>")
-            continue
-        if in_table:
-            body.append("</table>")
-            in_table = False
-        if line.startswith("!["):
-            name = line[line.index("(") + 1 : -1]
-            data = base64.b64encode((folder / name).read_bytes()).decode()
-            body.append(f'<p><img style="max-width:100%" src="data:image/png;base64,{data}"'
-                        f' alt="{html.escape(name)}"></p>')
-        elif line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            body.append(f"<h{level}>{html.escape(line.lstrip('# '))}</h{level}>")
-        elif line.startswith("- "):
-            body.append(f"<p>&bull; {html.escape(line[2:])}</p>")
-        elif line:
-            body.append(f"<p>{html.escape(line)}</p>")
-    if in_table:
-        body.append("</table>")
-    return ("<!doctype html><html><head><meta charset='utf-8'><title>kirchtaylor report"
-            "</title></head><body style='font-family:sans-serif'>" + "\n".join(body)
-            + "</body></html>\n")
-
-
 def _write_timings(job: Job) -> None:
     path = job.out / "timings.json"
-    path.write_text(json.dumps(job.timings, indent=1) + "\n")
+    write_text(path, json.dumps(job.timings, indent=1) + "\n")

@@ -29,7 +29,6 @@ from .engine.fp import FloatType
 from .engine.options import Options
 from .engine.runner import choose_batch, progress_bar
 from .io.runfile import (
-    FORMAT,
     STATUS_LEN,
     RunFile,
     check_kind,
@@ -37,6 +36,7 @@ from .io.runfile import (
     pack_messages,
     slot,
     unpack_messages,
+    verify,
     vlen_str,
 )
 from .model.rod import Rod
@@ -78,6 +78,9 @@ class RunSummary(ResultRepr):
         ``completed`` when this session started (0 for a fresh run).
     seconds : float
         Wall time of this session.
+    run_id : str
+        The file's random id (`read_info` ``["run_id"]``): a reader can check that the
+        file at ``path`` is still this run's.
     """
 
     path: Path
@@ -88,6 +91,7 @@ class RunSummary(ResultRepr):
     status: dict[str, int]
     resumed_from: int
     seconds: float
+    run_id: str = ""
 
     @property
     def done(self) -> bool:
@@ -311,7 +315,11 @@ def run_strobe(
                             # the chunk numbers its orbits from 0
                             messages[i] = f"orbit {i}:" + sm.messages[j].split(":", 1)[1]
                     current[alive] = block[alive, -1]
-                rf.commit(k1, slot(k1, chunk), {"points": (k0 + 1, block)},
+                # the first chunk also commits the starting column (so its checksum
+                # covers it)
+                first = (0, np.concatenate([x0.astype(dtype)[:, None], block], axis=1)) \
+                    if k0 == 0 else (k0 + 1, block)
+                rf.commit(k1, slot(k1, chunk), {"points": first},
                           {"status": np.array([s.encode() for s in status]),
                            "messages": pack_messages(messages),
                            "steps": steps, "min_step": min_h, "max_step": max_h})
@@ -321,10 +329,11 @@ def run_strobe(
                     callback(k1, n_periods)
         finally:
             bar.close()
+        rf.check_still_mine()
         uniq, counts = np.unique(status.astype(str), return_counts=True)
         return RunSummary(p, "strobe", rf.completed, n_periods, n,
                           dict(zip(uniq.tolist(), counts.tolist(), strict=True)), done0,
-                          time.perf_counter() - t_start)
+                          time.perf_counter() - t_start, rf.run_id)
     finally:
         rf.close()
 
@@ -336,6 +345,7 @@ def load_strobe(path: str | os.PathLike[str]) -> StrobeMap:
 
     with h5py.File(path, "r") as f:
         check_kind(f, "strobe", path)
+        verify(f, path)
         done = int(f.attrs["completed"])
         settings = json.loads(f.attrs["settings"])
         prov = json.loads(f.attrs["provenance"])
@@ -439,7 +449,10 @@ def run_indicators(
     renorm = check_count("renorm", renorm, 1)
     if resume and (chunk is None or every is None):
         # the defaults depend on n_periods, which may grow on resume: take the file's
-        saved = read_info(_prepare(path, resume, overwrite))["settings"]
+        info = read_info(_prepare(path, resume, overwrite))
+        if info["kind"] != "indicators":
+            raise ValueError(f"{path} holds a {info['kind']} run, not an indicators run")
+        saved = info["settings"]
         chunk = saved["chunk"] if chunk is None else chunk
         every = saved["every"] if every is None else every
     if chunk is None:
@@ -504,10 +517,11 @@ def run_indicators(
                     callback(k1, n_periods)
         finally:
             bar.close()
+        rf.check_still_mine()
         uniq, counts = np.unique(run.status.astype(str), return_counts=True)
         return RunSummary(p, "indicators", rf.completed, n_periods, n,
                           dict(zip(uniq.tolist(), counts.tolist(), strict=True)), done0,
-                          time.perf_counter() - t_start)
+                          time.perf_counter() - t_start, rf.run_id)
     finally:
         rf.close()
 
@@ -530,6 +544,7 @@ def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
 
     with h5py.File(path, "r") as f:
         check_kind(f, "indicators", path)
+        verify(f, path)
         done = int(f.attrs["completed"])
         if done == 0:
             raise ValueError(f"{path} has no completed chunk yet")
@@ -567,9 +582,10 @@ def read_info(path: str | os.PathLike[str]) -> dict[str, Any]:
     import h5py
 
     with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != FORMAT:
-            raise ValueError(f"{path} is not a kirchtaylor run file")
+        check_kind(f, None, path)
         return {"kind": str(f.attrs["kind"]), "completed": int(f.attrs["completed"]),
+                "run_id": str(f.attrs.get("run_id", "")),
+                "format_version": int(f.attrs["format_version"]),
                 "settings": json.loads(f.attrs["settings"]),
                 "identity": json.loads(f.attrs["identity"]),
                 "provenance": json.loads(f.attrs["provenance"]),

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
-from ._checks import check_count
+from ._checks import check_count, check_fits
 from ._strobe import METHODS, strobe
 from .engine.fp import FLOAT_TYPES
 from .engine.options import Options
@@ -294,6 +294,10 @@ def sweep(
     p = RodParameters() if params is None else params
     if not isinstance(p, RodParameters):
         raise ValueError(f"params must be a RodParameters, but it is {params!r} instead")
+    # each cell's result: the points of every orbit over every period, plus ~1 kB of
+    # bookkeeping; a 10^6 x 10^6 sweep is refused here, not after building 10^12 cells
+    check_fits(f"a sweep of {ratios.size} x {alpha.size} cells",
+               ratios.size * alpha.size * (1024.0 + 16.0 * init.shape[0] * (n_periods + 1)))
     ex = InlineExecutor() if executor is None else executor
     if threads is None:
         threads = 1 if executor is not None else None

@@ -34,7 +34,7 @@ import numbers
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeAlias
 
 import mpmath
 import numpy as np
@@ -44,6 +44,7 @@ from .model.params import RodParameters
 
 __all__ = [
     "EllipticOrbit",
+    "ExactParameters",
     "Helix",
     "LocalisedOrbit",
     "elliptic_orbit",
@@ -58,6 +59,9 @@ __all__ = [
     "potential_taylor",
     "theta0",
 ]
+
+#: What the closed forms take: doubles (`RodParameters`) or exact values (`ExactParameters`).
+Params: TypeAlias = "RodParameters | ExactParameters"
 
 #: A float (``dps=None``) or an ``mpmath.mpf`` (``dps=D``).
 Real = Any
@@ -115,9 +119,103 @@ def _check_order(name: str, order: Any) -> int:
     return int(order)
 
 
-def _abf(params: RodParameters) -> tuple[Any, Any, Any]:
+def _exact(name: str, value: Any) -> Any:
+    """``value`` (a float, an mpf, or a decimal string) as an mpf at the current precision
+    (a float and an mpf are exact already; a decimal string is read at the working
+    precision, so call this inside ``_working``)."""
+    if isinstance(value, str):
+        try:
+            v = mpmath.mpf(value.strip())
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a real number, but it is {value!r}") from None
+        return _real(name, v)
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, mpmath.mpf)):
+        raise BadTypeError(f"{name} must be a real number, an mpf or a decimal string, but it is"
+                        f" {value!r} instead")
+    return _real(name, value)
+
+
+@dataclass(frozen=True)
+class ExactParameters:
+    """Rod constants for the mpmath closed forms, kept exact (not rounded to doubles).
+
+    `RodParameters` holds doubles, as the integrators need; a force found at 50 digits
+    (`force_for_theta0`) loses all but ~17 of them there, so the helix then lies at
+    ``theta0 + 1e-16`` instead of ``theta0``. Pass these to the functions of this module
+    instead to keep every digit.
+
+    Parameters
+    ----------
+    p_psi, p_phi, force : float, mpf or str
+        As in `RodParameters`; a decimal string (``"0.086"``) is taken exactly, an mpf as
+        it is.
+    gamma0 : float
+        As in `RodParameters`.
+
+    Attributes
+    ----------
+    rounded : RodParameters
+        The same constants rounded to doubles (validated as `RodParameters` is: a helix
+        must exist), for the integrators.
+
+    Examples
+    --------
+    >>> f = force_for_theta0(("0.086", "0.043"), "2.043", dps=50)
+    >>> exact = ExactParameters("0.086", "0.043", f)
+    >>> mpmath.nstr(theta0(exact, dps=50), 50)
+    '2.043'
+    """
+
+    p_psi: Any
+    p_phi: Any
+    force: Any
+    gamma0: float = 1.0
+    rounded: RodParameters = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        with mpmath.workdps(40):
+            a, b, f = (_exact(n, getattr(self, n)) for n in ("p_psi", "p_phi", "force"))
+        for name in ("p_psi", "p_phi", "force"):  # strings stay strings (read when used)
+            v = getattr(self, name)
+            object.__setattr__(self, name, v.strip() if isinstance(v, str) else
+                               v if isinstance(v, mpmath.mpf) else _real(name, v))
+        object.__setattr__(self, "rounded", RodParameters(float(a), float(b), float(f),
+                                                          self.gamma0))
+
+    def values(self) -> tuple[Any, Any, Any]:
+        """``(p_psi, p_phi, force)`` as mpfs at the current working precision."""
+        return (_exact("p_psi", self.p_psi), _exact("p_phi", self.p_phi),
+                _exact("force", self.force))
+
+    @property
+    def degenerate(self) -> bool:
+        """As `RodParameters.degenerate` (of the exact values)."""
+        with mpmath.workdps(60):
+            a, b, _ = self.values()
+            return bool(abs(a) == abs(b))
+
+    @property
+    def pole(self) -> int:
+        """As `RodParameters.pole` (of the exact values)."""
+        if not self.degenerate:
+            return 0
+        with mpmath.workdps(60):
+            a, b, _ = self.values()
+            return 1 if a == b else -1
+
+    def replace(self, **changes: Any) -> ExactParameters:
+        """A copy with some fields changed (validated again)."""
+        fields = {k: getattr(self, k) for k in ("p_psi", "p_phi", "force", "gamma0")}
+        fields.update(changes)
+        return ExactParameters(**fields)
+
+
+def _abf(params: RodParameters | ExactParameters) -> tuple[Any, Any, Any]:
+    if isinstance(params, ExactParameters):
+        return params.values()
     if not isinstance(params, RodParameters):
-        raise BadTypeError(f"params must be a RodParameters, but it is {params!r} instead")
+        raise BadTypeError(f"params must be a RodParameters or ExactParameters, but it is"
+                        f" {params!r} instead")
     return mpmath.mpf(params.p_psi), mpmath.mpf(params.p_phi), mpmath.mpf(params.force)
 
 
@@ -208,7 +306,7 @@ def _is_minimum(coeffs: list[Any]) -> bool:
 # ----------------------------------------------------------------------- potential
 
 
-def potential(params: RodParameters, theta: float, *, dps: int | None = None) -> Real:
+def potential(params: Params, theta: float, *, dps: int | None = None) -> Real:
     """The potential ``V(theta)`` of the homogeneous rod, without the constant twist term.
 
     Parameters
@@ -254,13 +352,13 @@ def potential(params: RodParameters, theta: float, *, dps: int | None = None) ->
     >>> round(potential(RodParameters(), 2.043), 8)
     0.00075665
     """
-    a, b, f = _abf(params)
     with _working(dps):
+        a, b, f = _abf(params)
         return _out(_v(a, b, f, _real("theta", theta)), dps)
 
 
 def potential_derivative(
-    params: RodParameters, theta: float, n: int = 1, *, dps: int | None = None
+    params: Params, theta: float, n: int = 1, *, dps: int | None = None
 ) -> Real:
     """The exact ``n``-th derivative ``d^n V / d theta^n`` at ``theta``.
 
@@ -290,15 +388,15 @@ def potential_derivative(
     >>> abs(potential_derivative(RodParameters(), theta0(RodParameters()))) < 1e-15
     True
     """
-    a, b, f = _abf(params)
     n = _check_order("n", n)
     with _working(dps):
+        a, b, f = _abf(params)
         c = _series(a, b, f, _real("theta", theta), n)
         return _out(c[n] * mpmath.factorial(n), dps)
 
 
 def potential_taylor(
-    params: RodParameters,
+    params: Params,
     order: int = 6,
     *,
     dps: int | None = None,
@@ -357,9 +455,9 @@ def potential_taylor(
     >>> [round(c, 4) for c in potential_taylor(RodParameters(), 6)[2:]]
     [0.0205, 0.0227, 0.0235, 0.0257, 0.0275]
     """
-    a, b, f = _abf(params)
     order = _check_order("order", order)
     with _working(dps):
+        a, b, f = _abf(params)
         t0 = _theta0(a, b, f) if about is None else _real("about", about)
         return [_out(c, dps) for c in _series(a, b, f, t0, order)]
 
@@ -381,6 +479,37 @@ def _newton_critical(a: Any, b: Any, f: Any, theta: Any) -> Any:
     return theta
 
 
+def _bracketed_roots(desc: list[Any], n: int = 4001) -> list[Any]:
+    """Roots in (-1, 1) of the polynomial with descending coefficients ``desc``: sign
+    changes on an ``n``-point grid, each bisected to the working precision."""
+    def g(u: Any) -> Any:  # Horner (mpmath.polyval warns about descending order)
+        acc = mpmath.mpf(0)
+        for c in desc:
+            acc = acc * u + c
+        return acc
+
+    us = [mpmath.mpf(-1) + 2 * mpmath.mpf(i) / (n - 1) for i in range(1, n - 1)]
+    gs = [g(u) for u in us]
+    out = []
+    for i in range(len(us) - 1):
+        lo, hi, glo = us[i], us[i + 1], gs[i]
+        if glo == 0:
+            out.append(lo)
+            continue
+        if (glo > 0) == (gs[i + 1] > 0):
+            continue
+        for _ in range(4 * mpmath.mp.prec):
+            mid = (lo + hi) / 2
+            if mid in (lo, hi):
+                break
+            if (g(mid) > 0) == (glo > 0):
+                lo = mid
+            else:
+                hi = mid
+        out.append((lo + hi) / 2)
+    return out
+
+
 def _interior_critical_u(a: Any, b: Any, f: Any) -> list[Any]:
     """Real roots in (-1, 1) of ``F (1 - u^2)^2 = (a - b u)(b - a u)``."""
     if a == b:
@@ -400,8 +529,11 @@ def _interior_critical_u(a: Any, b: Any, f: Any) -> list[Any]:
                 break
             except mpmath.libmp.libhyper.NoConvergence:
                 continue
-        if roots is None:  # pragma: no cover - polyroots converges for quartics in practice
-            raise RuntimeError("polyroots did not converge on the critical-point quartic")
+        if roots is None:
+            # NOTE: polyroots fails on badly scaled quartics (force = 1e-300 against
+            # momenta ~0.1: the leading coefficient is 1e-300). Bracket the sign changes of
+            # the quartic on (-1, 1) instead and bisect them.
+            return _bracketed_roots(coeffs)
         tol = mpmath.mpf(10) ** (-(mpmath.mp.dps // 3))
         cands = [mpmath.re(r) for r in roots if abs(mpmath.im(r)) <= tol]
     return [u for u in cands if -1 < u < 1]
@@ -435,7 +567,7 @@ def _theta0(a: Any, b: Any, f: Any) -> Any:
     return min(inner, key=lambda th: _v(a, b, f, th))
 
 
-def minima(params: RodParameters, *, dps: int | None = None) -> list[Real]:
+def minima(params: Params, *, dps: int | None = None) -> list[Real]:
     """Every local minimum of V on ``[0, pi]``, sorted.
 
     Parameters
@@ -488,12 +620,12 @@ def minima(params: RodParameters, *, dps: int | None = None) -> list[Real]:
     >>> [round(t, 6) for t in minima(RodParameters())]
     [2.043]
     """
-    a, b, f = _abf(params)
     with _working(dps):
+        a, b, f = _abf(params)
         return [_out(th, dps) for th in _minima(a, b, f)]
 
 
-def theta0(params: RodParameters, *, dps: int | None = None) -> Real:
+def theta0(params: Params, *, dps: int | None = None) -> Real:
     """The helix angle: the lowest minimum of V inside ``(0, pi)``.
 
     Parameters
@@ -514,12 +646,12 @@ def theta0(params: RodParameters, *, dps: int | None = None) -> Real:
     >>> round(theta0(RodParameters()), 12)
     2.043
     """
-    a, b, f = _abf(params)
     with _working(dps):
+        a, b, f = _abf(params)
         return _out(_theta0(a, b, f), dps)
 
 
-def omega0(params: RodParameters, *, dps: int | None = None) -> Real:
+def omega0(params: Params, *, dps: int | None = None) -> Real:
     """Small-oscillation frequency about the helix, ``sqrt(V''(theta0))``.
 
     Notes
@@ -535,13 +667,13 @@ def omega0(params: RodParameters, *, dps: int | None = None) -> Real:
     >>> round(omega0(RodParameters()), 6)
     0.202411
     """
-    a, b, f = _abf(params)
     with _working(dps):
+        a, b, f = _abf(params)
         c = _series(a, b, f, _theta0(a, b, f), 2)
         return _out(mpmath.sqrt(2 * c[2]), dps)
 
 
-def omega0_eq5(params: RodParameters, *, dps: int | None = None) -> Real:
+def omega0_eq5(params: Params, *, dps: int | None = None) -> Real:
     """The paper's eq. (5), ``p_phi^2 + 2 V(theta0) - 6 F cos(theta0)``; equals ``V''(theta0)``.
 
     The paper calls this ``omega0``; it is identically the curvature of the potential at the
@@ -574,23 +706,26 @@ def omega0_eq5(params: RodParameters, *, dps: int | None = None) -> Real:
     >>> abs(omega0_eq5(p) - omega0(p) ** 2) < 1e-15
     True
     """
-    a, b, f = _abf(params)
     with _working(dps):
+        a, b, f = _abf(params)
         t0 = _theta0(a, b, f)
         return _out(b * b + 2 * _v(a, b, f, t0) - 6 * f * mpmath.cos(t0), dps)
 
 
 def force_for_theta0(
-    params: RodParameters, theta0: float, *, dps: int | None = None
+    params: RodParameters | ExactParameters | tuple[Any, Any], theta0: Any, *,
+    dps: int | None = None
 ) -> Real:
     """The scaled force that makes ``theta0`` a helix (a minimum of V) for the given momenta.
 
     Parameters
     ----------
-    params : RodParameters
-        Its ``p_psi`` and ``p_phi`` are used; its force is ignored.
-    theta0 : float or mpf
-        The wanted helix angle, finite and strictly inside ``(0, pi)``.
+    params : RodParameters, ExactParameters or (p_psi, p_phi)
+        Its ``p_psi`` and ``p_phi`` are used; a force is not needed (a pair of momenta,
+        floats, mpfs or decimal strings taken exactly, is enough).
+    theta0 : float, mpf or str
+        The wanted helix angle, finite and strictly inside ``(0, pi)`` (a decimal string
+        such as ``"2.043"`` is taken exactly).
     dps : int, optional
         Decimal digits; None returns a float computed at 30 digits.
 
@@ -620,10 +755,32 @@ def force_for_theta0(
     >>> p = RodParameters()
     >>> abs(force_for_theta0(p, 2.043) - p.force) < 1e-17
     True
+    >>> mpmath.nstr(force_for_theta0(("0.086", "0.043"), "2.043", dps=25), 25)
+    '0.01378029143116100099166844'
     """
-    a, b, _ = _abf(params)
+    if isinstance(params, tuple):
+        if len(params) != 2:
+            raise ValueError(f"params must be a RodParameters or a pair (p_psi, p_phi), but"
+                             f" it is {params!r}")
+        pair = params
+
+        def momenta() -> tuple[Any, Any]:
+            return _exact("p_psi", pair[0]), _exact("p_phi", pair[1])
+
+        def with_force(f: Any) -> Any:
+            return ExactParameters(pair[0], pair[1], f)
+    else:
+        _abf(params)  # type check
+        given = params
+
+        def momenta() -> tuple[Any, Any]:
+            return _abf(given)[:2]
+
+        def with_force(f: Any) -> Any:
+            return given.replace(force=f if isinstance(given, ExactParameters) else float(f))
     with _working(dps):
-        t0 = _real("theta0", theta0)
+        a, b = momenta()
+        t0 = _exact("theta0", theta0)
         if not 0 < t0 < mpmath.pi:
             raise ValueError(f"theta0 must lie strictly inside (0, pi), but it is {theta0!r}"
                              " instead")
@@ -632,12 +789,12 @@ def force_for_theta0(
         curv = (a * a + b * b - 2 * a * b * c) / s2 - 4 * f * c
         if not curv > 0:
             raise ValueError(
-                f"theta0 = {theta0!r} is not a minimum of V for p_psi = {params.p_psi!r},"
-                f" p_phi = {params.p_phi!r}: with the force {mpmath.nstr(f, 10)} that makes it"
+                f"theta0 = {theta0!r} is not a minimum of V for p_psi = {mpmath.nstr(a, 17)},"
+                f" p_phi = {mpmath.nstr(b, 17)}: with the force {mpmath.nstr(f, 10)} that makes it"
                 f" critical, V'' = {mpmath.nstr(curv, 10)} <= 0"
             )
         try:
-            params.replace(force=float(f))
+            with_force(f)
         except ValueError as err:
             raise ValueError(f"the force {mpmath.nstr(f, 17)} that puts the helix at theta0 ="
                              f" {theta0!r} is not valid: {err}") from None
@@ -690,7 +847,7 @@ class Helix:
         return np.stack([xy[0], xy[1], ct * s], axis=-1)
 
 
-def helix(params: RodParameters, *, dps: int | None = None) -> Helix:
+def helix(params: Params, *, dps: int | None = None) -> Helix:
     """The helix of the homogeneous rod and its geometry.
 
     Parameters
@@ -720,8 +877,8 @@ def helix(params: RodParameters, *, dps: int | None = None) -> Helix:
     >>> h.handedness, round(h.radius, 4)
     ('left', 6.6913)
     """
-    a, b, f = _abf(params)
     with _working(dps):
+        a, b, f = _abf(params)
         t0 = _theta0(a, b, f)
         c, s = mpmath.cos(t0), mpmath.sin(t0)
         eps = mpmath.mpf(10) ** (-(mpmath.mp.dps - _GUARD // 2))
@@ -978,7 +1135,7 @@ def _cubic_roots(a: Any, bm: Any, fm: Any, h: Any, known: list[Any]) -> list[Any
 
 
 def elliptic_orbit(
-    params: RodParameters, theta: float, p_theta: float = 0.0, *, dps: int | None = None
+    params: Params, theta: float, p_theta: float = 0.0, *, dps: int | None = None
 ) -> EllipticOrbit:
     """The closed-form orbit of the homogeneous rod through ``(theta, p_theta)`` at ``s = 0``.
 
@@ -1189,7 +1346,7 @@ class LocalisedOrbit:
         return self.pole * (s - 2 * (1 - float(self.u0)) * np.tanh(w * s / 2) / w)
 
 
-def localised_orbit(params: RodParameters, *, dps: int | None = None) -> LocalisedOrbit:
+def localised_orbit(params: Params, *, dps: int | None = None) -> LocalisedOrbit:
     """The localised (homoclinic) solution of a rod with ``p_psi = p_phi = M``.
 
     Parameters

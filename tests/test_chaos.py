@@ -260,7 +260,8 @@ def test_indicator_map_and_chaotic_fraction(rod_sea: kt.Rod) -> None:
     assert frac == np.count_nonzero(m.megno > 4.0) / 6
     assert chaotic_fraction(m, indicator="fli", threshold=-1.0) == 1.0
     assert math.isnan(chaotic_fraction(m, mask=np.zeros((2, 3), bool)))
-    assert m.extent == (0.6, 2.0, 0.1, 0.2)
+    # the outer cell edges (half a spacing beyond the end points), as imshow wants them
+    assert m.extent == pytest.approx((0.4, 2.5, 0.05, 0.25))
 
 
 # --------------------------------------------------------------------------------------

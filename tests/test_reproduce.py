@@ -38,6 +38,10 @@ def test_reproduce_quick_writes_every_file_and_a_verdict_per_statement(tmp_path:
             re.finditer(r"^\| ([\w-]+) \|.*\| \*\*(agrees|differs)\*\* \|", report, re.M)}
     assert set(rows) == set(STATEMENTS)
     assert "inferred" in report and "V''(theta0)" in report
+    from _browser import check_report_page  # the page as a browser shows it
+
+    check_report_page(out / "report.html")
+    assert not (out / "INCOMPLETE").exists()
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") >= 6  # figures inline: self-contained
     assert "id='kt-canvas'" in html and "id='kt-rods'" in html  # the 3D viewer

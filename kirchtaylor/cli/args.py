@@ -7,7 +7,8 @@ import math
 import re
 from typing import Any
 
-__all__ = ["Parser", "add_rod_options", "count", "grid", "positive", "rod_from"]
+__all__ = ["Parser", "add_progress_option", "add_rod_options", "count", "grid", "positive",
+           "rod_from"]
 
 # NOTE: argparse takes "-1e-3" for an option because its test for negative numbers knows
 # no exponent; this one does, so `--alpha -1e-3` and `--p-range -1e-3 1e-3` parse.
@@ -22,6 +23,12 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> Any:
+        # an option without help text would show no default at all
+        if kwargs.get("help") is None and kwargs.get("default") is not argparse.SUPPRESS:
+            kwargs["help"] = kwargs.get("dest", args[-1].lstrip("-")).replace("_", " ")
+        return super().add_argument(*args, **kwargs)
 
 
 def positive(text: str) -> float:
@@ -95,3 +102,9 @@ def rod_from(args: argparse.Namespace) -> Any:
     params = RodParameters(p_psi=args.p_psi, p_phi=args.p_phi, force=args.force)
     return Rod.paper(omega_ratio=args.omega_ratio, alpha=args.alpha, params=params,
                      reading=args.reading)
+
+
+def add_progress_option(p: argparse.ArgumentParser) -> None:
+    """``--no-progress``: no progress bar (its carriage returns fill a log file)."""
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (for logs and batch jobs)")

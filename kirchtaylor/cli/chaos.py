@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from .args import add_rod_options, count, grid, positive, real, rod_from
+from .args import add_progress_option, add_rod_options, count, grid, positive, real, rod_from
 
 
 def add_parsers(sub: Any) -> None:
@@ -26,7 +26,8 @@ def add_parsers(sub: Any) -> None:
                    metavar=("MIN", "MAX"), help="theta range (default 0.1 3.0)")
     p.add_argument("--p-range", type=real, nargs=2, default=(-0.5, 0.5),
                    metavar=("MIN", "MAX"), help="P_theta range (default -0.5 0.5)")
-    p.add_argument("--periods", type=count, default=1000, help="periods (default 1000)")
+    p.add_argument("--periods", type=count, default=argparse.SUPPRESS,
+                   help="periods (default 1000; with --resume the file's, or a new total)")
     p.add_argument("--renorm", type=count, default=10,
                    help="periods between renormalisations of the tangent vector (default 10)")
     p.add_argument("--chunk", type=count, default=None,
@@ -36,8 +37,10 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--indicator", choices=("fli", "megno", "lyapunov"), default="fli",
                    help="what the PNG shows (all three are stored; default fli)")
     p.add_argument("--out", default="fli.h5", help="HDF5 path; the PNG goes beside it")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the run in --out (same options; --periods may grow)")
+    p.add_argument("--resume", nargs="?", const=True, default=False, metavar="FILE",
+                   help="continue the run in FILE (or --out) with the settings stored in it"
+                   " (--periods may give a new total); settings given as well are checked"
+                   " against the file, and a resume with other settings is refused")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out")
     p.add_argument("--threads", type=count, default=None,
                    help="heyoka threads in this process (default all cores)")
@@ -45,7 +48,14 @@ def add_parsers(sub: Any) -> None:
                    help="start a local dask cluster with N worker processes")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="use the dask scheduler at ADDRESS (e.g. tcp://host:8786)")
-    p.set_defaults(func=_chaos)
+    add_progress_option(p)
+    p.set_defaults(func=_chaos, _defaults={a.dest: a.default for a in p._actions
+                                           if a.dest in _SETTINGS})
+
+
+#: Options that fix a run's numbers (a resume takes them from the file).
+_SETTINGS = ("omega_ratio", "alpha", "p_psi", "p_phi", "force", "reading", "grid",
+             "theta_range", "p_range", "renorm", "chunk", "tol")
 
 
 @contextlib.contextmanager
@@ -61,6 +71,13 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     except ImportError:
         raise ValueError("--workers/--scheduler need dask.distributed, which is not"
                          " installed (pip install 'kirchtaylor[dask]')") from None
+    import logging
+
+    # NOTE: on Ctrl-C the cluster's shutdown logs CancelledError tracebacks from every
+    # worker before our one-line message; only errors that matter are kept.
+    for name in ("distributed", "distributed.worker", "distributed.nanny",
+                 "distributed.scheduler", "distributed.core", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
     if scheduler is not None:
         with Client(scheduler) as client:
             yield client.get_executor()
@@ -73,12 +90,33 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
 def _chaos(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from .._chaos import chaotic_fraction
-    from .._plot import figure, plot_indicator_map, save
-    from .._runs import load_map, run_indicators
+    from .._checks import check_fits
+    from .._runs import read_info, resume_run, run_indicators
 
+    out = Path(args.out if args.resume in (False, True) else args.resume)
+    if out.suffix.lower() == ".png":
+        raise ValueError(f"--out {out} ends in .png, but it names the HDF5 run file (the PNG"
+                         f" is written beside it): use e.g. {out.with_suffix('.h5')}")
+    progress = not args.no_progress
+    periods = getattr(args, "periods", None)
+    given = [k for k, v in getattr(args, "_defaults", {}).items() if getattr(args, k) != v]
+    if args.resume is not False and not given:
+        if not out.exists():
+            raise ValueError(f"nothing to resume: {out} does not exist")
+        info = read_info(out)
+        if info["kind"] != "indicators" or not info["grid"]:
+            what = "a strobe run" if info["kind"] == "strobe" else "an indicator run without a grid"
+            raise ValueError(f"{out} holds {what}, not a chaos map: chaos --resume continues"
+                             " files written by kirchtaylor chaos")
+        with _dask_executor(args.workers, args.scheduler) as executor:
+            summary = resume_run(out, n_periods=periods, threads=args.threads,
+                                 executor=executor, progress=progress)
+        return _finish(args, out, summary)
+    periods = 1000 if periods is None else periods
     rod = rod_from(args)
     nt, npp = args.grid
+    # the grid's points, initial tangents and per-orbit state, ~40 doubles an orbit
+    check_fits(f"--grid {nt}x{npp}", 8.0 * 40 * nt * npp)
     (t0, t1), (p0, p1) = args.theta_range, args.p_range
     if not 0 <= t0 < t1 <= math.pi:
         raise ValueError(f"--theta-range must satisfy 0 <= MIN < MAX <= pi, but it is"
@@ -87,18 +125,36 @@ def _chaos(args: argparse.Namespace) -> int:
         raise ValueError(f"--p-range must have MIN < MAX, but it is {p0} {p1}")
     theta = np.linspace(t0, t1, nt)
     p_theta = np.linspace(p0, p1, npp)
-    out = Path(args.out)
     with _dask_executor(args.workers, args.scheduler) as executor:
-        summary = run_indicators(out, rod, None, args.periods, grid=(theta, p_theta),
+        summary = run_indicators(out, rod, None, periods, grid=(theta, p_theta),
                                  chunk=args.chunk, renorm=args.renorm, tol=args.tol,
-                                 resume=args.resume, overwrite=args.overwrite,
-                                 threads=args.threads, executor=executor, progress=True)
+                                 resume=args.resume is not False,
+                                 overwrite=args.overwrite, threads=args.threads,
+                                 executor=executor, progress=progress)
+    return _finish(args, out, summary)
+
+
+def _finish(args: argparse.Namespace, out: Path, summary: Any) -> int:
+    """The PNG and the printed summary of the run just made, read back from its file."""
+    from .._chaos import chaotic_fraction
+    from .._plot import figure, plot_indicator_map, save
+    from .._runs import load_map, read_info
+
+    def check_mine() -> None:
+        if read_info(out)["run_id"] != summary.run_id:
+            raise OSError(f"{out} was replaced by another run while this one finished: its"
+                          " contents are not this run's results")
+
+    check_mine()
     imap = load_map(out)
+    check_mine()
+    rod = imap.provenance.rod()
     fig = figure(figsize=(6.4, 5))
     ax = fig.add_subplot()
     im = plot_indicator_map(ax, imap, indicator=args.indicator,
                             title=f"{args.indicator.upper()} after {imap.n_periods} periods,"
-                            f" omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g}")
+                            f" omega/omega0 = {rod.omega_ratio:.3g}, alpha ="
+                            f" {getattr(rod.modulus, 'alpha', args.alpha):g}")
     fig.colorbar(im, ax=ax, label=args.indicator)
     png = save(fig, out.with_suffix(".png"))[0]
     frac = chaotic_fraction(imap)

@@ -9,37 +9,51 @@ from typing import Any
 
 import numpy as np
 
-from .args import add_rod_options, count, positive, rod_from
+from .._checks import check_fits
+from .args import add_progress_option, add_rod_options, count, positive, rod_from
 
 
 def add_parsers(sub: Any) -> None:
     p = sub.add_parser("reproduce", help="regenerate the paper's results into ./kirchtaylor-out")
     p.add_argument("--out", default="kirchtaylor-out", help="output folder")
     p.add_argument("--quick", action="store_true", help="a reduced smoke run")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_option(p)
     p.set_defaults(func=_reproduce)
 
-    p = sub.add_parser("appendix", help="theta0, omega0 and the Taylor coefficients of V")
-    p.add_argument("--order", type=int, default=6, help="expansion order (default 6)")
-    p.add_argument("--dps", type=int, default=30, help="decimal digits (default 30)")
+    p = sub.add_parser("appendix", help="theta0, omega0 and the Taylor coefficients of V",
+                       description="The Appendix's expansion of V about the helix, every"
+                       " number to --dps digits. The rod's constants are read as exact"
+                       " decimals (not rounded to doubles).")
+    p.add_argument("--order", type=int, default=6, help="expansion order")
+    p.add_argument("--dps", type=int, default=30, help="decimal digits")
+    p.add_argument("--p-psi", default="0.086", help="P_psi (an exact decimal)")
+    p.add_argument("--p-phi", default="0.043", help="P_phi (an exact decimal)")
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--force", default=None,
+                     help="scaled force (default: the one that puts the helix at --theta0)")
+    how.add_argument("--theta0", default="2.043",
+                     help="helix angle the force is inferred from")
     p.set_defaults(func=_appendix)
 
     p = sub.add_parser("strobe", help="a stroboscopic map: PNG plus .npz data")
     add_rod_options(p)
-    p.add_argument("--orbits", type=count, default=40, help="orbits on P_theta = 0")
-    p.add_argument("--periods", type=count, default=500)
-    p.add_argument("--theta-min", type=float, default=0.3)
-    p.add_argument("--theta-max", type=float, default=2.8)
-    p.add_argument("--method", choices=("event", "grid"), default="event")
+    p.add_argument("--orbits", type=count, default=40, help="orbits started on P_theta = 0")
+    p.add_argument("--periods", type=count, default=500, help="strobe periods")
+    p.add_argument("--theta-min", type=float, default=0.3, help="first theta(0)")
+    p.add_argument("--theta-max", type=float, default=2.8, help="last theta(0)")
+    p.add_argument("--method", choices=("event", "grid"), default="event",
+                   help="strobe by event detection or on a time grid")
     p.add_argument("--out", default="strobe.png", help="PNG path; data beside it (.npz)")
+    add_progress_option(p)
     p.set_defaults(func=_strobe)
 
     p = sub.add_parser("orbit", help="one orbit and its 3D rod: PNG plus .npz data")
     add_rod_options(p)
-    p.add_argument("--theta", type=float, default=None, help="theta(0) (default theta0)")
-    p.add_argument("--p-theta", type=float, default=0.0)
+    p.add_argument("--theta", type=float, default=None,
+                   help="theta(0); None: the helix angle theta0")
+    p.add_argument("--p-theta", type=float, default=0.0, help="P_theta(0)")
     p.add_argument("--periods", type=positive, default=20.0, help="length in periods")
-    p.add_argument("--samples", type=count, default=4001)
+    p.add_argument("--samples", type=count, default=4001, help="samples along the rod")
     p.add_argument("--out", default="shape.png",
                    help="PNG path (rod and theta - theta0); the orbit's .npz beside it")
     p.add_argument("--save", nargs="+", default=[], metavar="PATH",
@@ -55,13 +69,19 @@ def _out_path(text: str) -> Path:
 
 
 def _appendix(args: argparse.Namespace) -> int:
-    from .._appendix import appendix_report
+    from .. import homogeneous
+    from .._appendix import MAX_ORDER, appendix_report
 
-    if args.order < 0:
-        raise ValueError(f"--order must be non-negative, but it is {args.order}")
+    if not 0 <= args.order <= MAX_ORDER:
+        raise ValueError(f"--order must be between 0 and {MAX_ORDER}, but it is {args.order}")
     if not 15 <= args.dps <= 10_000:
         raise ValueError(f"--dps must be between 15 and 10000, but it is {args.dps}")
-    print(appendix_report(order=args.order, dps=args.dps))
+    force = args.force
+    if force is None:
+        force = homogeneous.force_for_theta0((args.p_psi, args.p_phi), args.theta0,
+                                             dps=args.dps + 5)
+    params = homogeneous.ExactParameters(args.p_psi, args.p_phi, force)
+    print(appendix_report(params, order=args.order, dps=args.dps))
     return 0
 
 
@@ -71,9 +91,11 @@ def _strobe(args: argparse.Namespace) -> int:
 
     rod = rod_from(args)
     out = _out_path(args.out)
+    check_fits(f"--orbits {args.orbits} x --periods {args.periods}",
+               3 * 16.0 * args.orbits * (args.periods + 1))
     theta = np.linspace(args.theta_min, args.theta_max, args.orbits)
     sm = strobe(rod, np.c_[theta, np.zeros_like(theta)], args.periods, method=args.method,
-                progress=True)
+                progress=not args.no_progress)
     np.savez_compressed(out.with_suffix(".npz"), points=sm.points.astype(float),
                         status=sm.status.astype(str),
                         provenance=json.dumps(sm.provenance.to_dict()))

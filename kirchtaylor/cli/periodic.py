@@ -13,6 +13,10 @@ import numpy as np
 
 from .args import add_rod_options, count, positive, real, rod_from
 
+#: Bounds on the work one continuation command may ask for.
+MAX_SEEDS = 1000
+MAX_STEPS = 100_000
+
 
 def add_parsers(sub: Any) -> None:
     p = sub.add_parser("fixed-points",
@@ -42,7 +46,8 @@ def add_parsers(sub: Any) -> None:
                    help="theta of a starting orbit at --omega-ratio (repeatable); default:"
                         " every symmetric orbit in the theta window at --seeds omegas")
     p.add_argument("--seeds", type=count, default=5,
-                   help="omegas across the range searched for starting orbits (default 5)")
+                   help=f"omegas across the range searched for starting orbits (each a"
+                   f" 400-point search; at most {MAX_SEEDS})")
     p.add_argument("--theta-min", type=real, default=0.3)
     p.add_argument("--theta-max", type=real, default=2.75)
     p.add_argument("--out", default="continuation.png",
@@ -51,11 +56,16 @@ def add_parsers(sub: Any) -> None:
 
 
 def _fixed_points(args: argparse.Namespace) -> int:
+    import warnings
+
     from .._periodic import find_fixed_points
 
     rod = rod_from(args)
-    orbits = find_fixed_points(rod, args.order, theta_range=(args.theta_min, args.theta_max),
-                               n_grid=args.grid, method=args.method)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # printed below instead
+        orbits = find_fixed_points(rod, args.order,
+                                   theta_range=(args.theta_min, args.theta_max),
+                                   n_grid=args.grid, method=args.method)
     print(f"# {rod.describe()}")
     print(f"# symmetric period-{args.order} orbits with theta in [{args.theta_min:g},"
           f" {args.theta_max:g}] ({args.method} search): {len(orbits)}")
@@ -65,7 +75,9 @@ def _fixed_points(args: argparse.Namespace) -> int:
         print(f"{float(po.theta):18.14f} {float(po.p_theta):12.4e} {po.trace:12.6f}"
               f" {po.stability:>10} {po.residual:9.2e}  {po.symmetry or '-'}"
               + ("" if po.converged else f"  NOT CONVERGED: {po.message}"))
-    return 0 if all(po.converged for po in orbits) else 1
+    for line in orbits.failures:
+        print(f"# INCOMPLETE: {line}")
+    return 0 if orbits.complete and all(po.converged for po in orbits) else 1
 
 
 def _on_branch(branches: list[Any], theta: float, w: float, tol: float) -> bool:
@@ -111,6 +123,11 @@ def _continuation(args: argparse.Namespace) -> int:
     if not 0 < args.theta_min < args.theta_max < math.pi:
         raise ValueError("the theta window must satisfy 0 < --theta-min < --theta-max < pi,"
                          f" but it is [{args.theta_min:g}, {args.theta_max:g}]")
+    if args.seeds > MAX_SEEDS:
+        raise ValueError(f"--seeds must be at most {MAX_SEEDS} (each is a 400-point orbit"
+                         f" search, about a second), but it is {args.seeds}")
+    if args.steps > MAX_STEPS:
+        raise ValueError(f"--steps must be at most {MAX_STEPS}, but it is {args.steps}")
     step = (hi - lo) / args.steps
     branches: list[Any] = []
     if args.start:

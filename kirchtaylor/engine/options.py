@@ -50,8 +50,9 @@ class Options:
         For a ``max_steps``, ``threads`` or ``prec`` that is not an integer, or a ``tol``
         that is not a real number.
     ValueError
-        For ``tol`` outside (0, 1), an unknown ``fp_type``, ``prec`` without
-        ``heyoka.real``, a count below 1, or ``batch=True`` with a type other than double.
+        For ``tol`` outside (0, 1) or below a thousandth of the type's epsilon, an
+        unknown ``fp_type``, ``prec`` without ``heyoka.real``, a count below 1, or
+        ``batch=True`` with a type other than double.
     """
 
     tol: float | None = None
@@ -66,6 +67,14 @@ class Options:
         object.__setattr__(self, "fp", resolve_fp(self.fp_type, self.prec))
         if self.tol is not None:
             object.__setattr__(self, "tol", check_tol(self.tol))
+            # NOTE: heyoka's Taylor order grows like -log(tol)/2: tol = 1e-300 in double asks
+            # for order ~350 (minutes of compilation, no accuracy beyond epsilon). A thousandth
+            # of epsilon is the floor (tol = 1e-16 in double is still taken).
+            if self.tol < self.fp.eps * 1e-3:
+                raise ValueError(f"tol must be at least a thousandth of the epsilon of"
+                                 f" {self.fp.name} ({self.fp.eps * 1e-3:.3g}), but it is"
+                                 f" {self.tol!r}: a smaller one buys no accuracy and raises"
+                                 " the Taylor order without bound")
         for name in ("max_steps", "threads"):
             v = getattr(self, name)
             if v is not None:

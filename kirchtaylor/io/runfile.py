@@ -7,6 +7,14 @@ chunk. The per-orbit state a later chunk needs lives in two slots; chunk ``j`` w
 ``j % 2``, so the slot of the last committed chunk is never overwritten by an unfinished one.
 A file is created under a temporary name and renamed.
 
+Integrity (format version 2): every commit appends a row ``(k1, start, stop, slot,
+series_crc, state_crc)`` to the dataset ``checksums`` before ``completed`` advances; the
+CRC-32s cover the chunk's slab ``[start, stop)`` of every series and the state slot it
+wrote, and the root attribute ``static_crc`` covers the static arrays. Resuming and loading
+recompute them and refuse a file whose bytes changed. ``run_id`` (random, per creation)
+lets a driver notice that its path was replaced by another run, and ``<file>.lock`` keeps
+two writers off one path.
+
 File layout (root attributes: ``format``, ``format_version``, ``kind``, ``identity``,
 ``settings`` and ``provenance`` as JSON plus one flat attribute per number, ``completed``,
 ``sessions``)::
@@ -27,7 +35,12 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import time
+import uuid
+import zlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -37,10 +50,11 @@ from ..engine.fp import FloatType
 from ..results import versions
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "RunFile", "canonical", "check_kind", "fp_dtype",
-           "pack_messages", "slot", "unpack_messages", "vlen_str"]
+           "acquire_lock", "pack_messages", "release_lock", "slot", "unpack_messages", "verify",
+           "vlen_str", "writer_lock"]
 
 FORMAT = "kirchtaylor-run"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: checksums, static_crc, run_id (1 is read without verification)
 STATUS_LEN = 16
 
 
@@ -110,12 +124,27 @@ class RunFile:
                run_settings: dict[str, Any], static: dict[str, np.ndarray],
                series: dict[str, tuple[tuple[int, ...], Any]],
                state: dict[str, tuple[tuple[int, ...], Any]]) -> RunFile:
-        import h5py
-
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".creating")
+        lock = acquire_lock(path)
         # NOTE: the file is built under a temporary name and renamed, so a kill during
         # creation never leaves a half-made file under the real name.
+        try:
+            cls._build(tmp, kind, identity, prov, run_settings, static, series, state)
+            os.replace(tmp, path)
+            return cls.open(path, kind, lock=lock)
+        except BaseException:
+            tmp.unlink(missing_ok=True)  # a failed create leaves nothing behind
+            release_lock(lock)
+            raise
+
+    @staticmethod
+    def _build(tmp: Path, kind: str, identity: dict[str, Any], prov: dict[str, Any],
+               run_settings: dict[str, Any], static: dict[str, np.ndarray],
+               series: dict[str, tuple[tuple[int, ...], Any]],
+               state: dict[str, tuple[tuple[int, ...], Any]]) -> None:
+        import h5py
+
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT
             f.attrs["format_version"] = FORMAT_VERSION
@@ -128,8 +157,12 @@ class RunFile:
                     f.attrs[k] = v
             f.attrs["completed"] = 0
             f.attrs["sessions"] = "[]"
+            f.attrs["run_id"] = uuid.uuid4().hex
             for name, arr in static.items():
                 f.create_dataset(name, data=arr, compression="gzip")
+            f.attrs["static_crc"] = json.dumps({k: crc(f[k][()]) for k in sorted(static)})
+            f.create_dataset("checksums", shape=(0, 6), maxshape=(None, 6), dtype=np.int64,
+                             chunks=(256, 6))
             for name, (shape, dtype) in series.items():
                 # growing along axis 1 (axis 0 for 1-D series)
                 ax = 1 if len(shape) > 1 else 0
@@ -149,28 +182,58 @@ class RunFile:
                                " (completed // chunk) % 2 belongs to the last commit")
             for name, (shape, dtype) in state.items():
                 g.create_dataset(name, shape=(2, *shape), dtype=dtype)
-        os.replace(tmp, path)
-        return cls.open(path, kind)
 
     @classmethod
-    def open(cls, path: Path, kind: str) -> RunFile:
+    def open(cls, path: Path, kind: str, *, lock: Path | None = None) -> RunFile:
+        """Open ``path`` for writing: hold its lock (``lock``, when the caller holds it
+        already), check its kind and version, verify its checksums."""
         import h5py
 
+        lock = acquire_lock(path) if lock is None else lock
         try:
-            f = h5py.File(path, "r+")
-        except OSError as exc:
-            raise ValueError(f"cannot open {path} for resuming: {exc}") from None
-        if f.attrs.get("format") != FORMAT:
-            f.close()
-            raise ValueError(f"{path} is not a kirchtaylor run file")
-        if f.attrs["kind"] != kind:
-            found = f.attrs["kind"]
-            f.close()
-            raise ValueError(f"{path} holds a {found} run, not a {kind} run")
-        return cls(f, kind)
+            try:
+                f = h5py.File(path, "r+")
+            except OSError as exc:
+                raise ValueError(f"cannot open {path} for resuming: {exc}") from None
+            try:
+                check_kind(f, kind, path)
+                verify(f, path)
+            except Exception:
+                f.close()
+                raise
+        except BaseException:
+            release_lock(lock)
+            raise
+        rf = cls(f, kind)
+        rf._inode = _inode(path)
+        rf._lock = lock
+        return rf
+
+    _inode: tuple[int, int] | None = None
+    _lock: Path | None = None
+
+    @property
+    def run_id(self) -> str:
+        """The random id given at creation ("" in version-1 files)."""
+        return str(self.f.attrs.get("run_id", ""))
+
+    def check_still_mine(self) -> None:
+        """Raise OSError when the path no longer names this file (another run replaced or
+        removed it): what this run writes from now on would be lost, and what the path
+        holds is another run's."""
+        path = self.f.filename
+        if self._inode is not None and _inode(path) != self._inode:
+            raise OSError(f"{path} was replaced or removed by another process during this"
+                          " run (a concurrent --overwrite?): this run's results are not in it")
 
     def close(self) -> None:
-        self.f.close()
+        """Close the file and release its lock."""
+        try:
+            self.f.close()
+        finally:
+            if self._lock is not None:
+                release_lock(self._lock)
+                self._lock = None
 
     # validation -------------------------------------------------------------------------
 
@@ -236,9 +299,24 @@ class RunFile:
                     ds[:, start:stop] = block
                 else:
                     ds[start:stop] = block
+        self.check_still_mine()
         g = self.f["state"]
         for name, arr in state.items():
             g[name][slot] = arr
+        if "checksums" in self.f:
+            ranges = {(s0, s0 + (b.shape[1] if b.ndim > 1 else b.shape[0]))
+                      for s0, b in series.values()}
+            if len(ranges) != 1:  # pragma: no cover - the drivers append one slab to all
+                raise ValueError("internal: a commit must append the same slab to all series")
+            (start, stop), = ranges
+            rows = self.f["checksums"]
+            keep = rows[()]
+            keep = keep[keep[:, 0] <= self.completed]  # drop rows of an unfinished commit
+            row = [int(k1), start, stop, slot, _series_crc(self.f, start, stop),
+                   _state_crc(self.f, slot)]
+            rows.resize((keep.shape[0] + 1, 6))
+            rows[: keep.shape[0]] = keep
+            rows[keep.shape[0]] = row
         self.f.flush()
         # NOTE: the commit point. Everything above is ignored by readers until this
         # attribute says it is complete.
@@ -287,8 +365,136 @@ def vlen_str() -> Any:
     return h5py.string_dtype()
 
 
-def check_kind(f: Any, kind: str, path: Any) -> None:
+def check_kind(f: Any, kind: str | None, path: Any) -> None:
+    """Refuse a file that is not a run file of a version this code reads, or (``kind``
+    given) not of that kind."""
     if f.attrs.get("format") != FORMAT:
         raise ValueError(f"{path} is not a kirchtaylor run file")
-    if f.attrs["kind"] != kind:
+    version = f.attrs.get("format_version")
+    if not isinstance(version, (int, np.integer)) or not 1 <= version <= FORMAT_VERSION:
+        shown = int(version) if isinstance(version, (int, np.integer)) else repr(version)
+        raise ValueError(f"{path} has run-file format version {shown}; this kirchtaylor"
+                         f" reads versions 1 to {FORMAT_VERSION} (upgrade kirchtaylor)")
+    if kind is not None and f.attrs["kind"] != kind:
         raise ValueError(f"{path} holds a {f.attrs['kind']} run, not a {kind} run")
+
+
+def crc(arr: Any) -> int:
+    """CRC-32 of an array's bytes (of a string's UTF-8), as read back from the file."""
+    if isinstance(arr, str):
+        return zlib.crc32(arr.encode())
+    if isinstance(arr, bytes):
+        return zlib.crc32(arr)
+    a = np.asarray(arr)
+    if a.dtype == object:  # variable-length strings
+        return zlib.crc32(b"\0".join(x if isinstance(x, bytes) else str(x).encode()
+                                       for x in a.ravel()))
+    return zlib.crc32(np.ascontiguousarray(a).tobytes())
+
+
+def _series_names(f: Any) -> list[str]:
+    """The datasets that grow with commits (those with an unlimited axis)."""
+    return sorted(k for k, v in f.items() if hasattr(v, "maxshape") and None in v.maxshape
+                  and k != "checksums")
+
+
+def _series_crc(f: Any, start: int, stop: int) -> int:
+    c = 0
+    for name in _series_names(f):
+        ds = f[name]
+        block = ds[:, start:stop] if ds.ndim > 1 else ds[start:stop]
+        c = zlib.crc32(np.ascontiguousarray(block).tobytes(), c)
+    return c
+
+
+def _state_crc(f: Any, slot: int) -> int:
+    c = 0
+    for name in sorted(f["state"]):
+        c = zlib.crc32(crc(f["state"][name][slot]).to_bytes(4, "little"), c)
+    return c
+
+
+def verify(f: Any, path: Any) -> None:
+    """Recompute the checksums of everything a reader or a resume trusts (the static
+    arrays, every committed chunk, the state slot of the last one) and raise ValueError on
+    a mismatch. Version-1 files, which have none, pass unchecked."""
+    if "checksums" not in f:
+        return
+    done = int(f.attrs["completed"])
+    for name, want in json.loads(f.attrs["static_crc"]).items():
+        if crc(f[name][()]) != want:
+            raise ValueError(f"{path} is corrupt: its {name} dataset does not match its"
+                             " checksum (the file was modified after it was written)")
+    rows = f["checksums"][()]
+    rows = rows[rows[:, 0] <= done]
+    if done and (rows.shape[0] == 0 or rows[-1, 0] != done):
+        raise ValueError(f"{path} is corrupt: no checksum for the commit at period {done}")
+    for k1, start, stop, _slot, series_crc, _state in rows.tolist():
+        if _series_crc(f, start, stop) != series_crc:
+            raise ValueError(f"{path} is corrupt: the data of the chunk ending at period"
+                             f" {k1} do not match their checksum")
+    if rows.shape[0] and _state_crc(f, int(rows[-1, 3])) != int(rows[-1, 5]):
+        raise ValueError(f"{path} is corrupt: the state saved at period {done} does not"
+                         " match its checksum")
+
+
+def _inode(path: Any) -> tuple[int, int] | None:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_dev, st.st_ino
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - someone else's process
+        return True
+    return True
+
+
+@contextmanager
+def writer_lock(path: Path) -> Iterator[None]:
+    """Hold ``<path>.lock`` (see `acquire_lock`) for the duration of a ``with`` block."""
+    lock = acquire_lock(path)
+    try:
+        yield
+    finally:
+        release_lock(lock)
+
+
+def release_lock(lock: Path) -> None:
+    """Remove a lock taken by `acquire_lock`."""
+    lock.unlink(missing_ok=True)
+
+
+def acquire_lock(path: Path) -> Path:
+    """Take ``<path>.lock`` for a run that writes ``path`` and return its name: a second
+    writer (a resume or an ``--overwrite`` of the same file) is refused with
+    FileExistsError instead of replacing a file in use. A lock left by a killed process on
+    this host is taken over."""
+    path = Path(path)
+    lock = path.with_name(path.name + ".lock")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    host = socket.gethostname()
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                other = json.loads(lock.read_text() or "{}")
+            except (OSError, ValueError):
+                other = {}
+            if other.get("host") == host and not _pid_alive(int(other.get("pid", -1))):
+                lock.unlink(missing_ok=True)  # stale: its writer was killed
+                continue
+            raise FileExistsError(f"{path} is being written by process {other.get('pid')}"
+                                  f" on {other.get('host')} (lock file {lock}); wait for it,"
+                                  " or remove the lock if that process is gone") from None
+        with os.fdopen(fd, "w") as fh:
+            json.dump({"pid": os.getpid(), "host": host}, fh)
+        return lock
+    raise FileExistsError(f"cannot take the lock {lock}")  # pragma: no cover - a race

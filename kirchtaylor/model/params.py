@@ -16,6 +16,7 @@ PAPER_THETA0 = 2.043
 """The helix angle printed in the paper's Appendix (theta0 ~ 2.043 rad)."""
 _PAPER_P_PSI = 0.086
 _PAPER_P_PHI = 0.043
+_MAX_MAGNITUDE = 1e100
 
 
 def helix_force(p_psi: float, p_phi: float, theta: float) -> float:
@@ -51,11 +52,11 @@ class RodParameters:
     Raises
     ------
     ValueError
-        If a field is not finite, if ``gamma0 <= 0``, or if V has no helix minimum inside
-        ``(0, pi)``. For ``|p_psi| != |p_phi|`` V diverges at both poles, so a minimum always
-        exists. For ``p_psi = p_phi = M`` a helix exists only when ``0 < M^2 < 4 F`` (for
-        ``p_psi = -p_phi``, ``0 < M^2 < -4 F``); otherwise the straight rod is the only
-        equilibrium.
+        If a field is not finite or larger than 1e100 in magnitude, if ``gamma0 <= 0``, or
+        if V has no helix minimum inside ``(0, pi)``. For ``|p_psi| != |p_phi|`` V diverges
+        at both poles, so a minimum always exists. For ``p_psi = p_phi = M`` a helix exists
+        only when ``0 < M^2 < 4 F`` (for ``p_psi = -p_phi``, ``0 < M^2 < -4 F``); otherwise
+        the straight rod is the only equilibrium.
 
     Examples
     --------
@@ -71,7 +72,14 @@ class RodParameters:
 
     def __post_init__(self) -> None:
         for name in ("p_psi", "p_phi", "force", "gamma0"):
-            object.__setattr__(self, name, check_finite(name, getattr(self, name)))
+            v = check_finite(name, getattr(self, name))
+            # NOTE: the double-precision energy squares these (p_psi**2 overflows at 1e154);
+            # in the scaled units the paper's values are ~0.01-0.1, so 1e100 bounds nothing
+            # physical.
+            if name != "gamma0" and abs(v) > _MAX_MAGNITUDE:
+                raise ValueError(f"{name} must have |{name}| <= {_MAX_MAGNITUDE:g} (scaled"
+                                 f" units), but it is {v!r} instead")
+            object.__setattr__(self, name, v)
         if self.gamma0 <= 0:
             raise ValueError(f"gamma0 must be positive, but it is {self.gamma0!r} instead")
         if self.degenerate:

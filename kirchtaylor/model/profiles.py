@@ -159,17 +159,33 @@ class FourierModulus:
         object.__setattr__(self, "_min", emin)
 
     def _minimum(self) -> float:
+        """min E over a period: E on a grid of 64 points per shortest wavelength by one
+        real FFT, then Newton's method on dE/dx = 0 from the lowest local minima.
+
+        # NOTE: the grid used to be evaluated as an (n, 64 n) matrix of sines and cosines,
+        # O(n^2) time and memory (400 harmonics: 11 s and 247 MB; 3000: > 10 GB). The FFT
+        # costs O(n log n), and only the 16 lowest grid minima are refined, each by O(n)
+        # sums; the global minimum lies within a grid step of one of them.
+        """
         n = self.n_harmonics
-        x = np.linspace(0, 2 * np.pi, 64 * n + 1)
+        m = 64 * n
+        c = np.asarray(self.cos_coeffs)
+        d = np.asarray(self.sin_coeffs)
+        spec = np.zeros(m // 2 + 1, dtype=complex)
+        spec[0] = m
+        spec[1 : n + 1] = (c - 1j * d) * (m / 2)
+        e = np.fft.irfft(spec, m)  # E(2 pi j / m), j = 0 .. m-1
+        local = np.flatnonzero((e <= np.roll(e, 1)) & (e <= np.roll(e, -1)))
+        x = 2 * np.pi * local[np.argsort(e[local])[:16]] / m
         k = np.arange(1, n + 1)[:, None]
-        c = np.asarray(self.cos_coeffs)[:, None]
-        d = np.asarray(self.sin_coeffs)[:, None]
-        for _ in range(8):  # Newton on dE/dx = 0 from every grid point
-            d1 = (k * (-c * np.sin(k * x) + d * np.cos(k * x))).sum(0)
-            d2 = (k**2 * (-c * np.cos(k * x) - d * np.sin(k * x))).sum(0)
+        cc, dd = c[:, None], d[:, None]
+        for _ in range(8):  # Newton on dE/dx = 0 from the candidates
+            d1 = (k * (-cc * np.sin(k * x) + dd * np.cos(k * x))).sum(0)
+            d2 = (k**2 * (-cc * np.cos(k * x) - dd * np.sin(k * x))).sum(0)
             step = np.where(d2 > 0, d1 / np.where(d2 > 0, d2, 1.0), 0.0)
             x = x - np.clip(step, -0.5 / n, 0.5 / n)
-        return float((1 + (c * np.cos(k * x) + d * np.sin(k * x)).sum(0)).min())
+        refined = (1 + (cc * np.cos(k * x) + dd * np.sin(k * x)).sum(0)).min()
+        return float(min(refined, e.min()))
 
     @property
     def n_harmonics(self) -> int:
