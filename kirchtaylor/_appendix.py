@@ -84,9 +84,10 @@ def appendix_rows(
     ----------
     params : RodParameters or homogeneous.ExactParameters, optional
         Default: the paper's momenta 0.086 and 0.043 (exact decimals) with the force
-        inferred from the Appendix's ``theta0 = 2.043``, to ``dps`` digits
-        (`default_parameters`). A `RodParameters` holds doubles: its force carries ~17
-        digits, so its helix angle is off by ~1e-16 however many digits are asked for.
+        inferred from the Appendix's ``theta0 = 2.043``, to ``dps`` digits, as exact
+        `kirchtaylor.homogeneous.ExactParameters`. A `RodParameters` holds doubles: its
+        force carries ~17 digits, so its helix angle is off by ~1e-16 however many digits
+        are asked for.
     order : int
         Highest Taylor coefficient, an integer in ``[0, MAX_ORDER]``.
     dps : int

@@ -138,6 +138,8 @@ def test_run_file_attributes_after_resume(tmp_path: Path) -> None:
             assert json.loads(f.attrs["provenance"])["tol"] == np.finfo(float).eps
             for name in ("initial", *series):
                 assert f[name].attrs["axes"].startswith("(")
-                assert f[name].compression == "gzip"
+                # the static arrays are compressed, the growing series not: a commit killed
+                # mid-write must not damage earlier commits (see io/runfile.py)
+                assert f[name].compression == ("gzip" if name == "initial" else None)
             assert f["state"].attrs["axes"]
     assert kt.load_strobe(p).points.shape == (2, 7, 2)

@@ -119,13 +119,13 @@ def test_strobe_without_progress_writes_no_bar(tmp_path: Path,
 
 def test_orbit_title_names_alpha(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                  capsys: pytest.CaptureFixture[str]) -> None:
-    from kirchtaylor import _plot
+    from kirchtaylor import _render
 
     titles: list[str] = []
-    real = _plot.plot_shape
-    monkeypatch.setattr(_plot, "plot_shape",
-                        lambda ax, xyz, **kw: (titles.append(kw.get("title", "")),
-                                               real(ax, xyz, **kw))[1])
+    real = _render.plot_rod_figure
+    monkeypatch.setattr(_render, "plot_rod_figure",
+                        lambda rods, *a, **kw: (titles.extend(t for t, _ in rods),
+                                                real(rods, *a, **kw))[1])
     assert main(["orbit", "--periods", "1", "--samples", "11", "--alpha", "0.25",
                  "--out", str(tmp_path / "o.png")]) == 0
     assert titles and "alpha = 0.25" in titles[0]

@@ -168,13 +168,15 @@ class RunFile:
                 ax = 1 if len(shape) > 1 else 0
                 maxshape = tuple(None if i == ax else s for i, s in enumerate(shape))
                 chunks = storage_chunks(shape, ax, np.dtype(dtype).itemsize)
-                # NOTE: gzip level 1 with shuffle: measured on 40000 orbits x 100 periods
-                # per commit (64 MB), 1.8 s a commit against 0.46 s uncompressed, which is
-                # under 1% of integrating those periods; higher levels cost more and gain
-                # little on doubles
+                # NOTE: the growing series are not compressed. A commit rewrites the
+                # storage chunks that also hold earlier commits; uncompressed, it writes
+                # their bytes back unchanged in place, so a SIGKILL mid-write cannot damage
+                # committed data. A gzip chunk is re-encoded and rewritten whole, and
+                # validation/fault_injection.py found killed runs whose committed chunks
+                # no longer decompressed ("filter returned failure during read") in 2 of 4
+                # quick runs. The static arrays, written once, stay compressed.
                 f.create_dataset(name, shape=shape, maxshape=maxshape, dtype=dtype,
-                                 chunks=chunks, compression="gzip", compression_opts=1,
-                                 shuffle=True)
+                                 chunks=chunks)
             for name in (*static, *series):
                 f[name].attrs["axes"], f[name].attrs["units"] = DATASET_META.get(name, ("", ""))
             g = f.create_group("state")
