@@ -668,6 +668,7 @@ class Certificate:
 
     @property
     def ok(self) -> bool:
+        """The same as `proved`."""
         return self.proved
 
     @property

@@ -544,6 +544,8 @@ class Locus:
 
     @property
     def alpha(self) -> np.ndarray:
+        """alpha along the locus, shape (n,): ``values`` when the parameter is alpha,
+        otherwise the rod's constant alpha."""
         if self.parameter == "alpha":
             return self.values
         a = self.rod.modulus.alpha if isinstance(self.rod.modulus, CosineModulus) else math.nan

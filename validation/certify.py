@@ -212,7 +212,7 @@ def _widths(rep: Report, quick: bool) -> dict[tuple[str, float], list[tuple[int,
     res: dict[tuple[str, float], list[tuple[int, float]]] = {}
     rows = []
     for radius in (0.0, 1e-10):
-        for m in kt.METHODS:
+        for m in kt.WRAPPING_METHODS:
             res[(m, radius)] = []
             for n in counts:
                 enc = kt.enclose_strobe(rod, x, radius=radius, steps=n, method=m)
