@@ -28,7 +28,7 @@ from .engine.fp import FloatType
 from .engine.options import Options
 from .engine.runner import Ledger, Segment, choose_batch, progress_bar, propagate, thread_pool
 from .model.rod import Rod
-from .results import Provenance, ResultRepr, orbit_summary
+from .results import Provenance, ResultRepr, count_summary, orbit_summary
 
 __all__ = [
     "ChaosIndicators",
@@ -737,12 +737,7 @@ class IndicatorMap(ResultRepr):
     @property
     def message(self) -> str:
         """How many cells failed, and how."""
-        bad = self.status[self.status != "ok"]
-        if bad.size == 0:
-            return "all orbits completed"
-        kinds, counts = np.unique(bad, return_counts=True)
-        return f"{bad.size} of {self.status.size} orbits failed: " + ", ".join(
-            f"{c} {k}" for k, c in zip(kinds, counts, strict=True))
+        return count_summary(self.status)
 
     def values(self, indicator: Indicator = "fli") -> np.ndarray:
         """The map of one indicator, shape (np, nt): "fli", "megno" or "lyapunov".

@@ -26,7 +26,7 @@ from .engine.options import Options
 from .engine.runner import progress_bar
 from .model.params import RodParameters
 from .model.rod import READINGS, Rod
-from .results import Provenance, ResultRepr, versions
+from .results import Provenance, ResultRepr, count_summary, versions
 
 __all__ = ["InlineExecutor", "SweepCell", "SweepResult", "fp_type_named", "run_cell", "sweep"]
 
@@ -170,12 +170,7 @@ class SweepResult(ResultRepr):
     @property
     def message(self) -> str:
         """How many orbits failed, and how."""
-        bad = self.status[self.status != "ok"]
-        if bad.size == 0:
-            return "all orbits completed"
-        kinds, counts = np.unique(bad.astype(str), return_counts=True)
-        return f"{bad.size} of {self.status.size} orbits failed: " + ", ".join(
-            f"{c} {k}" for k, c in zip(kinds, counts, strict=True))
+        return count_summary(self.status)
 
     def chaotic_fraction(self, *, indicator: str = "megno",
                          threshold: float | None = None) -> np.ndarray:

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from .model.rod import Rod
 
 __all__ = ["BRANCH_STATUSES", "NEWTON_STATUSES", "ORBIT_STATUSES", "Provenance", "ResultRepr",
-           "orbit_summary", "versions"]
+           "count_summary", "orbit_summary", "versions"]
 
 ORBIT_STATUSES: dict[str, str] = {
     "ok": "completed",
@@ -179,6 +179,18 @@ def orbit_summary(status: np.ndarray, messages: tuple[str, ...]) -> str:
         return "all orbits completed"
     shown = "; ".join(bad[:5])
     return shown if len(bad) <= 5 else f"{shown}; and {len(bad) - 5} more failures"
+
+
+def count_summary(status: np.ndarray) -> str:
+    """One message for an array of statuses: "all orbits completed", or how many failed
+    and how."""
+    st = np.asarray(status).astype(str)
+    bad = st[st != "ok"]
+    if bad.size == 0:
+        return "all orbits completed"
+    kinds, counts = np.unique(bad, return_counts=True)
+    return f"{bad.size} of {st.size} orbits failed: " + ", ".join(
+        f"{c} {k}" for k, c in zip(kinds, counts, strict=True))
 
 
 def _short(v: Any) -> str:
