@@ -96,8 +96,10 @@ class Job:
     evidence: dict[float, StrobeMap] = field(default_factory=dict)
     evidence_centres: dict[float, list[PeriodicOrbit]] = field(default_factory=dict)
     branches: dict[str, Branch] = field(default_factory=dict)
-    shapes: dict[str, Orbit] = field(default_factory=dict)
-    deviations: dict[str, float] = field(default_factory=dict)
+    # keyed by (family, value): ("helix", 0), ("main" or "left", omega/omega0),
+    # ("resonant", alpha), ("far", omega/omega0)
+    shapes: dict[tuple[str, float], Orbit] = field(default_factory=dict)
+    deviations: dict[tuple[str, float], float] = field(default_factory=dict)
     statements: list[Statement] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
     files: list[Path] = field(default_factory=list)
@@ -326,22 +328,17 @@ def _shapes(job: Job) -> None:
     st = job.settings
     th0 = job.rod0.theta0
     helix = orbit(Rod(job.rod0.params), (th0, 0.0), st.shape_length, st.shape_samples)
-    job.shapes["helix"] = helix
+    job.shapes["helix", 0.0] = helix
     panels: dict[str, list[tuple[str, Orbit | None]]] = {"fig2": [], "fig3": [], "fig4": []}
-    for r in FIG2_RATIOS:
-        po = _main_centre(job, r)
-        key = f"main_{r:.2f}"
-        if po is not None:
-            job.shapes[key] = _shape_of(job, po)
-        panels["fig2"].append((f"omega/omega0 = {r:.2f}", job.shapes.get(key)))
-    for r in FIG3_RATIOS:
-        po = _left_centre(job, r)
-        key = f"left_{r:.2f}"
-        if po is not None:
-            job.shapes[key] = _shape_of(job, po)
-        panels["fig3"].append((f"omega/omega0 = {r:.2f}", job.shapes.get(key)))
+    for fig, family, ratios, centre in (("fig2", "main", FIG2_RATIOS, _main_centre),
+                                        ("fig3", "left", FIG3_RATIOS, _left_centre)):
+        for r in ratios:
+            po = centre(job, r)
+            if po is not None:
+                job.shapes[family, r] = _shape_of(job, po)
+            panels[fig].append((f"omega/omega0 = {r:.2f}", job.shapes.get((family, r))))
     for a in FIG4_ALPHAS:
-        key = f"resonant_{a:g}"
+        key = ("resonant", a)
         if a == 0:
             job.shapes[key] = helix
         else:
@@ -359,13 +356,14 @@ def _shapes(job: Job) -> None:
         fig = plot_rod_figure(cells, th0, suptitle=f"{titles[name]} (rod length"
                               f" {st.shape_length:g}{amp}; red stripe: material direction d1)")
         _add(job, save_rod_figure(fig, job.out / f"{name}_shapes", pdf=True))
-    _save_arrays(job, "shapes.npz", {k: o.xyz.astype(float) for k, o in job.shapes.items()})
+    _save_arrays(job, "shapes.npz", {f"{fam}_{v:g}": o.xyz.astype(float)
+                                     for (fam, v), o in job.shapes.items()})
     for k, o in job.shapes.items():
         job.deviations[k] = o.max_deviation(th0)
     for r in FAR_RATIOS:
         po = fixed_point(Rod.paper(omega_ratio=r, alpha=ALPHA), (th0, 0.0))
         if po.converged:
-            job.deviations[f"far_{r:g}"] = _shape_of(job, po).max_deviation(th0)
+            job.deviations["far", r] = _shape_of(job, po).max_deviation(th0)
 
 
 def _evidence(job: Job) -> None:
@@ -449,22 +447,22 @@ def _statements(job: Job) -> None:
              " more from the helix as omega grows"),
             ("fig3", "left", FIG3_RATIOS, -1, "Fig. 3: the left island's rod uncoils back"
              " towards the helix as omega grows")):
-        devs = [job.deviations.get(f"{name}_{r:.2f}") for r in ratios]
+        devs = [job.deviations.get((name, r)) for r in ratios]
         ok = all(d is not None for d in devs) and bool(
             np.all(trend * np.diff(np.asarray(devs, dtype=float)) > 0))
         add(Statement(f"{fig}-trend", text, ", ".join(
             f"{r:.2f}: {d:.3f}" if d is not None else f"{r:.2f}: none"
             for r, d in zip(ratios, devs, strict=True)), ok,
             "max |theta - theta0| along the rod"))
-    far = {k: v for k, v in job.deviations.items() if k.startswith("far_")}
-    far_txt = ", ".join(f"{k[4:]} omega0: {v:.3f}" for k, v in far.items())
+    far = {r: v for (fam, r), v in job.deviations.items() if fam == "far"}
+    far_txt = ", ".join(f"{r:g} omega0: {v:.3f}" for r, v in far.items())
     add(Statement("deviation-far", "far from resonance max|theta - theta0| ~ 0.03",
                   far_txt or "not computed", bool(far) and max(far.values()) < 0.06))
-    res = job.deviations.get("left_1.00")
+    res = job.deviations.get(("left", 1.00))
     add(Statement("deviation-resonant", "at omega = omega0 max|theta - theta0| ~ 0.5",
                   "none found" if res is None else f"{res:.3f} (centre of the island at"
                   " omega0)", res is not None and 0.3 <= res <= 0.8))
-    small_a = [job.deviations.get(f"resonant_{a:g}") for a in FIG4_ALPHAS[1:]]
+    small_a = [job.deviations.get(("resonant", a)) for a in FIG4_ALPHAS[1:]]
     add(Statement("fig4-small-alpha", "at resonance even alpha = 0.001 and 0.01 move the"
                   " rod visibly away from the helix",
                   ", ".join(f"alpha = {a:g}: {d:.3f}" if d is not None else f"alpha = {a:g}:"
@@ -588,10 +586,10 @@ def _shape_labels(job: Job) -> dict[str, tuple[str, Orbit]]:
     names = {"helix": "homogeneous helix (E = 1)", "main": "Fig. 2, main island",
              "left": "Fig. 3, left island", "resonant": "Fig. 4, omega = omega0"}
     out = {}
-    for key, o in job.shapes.items():
-        kind, _, value = key.partition("_")
-        what = ("alpha = " if kind == "resonant" else "omega/omega0 = ") + value
-        out[key] = (names[kind] + (f", {what}" if value else ""), o)
+    for (kind, value), o in job.shapes.items():
+        what = "" if kind == "helix" else (", alpha = " if kind == "resonant"
+                                           else ", omega/omega0 = ") + f"{value:g}"
+        out[f"{kind}_{value:g}"] = (names[kind] + what, o)
     return out
 
 
