@@ -10,7 +10,7 @@ The public surface; the stages below it, each importing only from the ones befor
 * the verbs ``_orbit`` (geometry along the rod in ``_geometry``), ``_strobe``,
   ``_periodic``, ``_continuation``, ``_chaos``, ``_sweep``, and ``_runs`` (long runs
   streamed to ``io.runfile``);
-* presentation: ``_plot`` (every figure but the rods), ``_render`` (rods as tubes),
+* presentation: ``_plot`` (every figure, rods as tubes included),
   ``_export`` (orbit and map files), ``_viewer`` (the report's 3D view), ``_appendix``,
   ``_reproduce`` (the main job) and the command line ``cli``.
 """
@@ -42,7 +42,7 @@ from ._loci import (
 )
 from ._orbit import Orbit, orbit
 from ._periodic import FixedPoints, PeriodicOrbit, classify, find_fixed_points, fixed_point
-from ._render import plot_rod
+from ._plot import plot_rod
 from ._runs import (
     RunSummary,
     load_indicators,

@@ -90,7 +90,7 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
     dataset per column with ``units`` and ``axis`` attributes, the attributes on the root.
     ``.vtp``: the centreline as one polyline with every column as point data, ``d1``,
     ``d2``, ``d3`` as vectors and ``tube_radius`` (``radius``, default
-    `kirchtaylor._render.default_radius`) for ParaView's Tube filter; the attributes as
+    `kirchtaylor._plot.default_radius`) for ParaView's Tube filter; the attributes as
     field data.
 
     Raises
@@ -109,7 +109,7 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
         np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
                             units=json.dumps({k: ORBIT_UNITS[k] for k in cols}))
     elif suffix == ".vtp":
-        from ._render import default_radius
+        from ._plot import default_radius
 
         radius = default_radius(o) if radius is None else radius
         _write_vtp(p, np.asarray(o.xyz, dtype=float), cols, attrs, float(radius))

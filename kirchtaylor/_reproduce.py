@@ -25,8 +25,7 @@ from ._appendix import appendix_report, appendix_rows
 from ._continuation import Branch, continuation
 from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
-from ._plot import figure, plot_strobe, save
-from ._render import plot_rod_figure, save_rod_figure
+from ._plot import figure, plot_rod_figure, plot_strobe, save, save_rod_figure
 from ._report_html import cell, markdown_to_html
 from ._strobe import StrobeMap, strobe
 from ._viewer import viewer_html

@@ -119,11 +119,11 @@ def test_strobe_without_progress_writes_no_bar(tmp_path: Path,
 
 def test_orbit_title_names_alpha(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                  capsys: pytest.CaptureFixture[str]) -> None:
-    from kirchtaylor import _render
+    from kirchtaylor import _plot
 
     titles: list[str] = []
-    real = _render.plot_rod_figure
-    monkeypatch.setattr(_render, "plot_rod_figure",
+    real = _plot.plot_rod_figure
+    monkeypatch.setattr(_plot, "plot_rod_figure",
                         lambda rods, *a, **kw: (titles.extend(t for t, _ in rods),
                                                 real(rods, *a, **kw))[1])
     assert main(["orbit", "--periods", "1", "--samples", "11", "--alpha", "0.25",

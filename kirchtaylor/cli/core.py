@@ -110,7 +110,7 @@ def _strobe(args: argparse.Namespace) -> int:
 def _orbit(args: argparse.Namespace) -> int:
     from .._export import check_path
     from .._orbit import orbit
-    from .._render import plot_rod_figure, save_rod_figure
+    from .._plot import plot_rod_figure, save_rod_figure
 
     rod = rod_from(args)
     out = _out_path(args.out)
