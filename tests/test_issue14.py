@@ -516,3 +516,22 @@ class _Fixed:
     def print_help(self) -> None:  # pragma: no cover
         pass
 
+
+
+def test_ctrl_c_during_start_up_is_one_line() -> None:
+    # issue 14: a SIGINT while the package is still being imported (~1.3 s) gave a traceback
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "_kirchtaylor_launcher", "appendix"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.15)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    if proc.returncode == 0:  # pragma: no cover - the import beat the signal
+        pytest.skip("the command finished before the interrupt arrived")
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "interrupted" in err

@@ -1,0 +1,26 @@
+"""The ``kirchtaylor`` console script: the command line, with Ctrl-C handled from the first
+instant.
+
+# NOTE: importing the package takes ~1.3 s (heyoka, numpy, mpmath); a Ctrl-C in that time
+# used to end in a traceback, because the command line's own handler is not there yet. This
+# module imports nothing of the package until it is inside the handler.
+"""
+
+from __future__ import annotations
+
+import sys
+
+
+def main() -> int:
+    """Run ``kirchtaylor.cli.main``; an interrupt at any moment is one line and exit 130."""
+    try:
+        from kirchtaylor.cli import main as cli_main
+
+        return cli_main()
+    except KeyboardInterrupt:
+        print("kirchtaylor: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
