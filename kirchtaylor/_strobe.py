@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -159,6 +160,8 @@ def strobe(
     max_steps: int | None = None,
     progress: bool = False,
     chunk: int | None = None,
+    executor: Executor | None = None,
+    block: int | None = None,
 ) -> StrobeMap:
     """Stroboscopic map of the rod: ``(theta, P_theta)`` at ``s = k T`` for many orbits.
 
@@ -195,6 +198,13 @@ def strobe(
         Show a progress bar (it does not change the numbers).
     chunk : int, optional
         Deprecated name of ``restart_every``.
+    executor : concurrent.futures.Executor, optional
+        Spread blocks of orbits over it, e.g. a ``ProcessPoolExecutor`` (processes do not
+        share a GIL, which serialises the event method's callbacks across threads); each
+        block runs with one thread. The points are the same, bit for bit, as in one process.
+    block : int, optional
+        Orbits per task given to ``executor`` (rounded up to whole SIMD batches; default
+        about two tasks per core).
 
     Returns
     -------
@@ -239,7 +249,14 @@ def strobe(
     n = x0.shape[0]
     total = default_step_budget(n_periods) if opts.max_steps is None else opts.max_steps
     b = choose_batch(fp, n, opts.batch)
-    spec = spec_for(rod, "map", fp, opts.tol, batch=b, strobe_event=method == "event")
+    if executor is not None:
+        from ._spread import strobe_blocks
+
+        return strobe_blocks(executor, rod, x0, n_periods, block=block, lanes=b, options={
+            "method": method, "tol": tol, "fp_type": fp_type, "prec": prec, "period": period,
+            "first_period": first_period, "restart_every": restart, "max_steps": max_steps})
+    spec = spec_for(rod, "map", fp, opts.tol, batch=b, strobe_event=method == "event",
+                    profile_period=period is None)
     n_pars = np.shape(integrator(spec).pars)[0]
     pars = pack_pars(rod, 2 * math.pi / t_per, n_pars)
     period_fp = period_in(fp, rod, period)

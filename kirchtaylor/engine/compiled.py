@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import heyoka as hy
 import numpy as np
 
-from ..model.equations import Kind, dimension, system
+from ..model.equations import N_FIXED_PARS, Kind, dimension, system
 from .fp import FloatType
 
 if TYPE_CHECKING:
@@ -41,6 +41,8 @@ class Spec:
     strobe_event: bool = False  # non-terminal event at s = 2 pi k / par[3]
     var_pars: tuple[int, ...] = ()  # "param-var": the runtime parameters differentiated in
     var_order: int = 1  # "param-var": the order of the variational equations
+    # the strobe period is the profile's own: the event reuses the profile's phase omega s
+    profile_phase: bool = False
 
     @property
     def dim(self) -> int:
@@ -48,13 +50,37 @@ class Spec:
 
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone)."""
-        return replace(self, batch=1)
+        return replace(self, batch=1, profile_phase=False)
 
 
 def spec_for(rod: Rod, kind: Kind, fp: FloatType, tol: float | None, *, batch: int = 1,
-             strobe_event: bool = False) -> Spec:
+             strobe_event: bool = False, profile_period: bool = False) -> Spec:
+    """The spec of ``rod``'s ``kind`` of system; ``profile_period``: the strobe period is the
+    profile's own (the strobe event can then share the profile's phase)."""
     structure = ("none",) if rod.modulus is None else rod.modulus.structure
-    return Spec(structure, rod.params.pole, kind, fp, tol, batch, strobe_event)
+    # NOTE: SIMD batches only. In a scalar integrator the shared event changes the compiled
+    # Taylor step's rounding (the scalar points then equal the grid method's bit for bit
+    # and move from the stored event reference by up to 6.8e-11 over 250 periods of chaotic
+    # orbits, tests/test_regression.py); a batch's points do not change at all.
+    shared = (strobe_event and profile_period and batch > 1
+              and structure[0] in ("cosine", "fourier"))
+    return Spec(structure, rod.params.pole, kind, fp, tol, batch, strobe_event,
+                profile_phase=shared)
+
+
+def strobe_event_function(spec: Spec) -> tuple[Any, dict[str, Any]]:
+    """The strobe event's function and its options: zeros exactly at ``s = 2 pi k / omega``.
+
+    # NOTE: ``sin(omega s)`` crossing upwards has the zeros of ``sin(omega s / 2)``, and when
+    # omega is the profile's own its Taylor coefficients are already computed for E(s) (the
+    # decomposition of cos(omega s) carries sin(omega s)): the event then adds no work to the
+    # Taylor step. Measured (benchmarks/event_cost.py): 4 fewer Taylor variables out of 27.
+    # Otherwise (another strobe period, a homogeneous rod) ``sin(par[3] s / 2)``.
+    """
+    if spec.profile_phase:
+        return (hy.sin(hy.par[N_FIXED_PARS] * hy.time),
+                {"direction": hy.event_direction.positive})
+    return hy.sin(hy.par[3] * hy.time / 2), {}
 
 
 def pack_pars(rod: Rod, strobe_omega: float | None, n: int | None = None) -> list[float]:
@@ -70,7 +96,7 @@ def _build(spec: Spec) -> Any:
     sys = system(spec.structure, spec.pole, spec.kind, spec.var_pars, spec.var_order)
     plain = sys.sys if isinstance(sys, hy.var_ode_sys) else sys
     dim = len(plain)
-    strobe_ev = hy.sin(hy.par[3] * hy.time / 2)
+    strobe_ev, ev_opts = strobe_event_function(spec)
     # heyoka wants exactly as many values as the system reads (a homogeneous rod without a
     # strobe event never reads par[3])
     used = hy.get_params([r for _, r in plain] + ([strobe_ev] if spec.strobe_event else []))
@@ -85,10 +111,10 @@ def _build(spec: Spec) -> Any:
         state = np.zeros((dim, spec.batch))
         state[0] = 1.0
         if spec.strobe_event:
-            kw["nt_events"] = [hy.nt_event_batch(strobe_ev, BatchRecorder())]
+            kw["nt_events"] = [hy.nt_event_batch(strobe_ev, BatchRecorder(), **ev_opts)]
         return hy.taylor_adaptive_batch(sys, state, pars=np.ones((n_pars, spec.batch)), **kw)
     if spec.strobe_event:
-        kw["nt_events"] = [hy.nt_event(strobe_ev, Recorder(), fp_type=fp.hy_type)]
+        kw["nt_events"] = [hy.nt_event(strobe_ev, Recorder(), fp_type=fp.hy_type, **ev_opts)]
     if fp.name == "real":
         kw["prec"] = fp.prec
     state0 = fp.array([1.0] + [0.0] * (dim - 1))
@@ -159,12 +185,15 @@ class Recorder:
         """Record point ``k`` (``k0 <= k < k0 + len(out)``) into ``out[k - k0]``."""
         self.out, self.period, self.k0 = out, period, k0
         self._period_f: Any = float(period)
+        self._m = 0 if out is None else out.shape[0]
 
     def __call__(self, ta: Any, t: Any, d_sgn: Any) -> None:
-        k = round(float(t) / self._period_f)
-        i = k - self.k0
-        if self.out is not None and 0 <= i < self.out.shape[0]:
-            self.out[i] = ta.update_d_output(k * self.period)[:2]
+        # NOTE: this runs once per strobe point from inside heyoka's step: every attribute
+        # look-up and numpy temporary shows in the event method's cost (benchmarks/
+        # event_cost.py), hence the precomputed length and no bounds object
+        i = round(float(t) / self._period_f) - self.k0
+        if 0 <= i < self._m:
+            self.out[i] = ta.update_d_output((i + self.k0) * self.period)[:2]
 
 
 class BatchRecorder(Recorder):
@@ -174,13 +203,15 @@ class BatchRecorder(Recorder):
         # plain floats: numpy scalar arithmetic costs more than the rest of the callback
         self.out, self.k0 = out, k0
         self.period = self._period_f = float(period)
+        self._m = 0 if out is None else out.shape[0]
+        # the other lanes are evaluated at whatever time was last set (their values are not
+        # read, and SIMD lanes do not mix): no copy of ta.time per call
         self._times = np.zeros(1 if out is None else out.shape[1])
 
     def __call__(self, ta: Any, t: Any, d_sgn: Any, lane: int = 0) -> None:
         k = round(t / self._period_f)
         i = k - self.k0
-        if self.out is not None and 0 <= i < self.out.shape[0]:
-            # the other lanes' values are evaluated too but not read
-            np.copyto(self._times, ta.time)
-            self._times[lane] = k * self._period_f
-            self.out[i, lane] = ta.update_d_output(self._times)[:2, lane]
+        if 0 <= i < self._m:
+            times = self._times
+            times[lane] = k * self._period_f
+            self.out[i, lane] = ta.update_d_output(times)[:2, lane]

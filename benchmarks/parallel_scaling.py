@@ -1,0 +1,113 @@
+"""Scaling of strobe maps over 2 workers: threads against processes, event and grid.
+
+Run ``python benchmarks/parallel_scaling.py`` (about 2 minutes; ``--quick`` for a smoke run
+that writes nothing); it rewrites the section "Parallel scaling" of benchmarks/RESULTS.md.
+
+Work: 64 orbits x 400 periods of the paper's rod (omega = 0.6 omega0, alpha = 0.1, theta(0)
+in [0.5, 2.6], double, SIMD batches). Wall time, median of interleaved rounds; the process
+pools are started and warmed (their integrators compiled) before timing, as a long session
+would. Speed-up = time with one worker / time with two, the same kind of worker; "same
+points" compares the two-worker map with the one-thread map bit for bit. The bare heyoka
+counterpart is ``hy.ensemble_propagate_until_batch`` with the strobe event, 1 and 2 workers
+(threads, heyoka's own), in the same rounds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import kirchtaylor as kt  # noqa: E402
+from benchmarks._bench import interleaved, load, med, write_section  # noqa: E402
+from benchmarks.strobe_throughput import (  # noqa: E402
+    bare_event_ensemble_batch,
+    bare_grid_ensemble_batch,
+    bare_pars,
+    build,
+)
+from validation._common import md_table  # noqa: E402
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--reps", type=int, default=None)
+    args = ap.parse_args(argv)
+    n_orb, n_per = (16, 40) if args.quick else (64, 400)
+    reps = args.reps or (2 if args.quick else 5)
+    rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    period = rod.period
+    init = np.c_[np.linspace(0.5, 2.6, n_orb), np.zeros(n_orb)]
+    load0 = load()
+    ctx = mp.get_context("forkserver")
+    pools = {w: ProcessPoolExecutor(w, mp_context=ctx) for w in (1, 2)}
+    try:
+        for w, ex in pools.items():  # start and compile in every worker
+            for method in ("event", "grid"):
+                kt.strobe(rod, init[: 4 * w], 2, method=method, executor=ex, block=4)
+        tas = {k: build(k, n_per, period, bare_pars(rod)) for k in ("batch", "batch-event")}
+        grid = np.arange(n_per + 1) * period
+        fns: dict[str, Any] = {}
+        for method in ("event", "grid"):
+            for w in (1, 2):
+                fns[(method, "threads", w)] = (lambda m=method, w=w: kt.strobe(
+                    rod, init, n_per, method=m, threads=w))
+                fns[(method, "processes", w)] = (lambda m=method, w=w: kt.strobe(
+                    rod, init, n_per, method=m, executor=pools[w], block=n_orb // (2 * w)))
+            for w in (1, 2):
+                fns[(method, "bare heyoka ensemble", w)] = (
+                    (lambda w=w: bare_event_ensemble_batch(tas["batch-event"], init, n_per,
+                                                           period, w))
+                    if method == "event" else
+                    (lambda w=w: bare_grid_ensemble_batch(tas["batch"], init, grid, w)))
+        c0 = time.process_time()
+        times = interleaved(fns, reps)
+        del c0
+        ref = {m: kt.strobe(rod, init, n_per, method=m, threads=1).points
+               for m in ("event", "grid")}
+        rows = []
+        for method in ("event", "grid"):
+            for kind in ("threads", "processes", "bare heyoka ensemble"):
+                t1, t2 = med(times[(method, kind, 1)]), med(times[(method, kind, 2)])
+                same = "-"
+                if kind != "bare heyoka ensemble":
+                    two = (kt.strobe(rod, init, n_per, method=method, threads=2)
+                           if kind == "threads" else
+                           kt.strobe(rod, init, n_per, method=method, executor=pools[2],
+                                     block=n_orb // 4))
+                    same = "yes" if np.array_equal(two.points, ref[method],
+                                                   equal_nan=True) else "NO"
+                rows.append((method, kind, f"{n_orb * n_per / t1:.3g}",
+                             f"{n_orb * n_per / t2:.3g}", f"{t1 / t2:.2f}", same,
+                             f"{min(times[(method, kind, 2)]):.2f}-"
+                             f"{max(times[(method, kind, 2)]):.2f}"))
+                print(rows[-1])
+    finally:
+        for ex in pools.values():
+            ex.shutdown()
+    if args.quick:
+        return 0
+    body = (f"Produced by `python benchmarks/parallel_scaling.py`; load average at start {load0},"
+            f" at end {load()} ({os.cpu_count()} cores). Work: {n_orb} orbits x {n_per} periods"
+            f" (SIMD batches), median wall time of {reps} interleaved rounds.\n\n"
+            + md_table(["method", "workers", "1 worker (orbit-periods/s)",
+                        "2 workers (orbit-periods/s)", "speed-up", "same points as 1 thread",
+                        "2-worker times (s)"], rows))
+    write_section("Parallel scaling", body)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""Strobe maps spread over a `concurrent.futures.Executor` in blocks of orbits.
+
+heyoka releases the GIL while it steps, but the event method's callback (one Python call per
+strobe point) and the runner's bookkeeping hold it, so worker threads of one process
+serialise on them. Worker processes do not: `strobe` hands each block of orbits to an
+executor's worker (e.g. a ``ProcessPoolExecutor``), which compiles its integrators once
+(heyoka's disk cache makes that cheap) and returns the block's `StrobeMap`.
+
+Every orbit is integrated by the same compiled integrator as in one process (the SIMD
+choice is made once for the whole run and kept by every block) and a batch's lanes do not
+mix, so the merged map equals the one-worker map bit for bit.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from concurrent.futures import Executor
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from ._checks import check_count
+
+__all__ = ["split_orbits", "strobe_blocks"]
+
+_ORBIT = re.compile(r"^orbit (\d+):")
+
+
+def split_orbits(n: int, block: int | None, lanes: int) -> list[np.ndarray]:
+    """Contiguous blocks of ``n`` orbit indices, whole SIMD batches of ``lanes`` each;
+    default about two blocks per core (fewer tasks than that leave a core idle at the
+    end, more cost a pickled result each)."""
+    if block is None:
+        block = max(1, -(-n // (2 * (os.cpu_count() or 1))))
+    block = check_count("block", block, 1)
+    block = -(-block // lanes) * lanes
+    return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
+
+
+def _renumber(msg: str, offset: int) -> str:
+    """A block's message with the orbit numbered in the whole run."""
+    return _ORBIT.sub(lambda m: f"orbit {int(m.group(1)) + offset}:", msg, count=1)
+
+
+def strobe_blocks(executor: Executor, rod: Any, x0: np.ndarray, n_periods: int, *,
+                  block: int | None, lanes: int, options: dict[str, Any]) -> Any:
+    """`strobe` of the orbits ``x0`` (validated, shape (n, 2)) run block by block on
+    ``executor`` and merged; ``options`` are strobe's keyword arguments (one thread per
+    block, the run's SIMD choice)."""
+    from ._strobe import StrobeMap, strobe
+
+    opts = {**options, "threads": 1, "batch": lanes > 1, "executor": None}
+    blocks = split_orbits(x0.shape[0], block, lanes)
+    futures = [executor.submit(strobe, rod, x0[idx], n_periods, **opts) for idx in blocks]
+    parts = [f.result() for f in futures]
+    first = parts[0]
+    messages = tuple(_renumber(m, int(idx[0])) if m else m
+                     for idx, p in zip(blocks, parts, strict=True) for m in p.messages)
+    cat = {name: np.concatenate([getattr(p, name) for p in parts])
+           for name in ("points", "status", "steps", "min_step", "max_step")}
+    merged: StrobeMap = replace(first, messages=messages, **cat)
+    return merged

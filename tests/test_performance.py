@@ -1,0 +1,71 @@
+"""The faster paths of issue 16 give the same numbers: strobe maps spread over worker
+processes equal the one-thread maps bit for bit, and in SIMD batches (what bulk workloads
+run) the grid method equals the event method bit for bit, so bulk workloads can use it."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+import kirchtaylor as kt
+from kirchtaylor._spread import split_orbits
+
+
+@pytest.fixture(scope="module")
+def rod() -> kt.Rod:
+    return kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+
+
+# island, regular and chaotic-layer orbits
+MANY = np.c_[np.linspace(0.4, 2.7, 11), np.linspace(-0.01, 0.01, 11)]
+
+
+@pytest.fixture(scope="module")
+def pool() -> Iterator[ProcessPoolExecutor]:
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("forkserver")) as ex:
+        yield ex
+
+
+@pytest.mark.parametrize("period_factor", [None, 2.0])
+def test_batch_event_equals_batch_grid(rod: kt.Rod, period_factor: float | None) -> None:
+    # with the profile's period the batch event shares E's phase (sin(omega s) upwards),
+    # with another period it is sin(omega' s / 2): either way the same Taylor steps and
+    # the same dense output as propagate_grid
+    period = None if period_factor is None else period_factor * rod.period
+    ev = kt.strobe(rod, MANY, 150, method="event", batch=True, period=period, threads=1)
+    gr = kt.strobe(rod, MANY, 150, method="grid", batch=True, period=period, threads=1)
+    assert ev.ok and gr.ok
+    np.testing.assert_array_equal(ev.points, gr.points)
+    np.testing.assert_array_equal(ev.steps, gr.steps)
+
+
+@pytest.mark.parametrize("method", ["event", "grid"])
+def test_processes_equal_one_thread(rod: kt.Rod, pool: ProcessPoolExecutor,
+                                    method: str) -> None:
+    one = kt.strobe(rod, MANY, 40, method=method, threads=1)
+    two = kt.strobe(rod, MANY, 40, method=method, executor=pool, block=4)
+    np.testing.assert_array_equal(two.points, one.points)
+    np.testing.assert_array_equal(two.steps, one.steps)
+    assert two.provenance == one.provenance and two.method == method
+
+
+def test_processes_keep_failures_and_their_numbers(rod: kt.Rod,
+                                                   pool: ProcessPoolExecutor) -> None:
+    # a budget that stops the fast orbits near the poles but not the slow ones
+    one = kt.strobe(rod, MANY, 20, max_steps=900, threads=1)
+    two = kt.strobe(rod, MANY, 20, max_steps=900, executor=pool, block=4)
+    assert not one.ok and (one.status == "ok").any()
+    np.testing.assert_array_equal(two.status, one.status)
+    assert two.messages == one.messages
+    np.testing.assert_array_equal(two.points, one.points)
+
+
+def test_split_orbits_whole_batches() -> None:
+    blocks = split_orbits(11, 3, 4)
+    assert [b.tolist() for b in blocks] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9, 10]]
+    with pytest.raises(ValueError, match="block"):
+        split_orbits(11, 0, 4)
