@@ -138,6 +138,29 @@ def bare_run(ta: Any, batch: bool, init: np.ndarray, n_per: int, period: float,
             ta.propagate_until(n_per * period)
 
 
+def measure(batch: bool, rod: kt.Rod, init: np.ndarray, n_per: int, reps: int
+            ) -> dict[str, list[float]]:
+    """CPU times of every variant, scalar or batch, in interleaved rounds."""
+    period, pars = rod.period, bare_pars(rod)
+    base = build(batch, pars)
+    fns: dict[str, Any] = {
+        "bare propagate_until, no event": lambda: bare_run(base, batch, init, n_per, period,
+                                                           "plain"),
+        "bare propagate_grid": lambda: bare_run(base, batch, init, n_per, period,
+                                                "plain-grid"),
+    }
+    for name, ev in events().items():
+        ta = build(batch, pars, ev)
+        mode = "c_output" if ev[2] is TimeOnly else "until"
+        fns["bare + " + name] = (lambda ta=ta, mode=mode:
+                                 bare_run(ta, batch, init, n_per, period, mode))
+    for method in ("event", "grid"):
+        fns[f"kt.strobe(method={method!r})"] = (
+            lambda method=method: kt.strobe(rod, init, n_per, method=method, batch=batch,
+                                            threads=1))
+    return interleaved(fns, reps, cpu=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
@@ -147,28 +170,11 @@ def main(argv: list[str] | None = None) -> int:
     n_orb, n_per = (4, 50) if args.quick else (16, 500)
     reps = args.reps or (2 if args.quick else 7)
     rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
-    period = rod.period
     init = np.c_[np.linspace(0.5, 2.6, n_orb), np.zeros(n_orb)]
-    pars = bare_pars(rod)
     load0 = load()
     tables, raw = {}, {}
     for batch in (False, True):
-        base = build(batch, pars)
-        fns: dict[str, Any] = {
-            "bare propagate_until, no event": lambda: bare_run(base, batch, init, n_per, period,
-                                                               "plain"),
-            "bare propagate_grid": lambda: bare_run(base, batch, init, n_per, period, "plain-grid"),
-        }
-        for name, ev in events().items():
-            ta = build(batch, pars, ev)
-            mode = "c_output" if ev[2] is TimeOnly else "until"
-            fns["bare + " + name] = (lambda ta=ta, mode=mode:
-                                     bare_run(ta, batch, init, n_per, period, mode))
-        for method in ("event", "grid"):
-            fns[f"kt.strobe(method={method!r})"] = (
-                lambda method=method: kt.strobe(rod, init, n_per, method=method, batch=batch,
-                                                threads=1))
-        times = interleaved(fns, reps, cpu=True)
+        times = measure(batch, rod, init, n_per, reps)
         raw["batch" if batch else "scalar"] = times
         floor = med(times["bare propagate_until, no event"])
         grid_kt = med(times["kt.strobe(method='grid')"])

@@ -27,7 +27,7 @@ from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
 from ._plot import figure, plot_rod_figure, plot_strobe, save, save_rod_figure
 from ._report_html import cell, markdown_to_html
-from ._strobe import StrobeMap, strobe
+from ._strobe import BULK_METHOD, StrobeMap, strobe
 from ._viewer import viewer_html
 from .engine.runner import progress_bar
 from .io.atomic import write_text, write_with
@@ -227,7 +227,8 @@ def _fig1(job: Job) -> None:
     st = job.settings
     x0 = _map_initial(st.map_orbits)
     for r in FIG1_RATIOS:
-        job.maps[r] = strobe(Rod.paper(omega_ratio=r, alpha=ALPHA), x0, st.map_periods)
+        job.maps[r] = strobe(Rod.paper(omega_ratio=r, alpha=ALPHA), x0, st.map_periods,
+                             method=BULK_METHOD)
     fig = figure(figsize=(13, 12), layout="constrained")
     for i, r in enumerate(FIG1_RATIOS):
         ax = fig.add_subplot(3, 3, i + 1)
@@ -372,7 +373,7 @@ def _evidence(job: Job) -> None:
     for r in st.evidence_ratios:
         rod = Rod.paper(omega_ratio=r, alpha=ALPHA, reading="eq5")
         # the literal reading's periods are five times longer: a third of the periods
-        job.evidence[r] = strobe(rod, x0, max(st.map_periods // 3, 10))
+        job.evidence[r] = strobe(rod, x0, max(st.map_periods // 3, 10), method=BULK_METHOD)
         job.evidence_centres[r] = [po for po in find_fixed_points(rod) if _in_window(po)]
     n = len(st.evidence_ratios)
     fig = figure(figsize=(4.3 * n, 4.6), layout="constrained")

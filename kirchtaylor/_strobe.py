@@ -41,10 +41,17 @@ from .engine.runner import (
 from .model.rod import Rod
 from .results import Provenance, ResultRepr, orbit_summary
 
-__all__ = ["METHODS", "MapJacobian", "StrobeMap", "map_jacobian", "strobe"]
+__all__ = ["BULK_METHOD", "METHODS", "MapJacobian", "StrobeMap", "map_jacobian", "strobe"]
 
 StrobeMethod = Literal["event", "grid"]
 METHODS: tuple[StrobeMethod, ...] = ("event", "grid")
+
+#: The method of the bulk workloads (`kirchtaylor.sweep`, ``kirchtaylor reproduce``).
+#: NOTE: heyoka's event detection, root finding and one Python callback per strobe point
+#: cost the event method 1.4-1.8x the grid method on the same work (benchmarks/
+#: event_cost.py, RESULTS.md "Event method cost"), and in SIMD batches the two give the
+#: same points bit for bit (tests/test_performance.py): bulk work uses the grid.
+BULK_METHOD: Method = "grid"
 
 #: Default number of periods integrated between restarts of the integrators.
 DEFAULT_RESTART = 100

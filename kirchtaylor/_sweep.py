@@ -20,7 +20,7 @@ import numpy as np
 
 from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
 from ._checks import check_count, check_fits
-from ._strobe import METHODS, strobe
+from ._strobe import BULK_METHOD, METHODS, strobe
 from .engine.fp import FLOAT_TYPES
 from .engine.options import Options
 from .engine.runner import progress_bar
@@ -87,7 +87,7 @@ class SweepCell:
     fp_name: str = "double"
     prec: int | None = None
     renorm: int = DEFAULT_RENORM
-    method: str = "event"
+    method: str = BULK_METHOD
     threads: int | None = 1
     index: tuple[int, int] = (0, 0)
 
@@ -219,7 +219,7 @@ def sweep(
     fp_type: Any = float,
     prec: int | None = None,
     renorm: int = DEFAULT_RENORM,
-    method: str = "event",
+    method: str = BULK_METHOD,
     threads: int | None = None,
     progress: bool = False,
 ) -> SweepResult:
@@ -241,8 +241,11 @@ def sweep(
     executor : concurrent.futures.Executor, optional
         Where the cells run: e.g. ``ProcessPoolExecutor()``, or ``client.get_executor()``
         of a ``dask.distributed`` client. Default: in this process, one cell after another.
-    tol, fp_type, prec, renorm, method
+    tol, fp_type, prec, renorm
         As for `strobe` and `kirchtaylor.indicators`.
+    method : {"grid", "event"}
+        As for `strobe`; default "grid", which costs less than "event" for the same points
+        (bit for bit in SIMD batches, see docs/guide.md).
     threads : int, optional
         heyoka threads per cell. Default: 1 with an executor (it supplies the
         parallelism), all cores without.

@@ -34,7 +34,9 @@ def test_cells_equal_the_direct_verbs(local: SweepResult) -> None:
     for i, r in enumerate(RATIOS):
         for j, a in enumerate(ALPHAS):
             rod = kt.Rod.paper(r, a)
-            np.testing.assert_array_equal(local.points[i, j], kt.strobe(rod, INIT, 25).points)
+            # sweeps default to the grid method (the bulk workloads' method)
+            np.testing.assert_array_equal(local.points[i, j],
+                                          kt.strobe(rod, INIT, 25, method="grid").points)
             ci = indicators(rod, INIT, 25, every=25)
             np.testing.assert_array_equal(local.lyapunov[i, j], ci.lyapunov)
             np.testing.assert_array_equal(local.megno[i, j], ci.megno)
