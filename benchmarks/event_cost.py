@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -37,6 +38,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+# an older kirchtaylor to time instead (the "before" rows): a folder holding its package
+_OTHER = os.environ.get("KIRCHTAYLOR_BENCH_PACKAGE")
+if _OTHER:
+    sys.path.insert(0, _OTHER)
 
 import kirchtaylor as kt  # noqa: E402
 from benchmarks._bench import interleaved, load, med, write_section  # noqa: E402
@@ -166,6 +171,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--reps", type=int, default=None)
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw times here")
+    ap.add_argument("--before", type=Path, default=None,
+                    help="raw times (--json) of a run with KIRCHTAYLOR_BENCH_PACKAGE set to"
+                         " the code before issue 16, quoted beside this run")
     args = ap.parse_args(argv)
     n_orb, n_per = (4, 50) if args.quick else (16, 500)
     reps = args.reps or (2 if args.quick else 7)
@@ -185,8 +193,11 @@ def main(argv: list[str] | None = None) -> int:
         for r in rows:
             print(("batch " if batch else "scalar ") + " | ".join(r))
     if args.json:
-        args.json.write_text(json.dumps(raw), encoding="utf-8")
-    if args.quick:
+        args.json.write_text(json.dumps({**raw, "load": f"{load0} -> {load()}",
+                                         "commit": os.environ.get("KIRCHTAYLOR_BENCH_COMMIT",
+                                                                  "?")}),
+                             encoding="utf-8")
+    if args.quick or _OTHER:
         return 0
     sm_e = kt.strobe(rod, init, n_per, method="event", threads=1)
     sm_g = kt.strobe(rod, init, n_per, method="grid", threads=1)
@@ -201,6 +212,23 @@ def main(argv: list[str] | None = None) -> int:
         body += [f"## {'SIMD batch' if batch else 'Scalar'} ({LANES if batch else 1} lanes)", "",
                  md_table(["what", "us / orbit-period", "/ bare integration",
                            "/ kt grid", "CPU times (s)"], tables[batch]), ""]
+    if args.before:
+        old = json.loads(args.before.read_text(encoding="utf-8"))
+        rows = []
+        for tag, label in (("scalar", "scalar"), ("batch", "SIMD batch")):
+            for name, t in ((f"before (commit {old.get('commit', '?')})", old[tag]),
+                            ("after (this run)", raw[tag])):
+                ev, gr = med(t["kt.strobe(method='event')"]), med(t["kt.strobe(method='grid')"])
+                fl = med(t["bare propagate_until, no event"])
+                rows.append((label, name, f"{ev * 1e6 / (n_orb * n_per):.2f}",
+                             f"{gr * 1e6 / (n_orb * n_per):.2f}", f"{ev / gr:.2f}",
+                             f"{ev / fl:.2f}"))
+        body += ["## Before and after", "",
+                 "Each row's ratios are taken within its own run (the before run timed the"
+                 f" code before issue 16 the same way; load average then {old.get('load')}).",
+                 "", md_table(["mode", "code", "kt event (us / orbit-period)",
+                               "kt grid (us / orbit-period)", "event / grid",
+                               "event / bare integration"], rows), ""]
     body += [f"Event and grid strobe points of this run (batch): largest difference"
              f" {float(np.nanmax(np.abs(sm_e.points - sm_g.points))):.1e}.", ""]
     write_section("Event method cost", "\n".join(body))
