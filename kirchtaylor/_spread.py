@@ -58,7 +58,10 @@ def strobe_blocks(executor: Executor, rod: Any, x0: np.ndarray, n_periods: int, 
     first = parts[0]
     messages = tuple(_renumber(m, int(idx[0])) if m else m
                      for idx, p in zip(blocks, parts, strict=True) for m in p.messages)
-    cat = {name: np.concatenate([getattr(p, name) for p in parts])
-           for name in ("points", "status", "steps", "min_step", "max_step")}
-    merged: StrobeMap = replace(first, messages=messages, **cat)
+    def cat(name: str) -> np.ndarray:
+        return np.concatenate([getattr(p, name) for p in parts])
+
+    merged: StrobeMap = replace(first, points=cat("points"), status=cat("status"),
+                                messages=messages, steps=cat("steps"),
+                                min_step=cat("min_step"), max_step=cat("max_step"))
     return merged

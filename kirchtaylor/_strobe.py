@@ -51,7 +51,7 @@ METHODS: tuple[StrobeMethod, ...] = ("event", "grid")
 #: cost the event method 1.4-1.8x the grid method on the same work (benchmarks/
 #: event_cost.py, RESULTS.md "Event method cost"), and in SIMD batches the two give the
 #: same points bit for bit (tests/test_performance.py): bulk work uses the grid.
-BULK_METHOD: Method = "grid"
+BULK_METHOD: StrobeMethod = "grid"
 
 #: Default number of periods integrated between restarts of the integrators.
 DEFAULT_RESTART = 100
