@@ -49,7 +49,8 @@ class Spec:
         return dimension(self.kind)
 
     def scalar(self) -> Spec:
-        """The same integrator with one lane (where a failing batch is redone)."""
+        """The same integrator with one lane (where a failing batch is redone): the spec a
+        scalar run of the same orbits uses (never the shared phase, see `spec_for`)."""
         return replace(self, batch=1, profile_phase=False)
 
 
