@@ -22,6 +22,7 @@ import numpy as np
 
 from . import homogeneous
 from ._appendix import appendix_report, appendix_rows
+from ._checks import check_count
 from ._continuation import Branch, continuation
 from ._orbit import Orbit, orbit
 from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
@@ -105,8 +106,19 @@ class Job:
     chart: Any = None
 
 
+#: What each stage of the main job reads from earlier stages (the rest are independent).
+STAGE_NEEDS: dict[str, tuple[str, ...]] = {
+    "appendix": (),
+    "island centres": (),
+    "Fig. 1 strobe maps": ("island centres",),
+    "Fig. 5 branches": ("island centres",),
+    "Figs. 2-4 shapes": ("island centres", "Fig. 5 branches"),
+    "omega0 reading": (),
+}
+
+
 def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
-              progress: bool = True) -> Job:
+              progress: bool = True, workers: int | None = None) -> Job:
     """Run the main job into ``out`` and return what it computed.
 
     Parameters
@@ -117,6 +129,10 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
         A reduced smoke run: fewer orbits and periods, coarser continuation.
     progress : bool
         One progress bar over the stages, and the timings printed at the end.
+    workers : int, optional
+        Worker processes for the stages that do not depend on each other (default: one per
+        core; 1 runs every stage in this process, one after the other). The results are
+        the same either way; ``timings`` then gives each stage's own time.
 
     Returns
     -------
@@ -145,6 +161,17 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
     ]
     bar = progress_bar(progress, len(stages), unit="stage")
     t_start = time.perf_counter()
+    workers = (os.cpu_count() or 1) if workers is None else check_count("workers", workers, 1)
+    if workers > 1:
+        from ._stages import run_stages
+
+        # every stage but the report in worker processes, each once what it reads exists
+        # (a stage not in STAGE_NEEDS waits for all the stages listed before it)
+        names = [n for n, _ in stages]
+        side = [(n, f, STAGE_NEEDS.get(n, tuple(names[:i])))
+                for i, (n, f) in enumerate(stages) if n != "report"]
+        run_stages(job, side, workers, on_done=lambda _: bar.update(1))
+        stages = [(n, f) for n, f in stages if n == "report"]
     for name, stage in stages:
         bar.set_description(name)
         with _timed(job, name):

@@ -1,18 +1,22 @@
 """The faster paths of issue 16 give the same numbers: strobe maps spread over worker
-processes equal the one-thread maps bit for bit, and in SIMD batches (what bulk workloads
-run) the grid method equals the event method bit for bit, so bulk workloads can use it."""
+processes equal the one-thread maps bit for bit, in SIMD batches (what bulk workloads run)
+the grid method equals the event method bit for bit, so bulk workloads can use it, and the
+main job's stages run side by side with the results merged as if run in turn."""
 
 from __future__ import annotations
 
 import multiprocessing as mp
+import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
 
 import kirchtaylor as kt
 from kirchtaylor._spread import split_orbits
+from kirchtaylor._stages import run_stages
 
 
 @pytest.fixture(scope="module")
@@ -69,3 +73,37 @@ def test_split_orbits_whole_batches() -> None:
     assert [b.tolist() for b in blocks] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9, 10]]
     with pytest.raises(ValueError, match="block"):
         split_orbits(11, 0, 4)
+
+
+@dataclass
+class ToyJob:
+    values: dict[str, int] = field(default_factory=dict)
+    files: list[str] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def stage_a(job: ToyJob) -> None:
+    time.sleep(0.2)  # most likely finishes after stage_c; the files still come in order
+    job.values["a"] = 1
+    job.files.append("a")
+
+
+def stage_b(job: ToyJob) -> None:
+    job.values["b"] = job.values["a"] + 1  # needs stage_a's entry
+    job.files.append("b")
+
+
+def stage_c(job: ToyJob) -> None:
+    job.values["c"] = 3
+    job.files.append("c")
+
+
+def test_stages_run_side_by_side_and_merge_in_order() -> None:
+    job = ToyJob()
+    done: list[str] = []
+    run_stages(job, [("a", stage_a, ()), ("b", stage_b, ("a",)), ("c", stage_c, ())], 2,
+               on_done=done.append)
+    assert job.values == {"a": 1, "c": 3, "b": 2}
+    assert job.files == ["a", "b", "c"]
+    assert sorted(job.timings) == ["a", "b", "c"] and job.timings["a"] >= 0.2
+    assert done.index("a") < done.index("b")

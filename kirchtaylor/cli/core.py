@@ -18,6 +18,8 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--out", default="kirchtaylor-out", help="output folder")
     p.add_argument("--quick", action="store_true", help="a reduced smoke run")
     add_progress_option(p)
+    p.add_argument("--workers", type=count, default=None,
+                   help="worker processes for independent stages (default: one per core)")
     p.set_defaults(func=_reproduce)
 
     p = sub.add_parser("appendix", help="theta0, omega0 and the Taylor coefficients of V",
@@ -134,7 +136,8 @@ def _orbit(args: argparse.Namespace) -> int:
 def _reproduce(args: argparse.Namespace) -> int:
     from .._reproduce import reproduce
 
-    job = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    job = reproduce(args.out, quick=args.quick, progress=not args.no_progress,
+                    workers=args.workers)
     width = max(len(k) for k in job.timings)
     print("\n".join(f"  {k:<{width}}  {v:7.1f} s" for k, v in job.timings.items()))
     verdicts = [s.verdict for s in job.statements]

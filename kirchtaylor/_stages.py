@@ -1,0 +1,101 @@
+"""The main job's stages run side by side in worker processes where they are independent.
+
+A stage is a top-level function ``stage(job)`` that reads some of the job's fields and adds
+to others. Each runs in a worker on a copy of the job made once the stages it depends on
+have finished; the worker sends back what the stage added (new dictionary entries, items
+appended to lists, its time). Dictionary entries are merged as soon as a stage ends (its
+dependants read them); list items (files, statements) are appended in the stages' listed
+order at the end, so the job is the same as when the stages run one after the other.
+
+Processes, not threads: most of a stage's time is Python (Newton iterations around short
+heyoka calls, matplotlib drawing), which holds the GIL.
+"""
+
+from __future__ import annotations
+
+import copy
+import multiprocessing
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import fields
+from typing import Any
+
+__all__ = ["run_stages"]
+
+Stage = tuple[str, Callable[[Any], None], tuple[str, ...]]
+
+
+def _added(before: Any, after: Any) -> dict[str, Any]:
+    """What a stage added to the job: per field, new dict entries or appended items."""
+    out: dict[str, Any] = {}
+    for f in fields(after):
+        old, new = getattr(before, f.name), getattr(after, f.name)
+        if isinstance(new, dict):
+            d = {k: v for k, v in new.items() if k not in old}
+            if d:
+                out[f.name] = d
+        elif isinstance(new, list) and len(new) > len(old):
+            out[f.name] = new[len(old):]
+    return out
+
+
+def run_one(fn: Callable[[Any], None], job: Any) -> tuple[dict[str, Any], float]:
+    """Run one stage on ``job`` (in a worker) and return what it added and its time."""
+    before = copy.copy(job)
+    for f in fields(job):  # shallow copies of the containers, to diff against
+        v = getattr(job, f.name)
+        if isinstance(v, (dict, list)):
+            setattr(before, f.name, copy.copy(v))
+    t0 = time.perf_counter()
+    fn(job)
+    return _added(before, job), time.perf_counter() - t0
+
+
+def _dependants(stages: Sequence[Stage]) -> dict[str, int]:
+    """How many stages wait, directly or not, on each stage (the critical path first)."""
+    below: dict[str, set[str]] = {name: set() for name, _, _ in stages}
+    for name, _, deps in reversed(stages):
+        for d in deps:
+            below[d] |= below[name] | {name}
+    return {k: len(v) for k, v in below.items()}
+
+
+def run_stages(job: Any, stages: Sequence[Stage], workers: int,
+               on_done: Callable[[str], None] | None = None) -> None:
+    """Run ``stages`` (name, function, names it depends on) on ``job`` in place with
+    ``workers`` processes, each as soon as its dependencies are merged."""
+    order = [name for name, _, _ in stages]
+    fn = {name: f for name, f, _ in stages}
+    deps = {name: set(d) for name, _, d in stages}
+    rank = _dependants(stages)
+    done: set[str] = set()
+    deferred: dict[str, dict[str, list[Any]]] = {}
+    running: dict[Future[tuple[dict[str, Any], float]], str] = {}
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+        while len(done) < len(order):
+            started = set(running.values())
+            ready = [n for n in order if n not in done and n not in started
+                     and deps[n] <= done]
+            ready.sort(key=lambda n: (-rank[n], order.index(n)))
+            for n in ready:
+                running[pool.submit(run_one, fn[n], job)] = n
+            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                name = running.pop(fut)
+                added, seconds = fut.result()
+                deferred[name] = {}
+                for field, value in added.items():
+                    if isinstance(value, dict):
+                        getattr(job, field).update(value)
+                    else:
+                        deferred[name][field] = value
+                job.timings[name] = seconds
+                done.add(name)
+                if on_done is not None:
+                    on_done(name)
+    for name in order:
+        for field, items in deferred[name].items():
+            if field != "timings":
+                getattr(job, field).extend(items)
