@@ -18,7 +18,6 @@ import argparse
 import multiprocessing as mp
 import os
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -72,9 +71,7 @@ def main(argv: list[str] | None = None) -> int:
                                                            period, w))
                     if method == "event" else
                     (lambda w=w: bare_grid_ensemble_batch(tas["batch"], init, grid, w)))
-        c0 = time.process_time()
         times = interleaved(fns, reps)
-        del c0
         ref = {m: kt.strobe(rod, init, n_per, method=m, threads=1).points
                for m in ("event", "grid")}
         rows = []

@@ -58,6 +58,7 @@ def strobe_blocks(executor: Executor, rod: Any, x0: np.ndarray, n_periods: int, 
     first = parts[0]
     messages = tuple(_renumber(m, int(idx[0])) if m else m
                      for idx, p in zip(blocks, parts, strict=True) for m in p.messages)
+
     def cat(name: str) -> np.ndarray:
         return np.concatenate([getattr(p, name) for p in parts])
 
