@@ -1,6 +1,6 @@
 """The main job's wall time, cold (empty heyoka JIT cache) and warm, per stage.
 
-Run ``python benchmarks/reproduce_times.py`` (about 10 minutes; ``--quick`` runs only the
+Run ``python benchmarks/reproduce_times.py`` (about 6 minutes; ``--quick`` runs only the
 quick job once and writes nothing); it rewrites the section "Main job times" of
 benchmarks/RESULTS.md.
 
@@ -9,9 +9,9 @@ heyoka keeps its on-disk JIT cache under ``$XDG_CACHE_HOME/heyoka``
 (``heyoka.llvm_state.get_diskcache_path()``): a cold run gets an empty folder as
 ``XDG_CACHE_HOME``, so every integrator is compiled, and matplotlib keeps its own font cache
 through ``MPLCONFIGDIR`` (otherwise the cold run would also time matplotlib rebuilding its
-font list). A warm run reuses the folder of the cold run before it. Wall times of the whole
-command (imports included) and each stage's own time from the job's timings.json; medians
-over the repeats.
+font list). A warm run (2 workers only) reuses the folder of the cold run before it. Wall
+times of the whole command (imports included) and each stage's own time from the job's
+timings.json; medians over the repeats.
 """
 
 from __future__ import annotations
@@ -54,14 +54,15 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     mpl = Path(tempfile.gettempdir()) / "kt-bench-mpl"
     mpl.mkdir(exist_ok=True)
-    plan = ([("quick", 2)] if args.quick else
-            [("quick", 2), ("quick", 1), ("full", 2), ("full", 1)])
+    # (job, workers, also time a warm run after the cold one)
+    plan = ([("quick", 2, True)] if args.quick else
+            [("quick", 2, True), ("quick", 1, False), ("full", 2, True), ("full", 1, False)])
     load0 = load()
     results: dict[tuple[str, int, str], list[dict[str, object]]] = {}
     for _ in range(1 if args.quick else args.reps):
-        for job, w in plan:
+        for job, w, warm in plan:
             cache = Path(tempfile.mkdtemp(prefix="kt-cold-cache-"))
-            for temp in ("cold", "warm"):
+            for temp in ("cold", "warm") if warm else ("cold",):
                 r = one_run(job == "quick", w, cache, mpl)
                 results.setdefault((job, w, temp), []).append(r)
                 print(job, w, temp, f"{r['wall']:.1f} s", r["verdict"], flush=True)
