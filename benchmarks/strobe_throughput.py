@@ -49,6 +49,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import kirchtaylor as kt  # noqa: E402
+from benchmarks._bench import write_section  # noqa: E402
 from validation._common import (  # noqa: E402
     diff,
     exact_fp,
@@ -475,7 +476,8 @@ def main(argv: list[str] | None = None) -> int:
                               " heyoka under the same conditions." if max(par_cpu) < 1.6
                               else ""))
     lines += ["## Notes", "", *notes, ""]
-    out_path.write_text("\n".join(lines), encoding="utf-8")
+    # the other benchmarks keep their own sections of the same file
+    write_section(lines[0].removeprefix("# "), "\n".join(lines[2:]), out_path)
     print(f"wrote {out_path}")
     return 0
 
