@@ -114,7 +114,10 @@ def main(argv: list[str] | None = None) -> int:
                         "RSS after compile", "peak after compile", "RSS during the run",
                         "peak at the end", "peak growth"], rows)
             + "\n\nThe points are written chunk by chunk and nothing per period is kept in"
-            " memory: the chunk buffer is orbits x chunk x 2 doubles (64 kB for 4 orbits).")
+            " memory: the chunk buffer is orbits x chunk x 2 doubles (64 kB for 4 orbits)."
+            " peak growth = peak at the end - peak after compile; compare it between lengths"
+            " (what grows with the run) rather than with zero (the first commit allocates"
+            " HDF5's and h5py's buffers once).")
     write_section("Streamed-run memory", body)
     Path(tempfile.gettempdir(), "kt-run-memory.json").write_text(json.dumps(raw))
     return 0
