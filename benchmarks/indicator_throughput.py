@@ -99,8 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     fli_b, megno_b = bare_indicators(ta, init, n_per, rod.period, renorm)
     fli_kt, megno_kt = np.asarray(imap.fli).ravel(), np.asarray(imap.megno).ravel()
     ok = np.isfinite(fli_kt)
-    d_fli = float(np.max(np.abs(fli_kt[ok] - fli_b[ok])))
     regular = ok & (megno_kt < 2.5)
+    d_fli = float(np.max(np.abs(fli_kt[regular] - fli_b[regular])))
     d_meg = float(np.max(np.abs(megno_kt[regular] - megno_b[regular])))
     t_kt = med(times["kt.indicator_map(threads=1)"])
     t_b = med(times["bare heyoka batch tangent loop"])
@@ -114,11 +114,11 @@ def main(argv: list[str] | None = None) -> int:
             f" {renorm}, omega = omega0, alpha = 0.3, SIMD batches of {LANES}, one thread;"
             f" median CPU time of {reps} interleaved rounds.\n\n"
             + md_table(["what", "orbit-periods per CPU second", "CPU times (s)"], rows)
-            + f"\n\nratio kirchtaylor / bare = {t_b / t_kt:.2f} (target >= 0.9). Largest"
-            f" difference of the FLI (all {int(ok.sum())} orbits): {d_fli:.1e}; of the MEGNO on"
-            f" the {int(regular.sum())} regular orbits (MEGNO < 2.5): {d_meg:.1e} (the two"
-            " integrate the same equations written independently; chaotic orbits amplify"
-            " the rounding).")
+            + f"\n\nratio kirchtaylor / bare = {t_b / t_kt:.2f} (target >= 0.9). On the"
+            f" {int(regular.sum())} regular orbits of {int(ok.sum())} (MEGNO < 2.5) the two"
+            f" agree to {d_fli:.1e} in the FLI and {d_meg:.1e} in the MEGNO; they integrate"
+            " the same equations written independently, so chaotic orbits, which amplify"
+            " the rounding, are not compared.")
     write_section("Chaos-indicator throughput", body)
     return 0
 
