@@ -20,8 +20,8 @@ def load() -> str:
     return f"{a:.2f}, {b:.2f}, {c:.2f}"
 
 
-def interleaved(fns: dict[str, Callable[[], Any]], reps: int, *, cpu: bool = False
-                ) -> dict[str, list[float]]:
+def interleaved(fns: dict[Any, Callable[[], Any]], reps: int, *, cpu: bool = False
+                ) -> dict[Any, list[float]]:
     """Times of ``reps`` rounds, each calling every function once in turn after one untimed
     warm-up round, so a change of the machine's load hits every entry alike. ``cpu``: process
     CPU seconds instead of wall seconds (single-threaded work on a shared machine: other
@@ -29,7 +29,7 @@ def interleaved(fns: dict[str, Callable[[], Any]], reps: int, *, cpu: bool = Fal
     clock = time.process_time if cpu else time.perf_counter
     for fn in fns.values():
         fn()
-    out: dict[str, list[float]] = {k: [] for k in fns}
+    out: dict[Any, list[float]] = {k: [] for k in fns}
     for _ in range(reps):
         for k, fn in fns.items():
             t0 = clock()

@@ -18,6 +18,7 @@ import argparse
 import multiprocessing as mp
 import os
 import sys
+import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,30 @@ from benchmarks.strobe_throughput import (  # noqa: E402
 from validation._common import md_table  # noqa: E402
 
 
+def _worker_cpu(pool: ProcessPoolExecutor) -> float:
+    """CPU seconds used so far by the pool's worker processes (from /proc)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in list(pool._processes):  # noqa: SLF001 - the pool's own pids, read only
+        with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
+            f = fh.read().rsplit(")", 1)[1].split()
+        total += (int(f[11]) + int(f[12])) / tick
+    return total
+
+
+def with_cpu(fn: Any, pool: ProcessPoolExecutor | None, log: list[float]) -> Any:
+    """``fn`` that also appends the CPU seconds per wall second it used (this process and,
+    with a pool, its workers): about 2 when two workers really ran side by side."""
+    def run() -> Any:
+        c0 = time.process_time() + (_worker_cpu(pool) if pool else 0.0)
+        t0 = time.perf_counter()
+        out = fn()
+        wall = time.perf_counter() - t0
+        log.append((time.process_time() + (_worker_cpu(pool) if pool else 0.0) - c0) / wall)
+        return out
+    return run
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
@@ -58,13 +83,16 @@ def main(argv: list[str] | None = None) -> int:
                 kt.strobe(rod, init[: 4 * w], 2, method=method, executor=ex, block=4)
         tas = {k: build(k, n_per, period, bare_pars(rod)) for k in ("batch", "batch-event")}
         grid = np.arange(n_per + 1) * period
-        fns: dict[str, Any] = {}
+        fns: dict[Any, Any] = {}
+        cpu: dict[Any, list[float]] = {}
         for method in ("event", "grid"):
             for w in (1, 2):
-                fns[(method, "threads", w)] = (lambda m=method, w=w: kt.strobe(
-                    rod, init, n_per, method=m, threads=w))
-                fns[(method, "processes", w)] = (lambda m=method, w=w: kt.strobe(
-                    rod, init, n_per, method=m, executor=pools[w], block=n_orb // (2 * w)))
+                fns[(method, "threads", w)] = with_cpu(lambda m=method, w=w: kt.strobe(
+                    rod, init, n_per, method=m, threads=w), None,
+                    cpu.setdefault((method, "threads", w), []))
+                fns[(method, "processes", w)] = with_cpu(lambda m=method, w=w: kt.strobe(
+                    rod, init, n_per, method=m, executor=pools[w], block=n_orb // (2 * w)),
+                    pools[w], cpu.setdefault((method, "processes", w), []))
             for w in (1, 2):
                 fns[(method, "bare heyoka ensemble", w)] = (
                     (lambda w=w: bare_event_ensemble_batch(tas["batch-event"], init, n_per,
@@ -86,10 +114,12 @@ def main(argv: list[str] | None = None) -> int:
                                      block=n_orb // 4))
                     same = "yes" if np.array_equal(two.points, ref[method],
                                                    equal_nan=True) else "NO"
+                c2 = cpu.get((method, kind, 2))
                 rows.append((method, kind, f"{n_orb * n_per / t1:.3g}",
                              f"{n_orb * n_per / t2:.3g}", f"{t1 / t2:.2f}", same,
                              f"{min(times[(method, kind, 2)]):.2f}-"
-                             f"{max(times[(method, kind, 2)]):.2f}"))
+                             f"{max(times[(method, kind, 2)]):.2f}",
+                             "-" if c2 is None else f"{med(c2[1:]):.2f}"))
                 print(rows[-1])
     finally:
         for ex in pools.values():
@@ -101,7 +131,11 @@ def main(argv: list[str] | None = None) -> int:
             f" (SIMD batches), median wall time of {reps} interleaved rounds.\n\n"
             + md_table(["method", "workers", "1 worker (orbit-periods/s)",
                         "2 workers (orbit-periods/s)", "speed-up", "same points as 1 thread",
-                        "2-worker times (s)"], rows))
+                        "2-worker times (s)", "CPU s per wall s, 2 workers"], rows)
+            + "\n\nThe last column (CPU seconds of this process and its workers per wall"
+            " second, median over the timed rounds) says how much of the two cores the"
+            " two workers got: about 2 when the machine was free; below that, other work"
+            " took the rest, and the speed-up measures the machine, not the code.")
     write_section("Parallel scaling", body)
     return 0
 
