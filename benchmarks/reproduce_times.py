@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -39,12 +40,15 @@ def one_run(quick: bool, workers: int, cache: Path, mpl: Path) -> dict[str, obje
     env = {**os.environ, "XDG_CACHE_HOME": str(cache), "MPLCONFIGDIR": str(mpl)}
     cmd = [sys.executable, "-m", "kirchtaylor", "reproduce", "--out", str(out),
            "--no-progress", "--workers", str(workers)] + (["--quick"] if quick else [])
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     res = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)  # the job and its stage workers
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     timings = json.loads((out / "timings.json").read_text())
     verdict = res.stdout.strip().splitlines()[-1].split(";")[0]
-    return {"wall": wall, "timings": timings, "verdict": verdict}
+    return {"wall": wall, "cpu": cpu, "timings": timings, "verdict": verdict}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -65,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
             for temp in ("cold", "warm") if warm else ("cold",):
                 r = one_run(job == "quick", w, cache, mpl)
                 results.setdefault((job, w, temp), []).append(r)
-                print(job, w, temp, f"{r['wall']:.1f} s", r["verdict"], flush=True)
+                print(job, w, temp, f"{r['wall']:.1f} s wall, {r['cpu']:.1f} s CPU", r["verdict"],
+                      os.getloadavg()[0], flush=True)
     stages: list[str] = []
     for rs in results.values():
         for k in rs[0]["timings"]:  # type: ignore[attr-defined]
@@ -77,8 +82,10 @@ def main(argv: list[str] | None = None) -> int:
         per = [statistics.median(float(r["timings"].get(s, float("nan")))  # type: ignore
                                  for r in rs) for s in stages]
         verdicts = sorted({str(r["verdict"]) for r in rs})
+        cpus = [float(r["cpu"]) for r in rs]  # type: ignore[arg-type]
         rows.append((job, w, temp, f"{statistics.median(walls):.1f}",
-                     f"{min(walls):.1f}-{max(walls):.1f}", *(f"{v:.1f}" for v in per),
+                     f"{min(walls):.1f}-{max(walls):.1f}", f"{statistics.median(cpus):.1f}",
+                     *(f"{v:.1f}" for v in per),
                      " / ".join(verdicts)))
     if args.quick:
         print(rows)
@@ -89,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
             " columns: each stage's own time (with 2 workers the stages overlap, so they add"
             " up to more than the wall time).\n\n"
             + md_table(["job", "workers", "heyoka cache", "wall (s)", "wall range (s)",
-                        *stages, "verdicts"], rows)
+                        "CPU (s)", *stages, "verdicts"], rows)
             + "\n\nTargets (issue 16): cold full run < 30 s on 2 cores, cold --quick < 15 s,"
             " with the same verdicts.")
     write_section("Main job times", body)
