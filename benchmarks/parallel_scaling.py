@@ -114,12 +114,16 @@ def main(argv: list[str] | None = None) -> int:
                                      block=n_orb // 4))
                     same = "yes" if np.array_equal(two.points, ref[method],
                                                    equal_nan=True) else "NO"
-                c2 = cpu.get((method, kind, 2))
+                c1, c2 = cpu.get((method, kind, 1)), cpu.get((method, kind, 2))
+                # CPU seconds spent on the work with 2 workers against 1: 1.00 = no
+                # overhead from running in parallel
+                eff = "-" if c1 is None or c2 is None else (
+                    f"{t1 * med(c1[1:]) / (t2 * med(c2[1:])):.2f}")
                 rows.append((method, kind, f"{n_orb * n_per / t1:.3g}",
                              f"{n_orb * n_per / t2:.3g}", f"{t1 / t2:.2f}", same,
                              f"{min(times[(method, kind, 2)]):.2f}-"
                              f"{max(times[(method, kind, 2)]):.2f}",
-                             "-" if c2 is None else f"{med(c2[1:]):.2f}"))
+                             "-" if c2 is None else f"{med(c2[1:]):.2f}", eff))
                 print(rows[-1])
     finally:
         for ex in pools.values():
@@ -131,11 +135,15 @@ def main(argv: list[str] | None = None) -> int:
             f" (SIMD batches), median wall time of {reps} interleaved rounds.\n\n"
             + md_table(["method", "workers", "1 worker (orbit-periods/s)",
                         "2 workers (orbit-periods/s)", "speed-up", "same points as 1 thread",
-                        "2-worker times (s)", "CPU s per wall s, 2 workers"], rows)
+                        "2-worker times (s)", "CPU s per wall s, 2 workers",
+                        "CPU of 1 worker / CPU of 2"], rows)
             + "\n\nThe last column (CPU seconds of this process and its workers per wall"
             " second, median over the timed rounds) says how much of the two cores the"
             " two workers got: about 2 when the machine was free; below that, other work"
-            " took the rest, and the speed-up measures the machine, not the code.")
+            " took the rest, and the speed-up measures the machine, not the code. The"
+            " last column compares the CPU seconds the same work took with one worker and"
+            " with two: 1.00 means running in parallel added no work, so on two free cores"
+            " the speed-up would be about twice that column.")
     write_section("Parallel scaling", body)
     return 0
 
