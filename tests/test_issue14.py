@@ -428,8 +428,9 @@ def test_reproduce_writes_atomically_and_marks_an_unfinished_folder(
         raise KeyboardInterrupt  # as if the run were stopped after the Appendix
 
     monkeypatch.setattr(_reproduce, "_centres", killed)
+    # in this process: worker processes would not see the patched stage
     with pytest.raises(KeyboardInterrupt):
-        kt._reproduce.reproduce(out, quick=True, progress=False)
+        kt._reproduce.reproduce(out, quick=True, progress=False, workers=1)
     assert (out / _reproduce.INCOMPLETE).exists()
     assert (out / "appendix.txt").read_text().endswith("agrees by construction: the force"
                                                        " was inferred from it.\n")
