@@ -34,6 +34,7 @@ from .io.runfile import (
     check_kind,
     fp_dtype,
     pack_messages,
+    read_state,
     slot,
     unpack_messages,
     verify,
@@ -351,7 +352,7 @@ def load_strobe(path: str | os.PathLike[str]) -> StrobeMap:
         prov = json.loads(f.attrs["provenance"])
         pts = f["points"][:, : done + 1]
         if done:
-            st = {k: v[slot(done, settings["chunk"])] for k, v in f["state"].items()}
+            st = read_state(f, slot(done, settings["chunk"]))
             status = np.array([s.decode() for s in st["status"]], dtype=object)
             messages = tuple(unpack_messages(st["messages"], pts.shape[0]))
             steps, min_h, max_h = st["steps"], st["min_step"], st["max_step"]
@@ -556,7 +557,7 @@ def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
             prov.rod(), x0, settings["n_periods"], v0=f["v0"][()], renorm=settings["renorm"],
             every=settings["every"], tol=ident["tol"], fp_type=prov.float_type()[0],
             batch=_lanes(settings["batch"]) > 1, max_steps=settings["max_steps"])
-        stored = {k: v[slot(done, settings["chunk"])] for k, v in f["state"].items()}
+        stored = read_state(f, slot(done, settings["chunk"]))
         stepper.run.load(_decode_state(stored, x0.shape[0]), done)
         ks = f["periods"][()]
         m = int(np.count_nonzero(ks <= done))

@@ -533,6 +533,7 @@ def test_ctrl_c_during_start_up_is_one_line() -> None:
     out, err = proc.communicate(timeout=60)
     if proc.returncode == 0:  # pragma: no cover - the import beat the signal
         pytest.skip("the command finished before the interrupt arrived")
-    assert proc.returncode == 130, err
+    # 130 from the launcher, or -SIGINT when Python re-raises the signal on its way out
+    assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert "interrupted" in err

@@ -117,7 +117,8 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
 
 def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
     rep.heading("3. Brute-force grid")
-    nw, na = (8, 4) if quick else (60, 40)
+    # 61 geometric points: the last, nudged past 5, is dropped, leaving 60 x 40
+    nw, na = (8, 4) if quick else (61, 40)
     ws = np.geomspace(0.2, 5.0, nw) * (1 + 1.3e-3)
     ws = ws[ws < 5.0]
     alphas = np.linspace(0.66 / na, 0.66, na)

@@ -51,7 +51,7 @@ from ..results import versions
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "RunFile", "canonical", "check_kind", "fp_dtype",
            "acquire_lock", "pack_messages", "release_lock", "slot", "unpack_messages", "verify",
-           "vlen_str", "writer_lock"]
+           "read_state", "vlen_str", "writer_lock"]
 
 FORMAT = "kirchtaylor-run"
 FORMAT_VERSION = 2  # 2: checksums, static_crc, run_id (1 is read without verification)
@@ -150,13 +150,13 @@ class RunFile:
             f.attrs["format_version"] = FORMAT_VERSION
             f.attrs["kind"] = kind
             f.attrs["identity"] = canonical(identity)
-            f.attrs["settings"] = canonical(run_settings)
+            f.attrs["settings"] = _fixed(canonical(run_settings))
             f.attrs["provenance"] = canonical(prov)
             for k, v in flat_attrs("", {**prov, **run_settings}).items():
                 if k not in f.attrs:
                     f.attrs[k] = v
             f.attrs["completed"] = 0
-            f.attrs["sessions"] = "[]"
+            f.attrs["sessions"] = _fixed("[]")
             f.attrs["run_id"] = uuid.uuid4().hex
             for name, arr in static.items():
                 f.create_dataset(name, data=arr, compression="gzip")
@@ -183,7 +183,11 @@ class RunFile:
             g.attrs["axes"] = ("(slot, ...): the state to resume from, double-buffered: slot"
                                " (completed // chunk) % 2 belongs to the last commit")
             for name, (shape, dtype) in state.items():
-                g.create_dataset(name, shape=(2, *shape), dtype=dtype)
+                if dtype is TEXT:  # a text per slot, as bytes (see TEXT)
+                    g.create_dataset(name, shape=(2, 0), maxshape=(2, None), dtype=np.uint8,
+                                     chunks=(1, 4096))
+                else:
+                    g.create_dataset(name, shape=(2, *shape), dtype=dtype)
 
     @classmethod
     def open(cls, path: Path, kind: str, *, lock: Path | None = None) -> RunFile:
@@ -265,9 +269,10 @@ class RunFile:
         return dict(json.loads(self.f.attrs["settings"]))
 
     def set_settings(self, settings: dict[str, Any]) -> None:
-        self.f.attrs["settings"] = canonical(settings)
+        self.f.attrs["settings"] = _fixed(canonical(settings))
         for k, v in flat_attrs("", settings).items():  # the readable copies too
-            self.f.attrs[k] = v
+            if not isinstance(v, str):  # (numbers: no heap object, see TEXT)
+                self.f.attrs[k] = v
         self.f.flush()
 
     def log_session(self, resumed_from: int, n_periods: int) -> None:
@@ -277,11 +282,11 @@ class RunFile:
         # an HDF5 attribute holds at most 64 kB: keep the first session and the last 99
         if len(sessions) > 100:
             sessions = sessions[:1] + sessions[-99:]
-        self.f.attrs["sessions"] = json.dumps(sessions)
+        self.f.attrs["sessions"] = _fixed(json.dumps(sessions))
         self.f.flush()
 
     def read_state(self, slot: int) -> dict[str, np.ndarray]:
-        return {k: v[slot] for k, v in self.f["state"].items()}
+        return read_state(self.f, slot)
 
     def commit(self, k1: int, slot: int, series: dict[str, tuple[int, np.ndarray]],
                state: dict[str, Any]) -> None:
@@ -304,7 +309,16 @@ class RunFile:
         self.check_still_mine()
         g = self.f["state"]
         for name, arr in state.items():
-            g[name][slot] = arr
+            ds = g[name]
+            if ds.dtype == np.uint8 and ds.ndim == 2:  # a text (see TEXT)
+                raw = np.frombuffer(str(arr).encode(), dtype=np.uint8)
+                if raw.size > ds.shape[1]:
+                    ds.resize((2, raw.size))
+                padded = np.zeros(ds.shape[1], dtype=np.uint8)
+                padded[: raw.size] = raw
+                ds[slot] = padded
+            else:
+                ds[slot] = arr
         if "checksums" in self.f:
             ranges = {(s0, s0 + (b.shape[1] if b.ndim > 1 else b.shape[0]))
                       for s0, b in series.values()}
@@ -361,10 +375,32 @@ def unpack_messages(text: Any, n: int) -> list[str]:
     return out
 
 
-def vlen_str() -> Any:
-    import h5py
+#: The dtype to declare a state entry that holds one text per slot (the packed messages).
+# NOTE: stored as bytes in a uint8 dataset, and the attributes rewritten after creation
+# (settings, sessions) as fixed-length strings, so that no commit writes HDF5's global heap:
+# variable-length strings live there, a commit that adds to the heap rewrites a collection
+# that holds older strings too, and a SIGKILL in that write left files whose attributes
+# could not be read back ("bad heap pointer", seen in validation/fli_maps.py's kill trials).
+TEXT = object()
 
-    return h5py.string_dtype()
+
+def vlen_str() -> Any:
+    """The dtype of a text-per-slot state entry (`TEXT`)."""
+    return TEXT
+
+
+def _fixed(text: str) -> Any:
+    """A text as a fixed-length string attribute (no heap object, see `TEXT`)."""
+    return np.bytes_(text.encode())
+
+
+def read_state(f: Any, slot: int) -> dict[str, Any]:
+    """The state saved in ``slot``; text entries as bytes."""
+    out: dict[str, Any] = {}
+    for k, v in f["state"].items():
+        row = v[slot]
+        out[k] = bytes(row).rstrip(b"\0") if v.dtype == np.uint8 and v.ndim == 2 else row
+    return out
 
 
 def check_kind(f: Any, kind: str | None, path: Any) -> None:
