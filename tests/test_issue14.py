@@ -537,3 +537,30 @@ def test_ctrl_c_during_start_up_is_one_line() -> None:
     assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert "interrupted" in err
+
+
+def test_ctrl_c_with_dask_workers_is_one_line(tmp_path: Path) -> None:
+    # issue 14: a Ctrl-C (to the whole process group, as a terminal sends it) during
+    # `chaos --workers` printed the workers' KeyboardInterrupt tracebacks and CancelledError
+    # warnings before the one-line message
+    pytest.importorskip("distributed")
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "x.h5"
+    proc = subprocess.Popen([sys.executable, "-m", "_kirchtaylor_launcher", "chaos",
+                             "--workers", "1", "--grid", "16x16", "--periods", "200000",
+                             "--chunk", "10", "--out", str(out), "--no-progress"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    t0 = time.monotonic()
+    while not out.exists() and time.monotonic() - t0 < 120:
+        time.sleep(0.2)
+    time.sleep(3)  # the blocks are on the workers now
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
+    assert err.strip().splitlines() == ["kirchtaylor chaos: interrupted"], err

@@ -82,8 +82,22 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         with Client(scheduler) as client:
             yield client.get_executor()
     else:
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+        import os
+        import signal
+
+        # NOTE: a Ctrl-C reaches the whole process group; workers that took it too printed
+        # their own KeyboardInterrupt tracebacks. They start with SIGINT ignored (kept
+        # across exec, and Python then installs no handler), and this process shuts the
+        # cluster down.
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # the workers' own loggers (their processes read dask's settings from here)
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
+        try:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+        finally:
+            signal.signal(signal.SIGINT, previous)
+        with cluster, Client(cluster) as client:
             yield client.get_executor()
 
 
