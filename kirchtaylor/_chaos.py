@@ -12,7 +12,6 @@ periods, on the engine's one chunk runner.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor
@@ -26,7 +25,15 @@ from ._strobe import check_rod, period_in, strobe_period
 from .engine.compiled import Spec, integrator, pack_pars, spec_for
 from .engine.fp import FloatType
 from .engine.options import Options
-from .engine.runner import Ledger, Segment, choose_batch, progress_bar, propagate, thread_pool
+from .engine.runner import (
+    Ledger,
+    Segment,
+    choose_batch,
+    progress_bar,
+    propagate,
+    split_orbits,
+    thread_pool,
+)
 from .model.rod import Rod
 from .results import Provenance, ResultRepr, count_summary, orbit_summary
 
@@ -600,7 +607,7 @@ def advance_on(setup: TangentSetup, run: TangentRun, k_end: int, rec: Recorder, 
         advance(setup, run, k_end, rec, pool=pool, on_block=on_block)
         return
     k0 = run.k
-    blocks = split_blocks(run.x.shape[0], block, setup)
+    blocks = split_orbits(run.x.shape[0], block, setup.spec.batch, per_core=4)
     futures = [executor.submit(run_block, setup, run.take(idx), k_end, rec.ks)
                for idx in blocks]
     for idx, fut in zip(blocks, futures, strict=True):
@@ -614,17 +621,6 @@ def _count_rows(initial: Any) -> int:
     """Rows of ``initial`` for the SIMD-batch choice (validated right after)."""
     shape = np.shape(initial)
     return int(shape[0]) if len(shape) == 2 else 1
-
-
-def split_blocks(n: int, block: int | None, setup: TangentSetup) -> list[np.ndarray]:
-    """Contiguous blocks of orbit indices for an executor, whole SIMD batches each."""
-    if block is None:
-        workers = os.cpu_count() or 1
-        block = max(1, -(-n // (4 * workers)))
-    block = check_count("block", block, 1)
-    b = setup.spec.batch
-    block = -(-block // b) * b
-    return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
 
 
 def run_block(setup: TangentSetup, run: TangentRun, k_end: int, ks: np.ndarray

@@ -13,7 +13,6 @@ mix, so the merged map equals the one-worker map bit for bit.
 
 from __future__ import annotations
 
-import os
 import re
 from concurrent.futures import Executor
 from dataclasses import replace
@@ -21,22 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import check_count
+from .engine.runner import split_orbits
 
 __all__ = ["split_orbits", "strobe_blocks"]
 
 _ORBIT = re.compile(r"^orbit (\d+):")
-
-
-def split_orbits(n: int, block: int | None, lanes: int) -> list[np.ndarray]:
-    """Contiguous blocks of ``n`` orbit indices, whole SIMD batches of ``lanes`` each;
-    default about two blocks per core (fewer tasks than that leave a core idle at the
-    end, more cost a pickled result each)."""
-    if block is None:
-        block = max(1, -(-n // (2 * (os.cpu_count() or 1))))
-    block = check_count("block", block, 1)
-    block = -(-block // lanes) * lanes
-    return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
 
 
 def _renumber(msg: str, offset: int) -> str:

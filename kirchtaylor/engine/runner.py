@@ -20,11 +20,12 @@ from typing import Any
 import heyoka as hy
 import numpy as np
 
+from .._checks import check_count
 from .compiled import Spec, checkout
 from .fp import FloatType
 
 __all__ = ["STEPS_PER_PERIOD", "Ledger", "Segment", "choose_batch", "default_step_budget",
-           "outcome_status", "progress_bar", "propagate", "thread_pool"]
+           "outcome_status", "progress_bar", "propagate", "split_orbits", "thread_pool"]
 
 #: Default step budget per period of integration (orbits of the paper's rod take 18 to ~700
 #: per period at tol = eps, the most for fast bounces near the poles).
@@ -34,6 +35,18 @@ STEPS_PER_PERIOD = 10_000
 def default_step_budget(n_periods: float) -> int:
     """``STEPS_PER_PERIOD`` per period, and never fewer than that."""
     return int(STEPS_PER_PERIOD * (math.ceil(n_periods) + 1))
+
+
+def split_orbits(n: int, block: int | None, lanes: int, *, per_core: int = 2
+                 ) -> list[np.ndarray]:
+    """Contiguous blocks of ``n`` orbit indices for an executor, whole SIMD batches of
+    ``lanes`` each; by default about ``per_core`` blocks per core (fewer tasks leave a core
+    idle at the end, more cost a pickled result each)."""
+    if block is None:
+        block = max(1, -(-n // (per_core * (os.cpu_count() or 1))))
+    block = check_count("block", block, 1)
+    block = -(-block // lanes) * lanes
+    return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
 
 
 def choose_batch(fp: FloatType, n: int, batch: bool | None) -> int:
