@@ -48,6 +48,11 @@ class Spec:
     def dim(self) -> int:
         return dimension(self.kind)
 
+    @property
+    def compact(self) -> bool:
+        """Compiled in heyoka's compact mode (see `_build`)."""
+        return self.kind == "param-var" and self.var_order >= 2
+
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone): the spec a
         scalar run of the same orbits uses (never the shared phase, see `spec_for`)."""
@@ -103,7 +108,11 @@ def _build(spec: Spec) -> Any:
     used = hy.get_params([r for _, r in plain] + ([strobe_ev] if spec.strobe_event else []))
     n_pars = 1 + max(int(str(q)[1:]) for q in used)
     fp = spec.fp
-    kw: dict[str, Any] = {}
+    # NOTE: the order-2 variational system of the loci (30 equations, 449 Taylor variables)
+    # takes 16-18 s to compile in full and 0.9 s in compact mode, which steps it 2.2x slower
+    # (5.2 against 2.4 ms a period): the compilation outweighs the stepping of a quick chart
+    # and of `kirchtaylor reproduce` on a cold cache. The smaller systems keep the full mode.
+    kw: dict[str, Any] = {"compact_mode": True} if spec.compact else {}
     if spec.tol is not None:
         kw["tol"] = fp.scalar(spec.tol) if spec.batch == 1 else spec.tol
     if spec.batch > 1:
