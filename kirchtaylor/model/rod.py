@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Literal
 
 from .. import homogeneous
@@ -77,12 +77,12 @@ class Rod:
     @cached_property
     def theta0(self) -> float:
         """Helix angle of the homogeneous rod with these constants (minimum of V)."""
-        return float(homogeneous.theta0(self.params))
+        return _theta0(self.params)
 
     @cached_property
     def omega0(self) -> float:
         """Small-oscillation frequency sqrt(V''(theta0)) of the homogeneous rod."""
-        return float(homogeneous.omega0(self.params))
+        return _reference_omega(self.params, "frequency")
 
     @property
     def omega(self) -> float | None:
@@ -129,6 +129,15 @@ class Rod:
         return text
 
 
+# NOTE: the closed forms depend on the constants only and cost ~12 ms of mpmath each (a
+# quartic's roots at 30 digits); a sweep over alpha or omega builds hundreds of rods with
+# the same constants (the chart's shading alone: 333), so the floats are kept per constants.
+@lru_cache(maxsize=1024)
+def _theta0(params: RodParameters) -> float:
+    return float(homogeneous.theta0(params))
+
+
+@lru_cache(maxsize=1024)
 def _reference_omega(params: RodParameters, reading: str) -> float:
     if reading == "frequency":
         return float(homogeneous.omega0(params))
