@@ -114,6 +114,7 @@ STAGE_NEEDS: dict[str, tuple[str, ...]] = {
     "Fig. 5 branches": ("island centres",),
     "Figs. 2-4 shapes": ("island centres", "Fig. 5 branches"),
     "omega0 reading": (),
+    "resonance chart": (),
 }
 
 
