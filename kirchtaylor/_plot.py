@@ -67,19 +67,47 @@ def figure(*args: Any, **kwargs: Any) -> Any:
     return plt.figure(*args, **kwargs)
 
 
-def save(fig: Any, path: str | Path, *, pdf: bool = False, dpi: int = 300) -> list[Path]:
-    """Write ``fig`` as PNG (and a vector PDF beside it when ``pdf``); close it."""
+def save(fig: Any, path: str | Path, *, pdf: bool = False, dpi: int = 300, tight: bool = True,
+         colours: int | None = None, pdf_dpi: float | None = None) -> list[Path]:
+    """Write ``fig`` as PNG (and a vector PDF beside it when ``pdf``); close it.
+
+    ``tight`` crops both files to what is drawn (matplotlib's ``bbox_inches="tight"``);
+    ``colours`` quantises the PNG to that many colours; ``pdf_dpi`` is the resolution of
+    the PDF's rasterised parts (default: the figure's).
+
+    # NOTE: ``savefig`` runs a dry draw before the real one when the figure has a layout
+    # engine or a tight box. The PDF keeps the layout (and box) of the PNG's draw, which
+    # skips its dry draw; an uncropped PNG is drawn on the canvas (the layout runs inside
+    # that one draw) and encoded from memory. Measured (CPU, median of 5-6): Fig. 1's two
+    # files 1.76 s against 2.14 s; a rod figure's 2.29 s against 3.18 s. Files are written
+    # under temporary names and renamed: a kill never leaves a truncated figure.
+    """
     import matplotlib.pyplot as plt
+    from matplotlib import rcParams
+    from PIL import Image
 
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
     out = [p.with_suffix(".png")]
-    # written under temporary names and renamed: a kill never leaves a truncated figure
+    own_dpi = fig.get_dpi()
+    box = None
     try:
-        write_with(out[0], lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight"))
+        if tight:
+            write_with(out[0], lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight"))
+            box = fig.get_tightbbox().padded(rcParams["savefig.pad_inches"])
+        else:
+            fig.set_dpi(dpi)
+            fig.canvas.draw()
+            img = Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+            if colours is not None:
+                img = img.quantize(colors=colours, method=Image.Quantize.MEDIANCUT,
+                                   dither=Image.Dither.NONE)
+            write_with(out[0], lambda tmp: img.save(tmp, format="PNG",
+                                                    optimize=colours is not None))
         if pdf:
             out.append(p.with_suffix(".pdf"))
-            write_with(out[1], lambda tmp: fig.savefig(tmp, bbox_inches="tight"))
+            fig.set_layout_engine(None)  # no engine: no dry draw ("none" keeps a placeholder)
+            write_with(out[1], lambda tmp: fig.savefig(tmp, dpi=pdf_dpi or own_dpi,
+                                                       bbox_inches=box))
     finally:
         plt.close(fig)
     return out
@@ -476,27 +504,11 @@ def plot_rod_figure(cases: list[tuple[str, Any]], theta0: float, *, suptitle: st
 
 
 def save_rod_figure(fig: Any, path: Any, *, pdf: bool = False, dpi: int = 150) -> list[Path]:
-    """Write ``fig`` as a 256-colour PNG (and a PDF beside it when ``pdf``); close it.
+    """Write a figure of rods as a 256-colour PNG (and a PDF beside it when ``pdf``).
 
     # NOTE: the shaded tubes make a full-colour PNG ~3x larger than a 256-colour one that
     # looks the same (Figs. 2-4: 2.0 MB against 0.7 MB at 120 dpi), and report.html embeds
-    # every figure: this keeps it under 10 MB with the 3D viewer. No ``bbox_inches="tight"``
-    # (the constrained layout already fits the page): it would draw every figure twice,
-    # about 1 s of CPU each for Figs. 2-4.
+    # every figure: this keeps it under 10 MB with the 3D viewer. Not cropped (the
+    # constrained layout already fits the page).
     """
-    import matplotlib.pyplot as plt
-    from PIL import Image
-
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    out = [p.with_suffix(".png")]
-    fig.savefig(out[0], dpi=dpi)
-    if pdf:
-        out.append(p.with_suffix(".pdf"))
-        fig.savefig(out[1], dpi=dpi)
-    plt.close(fig)
-    with Image.open(out[0]) as im:
-        small = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT,
-                                           dither=Image.Dither.NONE)
-    small.save(out[0], optimize=True)
-    return out
+    return save(fig, path, pdf=pdf, dpi=dpi, tight=False, colours=256, pdf_dpi=dpi)
