@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -23,6 +23,7 @@ from .engine.compiled import checkout, integrator, pack_pars, spec_for
 from .engine.fp import FloatType
 from .engine.options import Options
 from .engine.runner import outcome_status
+from .model.equations import N_FIXED_PARS
 from .model.rod import Rod
 from .results import Provenance, ResultRepr
 
@@ -230,6 +231,7 @@ class _Flow:
         self.spec = spec_for(rod, "var", fp, tol)
         self.pole = rod.params.pole
         self.evaluations = 0
+        self._pars_at = pack_pars(rod, rod.modulus.omega, len(integrator(self.spec).pars))
         self.set_omega(rod.modulus.omega)
 
     @property
@@ -242,9 +244,14 @@ class _Flow:
         if getattr(self, "omega", None) == omega:
             return
         self.omega = float(omega)
-        self.rod_w = replace(self.rod, modulus=replace(self.rod.modulus, omega=self.omega))
-        n_pars = len(integrator(self.spec).pars)
-        self.pars = self.fp.array(pack_pars(self.rod_w, self.omega, n_pars))
+        # NOTE: the strobe frequency (par[3]) and the profile's own (its first value) are
+        # the omega that changes; a continuation sets it ~10^4 times, so the rest of the
+        # parameters are packed once (not through a new Rod each time)
+        pars = list(self._pars_at)
+        pars[3] = self.omega
+        if len(pars) > N_FIXED_PARS:
+            pars[N_FIXED_PARS] = self.omega
+        self.pars = self.fp.array(pars)
         # NOTE: T/2 in the integration's type from omega exactly as given, so that real128
         # work is not limited by a double-rounded period.
         self.half = self.fp.period(self.omega) / 2
