@@ -62,11 +62,15 @@ class Settings:
     shape_samples: int = 3001
     branch_step: float = 0.01
     evidence_ratios: tuple[float, ...] = (0.6, 1.0, 2.0)
+    # NOTE: the quick chart's window still holds the paper's nine ratios (0.6 to 2); below
+    # 0.5 the periods are long and the branches turn often: (0.2, 5) costs 4.9 s warm and
+    # (0.5, 2.5) 2.7 s
+    chart_omega: tuple[float, float] = (0.2, 5.0)  # omega/omega0 window of the chart
 
     @classmethod
     def quick(cls) -> Settings:
         return cls(map_orbits=10, map_periods=30, shape_length=150.0, shape_samples=401,
-                   branch_step=0.05, evidence_ratios=(1.0,))
+                   branch_step=0.05, evidence_ratios=(1.0,), chart_omega=(0.5, 2.5))
 
 
 @dataclass
@@ -112,9 +116,23 @@ STAGE_NEEDS: dict[str, tuple[str, ...]] = {
     "island centres": (),
     "Fig. 1 strobe maps": ("island centres",),
     "Fig. 5 branches": ("island centres",),
-    "Figs. 2-4 shapes": ("island centres", "Fig. 5 branches"),
+    "Fig. 2 shapes": ("island centres", "Fig. 5 branches"),
+    "Fig. 3 shapes": ("island centres", "Fig. 5 branches"),
+    "Fig. 4 shapes": (),
     "omega0 reading": (),
     "resonance chart": (),
+}
+
+
+#: Rough seconds of each stage on a cold heyoka cache (2 workers on 2 cores, quick and full
+#: job), by which free workers pick the next stage (`kirchtaylor._stages.run_stages`).
+STAGE_COSTS: dict[str, dict[str, float]] = {
+    "quick": {"appendix": 0.1, "island centres": 3.8, "Fig. 1 strobe maps": 2.4,
+              "Fig. 5 branches": 1.2, "Fig. 2 shapes": 2.1, "Fig. 3 shapes": 1.9,
+              "Fig. 4 shapes": 2.7, "omega0 reading": 2.4, "resonance chart": 7.1},
+    "full": {"appendix": 0.1, "island centres": 3.5, "Fig. 1 strobe maps": 3.9,
+             "Fig. 5 branches": 1.4, "Fig. 2 shapes": 2.4, "Fig. 3 shapes": 1.9,
+             "Fig. 4 shapes": 2.2, "omega0 reading": 9.3, "resonance chart": 8.3},
 }
 
 
@@ -155,7 +173,9 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
         ("island centres", _centres),
         ("Fig. 1 strobe maps", _fig1),
         ("Fig. 5 branches", _fig5),
-        ("Figs. 2-4 shapes", _shapes),
+        ("Fig. 2 shapes", _fig2),
+        ("Fig. 3 shapes", _fig3),
+        ("Fig. 4 shapes", _fig4),
         ("omega0 reading", _evidence),
         ("resonance chart", _chart),
         ("report", _report),
@@ -171,7 +191,8 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
         names = [n for n, _ in stages]
         side = [(n, f, STAGE_NEEDS.get(n, tuple(names[:i])))
                 for i, (n, f) in enumerate(stages) if n != "report"]
-        run_stages(job, side, workers, on_done=lambda _: bar.update(1))
+        run_stages(job, side, workers, on_done=lambda _: bar.update(1),
+                   costs=STAGE_COSTS["quick" if quick else "full"])
         stages = [(n, f) for n, f in stages if n == "report"]
     for name, stage in stages:
         bar.set_description(name)
@@ -352,42 +373,67 @@ def _shape_of(job: Job, po: PeriodicOrbit) -> Orbit:
     return orbit(po.rod, (po.theta, po.p_theta), st.shape_length, st.shape_samples)
 
 
-def _shapes(job: Job) -> None:
+def _shape_items(job: Job) -> list[tuple[tuple[str, float], Orbit]]:
+    """The rods by figure (the shape stages may end in any order)."""
+    families = ("helix", "main", "left", "resonant")
+    return sorted(job.shapes.items(), key=lambda kv: (families.index(kv[0][0]), kv[0][1]))
+
+
+def _helix(job: Job) -> Orbit:
+    """The homogeneous rod's helix, the reference panel of every shape figure."""
     st = job.settings
+    orb = orbit(Rod(job.rod0.params), (job.rod0.theta0, 0.0), st.shape_length, st.shape_samples)
+    job.shapes["helix", 0.0] = orb
+    return orb
+
+
+def _rod_figure(job: Job, name: str, title: str, cells: list[tuple[str, Orbit | None]],
+                amp: str) -> None:
+    fig = plot_rod_figure(cells, job.rod0.theta0, suptitle=f"{title} (rod length"
+                          f" {job.settings.shape_length:g}{amp}; red stripe: material"
+                          " direction d1)")
+    _add(job, save_rod_figure(fig, job.out / f"{name}_shapes", pdf=True))
+    for k, o in job.shapes.items():
+        if k not in job.deviations:
+            job.deviations[k] = o.max_deviation(job.rod0.theta0)
+
+
+def _island_shapes(job: Job, name: str, family: str, ratios: tuple[float, ...],
+                   centre: Callable[[Job, float], PeriodicOrbit | None], title: str) -> None:
+    cells: list[tuple[str, Orbit | None]] = [("homogeneous helix", _helix(job))]
+    for r in ratios:
+        po = centre(job, r)
+        if po is not None:
+            job.shapes[family, r] = _shape_of(job, po)
+        cells.append((f"omega/omega0 = {r:.2f}", job.shapes.get((family, r))))
+    _rod_figure(job, name, title, cells, f", alpha = {ALPHA}")
+
+
+def _fig2(job: Job) -> None:
+    _island_shapes(job, "fig2", "main", FIG2_RATIOS, _main_centre,
+                   "Fig. 2: centre of the main island")
+
+
+def _fig3(job: Job) -> None:
+    _island_shapes(job, "fig3", "left", FIG3_RATIOS, _left_centre,
+                   "Fig. 3: centre of the left island")
+
+
+def _fig4(job: Job) -> None:
+    """The resonant rods at omega0 for small alpha, and the deviations far from it."""
     th0 = job.rod0.theta0
-    helix = orbit(Rod(job.rod0.params), (th0, 0.0), st.shape_length, st.shape_samples)
-    job.shapes["helix", 0.0] = helix
-    panels: dict[str, list[tuple[str, Orbit | None]]] = {"fig2": [], "fig3": [], "fig4": []}
-    for fig, family, ratios, centre in (("fig2", "main", FIG2_RATIOS, _main_centre),
-                                        ("fig3", "left", FIG3_RATIOS, _left_centre)):
-        for r in ratios:
-            po = centre(job, r)
-            if po is not None:
-                job.shapes[family, r] = _shape_of(job, po)
-            panels[fig].append((f"omega/omega0 = {r:.2f}", job.shapes.get((family, r))))
+    cells: list[tuple[str, Orbit | None]] = []
     for a in FIG4_ALPHAS:
         key = ("resonant", a)
         if a == 0:
-            job.shapes[key] = helix
+            job.shapes[key] = _helix(job)
         else:
-            rod = Rod.paper(omega_ratio=1.0, alpha=a)
-            po = fixed_point(rod, (th0, 0.0))
+            po = fixed_point(Rod.paper(omega_ratio=1.0, alpha=a), (th0, 0.0))
             if po.converged:
                 job.shapes[key] = _shape_of(job, po)
-        panels["fig4"].append((f"alpha = {a:g}", job.shapes.get(key)))
-    titles = {"fig2": "Fig. 2: centre of the main island",
-              "fig3": "Fig. 3: centre of the left island",
-              "fig4": "Fig. 4: omega = omega0, centre island for small alpha"}
-    for name, items in panels.items():
-        cells = ([("homogeneous helix", helix)] if name != "fig4" else []) + items
-        amp = "" if name == "fig4" else f", alpha = {ALPHA}"
-        fig = plot_rod_figure(cells, th0, suptitle=f"{titles[name]} (rod length"
-                              f" {st.shape_length:g}{amp}; red stripe: material direction d1)")
-        _add(job, save_rod_figure(fig, job.out / f"{name}_shapes", pdf=True))
-    _save_arrays(job, "shapes.npz", {f"{fam}_{v:g}": o.xyz.astype(float)
-                                     for (fam, v), o in job.shapes.items()})
-    for k, o in job.shapes.items():
-        job.deviations[k] = o.max_deviation(th0)
+        cells.append((f"alpha = {a:g}", job.shapes.get(key)))
+    _rod_figure(job, "fig4", "Fig. 4: omega = omega0, centre island for small alpha", cells,
+                "")
     for r in FAR_RATIOS:
         po = fixed_point(Rod.paper(omega_ratio=r, alpha=ALPHA), (th0, 0.0))
         if po.converged:
@@ -418,9 +464,10 @@ def _chart(job: Job) -> None:
     """Beyond the paper: the coarse resonance chart (`kirchtaylor.chart`, quick)."""
     from ._chart import chart
 
-    # NOTE: the quick chart adds ~10 s to the ~72 s of the full job (cold), inside the
-    # 2-minute budget for the main job; the full chart is `kirchtaylor chart`
-    job.chart = chart(job.rod0, alpha_line=ALPHA, quick=True)
+    # NOTE: the longest stage (~9 s cold in the full job), so it starts first, beside the
+    # others; the full chart is `kirchtaylor chart`
+    job.chart = chart(job.rod0, alpha_line=ALPHA, quick=True,
+                      omega_range=job.settings.chart_omega)
     _add(job, job.chart.save(job.out / "chart.png"))
 
 
@@ -541,6 +588,8 @@ def _first(br: Branch | None, kind: str) -> Any:
 
 
 def _report(job: Job) -> None:
+    _save_arrays(job, "shapes.npz", {f"{fam}_{v:g}": o.xyz.astype(float)
+                                     for (fam, v), o in _shape_items(job)})
     _statements(job)
     p = job.rod0.params
     w_freq = homogeneous.omega0(p)
@@ -582,7 +631,8 @@ def _report(job: Job) -> None:
         lines += ["", "## Beyond the paper: the resonance chart", "",
                   f"The folds, period doublings and 1:3 / 1:4 points of the symmetric period-1"
                   f" orbits on the line alpha = {ALPHA} followed in the (omega/omega0, alpha)"
-                  f" plane ({len(ch.loci)} loci, a coarse chart computed in"
+                  f" plane, omega/omega0 from {ch.omega_range[0]:g} to {ch.omega_range[1]:g}"
+                  f" ({len(ch.loci)} loci, a coarse chart computed in"
                   f" {sum(ch.timings.values()):.0f} s; `kirchtaylor chart` draws the full"
                   " one). Where the folds and period doublings cross the paper's line:", "",
                   "| kind | omega/omega0 | theta on the symmetry line |", "|---|---|---|"]
@@ -614,7 +664,7 @@ def _shape_labels(job: Job) -> dict[str, tuple[str, Orbit]]:
     names = {"helix": "homogeneous helix (E = 1)", "main": "Fig. 2, main island",
              "left": "Fig. 3, left island", "resonant": "Fig. 4, omega = omega0"}
     out = {}
-    for (kind, value), o in job.shapes.items():
+    for (kind, value), o in _shape_items(job):
         what = "" if kind == "helix" else (", alpha = " if kind == "resonant"
                                            else ", omega/omega0 = ") + f"{value:g}"
         out[f"{kind}_{value:g}"] = (names[kind] + what, o)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import copy
 import multiprocessing
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import fields
 from typing import Any
@@ -52,23 +52,31 @@ def run_one(fn: Callable[[Any], None], job: Any) -> tuple[dict[str, Any], float]
     return _added(before, job), time.perf_counter() - t0
 
 
-def _dependants(stages: Sequence[Stage]) -> dict[str, int]:
-    """How many stages wait, directly or not, on each stage (the critical path first)."""
-    below: dict[str, set[str]] = {name: set() for name, _, _ in stages}
-    for name, _, deps in reversed(stages):
-        for d in deps:
-            below[d] |= below[name] | {name}
-    return {k: len(v) for k, v in below.items()}
+def _priorities(stages: Sequence[Stage], costs: Mapping[str, float]) -> dict[str, float]:
+    """Each stage's cost plus the costliest chain of stages waiting on it: the time from
+    its start to the end of the job at best (list scheduling runs the largest first)."""
+    level: dict[str, float] = {}
+    for name, _, _ in reversed(stages):
+        after = [level[n] for n, _, deps in stages if name in deps]
+        level[name] = costs.get(name, 1.0) + max(after, default=0.0)
+    return level
 
 
 def run_stages(job: Any, stages: Sequence[Stage], workers: int,
-               on_done: Callable[[str], None] | None = None) -> None:
-    """Run ``stages`` (name, function, names it depends on) on ``job`` in place with
-    ``workers`` processes, each as soon as its dependencies are merged."""
+               on_done: Callable[[str], None] | None = None,
+               costs: Mapping[str, float] | None = None) -> None:
+    """Run ``stages`` (name, function, names it depends on; each listed after those) on
+    ``job`` in place with ``workers`` processes, each once its dependencies are merged.
+
+    ``costs`` (seconds, roughly; default 1 each) order the ready stages: a free worker
+    takes the one with the costliest chain ahead of it (see `_priorities`). Stages are
+    handed out one per free worker, never queued, so a stage that becomes ready later can
+    still go before one that was ready earlier.
+    """
     order = [name for name, _, _ in stages]
     fn = {name: f for name, f, _ in stages}
     deps = {name: set(d) for name, _, d in stages}
-    rank = _dependants(stages)
+    level = _priorities(stages, costs or {})
     done: set[str] = set()
     deferred: dict[str, dict[str, list[Any]]] = {}
     running: dict[Future[tuple[dict[str, Any], float]], str] = {}
@@ -78,8 +86,8 @@ def run_stages(job: Any, stages: Sequence[Stage], workers: int,
             started = set(running.values())
             ready = [n for n in order if n not in done and n not in started
                      and deps[n] <= done]
-            ready.sort(key=lambda n: (-rank[n], order.index(n)))
-            for n in ready:
+            ready.sort(key=lambda n: (-level[n], order.index(n)))
+            for n in ready[:workers - len(running)]:
                 running[pool.submit(run_one, fn[n], job)] = n
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for fut in finished:

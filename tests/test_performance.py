@@ -16,7 +16,7 @@ import pytest
 
 import kirchtaylor as kt
 from kirchtaylor._spread import split_orbits
-from kirchtaylor._stages import run_stages
+from kirchtaylor._stages import _priorities, run_stages
 
 
 @pytest.fixture(scope="module")
@@ -107,3 +107,25 @@ def test_stages_run_side_by_side_and_merge_in_order() -> None:
     assert job.files == ["a", "b", "c"]
     assert sorted(job.timings) == ["a", "b", "c"] and job.timings["a"] >= 0.2
     assert done.index("a") < done.index("b")
+
+
+def test_stage_priorities_are_the_costliest_chain_ahead() -> None:
+    stages = [("a", stage_a, ()), ("b", stage_b, ("a",)), ("c", stage_c, ())]
+    assert _priorities(stages, {"a": 1.0, "b": 10.0, "c": 0.5}) == {"a": 11.0, "b": 10.0,
+                                                                    "c": 0.5}
+    assert _priorities(stages, {}) == {"a": 2.0, "b": 1.0, "c": 1.0}  # default cost 1
+
+
+def test_a_free_worker_takes_the_costliest_ready_stage() -> None:
+    # one worker: "c" is ready from the start, but "b" (ready once "a" is done) leads the
+    # costlier chain, so it goes first; stages are handed out, not queued
+    job = ToyJob()
+    done: list[str] = []
+    run_stages(job, [("a", stage_a, ()), ("b", stage_b, ("a",)), ("c", stage_c, ())], 1,
+               on_done=done.append, costs={"a": 1.0, "b": 10.0, "c": 0.5})
+    assert done == ["a", "b", "c"]
+    assert job.files == ["a", "b", "c"]
+    done.clear()
+    run_stages(ToyJob(), [("a", stage_a, ()), ("b", stage_b, ("a",)), ("c", stage_c, ())], 1,
+               on_done=done.append, costs={"a": 1.0, "b": 0.1, "c": 5.0})
+    assert done == ["c", "a", "b"]
