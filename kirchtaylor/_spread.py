@@ -27,9 +27,10 @@ __all__ = ["split_orbits", "strobe_blocks"]
 _ORBIT = re.compile(r"^orbit (\d+):")
 
 
-def _renumber(msg: str, offset: int) -> str:
-    """A block's message with the orbit numbered in the whole run."""
-    return _ORBIT.sub(lambda m: f"orbit {int(m.group(1)) + offset}:", msg, count=1)
+def _renumber(msg: str, orbits: np.ndarray) -> str:
+    """A block's message with the orbit numbered in the whole run (``orbits``: the block's
+    orbit indices)."""
+    return _ORBIT.sub(lambda m: f"orbit {int(orbits[int(m.group(1))])}:", msg, count=1)
 
 
 def strobe_blocks(executor: Executor, rod: Any, x0: np.ndarray, n_periods: int, *,
@@ -44,13 +45,15 @@ def strobe_blocks(executor: Executor, rod: Any, x0: np.ndarray, n_periods: int, 
     futures = [executor.submit(strobe, rod, x0[idx], n_periods, **opts) for idx in blocks]
     parts = [f.result() for f in futures]
     first = parts[0]
-    messages = tuple(_renumber(m, int(idx[0])) if m else m
-                     for idx, p in zip(blocks, parts, strict=True) for m in p.messages)
+    # the blocks hold batches dealt out in turn: back to the orbits' order
+    back = np.argsort(np.concatenate(blocks), kind="stable")
+    messages = [_renumber(m, idx) if m else m
+                for idx, p in zip(blocks, parts, strict=True) for m in p.messages]
 
     def cat(name: str) -> np.ndarray:
-        return np.concatenate([getattr(p, name) for p in parts])
+        return np.concatenate([getattr(p, name) for p in parts])[back]
 
     merged: StrobeMap = replace(first, points=cat("points"), status=cat("status"),
-                                messages=messages, steps=cat("steps"),
+                                messages=tuple(messages[i] for i in back), steps=cat("steps"),
                                 min_step=cat("min_step"), max_step=cat("max_step"))
     return merged

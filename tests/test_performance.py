@@ -129,3 +129,17 @@ def test_a_free_worker_takes_the_costliest_ready_stage() -> None:
     run_stages(ToyJob(), [("a", stage_a, ()), ("b", stage_b, ("a",)), ("c", stage_c, ())], 1,
                on_done=done.append, costs={"a": 1.0, "b": 0.1, "c": 5.0})
     assert done == ["c", "a", "b"]
+
+
+def test_split_orbits_deals_batches_in_turn() -> None:
+    # neighbouring orbits cost alike (a line of initial conditions): each block gets some
+    # of every part of the line, in whole batches of neighbours
+    blocks = split_orbits(64, 16, 4)
+    assert [b[:8].tolist() for b in blocks] == [[0, 1, 2, 3, 16, 17, 18, 19],
+                                               [4, 5, 6, 7, 20, 21, 22, 23],
+                                               [8, 9, 10, 11, 24, 25, 26, 27],
+                                               [12, 13, 14, 15, 28, 29, 30, 31]]
+    got = np.sort(np.concatenate(split_orbits(65, 16, 4)))
+    np.testing.assert_array_equal(got, np.arange(65))
+    assert max(len(b) for b in split_orbits(65, 16, 4)) <= 16
+    assert split_orbits(0, None, 4) == []

@@ -39,14 +39,24 @@ def default_step_budget(n_periods: float) -> int:
 
 def split_orbits(n: int, block: int | None, lanes: int, *, per_core: int = 2
                  ) -> list[np.ndarray]:
-    """Contiguous blocks of ``n`` orbit indices for an executor, whole SIMD batches of
-    ``lanes`` each; by default about ``per_core`` blocks per core (fewer tasks leave a core
-    idle at the end, more cost a pickled result each)."""
+    """Blocks of ``n`` orbit indices for an executor: SIMD batches of ``lanes`` neighbouring
+    orbits, dealt out in turn (block j gets batches j, j + m, j + 2m, ... of m blocks), at
+    most ``block`` orbits each (rounded up to whole batches); by default about ``per_core``
+    blocks per core (fewer tasks leave a core idle at the end, more cost a pickled result
+    each).
+
+    # NOTE: dealt, not cut into contiguous runs: the cost of an orbit follows its initial
+    # condition (18 to 181 Taylor steps per period across the paper's maps), so contiguous
+    # blocks of a line of initial conditions differ in cost and the last one keeps a worker
+    # busy alone. The batches are the one-thread run's, so the numbers do not change.
+    """
     if block is None:
         block = max(1, -(-n // (per_core * (os.cpu_count() or 1))))
     block = check_count("block", block, 1)
     block = -(-block // lanes) * lanes
-    return [np.arange(i, min(n, i + block)) for i in range(0, n, block)]
+    batches = [np.arange(i, min(n, i + lanes)) for i in range(0, n, lanes)]
+    m = -(-len(batches) // (block // lanes))
+    return [np.concatenate(batches[j::m]) for j in range(m)]
 
 
 def choose_batch(fp: FloatType, n: int, batch: bool | None) -> int:
