@@ -130,7 +130,7 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                 time.sleep(1.5)  # the fixed points of this omega
                 # the same map by one direct call, the page idle: the machine's speed now
                 t = time.perf_counter()
-                kt.strobe(page.rod, ex.seed_grid(ex.FULL_VIEW, 48), 300)
+                kt.strobe(page.rod, ex.seed_grid(ex.FULL_VIEW, 48), 300, method=ex.BULK_METHOD)
                 out["direct"].append(time.perf_counter() - t)
                 out["load"].append(os.getloadavg()[0])
             for k in range(reps):
@@ -143,7 +143,7 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                 _click(drv, *target)
                 out["seed"].append(_wait(drv))
                 t = time.perf_counter()
-                kt.strobe(page.rod, [page.seeds[max(page.seeds)]], 300)
+                kt.strobe(page.rod, [page.seeds[max(page.seeds)]], 300, method=ex.BULK_METHOD)
                 out["direct_seed"].append(time.perf_counter() - t)
                 time.sleep(0.5)
             if shots is not None:

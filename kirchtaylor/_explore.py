@@ -31,7 +31,7 @@ import numpy as np
 from ._chaos import indicators
 from ._orbit import orbit
 from ._periodic import find_fixed_points
-from ._strobe import DEFAULT_RESTART, strobe
+from ._strobe import BULK_METHOD, DEFAULT_RESTART, strobe
 from .model.params import RodParameters
 from .model.rod import READINGS, Rod
 
@@ -610,7 +610,7 @@ class Explorer:
         while k < periods and ids.size and self._current(kind, gen):
             m = min(CHUNK, periods - k)
             t = time.perf_counter()
-            sm = strobe(rod, x, m, first_period=k)
+            sm = strobe(rod, x, m, first_period=k, method=BULK_METHOD)
             self.timings[kind] = self.timings.get(kind, 0.0) + time.perf_counter() - t
             pts = np.asarray(sm.points, dtype=float)
             block = pts if k == 0 else pts[:, 1:]

@@ -46,7 +46,8 @@ __all__ = ["BULK_METHOD", "METHODS", "MapJacobian", "StrobeMap", "map_jacobian",
 StrobeMethod = Literal["event", "grid"]
 METHODS: tuple[StrobeMethod, ...] = ("event", "grid")
 
-#: The method of the bulk workloads (`kirchtaylor.sweep`, ``kirchtaylor reproduce``).
+#: The method of the bulk workloads (`kirchtaylor.sweep`, ``kirchtaylor reproduce``, the
+#: explorer's maps and orbits).
 #: NOTE: heyoka's event detection, root finding and one Python callback per strobe point
 #: cost the event method 1.4-1.8x the grid method on the same work (benchmarks/
 #: event_cost.py, RESULTS.md "Event method cost"), and in SIMD batches the two give the

@@ -63,7 +63,7 @@ def map_points(e: ex.Explorer) -> np.ndarray:
 
 
 def direct_map(rod: kt.Rod, view, n: int, periods: int) -> np.ndarray:
-    pts = kt.strobe(rod, ex.seed_grid(view, n), periods).points
+    pts = kt.strobe(rod, ex.seed_grid(view, n), periods, method=ex.BULK_METHOD).points
     return pts[np.isfinite(pts).all(axis=2)]
 
 
@@ -114,7 +114,8 @@ def test_a_click_seeds_an_orbit_in_its_own_colour_with_its_rod():
     for sid, xy in enumerate([(2.3, 0.04), (1.2, 0.0)]):
         mine = np.asarray(d["orbit"]) == sid
         got = np.c_[np.asarray(d["theta"])[mine], np.asarray(d["p_theta"])[mine]]
-        np.testing.assert_array_equal(got, kt.strobe(rod, [xy], 30).points[0])
+        want = kt.strobe(rod, [xy], 30, method=ex.BULK_METHOD).points[0]
+        np.testing.assert_array_equal(got, want)
         assert len(set(np.asarray(d["colour"])[mine])) == 1
     assert set(d["colour"]) == {ex._SEED_COLOURS[0], ex._SEED_COLOURS[1]}
     assert [k for k, _ in e.orbit_list.options] == ["0", "1"] and e.selected == 1
@@ -245,7 +246,8 @@ def test_orbits_that_stop_are_counted_and_keep_their_points(monkeypatch):
     monkeypatch.setattr(ex, "strobe", tight)
     e = page()
     assert "6 stopped early" in e.status.text, e.status.text
-    want = kt.strobe(e.rod, ex.seed_grid(ex.FULL_VIEW, 6), 20, max_steps=60).points
+    want = kt.strobe(e.rod, ex.seed_grid(ex.FULL_VIEW, 6), 20, max_steps=60,
+                     method=ex.BULK_METHOD).points
     np.testing.assert_array_equal(map_points(e), want[np.isfinite(want).all(axis=2)])
     assert 6 < len(e.map_source.data["theta"]) < 6 * 21
 

@@ -135,8 +135,8 @@ def test_click_seeds_the_orbit_that_strobe_computes(driver, url):
     # the click lands within a pixel or two of the aimed point (0.004 in theta, 0.002 in P)
     assert abs(pts[0, 0] - 2.3) < 0.01 and abs(pts[0, 1] - 0.05) < 0.005
     rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
-    np.testing.assert_allclose(pts, kt.strobe(rod, [pts[0]], 40).points[0], rtol=0,
-                               atol=1e-12)
+    want = kt.strobe(rod, [pts[0]], 40, method=ex.BULK_METHOD).points[0]
+    np.testing.assert_allclose(pts, want, rtol=0, atol=1e-12)
     rod_pts = until(lambda: len(columns(driver, "rod_points", "u")["u"]), what="the rod")
     assert rod_pts == ex.ROD_SAMPLES
 
