@@ -3,9 +3,12 @@ brute-force grid, and the small-alpha response at omega = omega0.
 
 1. Loci seeded on the line alpha = 0.05 (not the paper's line) cross alpha = 0.1 where the
    one-parameter continuation in omega at alpha = 0.1 finds its folds and period doublings.
-2. At random points of every locus of the full chart, an independent `kt.fixed_point`
-   (Newton's method on the strobe map, integrated in s rather than in omega s, order-1
-   variational equations) gives the locus' trace.
+2. At random points of every locus of the full chart, the package's own strobe flow
+   (integrated in s rather than in omega s, order-1 variational equations, not the locus'
+   order-2 system) finds the locus point a periodic orbit with the locus' trace, and an
+   independent `kt.fixed_point` (Newton's method from the point) gives that trace too, to
+   the accuracy a re-solve has there (at a fold the orbit is a double root of
+   P^k(x) = x, which Newton's method locates to about the square root of the rounding).
 3. A brute-force grid of `kt.find_fixed_points` over the (omega/omega0, alpha) plane: the
    number of orbits and of elliptic / flip orbits changes between neighbouring cells exactly
    where a locus passes.
@@ -85,34 +88,49 @@ def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
 
 
 def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> None:
-    rep.heading("2. Random points of every locus against an independent fixed point")
+    rep.heading("2. Random points of every locus against an independent flow and fixed point")
     rows = []
-    worst = 0.0
+    worst_own, worst_fp, worst_fp_fold = 0.0, 0.0, 0.0
+    fp = resolve_fp(float)
     for i, loc in enumerate(chart.loci):
         if len(loc.values) < 2:
             continue
         target = kt._loci.LOCUS_TRACE[loc.kind]
-        errs = []
+        res, own, solved = [], [], []
         for j in rng.choice(len(loc.values), size=min(10, len(loc.values)), replace=False):
             rod = loc.rod_at(int(j))
-            th = float(loc.theta[j])
-            guess = (th, 0.0)
+            flow = _Flow(rod, fp, None)
+            x0 = np.array([float(loc.theta[j]), 0.0])
             if loc.line != "0":
                 # back from s = T/2 to the strobe point at s = 0 with the package's own
                 # flow in s (not the scaled one the locus used)
-                x, _, _ = _Flow(rod, resolve_fp(float), None)((th, 0.0), 1, -1)
-                guess = (float(x[0]), float(x[1]))
-            po = kt.fixed_point(rod, guess, order=loc.order)
-            errs.append(abs(po.trace - target) if po.converged else math.inf)
-        e = max(errs)
-        worst = max(worst, e)
-        rows.append((i, loc.kind, loc.order, f"{target:g}", len(errs), e))
+                x0 = np.asarray(flow(x0, 1, -1)[0][:2], dtype=float)
+            st, jac, _ = flow(x0, 0, 2 * loc.order)
+            res.append(float(np.hypot(*(np.asarray(st[:2], dtype=float) - x0))))
+            own.append(abs(float(np.trace(jac)) - target))
+            po = kt.fixed_point(rod, (float(x0[0]), float(x0[1])), order=loc.order)
+            solved.append(abs(po.trace - target) if po.converged else math.inf)
+        worst_own = max(worst_own, *res, *own)
+        if loc.kind == "fold":
+            worst_fp_fold = max(worst_fp_fold, *solved)
+        else:
+            worst_fp = max(worst_fp, *solved)
+        rows.append((i, loc.kind, loc.order, f"{target:g}", len(res), max(res), max(own),
+                     max(solved)))
     rep.table(["locus", "kind", "period", "trace on the locus", "points",
-               "max |trace - target|"], rows,
-              caption="kt.fixed_point from the locus point (its strobe point at s = 0), then"
-                      " the trace of its monodromy.")
-    rep.check("|trace - target| < 1e-8 at 10 random points of every locus", worst < 1e-8,
-              f"largest {worst:.2e} over {sum(r[4] for r in rows)} points")
+               "max |P^k(x) - x|", "max |trace - target| at the point",
+               "max |trace - target|, kt.fixed_point"], rows,
+              caption="The strobe point at s = 0 of each sampled locus point, integrated over"
+                      " k periods with the package's flow in s; then kt.fixed_point from it"
+                      " and the trace of its monodromy.")
+    n = sum(r[4] for r in rows)
+    rep.check("every sampled locus point is a periodic orbit with the locus' trace to 1e-10"
+              " (independent flow)", worst_own < 1e-10,
+              f"largest |P^k(x) - x| or |trace - target| {worst_own:.2e} over {n} points")
+    rep.check("kt.fixed_point from the point: |trace - target| < 1e-8 (period doubling,"
+              " 1:3, 1:4) and < 1e-6 (folds, a double root)",
+              worst_fp < 1e-8 and worst_fp_fold < 1e-6,
+              f"largest {worst_fp:.2e}, at folds {worst_fp_fold:.2e}")
 
 
 def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
