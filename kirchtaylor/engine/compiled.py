@@ -51,7 +51,7 @@ class Spec:
     @property
     def compact(self) -> bool:
         """Compiled in heyoka's compact mode (see `_build`)."""
-        return self.kind == "param-var" and self.var_order >= 2
+        return self.kind == "param-var"
 
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone): the spec a
@@ -108,10 +108,13 @@ def _build(spec: Spec) -> Any:
     used = hy.get_params([r for _, r in plain] + ([strobe_ev] if spec.strobe_event else []))
     n_pars = 1 + max(int(str(q)[1:]) for q in used)
     fp = spec.fp
-    # NOTE: the order-2 variational system of the loci (30 equations, 449 Taylor variables)
-    # takes 16-18 s to compile in full and 0.9 s in compact mode, which steps it 2.2x slower
-    # (5.2 against 2.4 ms a period): the compilation outweighs the stepping of a quick chart
-    # and of `kirchtaylor reproduce` on a cold cache. The smaller systems keep the full mode.
+    # NOTE: the parameter-variational systems compile in compact mode. The loci's order-2
+    # system (30 equations, 449 Taylor variables) takes 16-18 s in full mode and 0.9 s in
+    # compact mode, which steps it 1.5-2.2x slower; the order-1 system of a continuation in
+    # alpha 1.15 s against 0.29 s, stepping 10% slower (0.49 against 0.44 ms a period): the
+    # compilation outweighs the stepping of a quick chart and of `kirchtaylor reproduce` on
+    # a cold cache. The strobe-map and periodic-orbit systems keep the full mode (the "var"
+    # system steps 2.4x slower in compact mode for 1.0 against 0.37 s of compilation).
     kw: dict[str, Any] = {"compact_mode": True} if spec.compact else {}
     if spec.tol is not None:
         kw["tol"] = fp.scalar(spec.tol) if spec.batch == 1 else spec.tol
