@@ -40,6 +40,18 @@ def _added(before: Any, after: Any) -> dict[str, Any]:
     return out
 
 
+def _one_thread() -> None:
+    """A stage worker's initializer: calls that leave ``threads`` unset run one thread.
+
+    # NOTE: the workers already keep every core busy; a second thread per worker only
+    # contends for them (quick job, cold, 2 workers: 26.5-26.8 s of CPU against 28.2-28.8 s
+    # with one thread per core in each worker). The numbers do not depend on the threads.
+    """
+    from .engine import runner
+
+    runner.DEFAULT_THREADS = 1
+
+
 def run_one(fn: Callable[[Any], None], job: Any) -> tuple[dict[str, Any], float]:
     """Run one stage on ``job`` (in a worker) and return what it added and its time."""
     before = copy.copy(job)
@@ -81,7 +93,7 @@ def run_stages(job: Any, stages: Sequence[Stage], workers: int,
     deferred: dict[str, dict[str, list[Any]]] = {}
     running: dict[Future[tuple[dict[str, Any], float]], str] = {}
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_one_thread) as pool:
         while len(done) < len(order):
             started = set(running.values())
             ready = [n for n in order if n not in done and n not in started

@@ -143,3 +143,20 @@ def test_split_orbits_deals_batches_in_turn() -> None:
     np.testing.assert_array_equal(got, np.arange(65))
     assert max(len(b) for b in split_orbits(65, 16, 4)) <= 16
     assert split_orbits(0, None, 4) == []
+
+
+def stage_threads(job: ToyJob) -> None:
+    from kirchtaylor.engine import runner
+
+    job.values["threads"] = runner.DEFAULT_THREADS or 0
+
+
+def test_stage_workers_run_one_thread_each() -> None:
+    # the stages fill the cores themselves: a call inside one that leaves threads unset
+    # runs one thread (this process keeps one per core)
+    from kirchtaylor.engine import runner
+
+    job = ToyJob()
+    run_stages(job, [("t", stage_threads, ())], 2)
+    assert job.values == {"threads": 1}
+    assert runner.DEFAULT_THREADS is None

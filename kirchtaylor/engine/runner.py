@@ -152,16 +152,21 @@ class Segment:
     events: np.ndarray | None = None
 
 
+#: Worker threads when a call leaves ``threads`` unset; None: one per core. A process whose
+#: cores are already kept busy by its siblings (the main job's stage workers) sets 1.
+DEFAULT_THREADS: int | None = None
+
+
 @contextmanager
 def thread_pool(threads: int | None, n_items: int) -> Iterator[ThreadPoolExecutor | None]:
-    """A pool of ``threads`` workers (default: one per core) for ``n_items`` items, or None
-    when one thread will do.
+    """A pool of ``threads`` workers (default: `DEFAULT_THREADS`, else one per core) for
+    ``n_items`` items, or None when one thread will do.
 
     # NOTE: heyoka releases the GIL while stepping, each worker thread keeps its own
     # integrator copy (a deep copy costs ~0.7 ms: hy.ensemble_propagate_* makes one per item),
     # items write disjoint rows, and results do not depend on the number of threads.
     """
-    workers = threads if threads is not None else (os.cpu_count() or 1)
+    workers = threads if threads is not None else (DEFAULT_THREADS or os.cpu_count() or 1)
     if workers == 1 or n_items <= 1:
         yield None
         return
