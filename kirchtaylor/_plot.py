@@ -79,7 +79,7 @@ def save(fig: Any, path: str | Path, *, pdf: bool = False, dpi: int = 300, tight
     # engine or a tight box. The PDF keeps the layout (and box) of the PNG's draw, which
     # skips its dry draw; an uncropped PNG is drawn on the canvas (the layout runs inside
     # that one draw) and encoded from memory. Measured (CPU, median of 5-6): Fig. 1's two
-    # files 1.76 s against 2.14 s; a rod figure's 2.29 s against 3.18 s. Files are written
+    # files 1.68 s against 2.18 s; a rod figure's 1.92 s against 2.63 s. Files are written
     # under temporary names and renamed: a kill never leaves a truncated figure.
     """
     import matplotlib.pyplot as plt
