@@ -321,6 +321,17 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
         if progress:
             print(f"[chart] {text}", flush=True)
 
+    # NOTE: the shading first: it needs only the alpha-continuation and map integrators,
+    # so on a cold cache the periodic-orbit integrators the seeds need are compiled by the
+    # time they are needed, or already in heyoka's disk cache when a process beside this
+    # one (the main job's island centres) compiles them at the same moment
+    t0 = time.perf_counter()
+    ws = np.geomspace(w_lo, w_hi, nw) * (1 + 1e-3)  # off the exact resonances 1/n, 2/n
+    ws = ws[ws < w_hi]
+    alphas = np.linspace(a_lo, a_hi, na)
+    shade = _shading(rod, ws, alphas)
+    timings["shading"] = time.perf_counter() - t0
+    say(f"shading {len(ws)} x {na} ({timings['shading']:.1f} s)")
     t0 = time.perf_counter()
     seeds_w = [w for w in ((0.6, 0.85, 1.6) if quick else
                            (0.3, 0.45, 0.6, 0.82, 0.9, 1.2, 1.6, 2.5, 4.0))
@@ -349,13 +360,6 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
     timings["loci"] = time.perf_counter() - t0
     say(f"{len(loci)} loci ({timings['loci']:.1f} s)")
 
-    t0 = time.perf_counter()
-    ws = np.geomspace(w_lo, w_hi, nw) * (1 + 1e-3)  # off the exact resonances 1/n, 2/n
-    ws = ws[ws < w_hi]
-    alphas = np.linspace(a_lo, a_hi, na)
-    shade = _shading(rod, ws, alphas)
-    timings["shading"] = time.perf_counter() - t0
-    say(f"shading {len(ws)} x {na} ({timings['shading']:.1f} s)")
     bad = [loc for loc in loci if not loc.ok]
     status = "ok" if not bad else "partial"
     msg = "every locus left the chart" if not bad else "; ".join(
