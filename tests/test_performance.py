@@ -57,11 +57,14 @@ def test_processes_equal_one_thread(rod: kt.Rod, pool: ProcessPoolExecutor,
     assert two.provenance == one.provenance and two.method == method
 
 
-def test_processes_keep_failures_and_their_numbers(rod: kt.Rod,
-                                                   pool: ProcessPoolExecutor) -> None:
-    # a budget that stops the fast orbits near the poles but not the slow ones
-    one = kt.strobe(rod, MANY, 20, max_steps=900, threads=1)
-    two = kt.strobe(rod, MANY, 20, max_steps=900, executor=pool, block=4)
+@pytest.mark.parametrize(("block", "batch"), [(4, None), (8, None), (3, False)])
+def test_processes_keep_failures_and_their_numbers(rod: kt.Rod, pool: ProcessPoolExecutor,
+                                                   block: int, batch: bool | None) -> None:
+    # a budget that stops the fast orbits near the poles but not the slow ones; blocks of
+    # one batch each, of two batches dealt in turn ({0-3, 8-10}, {4-7}), and of single
+    # orbits dealt in turn ({0, 4, 8}, {1, 5, 9}, ...): the messages keep the run's numbers
+    one = kt.strobe(rod, MANY, 20, max_steps=900, threads=1, batch=batch)
+    two = kt.strobe(rod, MANY, 20, max_steps=900, executor=pool, block=block, batch=batch)
     assert not one.ok and (one.status == "ok").any()
     np.testing.assert_array_equal(two.status, one.status)
     assert two.messages == one.messages
