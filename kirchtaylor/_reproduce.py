@@ -380,10 +380,14 @@ def _shape_items(job: Job) -> list[tuple[tuple[str, float], Orbit]]:
 
 
 def _helix(job: Job) -> Orbit:
-    """The homogeneous rod's helix, the reference panel of every shape figure."""
-    st = job.settings
-    orb = orbit(Rod(job.rod0.params), (job.rod0.theta0, 0.0), st.shape_length, st.shape_samples)
-    job.shapes["helix", 0.0] = orb
+    """The homogeneous rod's helix, the reference panel of every shape figure (computed by
+    the first shape stage that needs it in this process)."""
+    orb = job.shapes.get(("helix", 0.0))
+    if orb is None:
+        st = job.settings
+        orb = orbit(Rod(job.rod0.params), (job.rod0.theta0, 0.0), st.shape_length,
+                    st.shape_samples)
+        job.shapes["helix", 0.0] = orb
     return orb
 
 
