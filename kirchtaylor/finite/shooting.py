@@ -111,7 +111,7 @@ class Iterate:
 
     def step(self, prob: Problem, dx: np.ndarray) -> Iterate:
         """The iterate moved by ``dx`` (rotations applied to the node frames)."""
-        nu = self.nu if prob.fixed_nu is not None else self.nu + dx[:3]
+        nu = prob.fixed_nu if prob.fixed_nu is not None else self.nu + dx[:3]
         rho, frames, mu = self.rho.copy(), self.frames.copy(), self.mu.copy()
         cols = prob.node_columns(0)
         mu[0] = mu[0] + dx[cols]
@@ -139,6 +139,19 @@ def run_segment(prob: Problem, it: Iterate, k: int, sigmas: Any = None
     res = ta.propagate_grid(np.asarray(sigmas, dtype=float), max_steps=100_000)
     out = res[-1]
     return _outcome(res[0]), (np.zeros((0, 84)) if out is None else out)
+
+
+def dense_segment(prob: Problem, it: Iterate, k: int) -> tuple[str, Any]:
+    """Integrate segment ``k`` to ``sigma = 1`` with heyoka's continuous output: ``(outcome,
+    c_output)``, ``c_output(sigma)`` the state (84,) anywhere in the segment."""
+    ta = eqs.integrator(prob.structure, prob.tol)
+    dk = it.frames[k]
+    ta.time = 0.0
+    ta.state[:] = eqs.pack(dk @ it.mu[k])
+    ta.pars[:] = eqs.segment_pars(dk @ it.nu, prob.inv_c, k * prob.h, prob.h, prob.values,
+                                  len(ta.pars))
+    res = ta.propagate_until(1.0, max_steps=100_000, c_output=True)
+    return _outcome(res[0]), res[4]
 
 
 def _outcome(oc: Any) -> str:
@@ -191,6 +204,7 @@ class Evaluation:
     jacobian: np.ndarray | None = None
     message: str = ""
     ends: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # position, frame, moment
+    jac_nu: np.ndarray | None = None  # d residual / d nu (also when the force is given)
 
 
 def evaluate(prob: Problem, it: Iterate, jacobian: bool = True) -> Evaluation:
@@ -200,6 +214,7 @@ def evaluate(prob: Problem, it: Iterate, jacobian: bool = True) -> Evaluation:
     n_rows += 1 if prob.phase is not None else 0
     res = np.zeros(n_rows)
     jac = np.zeros((n_rows, prob.n_unknowns)) if jacobian else None
+    jac_nu = np.zeros((n_rows, 3)) if jacobian else None
     nu_cols = None if prob.fixed_nu is not None else slice(0, 3)
     end = None
     for k in range(kk):
@@ -239,13 +254,15 @@ def evaluate(prob: Problem, it: Iterate, jacobian: bool = True) -> Evaluation:
             n = rows_t.shape[0]
             cols = prob.node_columns(k)
             jac[row:row + n, cols] += rows_t[:, 6:9] if k == 0 else rows_t[:, 0:9]
+            assert jac_nu is not None
+            jac_nu[row:row + n] += rows_t[:, 9:12]
             if nu_cols is not None:
                 jac[row:row + n, nu_cols] += rows_t[:, 9:12]
     if prob.phase is not None:
         res[-1] = float(prob.phase @ it.mu[0])
         if jac is not None:
             jac[-1, prob.node_columns(0)] = prob.phase
-    return Evaluation(True, res, jac, "", end)
+    return Evaluation(True, res, jac, "", end, jac_nu)
 
 
 @dataclass(frozen=True)

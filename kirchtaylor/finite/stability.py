@@ -42,6 +42,10 @@ __all__ = ["CONJUGATE_TOL", "Stability", "jacobi_matrix", "stability"]
 CONJUGATE_TOL = 1e-7
 """A refined minimum of ``s_min / s_max`` below this is a conjugate point."""
 _GRID = 48
+# NOTE: q is V-shaped at a conjugate point, |s - s*| / (a few bending lengths) at worst, so
+# on a grid of 48 points a segment its grid minimum lies below 0.05 near every zero; the
+# minima above that are the wide, shallow troughs of a rod that twists.
+_CANDIDATE = 0.05
 
 
 @dataclass(frozen=True)
@@ -136,8 +140,10 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
     for i in range(n):
         left = q_arr[i - 1] if i > 0 else math.inf
         right = q_arr[i + 1] if i < n - 1 else math.inf
-        if not (q_arr[i] <= left and q_arr[i] <= right and q_arr[i] < 0.25):
+        if not (q_arr[i] <= left and q_arr[i] <= right and q_arr[i] < _CANDIDATE):
             continue
+        if axisymmetric and i == n - 1:
+            continue  # the symmetry's field vanishing at s = L
         a = sig_arr[i - 1] if i > 0 else sig_arr[0] / 2
         b = sig_arr[i + 1] if i < n - 1 else sig_arr[i]
         smin, qmin = _golden(lambda x: q_at(x)[0], a, b)
@@ -159,7 +165,8 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
 
 
 def _golden(f: object, a: float, b: float, iters: int = 60) -> tuple[float, float]:
-    """Golden-section minimisation of ``f`` on ``[a, b]``: ``(x, f(x))``."""
+    """Golden-section minimisation of ``f`` on ``[a, b]``: ``(x, f(x))``, stopping early
+    once ``f`` is below a hundredth of `CONJUGATE_TOL` (a zero, not a minimum to refine)."""
     import typing
 
     fn = typing.cast(typing.Callable[[float], float], f)
@@ -167,7 +174,7 @@ def _golden(f: object, a: float, b: float, iters: int = 60) -> tuple[float, floa
     c, d = b - g * (b - a), a + g * (b - a)
     fc, fd = fn(c), fn(d)
     for _ in range(iters):
-        if b - a <= 1e-13 * max(1.0, abs(b)):
+        if b - a <= 1e-13 * max(1.0, abs(b)) or min(fc, fd) < CONJUGATE_TOL / 100:
             break
         if fc < fd:
             b, d, fd = d, c, fc

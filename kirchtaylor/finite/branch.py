@@ -1,0 +1,482 @@
+"""`bvp_continuation`: a branch of equilibria of a finite rod as an end condition or the
+profile's amplitude changes, traced by the pseudo-arclength follower of
+`kirchtaylor.periodic.core`, with its folds and bifurcations located and the stability of
+every point.
+
+The problem handed to the follower is the multiple-shooting residual of
+`kirchtaylor.finite.shooting` in ``z = (x, [beta], lambda)``: the shooting unknowns, for
+axisymmetric ends an unfolding parameter ``beta`` (the residual is ``F(x) + beta w`` with
+``w`` the left null vector of the Jacobian at the start, next to the equation that pins the
+rotation about e3; ``beta = 0`` on every solution, and keeps the system of full rank where
+the symmetry makes one equation redundant), and the parameter. The node frames are
+coordinates relative to reference frames (rotation vectors), a chart that degenerates at a
+rotation of pi: an event ends the follower's curve when a node has turned by 1 rad, and the
+branch goes on from there in a chart centred on that point.
+
+Test function: ``det`` of the Jacobian at fixed parameter (normalised by its columns),
+which changes sign at every fold and simple bifurcation; a located zero is a fold when the
+tangent's parameter component vanishes there, a bifurcation otherwise.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._checks import BadTypeError, check_count, check_positive
+from ..model.profiles import CosineModulus
+from ..model.rod import Rod
+from ..periodic import core
+from ..results import Provenance, ResultRepr
+from . import shooting as sh
+from .ends import Clamped, Ends, Tweezers
+from .solve import Equilibrium, equilibrium, problem_for
+
+__all__ = ["BVP_PARAMETERS", "BvpBranch", "SpecialPoint", "bvp_continuation"]
+
+BVP_PARAMETERS: dict[str, str] = {
+    "turns": "the tweezers' end rotation about e3 (turns)",
+    "force": "the tweezers' tension (scaled force)",
+    "distance": "a clamped end's distance from the start, along its given direction",
+    "alpha": "the amplitude of a cosine profile E(s) = 1 + alpha cos(omega s)",
+}
+"""What `bvp_continuation` can vary."""
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """A fold or a bifurcation located on a branch."""
+
+    kind: str  # "fold" or "bifurcation"
+    value: float  # the parameter there
+    index: int  # between the branch's points index and index + 1
+    extension: float
+    end_torque: float
+    converged: bool
+    equilibrium: Equilibrium | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True, repr=False)
+class BvpBranch(ResultRepr):
+    """A branch of equilibria.
+
+    Attributes
+    ----------
+    parameter : str
+        One of `BVP_PARAMETERS`.
+    values : ndarray, shape (m,)
+        The parameter at each point.
+    extension, end_torque, linking_number, energy : ndarray, shape (m,)
+        ``z(L)``, ``m(L) . e3``, ``Tw + Wr`` (turns) and the elastic energy per point.
+    force : ndarray, shape (m, 3)
+        The contact force per point.
+    stable : ndarray of object, shape (m,)
+        True, False or None (not computed / indeterminate) per point.
+    n_conjugate : ndarray of int, shape (m,)
+        Conjugate points in (0, L) per point (-1 when not known).
+    folds, bifurcations : tuple of SpecialPoint
+    equilibria : tuple of Equilibrium
+    status, message : str
+        "ok" (reached the end of the range), "left-range", "max-points", "failed".
+    provenance : Provenance
+    """
+
+    parameter: str
+    values: np.ndarray
+    extension: np.ndarray
+    end_torque: np.ndarray
+    linking_number: np.ndarray
+    energy: np.ndarray
+    force: np.ndarray
+    stable: np.ndarray
+    n_conjugate: np.ndarray
+    folds: tuple[SpecialPoint, ...]
+    bifurcations: tuple[SpecialPoint, ...]
+    equilibria: tuple[Equilibrium, ...] = field(repr=False)
+    status: str = "ok"
+    message: str = ""
+    provenance: Provenance | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        """The branch covered the requested range (possibly leaving it at the far end
+        after folds)."""
+        return self.status in ("ok", "left-range")
+
+    def stability_changes(self) -> list[int]:
+        """Indices ``i`` where ``stable`` differs between points ``i`` and ``i + 1``."""
+        st = self.stable
+        return [i for i in range(len(st) - 1)
+                if st[i] is not None and st[i + 1] is not None and st[i] != st[i + 1]]
+
+    def plot(self, **kw: Any) -> Any:
+        """Extension and end torque against the parameter (`figures.plot_branch`)."""
+        from .figures import plot_branch
+
+        return plot_branch(self, **kw)
+
+    def save(self, path: Any) -> Any:
+        """The branch's curves as ``.csv``, ``.npz`` or ``.h5`` (`files.save_branch`)."""
+        from .files import save_branch
+
+        return save_branch(self, path)
+
+
+def _value_of(eq: Equilibrium, parameter: str) -> float:
+    ends = eq.ends
+    if parameter in ("turns", "force"):
+        if not isinstance(ends, Tweezers):
+            raise ValueError(f"parameter {parameter!r} needs Tweezers ends, but the"
+                             f" equilibrium has {type(ends).__name__}")
+        return float(getattr(ends, parameter))
+    if parameter == "distance":
+        if not isinstance(ends, Clamped):
+            raise ValueError("parameter 'distance' needs Clamped ends, but the equilibrium"
+                             f" has {type(ends).__name__}")
+        d = float(np.linalg.norm(ends.position))
+        if d == 0:
+            raise ValueError("parameter 'distance' needs an end away from the start (its"
+                             " direction is what stays fixed)")
+        return d
+    if parameter == "alpha":
+        if not isinstance(eq.rod.modulus, CosineModulus):
+            raise ValueError("parameter 'alpha' needs a rod with a CosineModulus profile")
+        return float(eq.rod.modulus.alpha)
+    raise ValueError(f"parameter must be one of {tuple(BVP_PARAMETERS)}, but it is"
+                     f" {parameter!r}")
+
+
+class _Curve(core.Problem):
+    """The continuation problem in one chart (reference iterate)."""
+
+    def __init__(self, eq: Equilibrium, parameter: str, ref: sh.Iterate,
+                 w: np.ndarray | None) -> None:
+        self.eq, self.parameter, self.ref, self.w = eq, parameter, ref, w
+        self.base = eq.problem
+        self.n = self.base.n_unknowns
+        self.sym = self.base.phase is not None
+        self.direction = (np.asarray(eq.ends.position) / np.linalg.norm(eq.ends.position)
+                          if parameter == "distance" else None)
+
+    # ------------------------------------------------------------------ the rod at lambda
+    def ends_rod(self, lam: float) -> tuple[Ends, Rod]:
+        ends, rod = self.eq.ends, self.eq.rod
+        if self.parameter == "turns":
+            assert isinstance(ends, Tweezers)
+            return Tweezers(force=ends.force, turns=lam), rod
+        if self.parameter == "force":
+            assert isinstance(ends, Tweezers)
+            return Tweezers(force=lam, turns=ends.turns), rod
+        if self.parameter == "distance":
+            assert isinstance(ends, Clamped) and self.direction is not None
+            return Clamped(position=lam * self.direction, frame=ends.frame), rod
+        assert isinstance(rod.modulus, CosineModulus)
+        return ends, rod.with_alpha(lam)
+
+    def problem(self, lam: float) -> sh.Problem | None:
+        try:
+            ends, rod = self.ends_rod(lam)
+        except ValueError:
+            return None  # e.g. alpha outside [0, 1)
+        p = problem_for(rod, self.eq.length, ends, self.base.n_segments, self.base.tol,
+                        self.base.phase)
+        return p
+
+    def split(self, z: np.ndarray) -> tuple[np.ndarray, float, float]:
+        x = z[:self.n]
+        beta = float(z[self.n]) if self.sym else 0.0
+        return x, beta, float(z[-1])
+
+    def iterate(self, z: np.ndarray) -> tuple[sh.Problem, sh.Iterate] | None:
+        x, _, lam = self.split(z)
+        prob = self.problem(lam)
+        if prob is None:
+            return None
+        return prob, self.ref.step(prob, x)
+
+    # ------------------------------------------------------------------ the protocol
+    def evaluate(self, z: np.ndarray) -> core.Evaluation | None:
+        got = self.iterate(z)
+        if got is None:
+            return None
+        prob, it = got
+        ev = sh.evaluate(prob, it)
+        if not ev.ok or ev.jacobian is None or ev.jac_nu is None:
+            return None
+        dlam = self._d_lambda(prob, it, ev, float(z[-1]))
+        if dlam is None:
+            return None
+        r, j = ev.residual, ev.jacobian
+        if self.sym:
+            assert self.w is not None
+            beta = float(z[self.n])
+            res = r.copy()
+            res[:-1] += beta * self.w
+            wcol = np.append(self.w, 0.0)[:, None]
+            jac = np.hstack([j, wcol, dlam[:, None]])
+        else:
+            res = r
+            jac = np.hstack([j, dlam[:, None]])
+        return core.Evaluation(res, jac, (prob, it))
+
+    def _d_lambda(self, prob: sh.Problem, it: sh.Iterate, ev: sh.Evaluation, lam: float
+                  ) -> np.ndarray | None:
+        assert ev.jac_nu is not None and ev.ends is not None
+        d = np.zeros_like(ev.residual)
+        row = 9 * (prob.n_segments - 1)
+        if self.parameter == "turns":
+            _, _, d_target = sh._mismatch(prob.target_frame, ev.ends[1])
+            d[row:row + 3] = d_target @ np.array([0.0, 0.0, 2 * math.pi])
+        elif self.parameter == "force":
+            d = ev.jac_nu @ np.array([0.0, 0.0, prob.h**2])
+        elif self.parameter == "distance":
+            assert self.direction is not None
+            d[row:row + 3] = -self.direction / prob.h
+        else:
+            # NOTE: the amplitude is a profile value, not among the variational equations'
+            # arguments: a central difference (step 1e-6, error ~1e-12 against residuals of
+            # O(1)) is the one derivative here that is not exact.
+            step = 1e-6
+            vals = []
+            for sgn in (1.0, -1.0):
+                p2 = self.problem(lam + sgn * step)
+                if p2 is None:
+                    return None
+                e2 = sh.evaluate(p2, it, jacobian=False)
+                if not e2.ok:
+                    return None
+                vals.append(e2.residual)
+            d = (vals[0] - vals[1]) / (2 * step)
+        return d
+
+    def tangent(self, z: np.ndarray, ev: core.Evaluation) -> np.ndarray:
+        return _null(ev.jacobian)
+
+    def test_functions(self, z: np.ndarray, ev: core.Evaluation) -> Mapping[str, float]:
+        jx = ev.jacobian[:, :-1]
+        norms = np.linalg.norm(jx, axis=0)
+        norms[norms == 0] = 1.0
+        sign, logdet = np.linalg.slogdet(jx / norms)
+        return {"det": float(sign * math.exp(logdet)) if sign != 0 else 0.0}
+
+    def events(self, z: np.ndarray, ev: core.Evaluation) -> Mapping[str, float]:
+        x = z[:self.n]
+        out = {"chart": 1.0 - _max_rotation(self.base, x)}
+        out.update(self.range_events(float(z[-1])))
+        return out
+
+    range_events: Callable[[float], dict[str, float]] = staticmethod(lambda lam: {})
+
+
+def _null(jac: np.ndarray) -> np.ndarray:
+    _, _, vt = np.linalg.svd(jac)
+    return vt[-1]
+
+
+def _max_rotation(prob: sh.Problem, x: np.ndarray) -> float:
+    m = 0.0
+    for k in range(1, prob.n_segments):
+        d = x[prob.node_columns(k)][3:6]
+        m = max(m, float(np.linalg.norm(d)))
+    return m
+
+
+def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
+                     max_step: float | None = None, max_points: int = 400,
+                     stability: bool = True, n_samples: int = 101) -> BvpBranch:
+    """Follow the branch of equilibria through ``eq`` as ``parameter`` changes.
+
+    Parameters
+    ----------
+    eq : Equilibrium
+        A converged equilibrium (from `kirchtaylor.bvp`) at the branch's start.
+    parameter : str
+        One of `BVP_PARAMETERS`: "turns", "force" (tweezers), "distance" (a clamped end
+        moving along its direction), "alpha" (a cosine profile's amplitude).
+    values : array_like, shape (m,), m >= 2
+        The parameter's range: the branch heads from ``eq``'s value towards
+        ``values[-1]`` and ends when it leaves the interval spanned by ``values`` and
+        ``eq``'s value (it may turn at folds and cross it several times).
+    max_step : float, optional
+        Largest pseudo-arclength step (in the scaled unknowns and the parameter); default
+        a fiftieth of the range.
+    max_points : int
+        Budget of branch points.
+    stability : bool
+        Compute each point's conjugate points (the dominant cost of a branch).
+    n_samples : int
+        Samples of each point's shape.
+
+    Returns
+    -------
+    BvpBranch
+        With ``.folds`` and ``.bifurcations`` located on the branch and ``.stable`` per
+        point. A failure of the follower is a status, never an exception.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For ``eq`` not a converged `Equilibrium`, an unknown parameter or one the ends do
+        not have, fewer than two values or values not finite.
+    """
+    if not isinstance(eq, Equilibrium):
+        raise BadTypeError(f"eq must be an Equilibrium (from kirchtaylor.bvp), but it is"
+                           f" {type(eq).__name__}")
+    if not eq.ok:
+        raise ValueError(f"eq must be a converged equilibrium, but its status is"
+                         f" {eq.status!r}")
+    lam0 = _value_of(eq, parameter)
+    try:
+        vals = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise BadTypeError(f"values must be real numbers, but it is {values!r}") from None
+    if vals.size < 2 or not np.isfinite(vals).all():
+        raise ValueError("values must hold at least two finite numbers")
+    max_points = check_count("max_points", max_points, 2)
+    lo, hi = float(min(vals.min(), lam0)), float(max(vals.max(), lam0))
+    if hi <= lo:
+        raise ValueError("values must span an interval of positive length")
+    if max_step is not None:
+        max_step = check_positive("max_step", max_step)
+    target = float(vals[-1]) if vals[-1] != lam0 else float(vals[0])
+    sign = 1.0 if target > lam0 else -1.0
+    length = eq.length
+
+    def range_events(lam: float) -> dict[str, float]:
+        ev = {"lower end": lam - lo + 1e-12 * (hi - lo),
+              "upper end": hi - lam + 1e-12 * (hi - lo)}
+        if parameter == "distance":
+            ev["distance = L"] = length - lam
+        return ev
+
+    ref = eq.iterate
+    base = eq.problem
+    w = None
+    if base.phase is not None:
+        ev0 = sh.evaluate(base, ref)
+        assert ev0.jacobian is not None
+        u, sv, _ = np.linalg.svd(ev0.jacobian[:-1])
+        if sv[-1] > 1e-9 * sv[0]:
+            # NOTE: no symmetry kernel: the start is fixed by the rotation about e3 (a
+            # straight rod). The branch is followed without the pinning equation; its
+            # bifurcations into the circle of rotated solutions are double, found from the
+            # conjugate points (`_symmetric_bifurcations`), and `switch_branch` leaves them.
+            base = dataclasses.replace(base, phase=None)
+            eq = dataclasses.replace(eq, problem=base)
+        else:
+            w = u[:, -1]
+    if max_step is None:
+        # NOTE: the arclength of the range is that of the shooting unknowns too (node
+        # rotations and moments move with the parameter): the default step is a
+        # sixtieth of the range's arclength estimated from the start's tangent.
+        ev1 = _Curve(eq, parameter, ref, w).evaluate(
+            np.append(np.zeros(base.n_unknowns + (1 if base.phase is not None else 0)),
+                      lam0))
+        t_lam = abs(float(_null(ev1.jacobian)[-1])) if ev1 is not None else 1.0
+        max_step = (hi - lo) / max(t_lam, 1e-3) / 60
+    step = float(max_step)
+    settings = core.Settings(max_step=step, min_step=step * 1e-6, first_step=step / 4,
+                             max_points=max_points, newton_tol=1e-11, locate_tol=1e-9)
+    points: list[tuple[sh.Problem, sh.Iterate, float]] = []
+    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool]] = []
+    status, message = "max-points", f"the budget of max_points = {max_points} was spent"
+    budget_message = message
+    direction_lam = sign
+    prev_tangent: np.ndarray | None = None
+    while len(points) < max_points:
+        curve = _Curve(eq, parameter, ref, w)
+        curve.range_events = range_events  # type: ignore[method-assign]
+        n = base.n_unknowns + (1 if base.phase is not None else 0)
+        z0 = np.zeros(n + 1)
+        lam_start = points[-1][2] if points else lam0
+        z0[-1] = lam_start
+        if prev_tangent is None:
+            direction = np.zeros(n + 1)
+            direction[-1] = direction_lam
+            ev_start = curve.evaluate(z0)
+            if ev_start is None:
+                status, message = "failed", "the start could not be evaluated"
+                break
+            t = _null(ev_start.jacobian)
+            direction = t if float(t[-1]) * direction_lam > 0 else -t
+        else:
+            direction = prev_tangent
+        remaining = max_points - len(points) + (1 if points else 0)
+        c = core.follow(curve, z0, direction=direction,
+                        settings=dataclasses.replace(settings, max_points=max(2, remaining)))
+        if c.status == "start" or not c.points:
+            status, message = "failed", c.message
+            break
+        new_pts = c.points if not points else c.points[1:]
+        base_index = len(points) - (0 if not points else 1)
+        for p in new_pts:
+            prob, it = p.evaluation.data
+            points.append((prob, it, float(p.z[-1])))
+        for sp in c.specials:
+            if sp.evaluation is None:
+                continue
+            prob, it = sp.evaluation.data
+            t = _null(sp.evaluation.jacobian)
+            kind = "fold" if abs(float(t[-1])) < 1e-4 else "bifurcation"
+            specials.append((kind, prob, it, float(sp.z[-1]), base_index + sp.index,
+                             sp.converged))
+        if c.status == "event" and c.end is not None and c.end.kind == "chart":
+            last = c.points[-1]
+            prob, it = last.evaluation.data
+            # the tangent in the new chart: to first order the same vector (the rotation
+            # vectors are re-centred, the rest are plain coordinates)
+            prev_tangent = last.tangent.copy()
+            ref = it
+            base = prob
+            continue
+        if c.status == "event" and c.end is not None:
+            status = "ok" if ((c.end.kind == "upper end") == (sign > 0)) else "left-range"
+            message = f"the branch reached the {c.end.kind} of the range" if c.end.kind in (
+                "lower end", "upper end") else f"event {c.end.kind!r}"
+            if c.end.kind == "distance = L":
+                status = "ok"
+        elif c.status == "failed":
+            status, message = "failed", c.message
+        elif c.status == "closed":
+            status, message = "ok", "the branch came back to its start"
+        else:
+            status, message = c.status, (budget_message if c.status == "max-points"
+                                         else c.message)
+        break
+    return _assemble(eq, parameter, points, specials, status, message, stability, n_samples)
+
+
+def _assemble(eq: Equilibrium, parameter: str,
+              points: list[tuple[sh.Problem, sh.Iterate, float]],
+              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool]],
+              status: str, message: str, with_stability: bool, n_samples: int) -> BvpBranch:
+    curve = _Curve(eq, parameter, eq.iterate, None)
+
+    def make(prob: sh.Problem, it: sh.Iterate, lam: float, stab: bool) -> Equilibrium:
+        ends, rod = curve.ends_rod(lam)
+        res = sh.Newton("converged", "a point of a continuation", it, 0.0, 0)
+        e = equilibrium(rod, eq.length, ends, prob, res, n_samples, stab)
+        ev = sh.evaluate(prob, it, jacobian=False)
+        r = float(np.abs(ev.residual).max()) if ev.ok else math.inf
+        return dataclasses.replace(e, residual=r)
+
+    eqs = tuple(make(p, i, lam, with_stability) for p, i, lam in points)
+    sp_out: list[SpecialPoint] = []
+    for kind, p, i, lam, idx, conv in specials:
+        e = make(p, i, lam, False)
+        sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e))
+    stable = np.array([e.stable for e in eqs], dtype=object)
+    n_conj = np.array([len(e.conjugate_points) if e.stable is not None else -1 for e in eqs])
+    prov = eq.provenance.with_settings(parameter=parameter, points=len(eqs))
+    return BvpBranch(
+        parameter, np.array([lam for *_, lam in points]),
+        np.array([e.extension for e in eqs]), np.array([e.end_torque for e in eqs]),
+        np.array([e.linking_number for e in eqs]), np.array([e.energy for e in eqs]),
+        np.array([e.force for e in eqs]).reshape(-1, 3), stable, n_conj,
+        tuple(s for s in sp_out if s.kind == "fold"),
+        tuple(s for s in sp_out if s.kind == "bifurcation"), eqs, status, message, prov)
