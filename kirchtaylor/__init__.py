@@ -56,6 +56,19 @@ from ._runs import (
 from ._strobe import MapJacobian, StrobeMap, map_jacobian, strobe
 from ._sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
 from .engine.options import Options
+from .finite import (
+    BVP_PARAMETERS,
+    BVP_STATUSES,
+    BvpBranch,
+    Clamped,
+    Equilibrium,
+    Ring,
+    SpecialPoint,
+    Tweezers,
+    bvp,
+    bvp_continuation,
+    switch_branch,
+)
 from .model.params import PAPER_THETA0, RodParameters, helix_force
 from .model.profiles import CosineModulus, FourierModulus
 from .model.rod import READINGS, Rod
@@ -64,6 +77,17 @@ from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenanc
 __version__ = "0.2.0"
 
 __all__ = [
+    "BVP_PARAMETERS",
+    "BVP_STATUSES",
+    "BvpBranch",
+    "Clamped",
+    "Equilibrium",
+    "Ring",
+    "SpecialPoint",
+    "Tweezers",
+    "bvp",
+    "bvp_continuation",
+    "switch_branch",
     "FixedPoints",
     "BRANCH_STATUSES",
     "LOCUS_KINDS",

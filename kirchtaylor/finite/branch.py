@@ -37,7 +37,7 @@ from . import shooting as sh
 from .ends import Clamped, Ends, Tweezers
 from .solve import Equilibrium, equilibrium, problem_for
 
-__all__ = ["BVP_PARAMETERS", "BvpBranch", "SpecialPoint", "bvp_continuation"]
+__all__ = ["BVP_PARAMETERS", "BvpBranch", "SpecialPoint", "bvp_continuation", "switch_branch"]
 
 BVP_PARAMETERS: dict[str, str] = {
     "turns": "the tweezers' end rotation about e3 (turns)",
@@ -422,9 +422,25 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                 continue
             prob, it = sp.evaluation.data
             t = _null(sp.evaluation.jacobian)
-            kind = "fold" if abs(float(t[-1])) < 1e-4 else "bifurcation"
-            specials.append((kind, prob, it, float(sp.z[-1]), base_index + sp.index,
+            if abs(float(t[-1])) < 1e-4:
+                continue  # a fold: located below from the tangent
+            specials.append(("bifurcation", prob, it, float(sp.z[-1]), base_index + sp.index,
                              sp.converged))
+        for j in range(len(c.points) - 1):
+            p0, p1 = c.points[j], c.points[j + 1]
+            if (p0.tangent[-1] > 0) == (p1.tangent[-1] > 0):
+                continue
+            chord = p1.z - p0.z
+
+            def t_lam(z: np.ndarray, ev: core.Evaluation, chord: np.ndarray = chord) -> float:
+                t = _null(ev.jacobian)
+                return float(t[-1] if t @ chord > 0 else -t[-1])
+
+            sp = core.locate(curve, p0, p1, t_lam, name="fold", index=j, settings=settings)
+            if sp.evaluation is not None:
+                prob, it = sp.evaluation.data
+                specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
+                                 sp.converged))
         if c.status == "event" and c.end is not None and c.end.kind == "chart":
             last = c.points[-1]
             prob, it = last.evaluation.data
@@ -448,7 +464,101 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             status, message = c.status, (budget_message if c.status == "max-points"
                                          else c.message)
         break
-    return _assemble(eq, parameter, points, specials, status, message, stability, n_samples)
+    br = _assemble(eq, parameter, points, specials, status, message, stability, n_samples)
+    if eq.problem.phase is None and eq.ends.axisymmetric and stability:
+        br = _symmetric_bifurcations(br, eq, parameter)
+    return br
+
+
+def _fixed_lambda(curve: _Curve, it: sh.Iterate, lam: float
+                  ) -> tuple[sh.Problem, sh.Newton] | None:
+    prob = curve.problem(lam)
+    if prob is None:
+        return None
+    res = sh.newton(prob, it, max_iterations=20)
+    return (prob, res) if res.status == "converged" else None
+
+
+def _smallest(prob: sh.Problem, it: sh.Iterate) -> tuple[float, np.ndarray]:
+    ev = sh.evaluate(prob, it)
+    assert ev.jacobian is not None
+    _, sv, vt = np.linalg.svd(ev.jacobian)
+    return float(sv[-1] / sv[0]), vt
+
+
+def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> BvpBranch:
+    """The bifurcations of a branch fixed by the rotation about e3 (a straight rod): at
+    each change of its stability, the zero of the smallest singular value of the shooting
+    Jacobian (a double zero: two rotated copies of one mode), by golden-section search in
+    the parameter, each trial corrected onto the branch at fixed parameter."""
+    curve = _Curve(eq, parameter, eq.iterate, None)
+    found = list(br.bifurcations)
+    for i in br.stability_changes():
+        e0 = br.equilibria[i]
+        a, b = float(br.values[i]), float(br.values[i + 1])
+        cache: dict[float, tuple[sh.Problem, sh.Iterate]] = {}
+
+        def q(lam: float, e0: Equilibrium = e0, cache: dict[float, Any] = cache) -> float:
+            got = _fixed_lambda(curve, e0.iterate, lam)
+            if got is None:
+                return math.inf
+            cache[lam] = (got[0], got[1].iterate)
+            return _smallest(got[0], got[1].iterate)[0]
+
+        lam_b, q_b = _golden_min(q, min(a, b), max(a, b))
+        if lam_b not in cache or not q_b < 1e-6:
+            continue
+        prob, it = cache[lam_b]
+        ends, rod = curve.ends_rod(lam_b)
+        res = sh.Newton("converged", "a bifurcation point", it, 0.0, 0)
+        e = equilibrium(rod, eq.length, ends, prob, res, 101, False)
+        found.append(SpecialPoint("bifurcation", lam_b, i, e.extension, e.end_torque, True,
+                                  e))
+    return dataclasses.replace(br, bifurcations=tuple(found))
+
+
+def _golden_min(f: Callable[[float], float], a: float, b: float, tol: float = 1e-12
+                ) -> tuple[float, float]:
+    g = (math.sqrt(5) - 1) / 2
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = f(c), f(d)
+    while b - a > tol * max(1.0, abs(b)):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = f(d)
+    return (c, fc) if fc < fd else (d, fd)
+
+
+def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1.0,
+                  parameter_offset: float = 0.0) -> Equilibrium:
+    """An equilibrium on the branch that bifurcates at ``bif`` (of a symmetric branch):
+    the bifurcation point moved by ``amplitude`` along a null vector of its shooting
+    Jacobian, then Newton's method at the parameter ``bif.value + parameter_offset``, with
+    the rotation about e3 pinned on the new branch. The result's status says whether it
+    converged (and `bvp_continuation` follows it from there)."""
+    e = bif.equilibrium
+    if e is None:
+        raise ValueError("bif carries no equilibrium (it was not located)")
+    prob0 = e.problem
+    _, vt = _smallest(prob0, e.iterate)
+    v = vt[-1] * side
+    guess = e.iterate.step(prob0, amplitude * v / max(float(np.abs(v).max()), 1e-300))
+    m0 = guess.mu[0]
+    perp = np.array([-m0[1], m0[0], 0.0])
+    phase = perp / np.linalg.norm(perp) if np.linalg.norm(perp) > 0 else None
+    lam = bif.value + parameter_offset
+    parameter = "turns" if isinstance(e.ends, Tweezers) else "distance"
+    curve = _Curve(e, parameter, e.iterate, None)
+    ends, rod = curve.ends_rod(lam) if parameter_offset else (e.ends, e.rod)
+    prob = problem_for(rod, e.length, ends, prob0.n_segments, prob0.tol, phase)
+    from .solve import solve
+
+    return solve(rod, e.length, ends, prob, guess, n_samples=e.s.size)
 
 
 def _assemble(eq: Equilibrium, parameter: str,

@@ -124,7 +124,7 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
     q_arr = np.array(qs)
     n = q_arr.size
 
-    def q_at(sigma: float) -> tuple[float, np.ndarray]:
+    def q_at(sigma: float, drop: int = drop) -> tuple[float, np.ndarray]:
         k = min(int(sigma), prob.n_segments - 1)
         loc = sigma - k
         _, st = run_segment(prob, it, k, [0.0, loc] if loc > 0 else [0.0])
@@ -142,16 +142,20 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
         right = q_arr[i + 1] if i < n - 1 else math.inf
         if not (q_arr[i] <= left and q_arr[i] <= right and q_arr[i] < _CANDIDATE):
             continue
-        if axisymmetric and i == n - 1:
-            continue  # the symmetry's field vanishing at s = L
         a = sig_arr[i - 1] if i > 0 else sig_arr[0] / 2
         b = sig_arr[i + 1] if i < n - 1 else sig_arr[i]
-        smin, qmin = _golden(lambda x: q_at(x)[0], a, b)
+        if axisymmetric and i == n - 1:
+            # NOTE: the symmetry's field vanishes at s = L and its singular value is the
+            # smallest near it: a conjugate point in the last grid cell (a branch near its
+            # bifurcation from the symmetric one) shows in the next singular value
+            smin, qmin = _golden(lambda x: q_at(x, 1)[0], a, b)
+        else:
+            smin, qmin = _golden(lambda x: q_at(x)[0], a, b)
         if qmin >= CONJUGATE_TOL:
             continue
         if smin >= last:
             continue  # s = L: a fold or the symmetry's neutral field, not interior
-        _, sv = q_at(smin)
+        _, sv = q_at(smin, 1 if axisymmetric and i == n - 1 else drop)
         mult = max(1, int((sv / sv[0] < math.sqrt(CONJUGATE_TOL)).sum()))
         points += [smin * prob.h] * mult
     q_end, sv_end = q_at(float(prob.n_segments))

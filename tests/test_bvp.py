@@ -1,0 +1,195 @@
+"""Finite rods (`kt.bvp`, `kt.bvp_continuation`): closed forms, exact Jacobians, stability,
+files and the arguments they refuse.
+
+Closed forms: the first buckled mode of a clamped-clamped elastica (elliptic functions,
+mpmath), the homogeneous helix (from `kt.homogeneous.helix` and `kt.orbit`), the straight
+twisted rod of the tweezers (torque ``2 pi C turns / L``), and the clamped-sliding column's
+conjugate point ``pi sqrt(B / F)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+
+import kirchtaylor as kt
+from kirchtaylor.finite import shooting as sh
+
+
+def _elastica(k: float, length: float = 1.0) -> dict[str, float]:
+    """Love's clamped-clamped first mode: ``F = lambda^2``, ``m(0) = 2 k lambda``,
+    ``D = L (2 E / K - 1)``, ``x(L/4) = (2k/lambda)(1 - cn(K))``, ``lambda = 4 K / L``."""
+    with mpmath.workdps(30):
+        m = mpmath.mpf(k) ** 2
+        big_k, big_e = mpmath.ellipk(m), mpmath.ellipe(m)
+        lam = 4 * big_k / length
+        return {"force": float(lam**2), "m0": float(2 * k * lam),
+                "distance": float(length * (2 * big_e / big_k - 1)),
+                "x_quarter": float(2 * k / lam)}  # cn(K) = 0
+
+
+@pytest.fixture(scope="module")
+def elastica_eq() -> tuple[kt.Equilibrium, dict[str, float]]:
+    ref = _elastica(0.5)
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                guess=((0.0, 0.0, -0.8 * ref["force"]), (0.0, 0.9 * ref["m0"], 0.0)),
+                n_samples=13)
+    return eq, ref
+
+
+def test_elastica_matches_the_elliptic_closed_form(elastica_eq) -> None:
+    eq, ref = elastica_eq
+    assert eq.ok, eq.message
+    assert eq.residual < 1e-13
+    assert abs(-eq.force[2] - ref["force"]) / ref["force"] < 1e-12
+    assert abs(eq.moment[0, 1] - ref["m0"]) / ref["m0"] < 1e-12
+    # s = L/4 is sample 3 of 13: the largest excursion
+    assert eq.s[3] == pytest.approx(0.25, abs=1e-15)
+    assert abs(eq.xyz[3, 0] - ref["x_quarter"]) < 1e-12
+    assert abs(eq.xyz[-1, 2] - ref["distance"]) < 1e-13
+    assert np.abs(eq.xyz[:, 1]).max() < 1e-13  # planar
+    assert eq.frame_defect < 1e-13
+    assert eq.stable is True  # the first clamped mode is a minimum
+
+
+@pytest.mark.parametrize("segments", [1, 3])
+def test_multiple_shooting_gives_the_same_rod(elastica_eq, segments: int) -> None:
+    eq1, ref = elastica_eq
+    eq = kt.bvp(kt.Rod(), 1.0, eq1.ends, guess=((0.0, 0.0, -0.8 * ref["force"]),
+                                               (0.0, 0.9 * ref["m0"], 0.0)),
+                segments=segments, n_samples=13, stability=False)
+    assert eq.ok
+    assert np.abs(eq.xyz - eq1.xyz).max() < 1e-13
+
+
+def test_shooting_jacobian_is_exact() -> None:
+    """The assembled Jacobian (variational equations composed over segments) against
+    central differences, for a cosine profile, Gamma0 != 1 and three segments."""
+    rng = np.random.default_rng(1)
+    length, k = 3.0, 3
+    h = length / k
+    prob = sh.Problem(("cosine",), (0.7, 0.3), 1 / 0.8, length, k, "clamped",
+                      np.array([0.3, 0.2, 2.5]) / h, sh.rotation(np.array([0.2, -0.1, 0.4])),
+                      None, None)
+    it = sh.propagate(prob, rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.3)
+    assert it is not None
+    it = it.step(prob, rng.normal(size=prob.n_unknowns) * 0.05)
+    ev = sh.evaluate(prob, it)
+    assert ev.ok and ev.jacobian is not None
+    eps = 1e-6
+    fd = np.zeros_like(ev.jacobian)
+    for j in range(prob.n_unknowns):
+        d = np.zeros(prob.n_unknowns)
+        d[j] = eps
+        fd[:, j] = (sh.evaluate(prob, it.step(prob, d), False).residual
+                    - sh.evaluate(prob, it.step(prob, -d), False).residual) / (2 * eps)
+    # central differences are accurate to ~eps^2 * third derivative ~ 1e-10 here
+    assert np.abs(fd - ev.jacobian).max() < 1e-8 * np.abs(fd).max()
+
+
+def test_helix_is_an_exact_solution_from_its_orbit() -> None:
+    """The paper's homogeneous helix, clamped at the ends `kt.orbit` reaches: `kt.bvp`
+    started from that orbit is converged at once (zero Newton steps), and its force is
+    F e3 of the orbit's start frame with |n| = the rod's force."""
+    rod = kt.Rod(kt.RodParameters())
+    h = kt.homogeneous.helix(rod.params)
+    length = float(h.pitch) / abs(math.cos(rod.theta0))  # one turn
+    o = kt.orbit(rod, (rod.theta0, 0.0), length, 5)
+    f0 = o.frame[0]
+    ends = kt.Clamped(position=f0 @ (o.xyz[-1] - o.xyz[0]), frame=o.frame[-1] @ f0.T)
+    eq = kt.bvp(rod, length, ends, guess=o, stability=False)
+    assert eq.ok and eq.iterations == 0, eq.message
+    assert eq.residual < 1e-13
+    assert abs(np.linalg.norm(eq.force) - rod.params.force) < 1e-15
+    # twist density P_phi / Gamma0 (mu = 1) along the rod
+    assert np.abs(eq.twist_density - rod.params.p_phi).max() < 1e-13
+
+
+def test_clamped_sliding_column_conjugate_point() -> None:
+    """A straight rod under compression F, start clamped, end frame clamped, end free to
+    slide (tweezers' ends with a negative force): stable below pi^2 B / L^2, and above it a
+    double conjugate point at pi sqrt(B / F)."""
+    length = 2.0
+    fc = math.pi**2 / length**2
+    below = kt.bvp(kt.Rod(), length, kt.Tweezers(force=-0.9 * fc))
+    assert below.ok and below.stable is True
+    above = kt.bvp(kt.Rod(), length, kt.Tweezers(force=-1.5 * fc))
+    assert above.ok and above.stable is False
+    expect = math.pi / math.sqrt(1.5 * fc)
+    assert len(above.conjugate_points) == 2
+    assert max(abs(p - expect) for p in above.conjugate_points) < 1e-8 * expect
+
+
+def test_tweezers_straight_branch_torque_and_linking() -> None:
+    """Continuation in the end rotation of a straight rod under tension: the torque is the
+    twisted straight rod's ``2 pi C turns / L`` and Lk = Tw + Wr equals the turns."""
+    gamma0, length = 1.3, 4.0
+    rod = kt.Rod(kt.RodParameters(gamma0=gamma0))
+    eq = kt.bvp(rod, length, kt.Tweezers(force=1.0), stability=False)
+    br = kt.bvp_continuation(eq, "turns", [0.0, 0.6], stability=False, n_samples=11)
+    assert br.ok, br.message
+    assert br.values[-1] == pytest.approx(0.6, abs=1e-6)
+    assert len(br.values) >= 5
+    torque = 2 * math.pi * gamma0 * br.values / length
+    assert np.abs(br.end_torque - torque).max() < 1e-11
+    assert np.abs(br.linking_number - br.values).max() < 1e-11
+    assert np.abs(br.extension - length).max() < 1e-12
+    assert not br.folds
+
+
+def test_failed_solve_is_a_status_not_an_exception() -> None:
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.3, 0.9)), max_iterations=1,
+                stability=False)
+    assert not eq.ok
+    assert eq.status == "max-iterations"
+    assert "residual" in eq.message and eq.residual > 1e-6
+    assert eq.stable is None
+
+
+def test_save_round_trip(tmp_path, elastica_eq) -> None:
+    eq, _ = elastica_eq
+    p = eq.save(tmp_path / "rod.npz")
+    with np.load(p) as z:
+        assert np.array_equal(z["x"], eq.xyz[:, 0])
+        assert np.array_equal(z["m_y"], eq.moment[:, 1])
+    import h5py
+
+    with h5py.File(eq.save(tmp_path / "rod.h5")) as f:
+        assert f.attrs["status"] == "converged"
+        assert f["z"].attrs["units"] == "scaled length"
+    text = eq.save(tmp_path / "rod.csv").read_text()
+    assert "# stable: True" in text
+    assert (tmp_path / "rod.vtp").exists() is False
+    eq.save(tmp_path / "rod.vtp")
+    assert "<PolyData>" in (tmp_path / "rod.vtp").read_text()
+
+
+@pytest.mark.parametrize(("call", "exc", "match"), [
+    (lambda: kt.bvp(kt.Rod(), 0.0, kt.Clamped(position=(0, 0, 0.5))), ValueError, "length"),
+    (lambda: kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0, 0, 1.5))), ValueError,
+     "beyond the rod's length"),
+    (lambda: kt.bvp(kt.Rod(), 1.0, "clamped"), TypeError, "ends must be"),
+    (lambda: kt.bvp("rod", 1.0, kt.Ring(1)), TypeError, "rod must be"),
+    (lambda: kt.bvp(kt.Rod(), 1.0, kt.Ring(1), guess=3.0), TypeError, "guess must be"),
+    (lambda: kt.bvp(kt.Rod(), 1.0, kt.Ring(1), segments=0), ValueError, "segments"),
+    (lambda: kt.Ring(1.5), TypeError, "link must be an integer"),
+    (lambda: kt.Clamped(position=(0, 0)), ValueError, "position must have shape"),
+    (lambda: kt.Clamped(position=(0, 0, 1), frame=2 * np.eye(3)), ValueError, "orthonormal"),
+    (lambda: kt.Tweezers(force=float("nan")), ValueError, "force must be finite"),
+])
+def test_bad_arguments_raise(call, exc, match) -> None:
+    with pytest.raises(exc, match=match):
+        call()
+
+
+def test_continuation_bad_arguments(elastica_eq) -> None:
+    eq, _ = elastica_eq
+    with pytest.raises(ValueError, match="needs Tweezers"):
+        kt.bvp_continuation(eq, "turns", [0, 1])
+    with pytest.raises(ValueError, match="parameter must be one of"):
+        kt.bvp_continuation(eq, "omega", [0, 1])
+    with pytest.raises(ValueError, match="at least two"):
+        kt.bvp_continuation(eq, "distance", [0.5])
