@@ -160,8 +160,8 @@ class _Curve(core.Problem):
         self.base = eq.problem
         self.n = self.base.n_unknowns
         self.sym = self.base.phase is not None
-        self.direction = (np.asarray(eq.ends.position) / np.linalg.norm(eq.ends.position)
-                          if parameter == "distance" else None)
+        pos = np.asarray(getattr(eq.ends, "position", np.zeros(3)), dtype=float)
+        self.direction = pos / np.linalg.norm(pos) if parameter == "distance" else None
 
     # ------------------------------------------------------------------ the rod at lambda
     def ends_rod(self, lam: float) -> tuple[Ends, Rod]:
@@ -390,7 +390,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     prev_tangent: np.ndarray | None = None
     while len(points) < max_points:
         curve = _Curve(eq, parameter, ref, w)
-        curve.range_events = range_events  # type: ignore[method-assign]
+        curve.range_events = range_events
         n = base.n_unknowns + (1 if base.phase is not None else 0)
         z0 = np.zeros(n + 1)
         lam_start = points[-1][2] if points else lam0
@@ -432,11 +432,12 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                 continue
             chord = p1.z - p0.z
 
-            def t_lam(z: np.ndarray, ev: core.Evaluation, chord: np.ndarray = chord) -> float:
+            def fold_fn(z: np.ndarray, ev: core.Evaluation, chord: np.ndarray = chord
+                        ) -> float:
                 t = _null(ev.jacobian)
                 return float(t[-1] if t @ chord > 0 else -t[-1])
 
-            sp = core.locate(curve, p0, p1, t_lam, name="fold", index=j, settings=settings)
+            sp = core.locate(curve, p0, p1, fold_fn, name="fold", index=j, settings=settings)
             if sp.evaluation is not None:
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,

@@ -59,7 +59,8 @@ def save_equilibrium(eq: Any, path: Any) -> Path:
     from .. import _export as ex
 
     p = ex.check_path(path, (".csv", ".npz", ".h5", ".hdf5", ".vtp"))
-    cols, attrs = equilibrium_arrays(eq), _attributes(eq)
+    cols: dict[str, Any] = equilibrium_arrays(eq)
+    attrs = _attributes(eq)
     suffix = p.suffix.lower()
     if suffix == ".csv":
         ex._write_csv(p, cols, attrs, EQUILIBRIUM_UNITS)
