@@ -35,7 +35,7 @@ from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.actions.action_builder import ActionBuilder
 
 import kirchtaylor as kt
-from kirchtaylor import _explore as ex
+from kirchtaylor.jobs import explore as ex
 
 HERE = Path(__file__).resolve().parent
 SECTION = "# Explorer (issue 12)"

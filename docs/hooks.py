@@ -32,7 +32,7 @@ REPORTS = (
 RESULTS_PAGE = "results.md"
 
 _TICKED = re.compile(r"``?([A-Za-z_][A-Za-z0-9_]*)(?:\(\))?``?")
-#: A backquoted dotted path with a private part, e.g. `kirchtaylor._export.save_orbit`.
+#: A backquoted dotted path with a private part, e.g. `kirchtaylor.io.export.save_orbit`.
 _PRIVATE_PATH = re.compile(r"`([A-Za-z_][\w]*(?:\.[\w]+)*\._[A-Za-z0-9][\w.]*)`")
 
 

@@ -1,24 +1,25 @@
 """kirchtaylor: static shapes of nonhomogeneous Kirchhoff rods with heyoka's Taylor integrator.
 
-The public surface; the stages below it, each importing only from the ones before:
+The public surface. The stages below it, lowest first; each imports only from its own
+stage or lower ones (checked in CI by import-linter's layers contract in pyproject.toml):
 
 * ``model``: rod parameters, stiffness profiles, the rod, Hamilton's equations;
 * ``homogeneous``: the mpmath closed forms of the homogeneous rod (public, stands apart);
 * ``engine``: heyoka plumbing only (number types, the compile cache, the one chunk runner,
-  the shared options);
-* ``results``: the result convention (status vocabularies, typed provenance);
-* the verbs ``_orbit`` (geometry along the rod in ``_geometry``), ``_strobe``,
-  ``_periodic``, ``_continuation``, ``_chaos``, ``_sweep``, and ``_runs`` (long runs
-  streamed to ``io.runfile``);
-* presentation: ``_plot`` (every figure, rods as tubes included),
-  ``_export`` (orbit and map files), ``_viewer`` (the report's 3D view), ``_appendix``,
-  ``_reproduce`` (the main job) and the command line ``cli``.
+  the shared options); ``results``: the result convention (statuses, typed provenance);
+* ``io``: run files and exports (arrays and duck-typed results in, files out);
+* ``present``: figures, the report's 3D viewer, the Appendix table (draws what it is
+  handed, imports no verb);
+* the verbs: ``maps`` (orbit, strobe map, geometry along the rod), ``periodic`` (fixed
+  points, branches, loci, the resonance chart), then ``chaos`` (indicators, sweeps, long
+  streamed runs) and ``interval`` (interval proofs of periodic orbits);
+* ``jobs`` (the main job ``reproduce`` and the explorer) and the command line ``cli``.
 """
 
 from . import homogeneous
-from ._appendix import PAPER_COEFFICIENTS, appendix_report, appendix_rows
-from ._certify import WRAPPING_METHODS, Certificate, StrobeEnclosure, certify, enclose_strobe
-from ._chaos import (
+from ._checks import BadTypeError
+from ._version import __version__ as __version__
+from .chaos.indicators import (
     ChaosIndicators,
     IndicatorMap,
     chaotic_fraction,
@@ -28,22 +29,7 @@ from ._chaos import (
     indicators,
     lyapunov,
 )
-from ._chart import Chart, axis_roots, chart
-from ._checks import BadTypeError
-from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
-from ._loci import (
-    LOCUS_KINDS,
-    PARAMETERS,
-    Codim2,
-    Locus,
-    ParameterBranch,
-    locus,
-    resonance_points,
-)
-from ._orbit import Orbit, orbit
-from ._periodic import FixedPoints, PeriodicOrbit, classify, find_fixed_points, fixed_point
-from ._plot import plot_rod
-from ._runs import (
+from .chaos.runs import (
     RunSummary,
     load_indicators,
     load_map,
@@ -53,15 +39,41 @@ from ._runs import (
     run_indicators,
     run_strobe,
 )
-from ._strobe import MapJacobian, StrobeMap, map_jacobian, strobe
-from ._sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
+from .chaos.sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
 from .engine.options import Options
+from .interval.certify import (
+    WRAPPING_METHODS,
+    Certificate,
+    StrobeEnclosure,
+    certify,
+    enclose_strobe,
+)
+from .maps.orbit import Orbit, orbit
+from .maps.strobe import MapJacobian, StrobeMap, map_jacobian, strobe
 from .model.params import PAPER_THETA0, RodParameters, helix_force
 from .model.profiles import CosineModulus, FourierModulus
 from .model.rod import READINGS, Rod
+from .periodic.branches import Bifurcation, Branch, continuation, period_doubling_branch
+from .periodic.chart import Chart, axis_roots, chart
+from .periodic.fixed_points import (
+    FixedPoints,
+    PeriodicOrbit,
+    classify,
+    find_fixed_points,
+    fixed_point,
+)
+from .periodic.loci import (
+    LOCUS_KINDS,
+    PARAMETERS,
+    Codim2,
+    Locus,
+    ParameterBranch,
+    locus,
+    resonance_points,
+)
+from .present.appendix import PAPER_COEFFICIENTS, appendix_report, appendix_rows
+from .present.figures import plot_rod
 from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenance
-
-__version__ = "0.2.0"
 
 __all__ = [
     "FixedPoints",

@@ -56,7 +56,7 @@ def versions() -> dict[str, str]:
     """Versions of the package and of what computed a result."""
     import mpmath
 
-    from . import __version__
+    from ._version import __version__
 
     return {"kirchtaylor": __version__, "heyoka": hy.__version__, "numpy": np.__version__,
             "mpmath": mpmath.__version__, "python": platform.python_version()}

@@ -156,7 +156,7 @@ def test_cached_certificate_matching(tmp_path: Path, cert16: kt.Certificate,
                                      centre16: kt.PeriodicOrbit) -> None:
     import json
 
-    from kirchtaylor._certify import cached_certificates, match_certificate
+    from kirchtaylor.interval.certify import cached_certificates, match_certificate
 
     entry = {"omega_ratio": 1.6, "order": 1, "proved": True, "box": [list(b) for b in
                                                                        cert16.box],

@@ -29,15 +29,15 @@ DOCTEST_MODULES = (
     "kirchtaylor.model.params",
     "kirchtaylor.model.profiles",
     "kirchtaylor.model.rod",
-    "kirchtaylor._strobe",
-    "kirchtaylor._orbit",
+    "kirchtaylor.maps.strobe",
+    "kirchtaylor.maps.orbit",
     "kirchtaylor.homogeneous",
-    "kirchtaylor._periodic",
-    "kirchtaylor._continuation",
-    "kirchtaylor._loci",
-    "kirchtaylor._chaos",
-    "kirchtaylor._runs",
-    "kirchtaylor._sweep",
+    "kirchtaylor.periodic.fixed_points",
+    "kirchtaylor.periodic.branches",
+    "kirchtaylor.periodic.loci",
+    "kirchtaylor.chaos.indicators",
+    "kirchtaylor.chaos.runs",
+    "kirchtaylor.chaos.sweep",
 )
 
 #: Optional dependencies (extras): an example importing one that is not installed is skipped.

@@ -19,7 +19,7 @@ from kirchtaylor import cli
 pytest.importorskip("bokeh")
 from bokeh.document import Document  # noqa: E402
 
-from kirchtaylor import _explore as ex  # noqa: E402
+from kirchtaylor.jobs import explore as ex  # noqa: E402
 
 SMALL = {"periods": "20", "orbits": "6"}
 

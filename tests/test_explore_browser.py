@@ -18,7 +18,7 @@ import pytest
 import kirchtaylor as kt
 
 pytest.importorskip("bokeh")
-from kirchtaylor import _explore as ex  # noqa: E402
+from kirchtaylor.jobs import explore as ex  # noqa: E402
 
 SETTINGS = {"periods": "40", "orbits": "8"}
 N_MAP = 8 * 41

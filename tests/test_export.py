@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._export import ORBIT_UNITS, orbit_arrays
+from kirchtaylor.io.export import ORBIT_UNITS, orbit_arrays
 
 
 @pytest.fixture(scope="module")

@@ -119,7 +119,7 @@ def test_strobe_without_progress_writes_no_bar(tmp_path: Path,
 
 def test_orbit_title_names_alpha(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                  capsys: pytest.CaptureFixture[str]) -> None:
-    from kirchtaylor import _plot
+    from kirchtaylor.present import figures as _plot
 
     titles: list[str] = []
     real = _plot.plot_rod_figure
@@ -228,7 +228,7 @@ def test_margin_reports_how_close_to_parabolic() -> None:
 def test_report_table_cells_survive_pipes_and_markup(tmp_path: Path) -> None:
     from _browser import check_report_page
 
-    from kirchtaylor._report_html import cell, markdown_to_html
+    from kirchtaylor.present.report_html import cell, markdown_to_html
 
     md = "\n".join([
         "# report", "",
@@ -418,7 +418,8 @@ def test_a_newer_format_version_is_refused(tmp_path: Path) -> None:
 
 def test_reproduce_writes_atomically_and_marks_an_unfinished_folder(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from kirchtaylor import _plot, _reproduce
+    from kirchtaylor.jobs import reproduce as _reproduce
+    from kirchtaylor.present import figures as _plot
 
     out = tmp_path / "out"
     out.mkdir()
@@ -430,7 +431,7 @@ def test_reproduce_writes_atomically_and_marks_an_unfinished_folder(
     monkeypatch.setattr(_reproduce, "_centres", killed)
     # in this process: worker processes would not see the patched stage
     with pytest.raises(KeyboardInterrupt):
-        kt._reproduce.reproduce(out, quick=True, progress=False, workers=1)
+        _reproduce.reproduce(out, quick=True, progress=False, workers=1)
     assert (out / _reproduce.INCOMPLETE).exists()
     assert (out / "appendix.txt").read_text().endswith("agrees by construction: the force"
                                                        " was inferred from it.\n")

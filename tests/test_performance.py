@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._spread import split_orbits
-from kirchtaylor._stages import _priorities, run_stages
+from kirchtaylor.jobs.stages import _priorities, run_stages
+from kirchtaylor.maps.spread import split_orbits
 
 
 @pytest.fixture(scope="module")

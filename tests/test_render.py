@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._plot import plot_rod_figure, tube_mesh
+from kirchtaylor.present.figures import plot_rod_figure, tube_mesh
 
 
 @pytest.fixture(scope="module")

@@ -70,7 +70,7 @@ def test_stages_in_parallel_give_the_job_of_one_process(quick_run: tuple[Path, s
                                                          tmp_path: Path) -> None:
     # the stages split over worker processes (in the order the scheduler picks) and run one
     # after the other in this process: the same statements and values, the same arrays
-    from kirchtaylor._reproduce import reproduce
+    from kirchtaylor.jobs.reproduce import reproduce
 
     par, _ = quick_run
     job = reproduce(tmp_path / "seq", quick=True, progress=False, workers=1)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import kirchtaylor as kt
-from kirchtaylor._viewer import _SCRIPT, viewer_html
+from kirchtaylor.present.viewer import _SCRIPT, viewer_html
 
 
 def test_viewer_carries_each_rod_thinned_and_nothing_external() -> None:

@@ -29,9 +29,10 @@ from typing import Any
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor._chart import _seed_branches, max_deviation
-from kirchtaylor._periodic import _Flow
 from kirchtaylor.engine.fp import resolve_fp
+from kirchtaylor.periodic.chart import _seed_branches, max_deviation
+from kirchtaylor.periodic.fixed_points import _Flow
+from kirchtaylor.periodic.loci import LOCUS_TRACE
 
 from ._common import Report, figure
 
@@ -95,7 +96,7 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
     for i, loc in enumerate(chart.loci):
         if len(loc.values) < 2:
             continue
-        target = kt._loci.LOCUS_TRACE[loc.kind]
+        target = LOCUS_TRACE[loc.kind]
         res, own, solved = [], [], []
         for j in rng.choice(len(loc.values), size=min(10, len(loc.values)), replace=False):
             rod = loc.rod_at(int(j))

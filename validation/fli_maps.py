@@ -36,7 +36,7 @@ from kirchtaylor import (
     lyapunov,
     sweep,
 )
-from kirchtaylor._plot import plot_indicator_map
+from kirchtaylor.present.figures import plot_indicator_map
 
 from ._common import Report, figure
 

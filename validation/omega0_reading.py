@@ -28,14 +28,6 @@ READINGS = ("frequency", "eq5")
 THETA_RANGE = (0.2, 2.9)
 
 
-def _periodic() -> Any:
-    try:
-        from kirchtaylor import _periodic
-    except ImportError:
-        return None
-    return _periodic
-
-
 def _points(rod: kt.Rod, period: int, n_grid: int) -> list[dict[str, Any]]:
     """Converged, non-parabolic symmetric orbits of least period ``period`` inside
     THETA_RANGE, as plain dicts."""
@@ -113,49 +105,43 @@ def main(quick: bool = False) -> int:
               abs(w_e - vpp) <= 1e-12 * vpp and abs(w_f**2 / w_e - 1) <= 1e-12,
               f"{abs(w_e - vpp) / vpp:.1e}, {abs(w_f**2 / w_e - 1):.1e}")
 
-    per = _periodic()
     n_grid = 200 if quick else 600
     fps: dict[str, dict[float, list[dict[str, Any]]]] = {r: {} for r in READINGS}
-    if per is None:
-        rep.notice("kirchtaylor._periodic is not available: fixed points, their stability and"
-                   " the statements that need them are skipped; only the strobe maps are drawn")
-    else:
-        for reading in READINGS:
-            for r in sorted(set(ratios) | (set() if quick else set(BIRTH))):
-                rod = kt.Rod.paper(r, 0.1, reading=reading)
-                fps[reading][r] = _points(rod, 1, n_grid)
-                for f in fps[reading][r]:
-                    if f["stability"] == "elliptic" and r in ratios:
-                        f["dev"] = _deviation(rod, f["theta"], f["p"])
-        rows = []
-        for reading in READINGS:
-            for r in ratios:
-                for f in fps[reading][r]:
-                    rows.append((reading, f"{r:.2f}", f"{f['theta']:.5f}", f"{f['trace']:.4f}",
-                                 f["stability"], f.get("dev")))
-        rep.heading("Symmetric period-1 orbits")
-        rep.para(f"Converged, non-parabolic orbits with theta in {THETA_RANGE} (on P_theta = 0"
-                 " at s = 0); deviation = max over one period of |theta(s) - theta0| on the"
-                 " orbit, elliptic ones only.")
-        rep.table(["reading", "omega/omega0", "theta", "trace", "stability",
-                   "max |theta - theta0|"], rows)
+    for reading in READINGS:
+        for r in sorted(set(ratios) | (set() if quick else set(BIRTH))):
+            rod = kt.Rod.paper(r, 0.1, reading=reading)
+            fps[reading][r] = _points(rod, 1, n_grid)
+            for f in fps[reading][r]:
+                if f["stability"] == "elliptic" and r in ratios:
+                    f["dev"] = _deviation(rod, f["theta"], f["p"])
+    rows = []
+    for reading in READINGS:
+        for r in ratios:
+            for f in fps[reading][r]:
+                rows.append((reading, f"{r:.2f}", f"{f['theta']:.5f}", f"{f['trace']:.4f}",
+                             f["stability"], f.get("dev")))
+    rep.heading("Symmetric period-1 orbits")
+    rep.para(f"Converged, non-parabolic orbits with theta in {THETA_RANGE} (on P_theta = 0"
+             " at s = 0); deviation = max over one period of |theta(s) - theta0| on the"
+             " orbit, elliptic ones only.")
+    rep.table(["reading", "omega/omega0", "theta", "trace", "stability",
+               "max |theta - theta0|"], rows)
 
     # ------------------------------------------------------------ statements
-    if per is not None:
-        statements = _statements(rep, fps, ratios, quick, n_grid)
-        rep.heading("The paper's statements under each reading")
-        rep.table(["statement", "frequency: computed", "reproduced", "eq5: computed",
-                   "reproduced"],
-                  [(s, v["frequency"][0], "yes" if v["frequency"][1] else "NO",
-                    v["eq5"][0], "yes" if v["eq5"][1] else "NO") for s, v in statements.items()])
-        n_f = sum(v["frequency"][1] for v in statements.values())
-        n_e = sum(v["eq5"][1] for v in statements.values())
-        rep.para(f"The frequency reading reproduces {n_f} of {len(statements)} statements, the"
-                 f" literal eq. (5) reading {n_e}.")
-        rep.check("the frequency reading (the package's default) reproduces every statement",
-                  n_f == len(statements), f"{n_f}/{len(statements)}")
-        rep.check("the eq5 reading reproduces fewer statements than the frequency reading",
-                  n_e < n_f, f"eq5 {n_e}, frequency {n_f}")
+    statements = _statements(rep, fps, ratios, quick, n_grid)
+    rep.heading("The paper's statements under each reading")
+    rep.table(["statement", "frequency: computed", "reproduced", "eq5: computed",
+               "reproduced"],
+              [(s, v["frequency"][0], "yes" if v["frequency"][1] else "NO",
+                v["eq5"][0], "yes" if v["eq5"][1] else "NO") for s, v in statements.items()])
+    n_f = sum(v["frequency"][1] for v in statements.values())
+    n_e = sum(v["eq5"][1] for v in statements.values())
+    rep.para(f"The frequency reading reproduces {n_f} of {len(statements)} statements, the"
+             f" literal eq. (5) reading {n_e}.")
+    rep.check("the frequency reading (the package's default) reproduces every statement",
+              n_f == len(statements), f"{n_f}/{len(statements)}")
+    rep.check("the eq5 reading reproduces fewer statements than the frequency reading",
+              n_e < n_f, f"eq5 {n_e}, frequency {n_f}")
 
     fig = _figure(fps, ratios, quick)
     return rep.write(fig)
@@ -249,7 +235,7 @@ def _statements(rep: Report, fps: dict[str, dict[float, list[dict[str, Any]]]],
 
 def _figure(fps: dict[str, dict[float, list[dict[str, Any]]]], ratios: tuple[float, ...],
             quick: bool) -> Any:
-    from kirchtaylor._plot import plot_strobe
+    from kirchtaylor.present.figures import plot_strobe
 
     n_orb, n_per = (10, 30) if quick else (22, 250)
     fig = figure(figsize=(2.6 * len(ratios), 5.6))

@@ -29,8 +29,8 @@ def add_parsers(sub: Any) -> None:
 
 
 def _certify(args: argparse.Namespace) -> int:
-    from .._certify import _flint, certify
-    from .._periodic import find_fixed_points
+    from ..interval.certify import _flint, certify
+    from ..periodic.fixed_points import find_fixed_points
 
     try:
         _flint()

@@ -105,7 +105,7 @@ def _chaos(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .._checks import check_fits
-    from .._runs import read_info, resume_run, run_indicators
+    from ..chaos.runs import read_info, resume_run, run_indicators
 
     out = Path(args.out if args.resume in (False, True) else args.resume)
     if out.suffix.lower() == ".png":
@@ -150,9 +150,9 @@ def _chaos(args: argparse.Namespace) -> int:
 
 def _finish(args: argparse.Namespace, out: Path, summary: Any) -> int:
     """The PNG and the printed summary of the run just made, read back from its file."""
-    from .._chaos import chaotic_fraction
-    from .._plot import figure, plot_indicator_map, save
-    from .._runs import load_map, read_info
+    from ..chaos.indicators import chaotic_fraction
+    from ..chaos.runs import load_map, read_info
+    from ..present.figures import figure, plot_indicator_map, save
 
     def check_mine() -> None:
         if read_info(out)["run_id"] != summary.run_id:

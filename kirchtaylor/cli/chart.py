@@ -30,7 +30,7 @@ def add_parsers(sub: Any) -> None:
 
 
 def _chart(args: argparse.Namespace) -> int:
-    from .._chart import chart
+    from ..periodic.chart import chart
 
     out = Path(args.out)
     if out.suffix.lower() != ".png":

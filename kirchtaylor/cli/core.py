@@ -72,7 +72,7 @@ def _out_path(text: str) -> Path:
 
 def _appendix(args: argparse.Namespace) -> int:
     from .. import homogeneous
-    from .._appendix import MAX_ORDER, appendix_report
+    from ..present.appendix import MAX_ORDER, appendix_report
 
     if not 0 <= args.order <= MAX_ORDER:
         raise ValueError(f"--order must be between 0 and {MAX_ORDER}, but it is {args.order}")
@@ -88,8 +88,8 @@ def _appendix(args: argparse.Namespace) -> int:
 
 
 def _strobe(args: argparse.Namespace) -> int:
-    from .._plot import figure, plot_strobe, save
-    from .._strobe import strobe
+    from ..maps.strobe import strobe
+    from ..present.figures import figure, plot_strobe, save
 
     rod = rod_from(args)
     out = _out_path(args.out)
@@ -110,9 +110,9 @@ def _strobe(args: argparse.Namespace) -> int:
 
 
 def _orbit(args: argparse.Namespace) -> int:
-    from .._export import check_path
-    from .._orbit import orbit
-    from .._plot import plot_rod_figure, save_rod_figure
+    from ..io.export import check_path
+    from ..maps.orbit import orbit
+    from ..present.figures import plot_rod_figure, save_rod_figure
 
     rod = rod_from(args)
     out = _out_path(args.out)
@@ -134,7 +134,7 @@ def _orbit(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from .._reproduce import reproduce
+    from ..jobs.reproduce import reproduce
 
     job = reproduce(args.out, quick=args.quick, progress=not args.no_progress,
                     workers=args.workers)

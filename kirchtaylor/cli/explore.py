@@ -30,7 +30,7 @@ def _explore(args: argparse.Namespace) -> int:
         import bokeh  # noqa: F401
     except ImportError:
         raise ValueError("the explorer needs Bokeh: pip install 'kirchtaylor[explore]'") from None
-    from .._explore import serve
+    from ..jobs.explore import serve
 
     serve(args.port, open_browser=args.open)
     return 0

@@ -58,7 +58,7 @@ def add_parsers(sub: Any) -> None:
 def _fixed_points(args: argparse.Namespace) -> int:
     import warnings
 
-    from .._periodic import find_fixed_points
+    from ..periodic.fixed_points import find_fixed_points
 
     rod = rod_from(args)
     with warnings.catch_warnings():
@@ -101,7 +101,7 @@ def _on_branch(branches: list[Any], theta: float, w: float, tol: float) -> bool:
 def _both_ways(rod: Any, start: Any, w: float, lo: float, hi: float, step: float,
                order: int, reading: str) -> list[Any]:
     """The branch through ``start`` at ``w``, followed up to ``hi`` and down to ``lo``."""
-    from .._continuation import continuation
+    from ..periodic.branches import continuation
 
     out = []
     for target in (hi, lo):
@@ -113,8 +113,8 @@ def _both_ways(rod: Any, start: Any, w: float, lo: float, hi: float, step: float
 
 
 def _continuation(args: argparse.Namespace) -> int:
-    from .._periodic import find_fixed_points
-    from .._plot import figure, plot_branches, save
+    from ..periodic.fixed_points import find_fixed_points
+    from ..present.figures import figure, plot_branches, save
 
     rod = rod_from(args)
     lo, hi = sorted((args.omega_ratio, args.to))

@@ -1,2 +1,2 @@
 """Files: the run-file format (`runfile`); the drivers that stream runs into it are verbs
-(`kirchtaylor._runs`)."""
+(`kirchtaylor.chaos.runs`)."""

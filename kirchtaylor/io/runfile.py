@@ -28,7 +28,7 @@ File layout (root attributes: ``format``, ``format_version``, ``kind``, ``identi
     state/<name>   (2, n, ...)      the two state slots
 
 This module knows the format only; the drivers that stream runs into it are in
-`kirchtaylor._runs`.
+`kirchtaylor.chaos.runs`.
 """
 
 from __future__ import annotations

@@ -46,7 +46,10 @@ def cases() -> dict[str, np.ndarray]:
             sm = kt.strobe(rod, many, 250, method=method, batch=batch, chunk=100)
             out[f"strobe_{method}_{'batch' if batch else 'scalar'}"] = sm.points
             out[f"strobe_{method}_{'batch' if batch else 'scalar'}_steps"] = sm.steps
-    sm = kt.strobe(rod, isl, 60, first_period=40, chunk=25)
+    # NOTE: batch=True as the reference was made: batch=None chooses by the machine's SIMD
+    # width (4 orbits are a batch where it is 4, scalar where it is 8), and the scalar and
+    # batch integrators round differently (5.9e-12 after 60 periods on the orbit at 0.5).
+    sm = kt.strobe(rod, isl, 60, first_period=40, chunk=25, batch=True)
     out["strobe_first_period"] = sm.points
     sm = kt.strobe(rod, isl, 40, fp_type=np.longdouble, chunk=100)
     out["strobe_longdouble"] = sm.points.astype(float)

@@ -10,8 +10,8 @@ from typing import Any
 
 import mpmath
 
-from . import homogeneous
-from .model.params import PAPER_THETA0, RodParameters, helix_force
+from .. import homogeneous
+from ..model.params import PAPER_THETA0, RodParameters, helix_force
 
 __all__ = ["MAX_ORDER", "PAPER_COEFFICIENTS", "PAPER_THETA0", "appendix_report",
            "appendix_rows", "default_parameters"]

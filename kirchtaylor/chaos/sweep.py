@@ -18,15 +18,15 @@ from typing import Any
 
 import numpy as np
 
-from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
-from ._checks import check_count, check_fits
-from ._strobe import BULK_METHOD, METHODS, strobe
-from .engine.fp import FLOAT_TYPES
-from .engine.options import Options
-from .engine.runner import progress_bar
-from .model.params import RodParameters
-from .model.rod import READINGS, Rod
-from .results import Provenance, ResultRepr, count_summary, versions
+from .._checks import check_count, check_fits
+from ..engine.fp import FLOAT_TYPES
+from ..engine.options import Options
+from ..engine.runner import progress_bar
+from ..maps.strobe import BULK_METHOD, METHODS, strobe
+from ..model.params import RodParameters
+from ..model.rod import READINGS, Rod
+from ..results import Provenance, ResultRepr, count_summary, versions
+from .indicators import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
 
 __all__ = ["InlineExecutor", "SweepCell", "SweepResult", "fp_type_named", "run_cell", "sweep"]
 

@@ -47,7 +47,7 @@ def _one_thread() -> None:
     # contends for them (quick job, cold, 2 workers: 26.5-26.8 s of CPU against 28.2-28.8 s
     # with one thread per core in each worker). The numbers do not depend on the threads.
     """
-    from .engine import runner
+    from ..engine import runner
 
     runner.DEFAULT_THREADS = 1
 

@@ -23,10 +23,10 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._checks import BadTypeError
-from ._periodic import PeriodicOrbit
-from .model.profiles import CosineModulus
-from .model.rod import Rod
+from .._checks import BadTypeError
+from ..model.profiles import CosineModulus
+from ..model.rod import Rod
+from ..periodic.fixed_points import PeriodicOrbit
 
 __all__ = ["WRAPPING_METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_strobe"]
 
@@ -477,7 +477,7 @@ class _Precision:
 
 
 def _provenance(rod: Rod, **extra: Any) -> dict[str, Any]:
-    from . import __version__
+    from .._version import __version__
 
     m = rod.modulus
     prof: dict[str, Any] = {"kind": "homogeneous"} if m is None else {"kind": m.kind}

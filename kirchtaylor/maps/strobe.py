@@ -16,7 +16,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._checks import (
+from .._checks import (
     BadTypeError,
     check_count,
     check_finite,
@@ -24,10 +24,10 @@ from ._checks import (
     check_positive,
     check_theta_inside,
 )
-from .engine.compiled import checkout, integrator, pack_pars, spec_for
-from .engine.fp import FloatType
-from .engine.options import Options
-from .engine.runner import (
+from ..engine.compiled import checkout, integrator, pack_pars, spec_for
+from ..engine.fp import FloatType
+from ..engine.options import Options
+from ..engine.runner import (
     Ledger,
     Segment,
     choose_batch,
@@ -38,8 +38,8 @@ from .engine.runner import (
     propagate,
     thread_pool,
 )
-from .model.rod import Rod
-from .results import Provenance, ResultRepr, orbit_summary
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr, orbit_summary
 
 __all__ = ["BULK_METHOD", "METHODS", "MapJacobian", "StrobeMap", "map_jacobian", "strobe"]
 
@@ -104,7 +104,7 @@ class StrobeMap(ResultRepr):
     def save(self, path: Any) -> Any:
         """Write the map to ``.csv``, ``.npz`` or ``.h5``/``.hdf5`` by suffix, with its
         attributes and units; returns the path."""
-        from ._export import save_strobe
+        from ..io.export import save_strobe
 
         return save_strobe(self, path)
 
@@ -258,7 +258,7 @@ def strobe(
     total = default_step_budget(n_periods) if opts.max_steps is None else opts.max_steps
     b = choose_batch(fp, n, opts.batch)
     if executor is not None:
-        from ._spread import strobe_blocks
+        from .spread import strobe_blocks
 
         return strobe_blocks(executor, rod, x0, n_periods, block=block, lanes=b, options={
             "method": method, "tol": tol, "fp_type": fp_type, "prec": prec, "period": period,

@@ -14,12 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
-from ._loci import LOCUS_KINDS, Locus, locus, resonance_points
-from ._periodic import find_fixed_points
-from .engine.compiled import checkout, pack_pars, spec_for
-from .engine.fp import resolve_fp
-from .model.rod import Rod
+from ..engine.compiled import checkout, pack_pars, spec_for
+from ..engine.fp import resolve_fp
+from ..model.rod import Rod
+from .branches import Bifurcation, Branch, continuation, period_doubling_branch
+from .fixed_points import find_fixed_points
+from .loci import LOCUS_KINDS, Locus, locus, resonance_points
 
 __all__ = ["Chart", "axis_roots", "chart", "max_deviation"]
 
@@ -124,14 +124,14 @@ class Chart:
 
     def plot(self, ax: Any = None) -> Any:
         """Draw the chart on ``ax`` (a new figure when None); returns the axes."""
-        from ._plot import plot_chart
+        from ..present.figures import plot_chart
 
-        return plot_chart(self, ax)
+        return plot_chart(self, ax, marks=PAPER_RATIOS, roots=axis_roots(self.omega_range))
 
     def save(self, path: str | Path) -> list[Path]:
         """Write the figure (``path`` with .png and .pdf) and its data (.npz, and
         ``_loci.csv`` / ``_codim2.csv`` beside it); returns the paths."""
-        from ._plot import figure, save
+        from ..present.figures import figure, save
 
         p = Path(path)
         fig = figure(figsize=(10, 7))

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ._plot import default_radius
+from .figures import default_radius
 
 __all__ = ["viewer_html"]
 

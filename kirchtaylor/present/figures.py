@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from .io.atomic import write_with
+from ..io.atomic import write_with
+from ..io.export import default_radius
 
 __all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE",
            "default_radius", "figure", "plot_branches", "plot_chart", "plot_indicator_map",
@@ -199,12 +200,12 @@ CODIM2_MARK: dict[str, tuple[str, float]] = {
 }
 
 
-def plot_chart(chart: Any, ax: Any = None) -> Any:
+def plot_chart(chart: Any, ax: Any = None, *, marks: Sequence[float] = (),
+               roots: dict[str, list[float]] | None = None) -> Any:
     """The resonance chart (`kirchtaylor.Chart`) on ``ax``: the shading, the loci by kind
-    and order, their codim-2 points, the seed line with the paper's nine frequencies, and
-    the roots of `kirchtaylor.axis_roots` on the axis. Returns the axes."""
-    from ._chart import PAPER_RATIOS, axis_roots
-
+    and order, their codim-2 points, the seed line with ``marks`` (the paper's nine
+    frequencies) on it, and ``roots`` (`kirchtaylor.axis_roots`, by kind) on the axis.
+    Returns the axes."""
     if ax is None:
         ax = figure(figsize=(10, 7)).add_subplot(111)
     sh = np.ma.masked_invalid(chart.shade)
@@ -231,10 +232,10 @@ def plot_chart(chart: Any, ax: Any = None) -> Any:
             ax.plot(c.omega_ratio, c.value, m, ms=ms, color="tab:red", mec="k",
                     mew=0.5, label=lab, zorder=5)
     ax.axhline(chart.alpha_line, color="0.4", lw=0.8, ls=(0, (2, 2)))
-    r = [w for w in PAPER_RATIOS if chart.omega_range[0] <= w <= chart.omega_range[1]]
+    r = [w for w in marks if chart.omega_range[0] <= w <= chart.omega_range[1]]
     ax.plot(r, [chart.alpha_line] * len(r), "|", color="k", ms=10, mew=1.5,
             label=f"the paper's nine frequencies (alpha = {chart.alpha_line:g})")
-    for kind, ws in axis_roots(chart.omega_range).items():
+    for kind, ws in (roots or {}).items():
         col = LOCUS_STYLE[kind][0]
         ax.plot(ws, [0.0] * len(ws), "^", color=col, ms=5, clip_on=False, zorder=6)
     ax.set_xscale("log")
@@ -259,15 +260,6 @@ def plot_chart(chart: Any, ax: Any = None) -> Any:
 
 _TUBE = np.array([0.62, 0.74, 0.86])  # light steel blue
 _STRIPE = np.array([0.80, 0.25, 0.10])  # brick red
-
-
-def default_radius(orbit: Any) -> float:
-    """Tube radius for drawing ``orbit``: 8% of its smallest radius of curvature (a
-    helix of the paper's rod gets 0.67, a tube that never folds into itself), at least
-    0.1% of the arc length (a straight rod)."""
-    length = float(abs(orbit.s[-1] - orbit.s[0])) if orbit.s.size else 1.0
-    kappa = float(np.max(orbit.curvature)) if orbit.s.size else 0.0
-    return max(0.08 / kappa if kappa > 0 else 0.0, 1e-3 * length, 1e-6)
 
 
 def tube_mesh(xyz: np.ndarray, frame: np.ndarray, radius: float, n_around: int = 16

@@ -38,6 +38,15 @@ ORBIT_UNITS = {
 _SUFFIXES = (".csv", ".npz", ".h5", ".hdf5", ".vtp")
 
 
+
+def default_radius(orbit: Any) -> float:
+    """Tube radius for drawing ``orbit``: 8% of its smallest radius of curvature (a
+    helix of the paper's rod gets 0.67, a tube that never folds into itself), at least
+    0.1% of the arc length (a straight rod)."""
+    length = float(abs(orbit.s[-1] - orbit.s[0])) if orbit.s.size else 1.0
+    kappa = float(np.max(orbit.curvature)) if orbit.s.size else 0.0
+    return max(0.08 / kappa if kappa > 0 else 0.0, 1e-3 * length, 1e-6)
+
 def orbit_arrays(o: Any) -> dict[str, Any]:
     """The columns of an orbit file, each shape (m,), as float64."""
     frame = o.frame
@@ -90,7 +99,7 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
     dataset per column with ``units`` and ``axis`` attributes, the attributes on the root.
     ``.vtp``: the centreline as one polyline with every column as point data, ``d1``,
     ``d2``, ``d3`` as vectors and ``tube_radius`` (``radius``, default
-    `kirchtaylor._plot.default_radius`) for ParaView's Tube filter; the attributes as
+    `default_radius`) for ParaView's Tube filter; the attributes as
     field data.
 
     Raises
@@ -109,7 +118,6 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
         np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
                             units=json.dumps({k: ORBIT_UNITS[k] for k in cols}))
     elif suffix == ".vtp":
-        from ._plot import default_radius
 
         radius = default_radius(o) if radius is None else radius
         _write_vtp(p, np.asarray(o.xyz, dtype=float), cols, attrs, float(radius))

@@ -20,19 +20,19 @@ from typing import Any
 
 import numpy as np
 
-from . import homogeneous
-from ._appendix import appendix_report, appendix_rows
-from ._checks import check_count
-from ._continuation import Branch, continuation
-from ._orbit import Orbit, orbit
-from ._periodic import PeriodicOrbit, find_fixed_points, fixed_point
-from ._plot import figure, plot_rod_figure, plot_strobe, save, save_rod_figure
-from ._report_html import cell, markdown_to_html
-from ._strobe import BULK_METHOD, StrobeMap, strobe
-from ._viewer import viewer_html
-from .engine.runner import progress_bar
-from .io.atomic import write_text, write_with
-from .model.rod import Rod
+from .. import homogeneous
+from .._checks import check_count
+from ..engine.runner import progress_bar
+from ..io.atomic import write_text, write_with
+from ..maps.orbit import Orbit, orbit
+from ..maps.strobe import BULK_METHOD, StrobeMap, strobe
+from ..model.rod import Rod
+from ..periodic.branches import Branch, continuation
+from ..periodic.fixed_points import PeriodicOrbit, find_fixed_points, fixed_point
+from ..present.appendix import appendix_report, appendix_rows
+from ..present.figures import figure, plot_rod_figure, plot_strobe, save, save_rod_figure
+from ..present.report_html import cell, markdown_to_html
+from ..present.viewer import viewer_html
 
 __all__ = ["FIG1_RATIOS", "INCOMPLETE", "Settings", "reproduce"]
 
@@ -125,7 +125,7 @@ STAGE_NEEDS: dict[str, tuple[str, ...]] = {
 
 
 #: Rough seconds of each stage on a cold heyoka cache (2 workers on 2 cores, quick and full
-#: job), by which free workers pick the next stage (`kirchtaylor._stages.run_stages`).
+#: job), by which free workers pick the next stage (`kirchtaylor.jobs.stages.run_stages`).
 STAGE_COSTS: dict[str, dict[str, float]] = {
     "quick": {"appendix": 0.1, "island centres": 3.8, "Fig. 1 strobe maps": 2.4,
               "Fig. 5 branches": 1.2, "Fig. 2 shapes": 2.1, "Fig. 3 shapes": 1.9,
@@ -184,7 +184,7 @@ def reproduce(out: str | Path = "kirchtaylor-out", *, quick: bool = False,
     t_start = time.perf_counter()
     workers = (os.cpu_count() or 1) if workers is None else check_count("workers", workers, 1)
     if workers > 1:
-        from ._stages import run_stages
+        from .stages import run_stages
 
         # every stage but the report in worker processes, each once what it reads exists
         # (a stage not in STAGE_NEEDS waits for all the stages listed before it)
@@ -466,7 +466,7 @@ def _evidence(job: Job) -> None:
 
 def _chart(job: Job) -> None:
     """Beyond the paper: the coarse resonance chart (`kirchtaylor.chart`, quick)."""
-    from ._chart import chart
+    from ..periodic.chart import chart
 
     # NOTE: the longest stage (~9 s cold in the full job), so it starts first, beside the
     # others; the full chart is `kirchtaylor chart`
@@ -678,7 +678,7 @@ def _shape_labels(job: Job) -> dict[str, tuple[str, Orbit]]:
 def _certified_section(job: Job) -> list[str]:
     """The island centres with the "certified" column: interval proofs (kt.certify) cached
     with their logs by ``python -m validation.certify``, matched to this run's centres."""
-    from ._certify import cached_certificates, match_certificate
+    from ..interval.certify import cached_certificates, match_certificate
 
     entries = cached_certificates()
     rows = [(r, po) for r, pos in job.centres.items() for po in pos]

@@ -28,12 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from ._chaos import indicators
-from ._orbit import orbit
-from ._periodic import find_fixed_points
-from ._strobe import BULK_METHOD, DEFAULT_RESTART, strobe
-from .model.params import RodParameters
-from .model.rod import READINGS, Rod
+from ..chaos.indicators import indicators
+from ..maps.orbit import orbit
+from ..maps.strobe import BULK_METHOD, DEFAULT_RESTART, strobe
+from ..model.params import RodParameters
+from ..model.rod import READINGS, Rod
+from ..periodic.fixed_points import find_fixed_points
 
 __all__ = ["DEFAULTS", "Explorer", "make_server", "parse_settings", "serve"]
 

@@ -20,12 +20,11 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_initial, check_theta_inside
-from ._strobe import check_rod, period_in, strobe_period
-from .engine.compiled import Spec, integrator, pack_pars, spec_for
-from .engine.fp import FloatType
-from .engine.options import Options
-from .engine.runner import (
+from .._checks import check_count, check_initial, check_theta_inside
+from ..engine.compiled import Spec, integrator, pack_pars, spec_for
+from ..engine.fp import FloatType
+from ..engine.options import Options
+from ..engine.runner import (
     Ledger,
     Segment,
     choose_batch,
@@ -34,8 +33,9 @@ from .engine.runner import (
     split_orbits,
     thread_pool,
 )
-from .model.rod import Rod
-from .results import Provenance, ResultRepr, count_summary, orbit_summary
+from ..maps.strobe import check_rod, period_in, strobe_period
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr, count_summary, orbit_summary
 
 __all__ = [
     "ChaosIndicators",
@@ -147,7 +147,7 @@ class TangentRun(Ledger):
     orbits' `Ledger` plus their tangent vectors and running sums.
 
     Everything a later block depends on is here, so a run continued from a stored copy of
-    this state (see `_runs`) is bit-identical to one that never stopped.
+    this state (see `kirchtaylor.chaos.runs`) is bit-identical to one that never stopped.
     """
 
     _ARRAYS: ClassVar[tuple[str, ...]] = (
@@ -637,7 +637,8 @@ def run_block(setup: TangentSetup, run: TangentRun, k_end: int, ks: np.ndarray
 def result_from(setup: TangentSetup, run: TangentRun, ks: np.ndarray, log_norm: np.ndarray,
                 fli_h: np.ndarray, megno_h: np.ndarray, *, settings: dict[str, Any]
                 ) -> ChaosIndicators:
-    """Package a finished run (also used by `_runs` to rebuild a result from a file)."""
+    """Package a finished run (also used by `kirchtaylor.chaos.runs` to rebuild a result
+    from a file)."""
     n_periods = run.k
     t = setup.period
     lyap = run.log_norm / (n_periods * t)

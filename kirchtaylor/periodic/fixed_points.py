@@ -17,18 +17,18 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_initial, check_positive, check_theta_inside
-from ._strobe import check_rod
-from .engine.compiled import checkout, integrator, pack_pars, spec_for
-from .engine.fp import FloatType
-from .engine.options import Options
-from .engine.runner import outcome_status
-from .model.equations import N_FIXED_PARS
-from .model.rod import Rod
-from .results import Provenance, ResultRepr
+from .._checks import check_count, check_initial, check_positive, check_theta_inside
+from ..engine.compiled import checkout, integrator, pack_pars, spec_for
+from ..engine.fp import FloatType
+from ..engine.options import Options
+from ..engine.runner import outcome_status
+from ..maps.strobe import check_rod
+from ..model.equations import N_FIXED_PARS
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr
 
 if TYPE_CHECKING:
-    from ._orbit import Orbit
+    from ..maps.orbit import Orbit
 
 __all__ = [
     "LINES",
@@ -194,7 +194,7 @@ class PeriodicOrbit(ResultRepr):
         ``options`` go to `kirchtaylor.orbit` (``tol``, ``fp_type``, ``max_steps``, ...);
         by default the orbit is integrated in the type and tolerance this orbit was found in.
         """
-        from ._orbit import orbit
+        from ..maps.orbit import orbit
 
         n = float(self.order if n_periods is None else n_periods)
         if not (math.isfinite(n) and n > 0):
@@ -609,7 +609,7 @@ def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | No
     # NOTE: the scan is a double-precision strobe run of all grid points at once (SIMD
     # batches and threads); only the refinement runs in the requested type.
     """
-    from ._strobe import strobe, strobe_period
+    from ..maps.strobe import strobe, strobe_period
 
     sm = strobe(rod, np.c_[thetas, np.zeros_like(thetas)], k, period=strobe_period(rod, None) / 2,
                 first_period=h0, method="grid", tol=tol)
@@ -871,7 +871,7 @@ def _report(fps: FixedPoints) -> FixedPoints:
 def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
                  pr: tuple[float, float, int], *, max_iter: int, same_tol: float,
                  parabolic_tol: float) -> FixedPoints:
-    from ._strobe import strobe
+    from ..maps.strobe import strobe
 
     thetas = np.linspace(*th)
     ps = np.linspace(*pr)

@@ -17,8 +17,11 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_positive
-from ._periodic import (
+from .._checks import check_count, check_positive
+from ..engine.options import Options
+from ..model.rod import READINGS, Rod
+from ..results import Provenance
+from .fixed_points import (
     LINES,
     Line,
     PeriodicOrbit,
@@ -28,9 +31,6 @@ from ._periodic import (
     classify,
     symmetric_orbit,
 )
-from .engine.options import Options
-from .model.rod import READINGS, Rod
-from .results import Provenance
 
 __all__ = ["BIFURCATIONS", "Bifurcation", "Branch", "continuation", "period_doubling_branch"]
 
@@ -664,8 +664,8 @@ def continuation(
         isinstance(start, PeriodicOrbit) or np.ndim(start) > 0)
     if parameter != "omega_ratio" or full:
         # other parameters, and profiles that are not even (the full 2-D fixed-point
-        # equation from a (theta, p_theta) start): kirchtaylor._loci
-        from ._loci import PARAMETERS, parameter_continuation
+        # equation from a (theta, p_theta) start): kirchtaylor.periodic.loci
+        from .loci import PARAMETERS, parameter_continuation
 
         if parameter not in PARAMETERS:
             raise ValueError(f"parameter must be one of {PARAMETERS}, but it is"

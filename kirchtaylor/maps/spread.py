@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .engine.runner import split_orbits
+from ..engine.runner import split_orbits
 
 __all__ = ["split_orbits", "strobe_blocks"]
 
@@ -38,9 +38,9 @@ def strobe_blocks(executor: Executor, rod: Any, x0: np.ndarray, n_periods: int, 
     """`strobe` of the orbits ``x0`` (validated, shape (n, 2)) run block by block on
     ``executor`` and merged; ``options`` are strobe's keyword arguments (one thread per
     block, the run's SIMD choice)."""
-    from ._strobe import StrobeMap, strobe
+    from .strobe import StrobeMap, strobe
 
-    opts = {**options, "threads": 1, "batch": lanes > 1, "executor": None}
+    opts: dict[str, Any] = {**options, "threads": 1, "batch": lanes > 1, "executor": None}
     blocks = split_orbits(x0.shape[0], block, lanes)
     futures = [executor.submit(strobe, rod, x0[idx], n_periods, **opts) for idx in blocks]
     parts = [f.result() for f in futures]

@@ -10,16 +10,16 @@ from typing import Any
 
 import numpy as np
 
-from . import _geometry
-from ._checks import check_count, check_finite, check_fits, check_initial, check_theta_inside
-from ._strobe import check_rod
-from .engine.compiled import checkout, pack_pars, spec_for
-from .engine.options import Options
-from .engine.runner import default_step_budget, failure_text, outcome_status
-from .model.equations import pole_terms
-from .model.profiles import CosineModulus
-from .model.rod import Rod
-from .results import Provenance, ResultRepr
+from .._checks import check_count, check_finite, check_fits, check_initial, check_theta_inside
+from ..engine.compiled import checkout, pack_pars, spec_for
+from ..engine.options import Options
+from ..engine.runner import default_step_budget, failure_text, outcome_status
+from ..model.equations import pole_terms
+from ..model.profiles import CosineModulus
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr
+from . import geometry as _geometry
+from .strobe import check_rod
 
 __all__ = ["Orbit", "orbit"]
 
@@ -135,7 +135,7 @@ class Orbit(ResultRepr):
         """Write this orbit to ``path``: ``.csv``, ``.npz``, ``.h5``/``.hdf5`` or ``.vtp``
         (ParaView) by suffix: every column with its units and the attributes (CSV ``# key:
         value`` lines, NPZ/HDF5 metadata, VTK field data). Returns the path."""
-        from ._export import save_orbit
+        from ..io.export import save_orbit
 
         return save_orbit(self, path)
 

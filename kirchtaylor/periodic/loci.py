@@ -17,9 +17,16 @@ from typing import Any, cast
 
 import numpy as np
 
-from . import homogeneous
-from ._checks import check_count, check_positive
-from ._continuation import (
+from .. import homogeneous
+from .._checks import check_count, check_positive
+from ..engine.compiled import Spec, checkout, integrator, pack_pars
+from ..engine.fp import FloatType, resolve_fp
+from ..engine.options import check_tol
+from ..engine.runner import outcome_status
+from ..model.profiles import CosineModulus
+from ..model.rod import Rod
+from ..results import Provenance
+from .branches import (
     Bifurcation,
     Branch,
     _Equation,
@@ -28,14 +35,7 @@ from ._continuation import (
     _solve_theta,
     _start_from,
 )
-from ._periodic import LINES, Line, PeriodicOrbit, _Flow, _line_h0, check_order, symmetric_orbit
-from .engine.compiled import Spec, checkout, integrator, pack_pars
-from .engine.fp import FloatType, resolve_fp
-from .engine.options import check_tol
-from .engine.runner import outcome_status
-from .model.profiles import CosineModulus
-from .model.rod import Rod
-from .results import Provenance
+from .fixed_points import LINES, Line, PeriodicOrbit, _Flow, _line_h0, check_order, symmetric_orbit
 
 __all__ = ["LOCUS_KINDS", "PARAMETERS", "Codim2", "Locus", "ParameterBranch", "locus",
            "parameter_continuation", "resonance_points"]
@@ -364,7 +364,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
     units (default ``max_step``: the largest spacing of ``values``, at most 1/100).
     Omega itself stays fixed when the force or a momentum moves.
     """
-    from .model.rod import READINGS
+    from ..model.rod import READINGS
 
     if not isinstance(rod, Rod):
         raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
@@ -945,8 +945,8 @@ def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: 
                        ) -> ParameterBranch:
     """Pseudo-arclength continuation of ``P^k(x) = x`` in ``(theta, P_theta, u)`` for a
     profile that is not even (see `kirchtaylor.continuation`)."""
-    from ._continuation import _illinois
-    from ._periodic import classify
+    from .branches import _illinois
+    from .fixed_points import classify
 
     if isinstance(start, PeriodicOrbit):
         if not start.converged:

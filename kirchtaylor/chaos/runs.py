@@ -21,14 +21,12 @@ from typing import Any
 
 import numpy as np
 
-from ._chaos import DEFAULT_RENORM, ChaosIndicators, IndicatorMap, IndicatorStepper, map_from
-from ._checks import check_count, check_initial, check_theta_inside
-from ._strobe import DEFAULT_RESTART, METHODS, StrobeMap, check_rod, strobe
-from .engine.compiled import integrator, spec_for
-from .engine.fp import FloatType
-from .engine.options import Options
-from .engine.runner import choose_batch, progress_bar
-from .io.runfile import (
+from .._checks import check_count, check_initial, check_theta_inside
+from ..engine.compiled import integrator, spec_for
+from ..engine.fp import FloatType
+from ..engine.options import Options
+from ..engine.runner import choose_batch, progress_bar
+from ..io.runfile import (
     STATUS_LEN,
     RunFile,
     check_kind,
@@ -40,8 +38,10 @@ from .io.runfile import (
     verify,
     vlen_str,
 )
-from .model.rod import Rod
-from .results import Provenance, ResultRepr
+from ..maps.strobe import DEFAULT_RESTART, METHODS, StrobeMap, check_rod, strobe
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr
+from .indicators import DEFAULT_RENORM, ChaosIndicators, IndicatorMap, IndicatorStepper, map_from
 
 __all__ = [
     "RunSummary",
@@ -440,7 +440,7 @@ def run_indicators(
     n_periods = check_count("n_periods", n_periods, 1)
     grid_arrays: dict[str, np.ndarray] = {}
     if grid is not None:
-        from ._chaos import grid_points
+        from .indicators import grid_points
 
         th, pp, pts = grid_points(*grid)
         if initial is not None:

@@ -1,0 +1,1 @@
+"""Chaos indicators, sweeps and long streamed runs."""

@@ -1,0 +1,1 @@
+"""Interval-arithmetic proofs of periodic orbits."""

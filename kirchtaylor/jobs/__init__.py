@@ -1,0 +1,1 @@
+"""Jobs: the main job (reproduce) and the interactive explorer."""

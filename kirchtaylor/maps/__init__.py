@@ -1,0 +1,1 @@
+"""The maps along the rod: orbits, strobe maps, geometry."""

@@ -1,0 +1,1 @@
+"""Periodic orbits: fixed points, branches, loci, the resonance chart."""

@@ -1,0 +1,1 @@
+"""Presentation: figures, the 3D viewer, report pieces. Draws what it is handed."""
