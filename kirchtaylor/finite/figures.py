@@ -16,7 +16,7 @@ STABLE_STYLE = {True: ("tab:green", "-"), False: ("tab:red", "--"), None: ("tab:
 
 
 def _figure(**kw: Any) -> Any:
-    from .._plot import figure
+    from ..present.figures import figure
 
     return figure(**kw)
 

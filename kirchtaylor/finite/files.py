@@ -56,7 +56,7 @@ def save_equilibrium(eq: Any, path: Any) -> Path:
     ValueError
         For another suffix.
     """
-    from .. import _export as ex
+    from ..io import export as ex
 
     p = ex.check_path(path, (".csv", ".npz", ".h5", ".hdf5", ".vtp"))
     cols: dict[str, Any] = equilibrium_arrays(eq)
@@ -86,7 +86,7 @@ _BRANCH_UNITS = {"value": "the parameter's unit", "extension": "scaled length",
 def save_branch(br: Any, path: Any) -> Path:
     """Write a branch's curves (one row per point) to ``.csv``, ``.npz`` or ``.h5``, with
     its folds and bifurcations as attributes."""
-    from .. import _export as ex
+    from ..io import export as ex
 
     p = ex.check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
     stable = np.array([-1.0 if v is None else float(bool(v)) for v in br.stable])

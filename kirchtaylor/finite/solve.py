@@ -226,7 +226,7 @@ def _default_segments(length: float, rod: Rod) -> int:
 def _initial_data(rod: Rod, guess: Any, ends: Ends, length: float
                   ) -> tuple[np.ndarray, np.ndarray]:
     """``(n, m(0))`` in the start's frame from the guess (physical units)."""
-    from .._orbit import Orbit
+    from ..maps.orbit import Orbit
 
     if guess is None:
         # constant curvature towards the end frame, no force (a tweezers' force is given)
@@ -266,7 +266,7 @@ def orbit_initial_data(o: Any) -> tuple[np.ndarray, np.ndarray]:
     ``m = E u_perp + Gamma0 (u . d3) d3``; the Hamiltonian's ``+F cos theta`` is the work
     term ``n . d3`` of a contact force ``n = F e3``.
     """
-    from .._geometry import _rates
+    from ..maps.geometry import _rates
 
     rod = o.rod
     s, th, p = o.s[:1], o.theta[:1], o.p_theta[:1]
