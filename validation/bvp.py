@@ -238,7 +238,7 @@ def main(quick: bool = False) -> int:
         ref = elastica(k, length, np.array([0.0]))
         t0 = time.perf_counter()
         eq = bvp(kt.Rod(), length, Clamped(position=(0.0, 0.0, ref["distance"])),
-                 guess=((0.0, 0.0, -0.8 * ref["force"]), (0.0, 0.9 * ref["m0"], 0.0)),
+                 guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
                  n_samples=101)
         dt = time.perf_counter() - t0
         exact = elastica(k, length, eq.s)

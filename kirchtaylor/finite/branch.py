@@ -43,6 +43,7 @@ BVP_PARAMETERS: dict[str, str] = {
     "turns": "the tweezers' end rotation about e3 (turns)",
     "force": "the tweezers' tension (scaled force)",
     "distance": "a clamped end's distance from the start, along its given direction",
+    "end_angle": "a clamped end's frame turned about e2 (radians, from the given frame)",
     "alpha": "the amplitude of a cosine profile E(s) = 1 + alpha cos(omega s)",
 }
 """What `bvp_continuation` can vary."""
@@ -143,6 +144,11 @@ def _value_of(eq: Equilibrium, parameter: str) -> float:
             raise ValueError("parameter 'distance' needs an end away from the start (its"
                              " direction is what stays fixed)")
         return d
+    if parameter == "end_angle":
+        if not isinstance(ends, Clamped):
+            raise ValueError("parameter 'end_angle' needs Clamped ends, but the equilibrium"
+                             f" has {type(ends).__name__}")
+        return 0.0
     if parameter == "alpha":
         if not isinstance(eq.rod.modulus, CosineModulus):
             raise ValueError("parameter 'alpha' needs a rod with a CosineModulus profile")
@@ -175,6 +181,11 @@ class _Curve(core.Problem):
         if self.parameter == "distance":
             assert isinstance(ends, Clamped) and self.direction is not None
             return Clamped(position=lam * self.direction, frame=ends.frame), rod
+        if self.parameter == "end_angle":
+            assert isinstance(ends, Clamped)
+            c, sn = math.cos(lam), math.sin(lam)
+            ry = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
+            return Clamped(position=ends.position, frame=ends.frame @ ry.T), rod
         assert isinstance(rod.modulus, CosineModulus)
         return ends, rod.with_alpha(lam)
 
@@ -237,6 +248,9 @@ class _Curve(core.Problem):
         elif self.parameter == "distance":
             assert self.direction is not None
             d[row:row + 3] = -self.direction / prob.h
+        elif self.parameter == "end_angle":
+            _, _, d_target = sh._mismatch(prob.target_frame, ev.ends[1])
+            d[row + 3:row + 6] = d_target @ np.array([0.0, 1.0, 0.0])
         else:
             # NOTE: the amplitude is a profile value, not among the variational equations'
             # arguments: a central difference (step 1e-6, error ~1e-12 against residuals of
@@ -378,7 +392,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             np.append(np.zeros(base.n_unknowns + (1 if base.phase is not None else 0)),
                       lam0))
         t_lam = abs(float(_null(ev1.jacobian)[-1])) if ev1 is not None else 1.0
-        max_step = (hi - lo) / max(t_lam, 1e-3) / 60
+        max_step = (hi - lo) / max(t_lam, 1e-3) / 40
     step = float(max_step)
     settings = core.Settings(max_step=step, min_step=step * 1e-6, first_step=step / 4,
                              max_points=max_points, newton_tol=1e-11, locate_tol=1e-9)

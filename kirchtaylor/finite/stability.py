@@ -109,16 +109,24 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
     drop = 0
     ps = _node_transfers(prob, it)
     grid = np.arange(1, _GRID + 1) / _GRID
+    # NOTE: with a symmetry's field vanishing at s = L, q -> 0 there whatever else happens;
+    # a conjugate point just inside L (a branch near its bifurcation from the symmetric one,
+    # where it splits off the double point at L) is a separate zero that a grid approaching
+    # L geometrically, down to 2^-34 of a segment, resolves.
+    tail = 1 - 2.0 ** -np.arange(6, 35)
     svals, qs = [], []
     for k in range(prob.n_segments):
-        oc, states = run_segment(prob, it, k, np.concatenate([[0.0], grid]))
-        if oc != "ok" or states.shape[0] != _GRID + 1:
+        g = grid
+        if axisymmetric and k == prob.n_segments - 1:
+            g = np.unique(np.concatenate([grid, tail]))
+        oc, states = run_segment(prob, it, k, np.concatenate([[0.0], g]))
+        if oc != "ok" or states.shape[0] != g.size + 1:
             return Stability(None, (), math.nan, "the Jacobi equation could not be"
                              f" integrated on the segment from s = {k * prob.h:.6g} ({oc})")
-        for j in range(1, _GRID + 1):
+        for j in range(1, g.size + 1):
             t = transfer(prob, it, k, states[j])[3]
-            q, _ = _q(_scaled(prob, t @ ps[k], k + grid[j - 1]), drop)
-            svals.append(k + grid[j - 1])
+            q, _ = _q(_scaled(prob, t @ ps[k], k + g[j - 1]), drop)
+            svals.append(k + g[j - 1])
             qs.append(q)
     sig_arr = np.array(svals)
     q_arr = np.array(qs)
@@ -136,7 +144,7 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
                          " degenerate along the whole rod (e.g. a straight rod whose ends lie"
                          " on its axis: its axial force is not determined by its shape)")
     points: list[float] = []
-    last = prob.n_segments * (1 - 1e-7)
+    last = prob.n_segments * (1 - 1e-12)
     for i in range(n):
         left = q_arr[i - 1] if i > 0 else math.inf
         right = q_arr[i + 1] if i < n - 1 else math.inf
@@ -145,17 +153,13 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
         a = sig_arr[i - 1] if i > 0 else sig_arr[0] / 2
         b = sig_arr[i + 1] if i < n - 1 else sig_arr[i]
         if axisymmetric and i == n - 1:
-            # NOTE: the symmetry's field vanishes at s = L and its singular value is the
-            # smallest near it: a conjugate point in the last grid cell (a branch near its
-            # bifurcation from the symmetric one) shows in the next singular value
-            smin, qmin = _golden(lambda x: q_at(x, 1)[0], a, b)
-        else:
-            smin, qmin = _golden(lambda x: q_at(x)[0], a, b)
+            continue  # s = L: the symmetry's field
+        smin, qmin = _golden(lambda x: q_at(x)[0], a, b)
         if qmin >= CONJUGATE_TOL:
             continue
         if smin >= last:
             continue  # s = L: a fold or the symmetry's neutral field, not interior
-        _, sv = q_at(smin, 1 if axisymmetric and i == n - 1 else drop)
+        _, sv = q_at(smin)
         mult = max(1, int((sv / sv[0] < math.sqrt(CONJUGATE_TOL)).sum()))
         points += [smin * prob.h] * mult
     q_end, sv_end = q_at(float(prob.n_segments))
