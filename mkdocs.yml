@@ -38,12 +38,14 @@ nav:
       - Continuation in omega: tutorials/continuation.md
       - A chaos map, stored and resumed: tutorials/chaos.md
       - A rod in 3D and its files: tutorials/rod.md
+      - Finite rods held at their ends: tutorials/finite.md
   - API reference:
       - api/index.md
       - Parameters, profiles, the rod: api/model.md
       - Orbits and strobe maps: api/maps.md
       - Periodic orbits and continuation: api/periodic.md
       - Certified periodic orbits: api/certify.md
+      - Finite rods: api/finite.md
       - Chaos indicators: api/chaos.md
       - Runs on HDF5: api/store.md
       - Sweeps: api/sweep.md

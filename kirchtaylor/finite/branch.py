@@ -387,7 +387,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     if max_step is None:
         # NOTE: the arclength of the range is that of the shooting unknowns too (node
         # rotations and moments move with the parameter): the default step is a
-        # sixtieth of the range's arclength estimated from the start's tangent.
+        # fortieth of the range's arclength estimated from the start's tangent.
         ev1 = _Curve(eq, parameter, ref, w).evaluate(
             np.append(np.zeros(base.n_unknowns + (1 if base.phase is not None else 0)),
                       lam0))
@@ -593,6 +593,18 @@ def _assemble(eq: Equilibrium, parameter: str,
     eqs = tuple(make(p, i, lam, with_stability) for p, i, lam in points)
     sp_out: list[SpecialPoint] = []
     for kind, p, i, lam, idx, conv in specials:
+        if p.phase is not None:
+            bend = np.array([i.mu[0][0], i.mu[0][1], 0.0])
+            gen = np.cross([0.0, 0.0, 1.0], i.mu[0])
+            if np.linalg.norm(bend) <= 1e-7 * max(1.0, float(np.linalg.norm(i.mu[0]))):
+                # NOTE: a turning point of the pinned branch at the symmetric (straight) rod
+                # is the apex of a pitchfork: the branch goes on into its mirror image
+                kind = "bifurcation"
+            elif abs(float(gen @ p.phase)) <= 1e-6 * float(np.linalg.norm(bend)):
+                # the pinning equation is tangent to the rotation there (the start's bending
+                # moment has turned a right angle): a zero of the test function that is the
+                # slice's, not the rod's
+                continue
         e = make(p, i, lam, False)
         sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e))
     stable = np.array([e.stable for e in eqs], dtype=object)
