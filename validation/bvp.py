@@ -291,6 +291,34 @@ def main(quick: bool = False) -> int:
     ax_c.set_title("clamped-sliding column, L = 2")
     ax_c.legend(fontsize=8)
 
+    # ---------------------------------------------------------------- the paper's rods
+    for n_per in ((5,) if quick else (5, 10)):
+        rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+        centre = min((c for c in kt.find_fixed_points(rod, theta_range=(1.2, 2.4))
+                      if c.stability == "elliptic"), key=lambda c: abs(c.theta - rod.theta0))
+        length = n_per * float(rod.period)
+        o = kt.orbit(rod, (float(centre.theta), 0.0), length, 11)
+        f0 = o.frame[0]
+        ends = Clamped(position=f0 @ (o.xyz[-1] - o.xyz[0]), frame=o.frame[-1] @ f0.T)
+        t0 = time.perf_counter()
+        exact = bvp(rod, length, ends, guess=o, max_iterations=0, stability=False)
+        # a different start: the homogeneous helix through theta0 (a rod of the same
+        # constants, not the island centre), whose start force and moment differ
+        helix_o = kt.orbit(kt.Rod(rod.params), (rod.theta0, 0.0), 1.0, 2)
+        eq = bvp(rod, length, ends, guess=helix_o)
+        dt = time.perf_counter() - t0
+        n_ref, m_ref = exact.force, exact.moment[0]
+        err = max(float(np.abs(eq.force - n_ref).max() / np.linalg.norm(n_ref)),
+                  float(np.abs(eq.moment[0] - m_ref).max() / np.linalg.norm(m_ref)))
+        rows.append([f"paper's rod (0.6 omega0, alpha 0.1), {n_per} periods: island centre"
+                     " as a BVP", exact.residual, 0.0, err, 1e-9])
+        rep.check(f"paper's rod, {n_per} periods: the island-centre orbit solves its BVP",
+                  exact.residual < 1e-12, f"residual {fmt(exact.residual)}, L = {length:.6g},"
+                  f" {exact.problem.n_segments} segments")
+        rep.check(f"paper's rod, {n_per} periods: its ends select it from the helix's guess",
+                  eq.ok and err < 1e-9, f"{eq.status} in {eq.iterations} iterations,"
+                  f" {dt:.1f} s; error {fmt(err)}; {eq.stability_message}")
+
     rep.table(["quantity", "computed", "closed form", "relative error", "bound"], rows,
               "One table: each closed form beside the solver's number.")
     fig.tight_layout()

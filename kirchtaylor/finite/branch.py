@@ -596,9 +596,12 @@ def _assemble(eq: Equilibrium, parameter: str,
         if p.phase is not None:
             bend = np.array([i.mu[0][0], i.mu[0][1], 0.0])
             gen = np.cross([0.0, 0.0, 1.0], i.mu[0])
-            if np.linalg.norm(bend) <= 1e-7 * max(1.0, float(np.linalg.norm(i.mu[0]))):
+            if np.linalg.norm(bend) <= 1e-3 * max(1.0, float(np.linalg.norm(i.mu[0]))):
                 # NOTE: a turning point of the pinned branch at the symmetric (straight) rod
-                # is the apex of a pitchfork: the branch goes on into its mirror image
+                # is the apex of a pitchfork: the branch goes on into its mirror image. It
+                # is located only to ~1e-5 in the bending moment (the parameter is
+                # quadratic in it there, measured on the tweezers' branch), while a fold of
+                # a buckled rod has a bending moment of the order of its moment.
                 kind = "bifurcation"
             elif abs(float(gen @ p.phase)) <= 1e-6 * float(np.linalg.norm(bend)):
                 # the pinning equation is tangent to the rotation there (the start's bending
