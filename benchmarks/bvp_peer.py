@@ -132,10 +132,10 @@ def main() -> int:
     eq0 = kt.bvp(rod, 4.0, kt.Tweezers(force=1.0))
     t0c = time.process_time()
     w0 = time.perf_counter()
-    br = kt.bvp_continuation(eq0, "turns", [0.0, 20.0], max_points=200, n_samples=41)
+    br = kt.bvp_continuation(eq0, "turns", [0.0, 100.0], max_points=200, n_samples=41)
     cpu_c, wall_c = time.process_time() - t0c, time.perf_counter() - w0
     t0c = time.process_time()
-    br_ns = kt.bvp_continuation(eq0, "turns", [0.0, 20.0], max_points=200, n_samples=41,
+    br_ns = kt.bvp_continuation(eq0, "turns", [0.0, 100.0], max_points=200, n_samples=41,
                                 stability=False)
     cpu_ns = time.process_time() - t0c
 

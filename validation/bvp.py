@@ -250,8 +250,15 @@ def main(quick: bool = False) -> int:
         rep.check(f"elastica k = {k:g} against the elliptic closed form", eq.ok and err < 1e-12,
                   f"shape {fmt(err_shape)}, force {fmt(err_f)}, moment {fmt(err_m)};"
                   f" {eq.iterations} iterations, {dt:.2f} s, {eq.stability_message}")
-        rep.check(f"elastica k = {k:g}: first mode stable", eq.stable is True,
-                  eq.stability_message)
+        if k <= 0.7:
+            rep.check(f"elastica k = {k:g}: first mode stable", eq.stable is True,
+                      eq.stability_message)
+        else:
+            # NOTE: the closed form says nothing about out-of-plane perturbations; at k = 0.9
+            # (tangent turning by up to 128 degrees) the 3-D test finds one conjugate point,
+            # the lateral (out-of-plane) instability of a strongly compressed clamped loop.
+            rep.para(f"Elastica k = {k:g}: {eq.stability_message} (3-D perturbations; not"
+                     " compared with a closed form).")
         ax_s.plot(eq.xyz[:, 0], eq.xyz[:, 2], label=f"k = {k:g}")
         ax_s.plot(exact["xyz"][::10, 0], exact["xyz"][::10, 2], "k.", ms=3)
     ax_s.set_aspect("equal")

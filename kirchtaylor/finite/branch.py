@@ -51,7 +51,25 @@ BVP_PARAMETERS: dict[str, str] = {
 
 @dataclass(frozen=True)
 class SpecialPoint:
-    """A fold or a bifurcation located on a branch."""
+    """A fold or a bifurcation located on a branch.
+
+    Attributes
+    ----------
+    kind : str
+        "fold" (the parameter turns back) or "bifurcation" (another branch crosses: a zero
+        of the test function where the tangent's parameter component does not vanish, a
+        pitchfork's apex on a pinned branch, or a stability change of a symmetric one).
+    value : float
+        The parameter there.
+    index : int
+        It lies between the branch's points ``index`` and ``index + 1``.
+    extension, end_torque : float
+        ``z(L)`` and ``m(L) . e3`` there.
+    converged : bool
+        Whether its location converged on the branch.
+    equilibrium : Equilibrium or None
+        The rod there.
+    """
 
     kind: str  # "fold" or "bifurcation"
     value: float  # the parameter there
@@ -520,7 +538,15 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
             cache[lam] = (got[0], got[1].iterate)
             return _smallest(got[0], got[1].iterate)[0]
 
-        lam_b, q_b = _golden_min(q, min(a, b), max(a, b))
+        # NOTE: a wide bracket (a long step) may hold several bifurcations (each a zero of
+        # q); the stability changes at the first one met, so q is scanned on 9 points from
+        # a towards b and the first local minimum is refined.
+        grid = np.linspace(a, b, 9)
+        qs = [q(float(x)) for x in grid]
+        j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
+                 int(np.argmin(qs)))
+        lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
+        lam_b, q_b = _golden_min(q, min(lo_, hi_), max(lo_, hi_))
         if lam_b not in cache or not q_b < 1e-6:
             continue
         prob, it = cache[lam_b]

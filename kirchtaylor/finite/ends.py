@@ -112,6 +112,12 @@ class Tweezers:
         ``turns`` modulo 1: which solution (which linking number) a solve finds is set by
         its guess, and a continuation in ``turns`` follows it continuously.
 
+    Attributes
+    ----------
+    axisymmetric : bool
+        True: a solution turned about e3 (with the opposite material rotation) is one
+        again.
+
     Raises
     ------
     TypeError, ValueError
@@ -149,6 +155,12 @@ class Ring:
     link : int
         The linking number, an integer (the frame must close).
 
+    Attributes
+    ----------
+    axisymmetric : bool
+        False (a ring's symmetry, the turn about its start's tangent, is handled by the
+        stability test, which knows that field vanishes at both ends).
+
     Raises
     ------
     TypeError
@@ -169,10 +181,12 @@ class Ring:
 
     @property
     def position(self) -> np.ndarray:
+        """The end's position: the start's, the origin."""
         return np.zeros(3)
 
     @property
     def frame(self) -> np.ndarray:
+        """The end's frame: the start's, the identity."""
         return np.eye(3)
 
     axisymmetric = False

@@ -33,6 +33,12 @@ class Equilibrium(ResultRepr):
 
     Attributes
     ----------
+    rod : Rod
+        The rod (its profile and Gamma0).
+    length : float
+        ``L``.
+    ends : Clamped, Tweezers or Ring
+        The end conditions.
     s : ndarray, shape (m,)
         Arc lengths of the samples, ``0 .. L``.
     xyz : ndarray, shape (m, 3)
@@ -56,8 +62,14 @@ class Equilibrium(ResultRepr):
     conjugate_points : tuple of float
         Arc lengths of the conjugate points in ``(0, L)``, with multiplicity.
     stability_message : str
+    q_end : float
+        The ratio of the extreme singular values of the Jacobi-field matrix at ``s = L``
+        (a symmetry's neutral direction left out): near 0 at a fold or bifurcation.
     provenance : Provenance
         Rod, tolerance, end conditions, length, segments.
+    problem, iterate : object
+        The shooting problem and its unknowns (what a continuation or a new solve starts
+        from).
     """
 
     rod: Rod
