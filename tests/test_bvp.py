@@ -193,3 +193,17 @@ def test_continuation_bad_arguments(elastica_eq) -> None:
         kt.bvp_continuation(eq, "omega", [0, 1])
     with pytest.raises(ValueError, match="at least two"):
         kt.bvp_continuation(eq, "distance", [0.5])
+
+
+def test_cli_ring_and_bad_input(tmp_path, capsys) -> None:
+    from kirchtaylor.cli import main
+
+    rc = main(["bvp", "--ends", "ring", "--link", "2", "--gamma0", "0.8", "--length", "10",
+               "--quick", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0 and "converged" in out and "stable: no conjugate point" in out
+    assert (tmp_path / "equilibrium.csv").exists() and (tmp_path / "equilibrium.png").exists()
+    rc = main(["bvp", "--ends", "clamped", "--position", "0", "0", "9", "--out",
+               str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "beyond the rod's length" in err and "Traceback" not in err

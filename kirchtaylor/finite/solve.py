@@ -120,8 +120,12 @@ class Equilibrium(ResultRepr):
     @cached_property
     def writhe(self) -> float:
         """Fuller's writhe about e3, ``(1/2 pi) integral (e3 x t) . t' / (1 + e3 . t) ds``
-        (turns; Simpson's rule), valid while the tangent never points along -e3."""
+        (turns; Simpson's rule), valid while the tangent never points along -e3: NaN when
+        it comes within ``1 + e3 . t < 0.05`` of it somewhere (a loop, a ring), where the
+        quadrature of the nearly singular integrand would be meaningless."""
         t = self.frame[:, 2]
+        if t.size == 0 or float((1 + t[:, 2]).min()) < 0.05:
+            return math.nan
         u = self.darboux
         dt = np.cross(u, t)
         e3 = np.array([0.0, 0.0, 1.0])
