@@ -111,7 +111,8 @@ def main(quick: bool = False) -> int:
     axes[0].set_title(f"tweezers: L = {length:g}, T = {tension:g}, B = C = 1")
     axes[1].axhline(greenhill, color="k", lw=0.6, ls=":")
     ax = axes[2]
-    picks = np.linspace(0, len(buckled.values) - 1, 5).astype(int)[1:]
+    # the branch is closed and its second half mirrors the first: shapes from the first
+    picks = np.linspace(0, (len(buckled.values) - 1) // 2, 5).astype(int)[1:]
     for j, k in enumerate(picks):
         e = buckled.equilibria[k]
         kt_fig.plot_shape(e, ax, plane="xz", lw=1.2)
