@@ -2,7 +2,8 @@
 
 The public surface; the stages below it, each importing only from the ones before:
 
-* ``model``: rod parameters, stiffness profiles, the rod, Hamilton's equations;
+* ``model``: rod parameters, stiffness profiles (from coefficients, samples or a DNA
+  sequence and its step table), physical units, the rod, Hamilton's equations;
 * ``homogeneous``: the mpmath closed forms of the homogeneous rod (public, stands apart);
 * ``engine``: heyoka plumbing only (number types, the compile cache, the one chunk runner,
   the shared options);
@@ -57,8 +58,17 @@ from ._strobe import MapJacobian, StrobeMap, map_jacobian, strobe
 from ._sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
 from .engine.options import Options
 from .model.params import PAPER_THETA0, RodParameters, helix_force
-from .model.profiles import CosineModulus, FourierModulus
+from .model.profiles import CosineModulus, FourierModulus, SampleFit
 from .model.rod import READINGS, Rod
+from .model.sequence import (
+    TABLES,
+    SequenceSteps,
+    StepTable,
+    load_table,
+    sequence_profile,
+    sequence_steps,
+)
+from .model.units import Units
 from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenance
 
 __version__ = "0.2.0"
@@ -95,6 +105,14 @@ __all__ = [
     "ChaosIndicators",
     "CosineModulus",
     "FourierModulus",
+    "SampleFit",
+    "SequenceSteps",
+    "StepTable",
+    "TABLES",
+    "Units",
+    "load_table",
+    "sequence_profile",
+    "sequence_steps",
     "IndicatorMap",
     "MapJacobian",
     "Options",

@@ -29,6 +29,8 @@ DOCTEST_MODULES = (
     "kirchtaylor.model.params",
     "kirchtaylor.model.profiles",
     "kirchtaylor.model.rod",
+    "kirchtaylor.model.sequence",
+    "kirchtaylor.model.units",
     "kirchtaylor._strobe",
     "kirchtaylor._orbit",
     "kirchtaylor.homogeneous",

@@ -25,7 +25,14 @@ from .fp import FloatType
 if TYPE_CHECKING:
     from ..model.rod import Rod
 
-__all__ = ["Spec", "checkout", "integrator", "pack_pars", "spec_for"]
+__all__ = ["COMPACT_HARMONICS", "Spec", "checkout", "integrator", "pack_pars", "spec_for"]
+
+#: Fourier profiles of more harmonics than this compile in heyoka's compact mode.
+#: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics"): in full
+#: mode the compilation grows with the harmonics (the "var" system of 40 harmonics takes
+#: tens of seconds), in compact mode it stays near a second while a Taylor step costs
+#: 2-3x more; below this size full mode compiles in a few seconds and steps faster.
+COMPACT_HARMONICS = 16
 
 
 @dataclass(frozen=True)
@@ -50,8 +57,9 @@ class Spec:
 
     @property
     def compact(self) -> bool:
-        """Compiled in heyoka's compact mode (see `_build`)."""
-        return self.kind == "param-var"
+        """Compiled in heyoka's compact mode (see `_build` and `COMPACT_HARMONICS`)."""
+        return self.kind == "param-var" or (
+            self.structure[0] == "fourier" and self.structure[1] > COMPACT_HARMONICS)
 
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone): the spec a

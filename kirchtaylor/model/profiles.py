@@ -15,7 +15,7 @@ import numpy as np
 
 from .._checks import check_finite
 
-__all__ = ["CosineModulus", "FourierModulus", "Modulus"]
+__all__ = ["CosineModulus", "FourierModulus", "Modulus", "SampleFit"]
 
 
 def _positive_omega(omega: Any) -> float:
@@ -139,6 +139,7 @@ class FourierModulus:
     kind: ClassVar[str] = "fourier"
     """The profile's kind, "fourier" (names it in provenance and in run files)."""
     _min: float = field(init=False, repr=False, compare=False, default=math.nan)
+    _fit: SampleFit | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "omega", _positive_omega(self.omega))
@@ -187,6 +188,110 @@ class FourierModulus:
         refined = (1 + (cc * np.cos(k * x) + dd * np.sin(k * x)).sum(0)).min()
         return float(min(refined, e.min()))
 
+    @classmethod
+    def from_samples(cls, values: Any, omega: float, n_harmonics: int | None = None
+                     ) -> FourierModulus:
+        """The Fourier series of one period of a sampled profile, relative to its mean.
+
+        Parameters
+        ----------
+        values : array_like, shape (m,)
+            ``m >= 2`` positive samples of the stiffness at ``s_j = j T / m``,
+            ``j = 0 .. m-1``, ``T = 2 pi / omega`` (one value per base-pair step, say); any
+            unit: they are divided by their mean, so that ``E(s) = B(s) / <B>``.
+        omega : float
+            The fundamental angular frequency (positive, finite): the period is one
+            period of the samples.
+        n_harmonics : int, optional
+            Harmonics kept, ``1 <= n_harmonics <= m // 2``; default ``m // 2``, all that
+            ``m`` samples resolve (the series then passes through every sample).
+
+        Returns
+        -------
+        FourierModulus
+            Its ``fit`` (a `SampleFit`) reports the samples, their mean and the truncation
+            error at the samples.
+
+        Raises
+        ------
+        ValueError
+            If ``values`` is not a 1-D array of at least two finite positive numbers,
+            ``n_harmonics`` is out of range, or the truncated series reaches ``E <= 0``.
+
+        Notes
+        -----
+        With ``X_k = sum_j e_j exp(-2 pi i j k / m)`` the discrete Fourier transform of
+        ``e_j = values_j / mean(values)``: ``cos_coeffs[k-1] = 2 Re X_k / m`` and
+        ``sin_coeffs[k-1] = -2 Im X_k / m`` for ``k < m / 2``; the Nyquist harmonic
+        ``k = m / 2`` of an even ``m`` has ``Re X_k / m`` (and no sine, which vanishes on the
+        samples). Kept whole, the series interpolates the samples exactly.
+
+        Examples
+        --------
+        >>> m = FourierModulus.from_samples([1.2, 0.8], omega=3.0)
+        >>> [round(c, 12) for c in m.cos_coeffs], round(m.fit.max_error, 12)
+        ([0.2], 0.0)
+        """
+        from .._checks import BadTypeError, check_count
+
+        try:
+            raw = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise BadTypeError("values must be an array of numbers, but it is"
+                               f" {values!r} instead") from None
+        if raw.ndim != 1 or raw.size < 2:
+            raise ValueError("values must be one period of samples, a 1-D array of at least"
+                             f" 2 numbers, but it has shape {raw.shape}")
+        if not np.all(np.isfinite(raw)):
+            j = int(np.argmin(np.isfinite(raw)))
+            raise ValueError(f"values must be finite, but values[{j}] is {raw[j]!r}")
+        if not np.all(raw > 0):
+            j = int(np.argmin(raw > 0))
+            raise ValueError(f"values must be positive (a stiffness), but values[{j}] ="
+                             f" {raw[j]!r}")
+        w = _positive_omega(omega)
+        m = raw.size
+        n_max = m // 2
+        n = n_max if n_harmonics is None else check_count("n_harmonics", n_harmonics, 1, n_max)
+        mean = float(raw.mean())
+        e = raw / mean
+        x = np.fft.rfft(e)
+        k = np.arange(1, n + 1)
+        c = 2 * x.real[k] / m
+        d = -2 * x.imag[k] / m
+        if m % 2 == 0 and n == n_max:  # the Nyquist term is counted once
+            c[-1] /= 2
+            d[-1] = 0.0
+        try:
+            mod = cls(omega=w, cos_coeffs=tuple(c.tolist()), sin_coeffs=tuple(d.tolist()))
+        except ValueError as exc:
+            raise ValueError(f"with n_harmonics = {n} of {n_max} the truncated series is not a"
+                             f" valid modulus: {exc}; keep more harmonics") from None
+        fitted = mod(np.arange(m) * (mod.period / m))
+        err = fitted - e
+        power = float(np.sum(np.abs(x[1 : n_max + 1]) ** 2))
+        kept = float(np.sum(np.abs(x[1 : n + 1]) ** 2))
+        fit = SampleFit(samples=tuple(raw.tolist()), mean=mean, n_harmonics=n,
+                        max_error=float(np.max(np.abs(err))),
+                        rms_error=float(np.sqrt(np.mean(err**2))),
+                        variance_kept=1.0 if power == 0 else kept / power)
+        object.__setattr__(mod, "_fit", fit)
+        return mod
+
+    @property
+    def fit(self) -> SampleFit | None:
+        """How `from_samples` built this profile (None for one given by its coefficients)."""
+        return self._fit
+
+    def scaled(self, amplitude: float) -> FourierModulus:
+        """The profile with every coefficient times ``amplitude``: ``1 + amplitude (E - 1)``
+        (0 is the homogeneous rod, 1 this profile)."""
+        a = check_finite("amplitude", amplitude)
+        if a < 0:
+            raise ValueError(f"amplitude must be >= 0, but it is {amplitude!r} instead")
+        return FourierModulus(omega=self.omega, cos_coeffs=tuple(a * c for c in self.cos_coeffs),
+                              sin_coeffs=tuple(a * d for d in self.sin_coeffs))
+
     @property
     def n_harmonics(self) -> int:
         """The number n of harmonics (the length of ``cos_coeffs`` and ``sin_coeffs``)."""
@@ -217,18 +322,46 @@ class FourierModulus:
         """The smallest value of E(s) over a period (Newton from a fine grid)."""
         return self._min
 
-    def expressions(self, pars: Sequence[Any], s: Any) -> tuple[Any, Any]:
-        """``(E, dE/ds)`` as heyoka expressions of ``pars`` (laid out as `values`) and ``s``."""
+    def expressions(self, pars: Sequence[Any], s: Any, *, method: str = "chebyshev"
+                    ) -> tuple[Any, Any]:
+        """``(E, dE/ds)`` as heyoka expressions of ``pars`` (laid out as `values`) and ``s``.
+
+        ``method="chebyshev"`` (the default) builds ``cos(k x)`` and ``sin(k x)``,
+        ``x = omega s``, from ``cos x`` and ``sin x`` alone by the Chebyshev recurrences
+        ``C_k = 2 cos(x) C_{k-1} - C_{k-2}`` and ``S_k = 2 cos(x) S_{k-1} - S_{k-2}``;
+        ``method="direct"`` takes one ``cos``/``sin`` pair per harmonic (the representation
+        before 0.3, kept to test against).
+
+        # NOTE: one pair of sin/cos instead of n (benchmarks/many_harmonics.py): the Taylor
+        # decomposition has fewer variables and no transcendental per harmonic, which
+        # compiles faster and steps 1.4-2x faster; the recurrence's rounding grows with k
+        # and stays below ~1e-13 at 100 harmonics (tests/test_sequence.py).
+        """
         import heyoka as hy
 
         n = self.n_harmonics
         omega, cs, ds = pars[0], pars[1 : n + 1], pars[n + 1 : 2 * n + 1]
-        e, de = 1.0, 0.0
-        for k in range(1, n + 1):
-            arg = k * omega * s
-            cos_k, sin_k = hy.cos(arg), hy.sin(arg)
-            e = e + cs[k - 1] * cos_k + ds[k - 1] * sin_k
-            de = de + k * omega * (ds[k - 1] * cos_k - cs[k - 1] * sin_k)
+        if method == "direct":
+            e, de = 1.0, 0.0
+            for k in range(1, n + 1):
+                arg = k * omega * s
+                cos_k, sin_k = hy.cos(arg), hy.sin(arg)
+                e = e + cs[k - 1] * cos_k + ds[k - 1] * sin_k
+                de = de + k * omega * (ds[k - 1] * cos_k - cs[k - 1] * sin_k)
+            return e, de
+        if method != "chebyshev":
+            raise ValueError(f"method must be 'chebyshev' or 'direct', but it is {method!r}")
+        c1, s1 = hy.cos(omega * s), hy.sin(omega * s)
+        two_c = 2.0 * c1
+        cheb_c: list[Any] = [hy.expression(1.0), c1]
+        cheb_s: list[Any] = [hy.expression(0.0), s1]
+        for _ in range(2, n + 1):
+            cheb_c.append(two_c * cheb_c[-1] - cheb_c[-2])
+            cheb_s.append(two_c * cheb_s[-1] - cheb_s[-2])
+        e = hy.sum([hy.expression(1.0)] + [cs[k - 1] * cheb_c[k] + ds[k - 1] * cheb_s[k]
+                                           for k in range(1, n + 1)])
+        de = omega * hy.sum([float(k) * (ds[k - 1] * cheb_c[k] - cs[k - 1] * cheb_s[k])
+                             for k in range(1, n + 1)])
         return e, de
 
     def _harmonics(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -254,6 +387,33 @@ class FourierModulus:
         terms = [f"{c:+g} cos({k} w s)" for k, c in enumerate(self.cos_coeffs, 1) if c]
         terms += [f"{d:+g} sin({k} w s)" for k, d in enumerate(self.sin_coeffs, 1) if d]
         return f"E(s) = 1 {' '.join(terms)}, w = {self.omega:.10g}"
+
+
+@dataclass(frozen=True)
+class SampleFit:
+    """How `FourierModulus.from_samples` fitted a profile to its samples.
+
+    Attributes
+    ----------
+    samples : tuple of float
+        The samples as given (before dividing by their mean).
+    mean : float
+        Their mean, the unit of E.
+    n_harmonics : int
+        Harmonics kept.
+    max_error, rms_error : float
+        Largest and root-mean-square difference between the truncated series and the
+        normalised samples, at the samples (0 to round-off when every harmonic is kept).
+    variance_kept : float
+        Fraction of the samples' variance that the kept harmonics carry (Parseval).
+    """
+
+    samples: tuple[float, ...]
+    mean: float
+    n_harmonics: int
+    max_error: float
+    rms_error: float
+    variance_kept: float
 
 
 Modulus = CosineModulus | FourierModulus

@@ -1,0 +1,296 @@
+"""Profiles from samples and DNA sequences (issue 23, items 1, 4 and 6): the Fourier fit,
+the shipped Olson 1998 table against the numbers of its source, user tables, the Chebyshev
+harmonics against the direct ones, and bad input."""
+
+from __future__ import annotations
+
+import csv
+import math
+from functools import partialmethod
+from pathlib import Path
+
+import heyoka as hy
+import numpy as np
+import pytest
+
+import kirchtaylor as kt
+from kirchtaylor.engine import compiled
+from kirchtaylor.engine.fp import resolve_fp
+
+DATA = Path(kt.__file__).parent / "model" / "data" / "olson1998.csv"
+PARAMS = ("tilt", "roll", "twist", "shift", "slide", "rise")
+
+
+# --- from_samples -------------------------------------------------------------------------
+
+@pytest.mark.parametrize("m", [7, 8])
+def test_all_harmonics_interpolate_the_samples(m: int) -> None:
+    """Kept whole, the series passes through every sample (normalised by the mean)."""
+    v = np.random.default_rng(m).uniform(0.5, 2.0, m)
+    mod = kt.FourierModulus.from_samples(v, omega=0.7)
+    assert mod.n_harmonics == m // 2
+    s = np.arange(m) * mod.period / m
+    np.testing.assert_allclose(mod(s), v / v.mean(), rtol=0, atol=1e-14)
+    assert mod.fit is not None and mod.fit.max_error < 1e-14
+    assert mod.fit.variance_kept == pytest.approx(1.0)
+    assert mod.fit.mean == pytest.approx(v.mean())
+
+
+def test_one_sampled_harmonic_reproduces_the_cosine_orbit() -> None:
+    """Eight samples of 1 + alpha cos(omega s) give the CosineModulus back, and its orbit to
+    round-off."""
+    rod_c = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    w = rod_c.omega
+    m = 8
+    mod = kt.FourierModulus.from_samples(1 + 0.1 * np.cos(2 * np.pi * np.arange(m) / m), w, 1)
+    assert mod.cos_coeffs[0] == pytest.approx(0.1, abs=1e-15)
+    assert abs(mod.sin_coeffs[0]) < 1e-15
+    rod_f = kt.Rod(rod_c.params, mod)
+    oc = kt.orbit(rod_c, (2.0, 0.0), 5 * rod_c.period, 101)
+    of = kt.orbit(rod_f, (2.0, 0.0), 5 * rod_c.period, 101)
+    np.testing.assert_allclose(of.theta, oc.theta, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(of.xyz, oc.xyz, rtol=0, atol=1e-11)
+
+
+def test_a_step_profile_converges_in_mean_square() -> None:
+    """A square wave sampled finely: the rms error at the samples falls like n^-1/2 as
+    harmonics are added (Gibbs keeps the largest error near 9% of the jump)."""
+    m = 512
+    v = np.where(np.arange(m) < m // 2, 1.3, 0.7)
+    errs = [kt.FourierModulus.from_samples(v, 1.0, n).fit.rms_error for n in (8, 32, 128)]
+    assert errs[0] > errs[1] > errs[2]
+    assert errs[0] / errs[2] == pytest.approx(4.0, rel=0.15)  # sqrt(128/8)
+
+
+def test_scaled_profile_is_the_homotopy_to_the_helix() -> None:
+    mod = kt.FourierModulus(omega=0.5, cos_coeffs=(0.2, 0.1), sin_coeffs=(0.0, 0.05))
+    s = np.linspace(0, 10, 7)
+    np.testing.assert_allclose(mod.scaled(0.25)(s) - 1, 0.25 * (mod(s) - 1), atol=1e-15)
+    assert mod.scaled(0.0).min_modulus == 1.0
+
+
+@pytest.mark.parametrize("values, match", [
+    ([1.0], "at least 2"), ([[1.0, 2.0]], "1-D"), ([1.0, -1.0], "positive"),
+    ([1.0, 0.0], "positive"), ([1.0, math.nan], "finite"), ("ab", "numbers"),
+])
+def test_from_samples_refuses_bad_values(values: object, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        kt.FourierModulus.from_samples(values, 1.0)
+
+
+def test_from_samples_refuses_bad_harmonics_and_omega() -> None:
+    with pytest.raises(ValueError, match="n_harmonics"):
+        kt.FourierModulus.from_samples([1.0, 2.0, 3.0], 1.0, 2)
+    with pytest.raises(ValueError, match="omega"):
+        kt.FourierModulus.from_samples([1.0, 2.0], -1.0)
+    with pytest.raises(ValueError, match="keep more harmonics"):
+        kt.FourierModulus.from_samples([10.0] + [1.0] * 7, 1.0, 1)
+
+
+# --- the shipped table ------------------------------------------------------------------------
+
+def _rows() -> dict[str, dict[str, float]]:
+    lines = [ln for ln in DATA.read_text().splitlines() if ln and not ln.startswith("#")]
+    return {r["step"]: {k: float(v) for k, v in r.items() if k != "step"}
+            for r in csv.DictReader(lines)}
+
+
+def test_the_data_file_cites_the_paper_and_holds_16_steps() -> None:
+    text = DATA.read_text()
+    assert "Proc. Natl. Acad. Sci. USA 95(19), 11163-11168 (1998)" in text
+    assert "kT/deg^2" in text
+    rows = _rows()
+    assert sorted(rows) == sorted(a + b for a in "ACGT" for b in "ACGT")
+    # the values of the source (emDNA's ForceConstants_Olson1998.h), spot-checked
+    assert rows["AA"]["F_tilt_tilt"] == 0.1 and rows["CG"]["F_rise_rise"] == 14.164
+    assert rows["TA"]["roll0"] == 3.3 and rows["GC"]["rise0"] == 3.40
+
+
+def test_the_table_is_a_consistent_set_of_force_constants() -> None:
+    """Each matrix is symmetric positive definite, and a step read on the other strand
+    (its reverse complement) has the same constants with tilt and shift (the axes that
+    reverse) changing sign in their couplings."""
+    rows = _rows()
+    flip = np.diag([-1, 1, 1, -1, 1, 1])
+    comp = str.maketrans("ACGT", "TGCA")
+    for step, r in rows.items():
+        f = np.array([[r[f"F_{a}_{b}"] for b in PARAMS] for a in PARAMS])
+        assert np.array_equal(f, f.T)
+        assert np.linalg.eigvalsh(f).min() > 0
+        other = rows[step.translate(comp)[::-1]]
+        g = np.array([[other[f"F_{a}_{b}"] for b in PARAMS] for a in PARAMS])
+        np.testing.assert_array_equal(flip @ f @ flip, g)
+
+
+def test_the_unit_of_the_force_constants_from_emdna_ideal_dna(tmp_path: Path) -> None:
+    """emDNA's isotropic IdealDNA model (tilt = roll = 0.0427, rise 3.4 A) is stated there to
+    have a 47.7 nm bending persistence length: read in this table's format, it does."""
+    names = [f"F_{a}_{b}" for a in PARAMS for b in PARAMS]
+    diag = {"tilt": 0.0427, "roll": 0.0427, "twist": 0.0597, "shift": 20.0, "slide": 20.0,
+            "rise": 20.0}
+    vals = [diag[a] if a == b else 0.0 for a in PARAMS for b in PARAMS]
+    path = tmp_path / "ideal.csv"
+    path.write_text("step,rise0," + ",".join(names) + "\n"
+                    + "".join(f"{a}{b},3.4," + ",".join(map(str, vals)) + "\n"
+                              for a in "ACGT" for b in "ACGT"))
+    for rule in kt.model.sequence.BENDING_RULES:
+        t = kt.load_table(path, bending=rule)
+        assert t.stiffness["GC"] == pytest.approx(47.7, abs=0.05)
+        assert t.unit == "nm"
+
+
+def test_olson_persistence_lengths() -> None:
+    """The steps' bending persistence lengths: tens of nm, TA the softest step and AG/CT
+    among the stiffest (as in Olson et al. 1998, where the pyrimidine-purine steps are the
+    most deformable)."""
+    t = kt.load_table("olson1998")
+    b = t.stiffness
+    assert min(b, key=b.get) == "TA"
+    assert max(b, key=b.get) in ("AG", "CT")
+    arith, harm = t.mean_persistence_nm()
+    assert 40 < harm < arith < 100
+    assert kt.load_table(bending="block").stiffness["TA"] > b["TA"]  # fewer free modes
+
+
+# --- sequences --------------------------------------------------------------------------------
+
+def test_ca_repeat() -> None:
+    """(CA)n: two steps, CA and AC; the profile is one harmonic of amplitude
+    (B_AC - B_CA)/(B_AC + B_CA) and period 2 rises."""
+    t = kt.load_table()
+    steps = kt.sequence_steps("ca")
+    assert steps.steps == ("CA", "AC") and steps.repeat == "CA"
+    b_ca, b_ac = t.stiffness["CA"], t.stiffness["AC"]
+    mod = kt.sequence_profile("CA")
+    assert mod.n_harmonics == 1
+    assert mod.cos_coeffs[0] == pytest.approx((b_ca - b_ac) / (b_ca + b_ac), rel=1e-14)
+    u = kt.Units.dna()
+    rise = (_rows()["CA"]["rise0"] + _rows()["AC"]["rise0"]) / 2 / 10
+    assert mod.period * u.length_nm == pytest.approx(2 * rise, rel=1e-14)
+    # E at the two steps is B/<B>
+    np.testing.assert_allclose(mod(np.array([0.0, mod.period / 2])),
+                               [2 * b_ca / (b_ca + b_ac), 2 * b_ac / (b_ca + b_ac)], atol=1e-15)
+
+
+def test_user_tables_dinucleotide_and_trinucleotide(tmp_path: Path) -> None:
+    """A user's dinucleotide table with one step of each complementary pair (the other
+    strand fills in), and a trinucleotide table; no rise: the units' 0.34 nm."""
+    di = tmp_path / "di.csv"
+    unique = ["AA", "AC", "AG", "AT", "CA", "CC", "CG", "GA", "GC", "TA"]
+    di.write_text("# my table\nstep,stiffness\n"
+                  + "".join(f"{s},{i + 1}\n" for i, s in enumerate(unique)))
+    st = kt.sequence_steps("TTGG", di)   # TT <- AA, TG <- CA, GG <- CC, GT <- AC
+    np.testing.assert_array_equal(st.stiffness, [1, 5, 6, 2])
+    assert st.rise_nm == 0.34 and st.table.unit == "as given" and st.persistence_nm is None
+    u = kt.Units(length_nm=0.5, force_pN=100.0)
+    assert kt.sequence_steps("ACGTA", di, units=u).omega == pytest.approx(
+        2 * np.pi * 0.5 / (5 * 0.34))
+    tri = tmp_path / "tri.csv"
+    tri.write_text("step,stiffness,rise_nm\n" + "".join(
+        f"{a}{b}{c},{1 + 'ACGT'.index(b)},0.33\n" for a in "ACGT" for b in "ACGT" for c in "ACGT"))
+    st3 = kt.sequence_steps("AACG", tri)
+    assert st3.steps == ("GAA", "AAC", "ACG", "CGA")
+    np.testing.assert_array_equal(st3.stiffness, [1, 1, 2, 3])
+    assert st3.rise_nm == 0.33
+
+
+@pytest.mark.parametrize("repeat, match", [
+    ("CAX", "'X' at position 2"), ("", "empty"), ("  ", "empty"), ("A", "at least 2"),
+    ("CA-T", "'-' at position 2"),
+])
+def test_bad_repeats(repeat: str, match: str) -> None:
+    with pytest.raises(ValueError, match=f"repeat.*{match}|{match}"):
+        kt.sequence_profile(repeat)
+
+
+def test_bad_repeat_type_and_copies() -> None:
+    with pytest.raises(TypeError, match="repeat"):
+        kt.sequence_profile(42)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="copies"):
+        kt.sequence_profile("CA", copies=0)
+    with pytest.raises(TypeError, match="units"):
+        kt.sequence_profile("CA", units=0.3)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("body, match", [
+    ("step,stiffness\nAA,1\nCC,2\n", "no entry for the steps"),
+    ("step,stiffness\nAA,1\nAC,-2\n", "must be positive"),
+    ("step,stiffness\nAA,1\nAC,0\n", "must be positive"),
+    ("step,stiffness\nAX,1\n", "not a dinucleotide"),
+    ("step,stiffness\nAA,1\nACG,1\n", "mixes entries"),
+    ("step,other\nAA,1\n", "needs a 'stiffness' column"),
+    ("stiffness\n1\n", "'step' column"),
+    ("step,stiffness\nAA,soft\n", "not a number"),
+])
+def test_bad_tables(tmp_path: Path, body: str, match: str) -> None:
+    path = tmp_path / "t.csv"
+    path.write_text(body)
+    with pytest.raises(ValueError, match=match):
+        kt.sequence_profile("AACA", path)
+
+
+def test_unknown_table_name() -> None:
+    with pytest.raises(ValueError, match="table must be one of"):
+        kt.sequence_profile("CA", "gromiha2000")
+    with pytest.raises(ValueError, match="bending"):
+        kt.load_table(bending="mean")
+
+
+# --- item 4: the harmonics from one oscillator pair ------------------------------------------
+
+def test_chebyshev_harmonics_agree_with_numpy_at_100() -> None:
+    """E(s) and dE/ds as compiled by heyoka (Chebyshev recurrence) against numpy's cos and
+    sin of k omega s, for 100 harmonics."""
+    n = 100
+    rng = np.random.default_rng(7)
+    c, d = rng.normal(0, 0.3 / n, n), rng.normal(0, 0.3 / n, n)
+    mod = kt.FourierModulus(omega=0.37, cos_coeffs=tuple(c), sin_coeffs=tuple(d))
+    x = hy.make_vars("x")
+    e, de = mod.expressions([hy.expression(v) for v in mod.values], x)
+    f = hy.cfunc([e, de], [x], compact_mode=True)
+    # |k omega s| < 800: numpy's own reference then carries phases good to ~1e-13
+    s = rng.uniform(-20, 20, 257)
+    out = f(s[None, :])
+    k = np.arange(1, n + 1)
+    scale_e = np.sum(np.abs(c) + np.abs(d))
+    scale_de = mod.omega * np.sum(k * (np.abs(c) + np.abs(d)))
+    np.testing.assert_allclose(out[0], mod(s), rtol=0, atol=1e-13 * scale_e)
+    np.testing.assert_allclose(out[1], mod.derivative(s), rtol=0, atol=1e-13 * scale_de)
+
+
+def test_chebyshev_orbit_matches_the_direct_representation(monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    """At 12 harmonics the integrator built from the Chebyshev recurrence and the one built
+    from a cos/sin pair per harmonic (the representation before) give the same strobe map
+    and monodromy to round-off over 5 periods."""
+    rng = np.random.default_rng(12)
+    n = 12
+    base = kt.Rod.paper(omega_ratio=0.7)
+    mod = kt.FourierModulus(omega=base.omega, cos_coeffs=tuple(rng.normal(0, 0.02, n)),
+                            sin_coeffs=tuple(rng.normal(0, 0.02, n)))
+    rod = kt.Rod(base.params, mod)
+    spec = compiled.spec_for(rod, "var", resolve_fp(float), None)
+    assert not spec.compact
+    pars = compiled.pack_pars(rod, rod.omega)
+
+    def run() -> np.ndarray:
+        ta = compiled._build(spec)
+        ta.state[:] = [2.0, 0.01, 1.0, 0.0, 0.0, 1.0]
+        ta.pars[:] = pars
+        ta.propagate_until(5 * rod.period)
+        return np.array(ta.state)
+
+    cheb = run()
+    original = kt.FourierModulus.expressions
+    monkeypatch.setattr(kt.FourierModulus, "expressions",
+                        partialmethod(original, method="direct"))
+    direct = run()
+    np.testing.assert_allclose(cheb, direct, rtol=0, atol=1e-12 * np.abs(direct).max())
+
+
+def test_many_harmonics_compile_in_compact_mode() -> None:
+    big = kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * (compiled.COMPACT_HARMONICS + 1))
+    small = kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * compiled.COMPACT_HARMONICS)
+    fp = resolve_fp(float)
+    assert compiled.spec_for(kt.Rod(modulus=big), "map", fp, None).compact
+    assert not compiled.spec_for(kt.Rod(modulus=small), "map", fp, None).compact
