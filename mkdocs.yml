@@ -38,6 +38,7 @@ nav:
       - Continuation in omega: tutorials/continuation.md
       - A chaos map, stored and resumed: tutorials/chaos.md
       - A rod in 3D and its files: tutorials/rod.md
+      - My tandem repeat: tutorials/sequence.md
   - API reference:
       - api/index.md
       - Parameters, profiles, the rod: api/model.md

@@ -29,7 +29,7 @@ from ._chaos import (
     indicators,
     lyapunov,
 )
-from ._chart import Chart, axis_roots, chart
+from ._chart import Chart, HarmonicResonance, axis_roots, chart, resonance_table
 from ._checks import BadTypeError
 from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
 from ._loci import (
@@ -42,7 +42,16 @@ from ._loci import (
     resonance_points,
 )
 from ._orbit import Orbit, orbit
-from ._periodic import FixedPoints, PeriodicOrbit, classify, find_fixed_points, fixed_point
+from ._periodic import (
+    FixedPoints,
+    HelixBorn,
+    PeriodicOrbit,
+    classify,
+    find_fixed_points,
+    fixed_point,
+    helix_born,
+    with_amplitude,
+)
 from ._plot import plot_rod
 from ._runs import (
     RunSummary,
@@ -110,6 +119,11 @@ __all__ = [
     "StepTable",
     "TABLES",
     "Units",
+    "HarmonicResonance",
+    "HelixBorn",
+    "helix_born",
+    "resonance_table",
+    "with_amplitude",
     "load_table",
     "sequence_profile",
     "sequence_steps",

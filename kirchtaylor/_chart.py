@@ -21,7 +21,8 @@ from .engine.compiled import checkout, pack_pars, spec_for
 from .engine.fp import resolve_fp
 from .model.rod import Rod
 
-__all__ = ["Chart", "axis_roots", "chart", "max_deviation"]
+__all__ = ["Chart", "HarmonicResonance", "axis_roots", "chart", "max_deviation",
+           "resonance_table"]
 
 #: omega/omega0 of the paper's nine panels of Fig. 1 (marked on the line alpha = 0.1).
 PAPER_RATIOS = (0.60, 0.82, 0.85, 0.90, 0.92, 1.00, 1.20, 1.60, 2.00)
@@ -47,6 +48,74 @@ def axis_roots(omega_range: tuple[float, float] = (0.2, 5.0)) -> dict[str, list[
                          ("1:4", [4 / (2 * n + 1)])):
             out[kind] += [w for w in ws if lo <= w <= hi]
     return {k: sorted(set(v)) for k, v in out.items()}
+
+
+@dataclass(frozen=True)
+class HarmonicResonance:
+    """One harmonic of a profile beside the chart's nearest root (`resonance_table`).
+
+    Attributes
+    ----------
+    k : int
+        The harmonic (frequency ``k omega``).
+    amplitude : float
+        ``sqrt(c_k^2 + d_k^2)``: its share of the variation of E.
+    ratio : float
+        ``k omega / omega0``.
+    kind : str
+        The kind of the nearest root of the chart on the axis alpha = 0 (`axis_roots`):
+        "fold" (``omega0 / n``), "period-doubling" (``2 omega0 / (2n + 1)``), ...
+    root : float
+        That root, in units of omega0.
+    distance : float
+        ``ratio / root - 1``: how far the harmonic is from it, relatively.
+    """
+
+    k: int
+    amplitude: float
+    ratio: float
+    kind: str
+    root: float
+    distance: float
+
+
+def resonance_table(rod: Rod, *, kinds: tuple[str, ...] = ("fold", "period-doubling"),
+                    ) -> list[HarmonicResonance]:
+    """Each harmonic of ``rod``'s profile, its frequency in units of omega0 and the
+    nearest root of the resonance chart among ``kinds`` (keys of `axis_roots`).
+
+    A cosine profile of frequency ``w`` is the chart's setting: its tongues are rooted at
+    ``w / omega0`` in the roots of `axis_roots`. Each harmonic of a Fourier profile is
+    such a cosine, of amplitude ``sqrt(c_k^2 + d_k^2)``, so a harmonic with a sizeable
+    amplitude next to a root marks a resonance of the profile (a fold at ``omega0 / n``,
+    a period doubling at ``2 omega0 / (2n + 1)``).
+
+    Raises
+    ------
+    ValueError
+        For a homogeneous rod or an unknown kind.
+    """
+    from .model.profiles import CosineModulus
+
+    m = rod.modulus
+    if m is None:
+        raise ValueError("a homogeneous rod has no harmonics")
+    known = axis_roots((1.0, 1.0))
+    for kind in kinds:
+        if kind not in known:
+            raise ValueError(f"kinds must be among {tuple(known)}, but it holds {kind!r}")
+    if isinstance(m, CosineModulus):
+        amps = [m.alpha]
+    else:
+        amps = [math.hypot(c, d) for c, d in zip(m.cos_coeffs, m.sin_coeffs, strict=True)]
+    rows = []
+    for k, amp in enumerate(amps, 1):
+        ratio = k * m.omega / rod.omega0
+        roots = axis_roots((1e-9, max(3 * ratio, 5.0)))
+        cands = [(abs(r / ratio - 1), kind, r) for kind in kinds for r in roots[kind]]
+        _, kind, r = min(cands)
+        rows.append(HarmonicResonance(k, amp, ratio, kind, r, ratio / r - 1))
+    return rows
 
 
 def max_deviation(rod: Rod, theta_line: float, line: str = "0", order: int = 1, *,

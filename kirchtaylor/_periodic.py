@@ -33,10 +33,13 @@ if TYPE_CHECKING:
 __all__ = [
     "LINES",
     "STABILITIES",
+    "HelixBorn",
     "PeriodicOrbit",
     "classify",
     "find_fixed_points",
     "fixed_point",
+    "helix_born",
+    "with_amplitude",
 ]
 
 Stability = Literal["elliptic", "hyperbolic", "flip", "parabolic", "unknown"]
@@ -640,6 +643,31 @@ class FixedPoints(list["PeriodicOrbit"]):
     def __init__(self, orbits: Any = (), failures: Any = ()) -> None:
         super().__init__(orbits)
         self.failures = list(failures)
+        self._search: tuple[Rod, float | None, float] | None = None
+        self._born: HelixBorn | None = None
+
+    def helix_born(self) -> PeriodicOrbit | None:
+        """The orbit of this list that is born from the helix: the one `helix_born`
+        reaches by continuing the helix from amplitude 0 to the rod's profile (computed
+        on the first call). None when that continuation fails (its `HelixBorn` is in
+        ``helix_born_path``) or its end is not in the list. Period-1 searches only."""
+        born = self.helix_born_path
+        if born is None or born.orbit is None:
+            return None
+        same_tol = self._search[2] if self._search is not None else 1e-9
+        for po in self:
+            if _same_orbit(po, born.orbit, max(same_tol, 1e-7)):
+                return po
+        return None
+
+    @property
+    def helix_born_path(self) -> HelixBorn | None:
+        """The continuation from the helix behind `helix_born` (None before a call, or for
+        a list not made by `find_fixed_points` of period 1)."""
+        if self._born is None and self._search is not None:
+            rod, tol, _ = self._search
+            self._born = helix_born(rod, tol=tol)
+        return self._born
 
     @property
     def complete(self) -> bool:
@@ -838,8 +866,11 @@ def find_fixed_points(
     if method == "grid":
         p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
         n_p = check_count("n_p", n_p, 2)
-        return _grid_search(rod, flow, k, (lo, hi, n_grid), (p_lo, p_hi, n_p),
-                            max_iter=max_iter, same_tol=same_tol, parabolic_tol=parabolic_tol)
+        fps = _grid_search(rod, flow, k, (lo, hi, n_grid), (p_lo, p_hi, n_p),
+                           max_iter=max_iter, same_tol=same_tol, parabolic_tol=parabolic_tol)
+        if k == 1 and fp.name == "double":
+            fps._search = (rod, tol, same_tol)
+        return fps
     if not rod.is_even:
         raise ValueError(
             f"the profile {rod.modulus.describe() if rod.modulus else ''} is not even in s,"
@@ -858,7 +889,10 @@ def find_fixed_points(
                 continue
             found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
                                          parabolic_tol=parabolic_tol, method="symmetric"))
-    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+    fps = _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+    if k == 1 and fp.name == "double":
+        fps._search = (rod, tol, same_tol)
+    return fps
 
 
 def _report(fps: FixedPoints) -> FixedPoints:
@@ -895,3 +929,107 @@ def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
         if nr.converged:
             found.append(_orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="grid"))
     return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+
+
+# --------------------------------------------------------------------------- from the helix
+
+
+def with_amplitude(rod: Rod, amplitude: float) -> Rod:
+    """``rod`` with its profile's variation scaled: ``E_a = 1 + amplitude (E - 1)``
+    (``alpha * amplitude`` for a cosine profile); 0 is the homogeneous rod's E, 1 the rod."""
+    from dataclasses import replace
+
+    from .model.profiles import CosineModulus
+
+    m = rod.modulus
+    if m is None:
+        raise ValueError("a homogeneous rod has no profile amplitude")
+    if isinstance(m, CosineModulus):
+        return replace(rod, modulus=replace(m, alpha=m.alpha * float(amplitude)))
+    return replace(rod, modulus=m.scaled(amplitude))
+
+
+@dataclass(frozen=True, repr=False)
+class HelixBorn(ResultRepr):
+    """The period-1 orbit continued from the helix as the profile's amplitude grows.
+
+    Attributes
+    ----------
+    orbit : PeriodicOrbit or None
+        The orbit at amplitude 1 (the rod itself); None when the path did not get there.
+    amplitude, theta, p_theta, trace : ndarray, shape (m,)
+        The path: the amplitudes reached (from 0, the helix) and the orbit's strobe point
+        and monodromy trace at each.
+    status : str
+        "ok", "fold" (the trace reached 2: the branch turns back in the amplitude, the
+        helix-born orbit merges with another and does not reach amplitude 1), or "failed"
+        (Newton's method failed with the smallest step).
+    message : str
+        What happened, with the amplitude where the path stopped.
+    """
+
+    orbit: PeriodicOrbit | None
+    amplitude: np.ndarray
+    theta: np.ndarray
+    p_theta: np.ndarray
+    trace: np.ndarray
+    status: str
+    message: str
+
+    @property
+    def ok(self) -> bool:
+        """The path reached amplitude 1."""
+        return self.status == "ok"
+
+
+def helix_born(rod: Rod, *, tol: float | None = None, first_step: float = 0.05,
+               min_step: float = 1e-4) -> HelixBorn:
+    """Continue the helix ``(theta0, 0)``, a fixed point of the strobe map of the
+    homogeneous rod, in the amplitude ``a`` of the profile (`with_amplitude`) from 0 to 1.
+
+    Natural-parameter continuation: a secant predictor in ``a`` and `fixed_point` as the
+    corrector; a step whose corrector fails or lands far from the prediction is halved,
+    down to ``min_step``. Any periodic profile (even or not), period 1.
+
+    Raises
+    ------
+    ValueError
+        For a homogeneous rod or steps that are not positive.
+    """
+    check_rod(rod)
+    h = check_positive("first_step", first_step)
+    h_min = check_positive("min_step", min_step)
+    a_path, x_path, tr_path = [0.0], [np.array([rod.theta0, 0.0])], [math.nan]
+    last: PeriodicOrbit | None = None
+    status, message = "ok", "reached amplitude 1"
+    while a_path[-1] < 1.0:
+        a = min(1.0, a_path[-1] + h)
+        if len(a_path) > 1:
+            slope = (x_path[-1] - x_path[-2]) / (a_path[-1] - a_path[-2])
+            guess = x_path[-1] + slope * (a - a_path[-1])
+        else:
+            guess = x_path[-1]
+        po = fixed_point(with_amplitude(rod, a), guess, tol=tol, max_iter=30)
+        x = np.array([float(po.theta), float(po.p_theta)])
+        far = not np.all(np.isfinite(x)) or np.hypot(*(x - guess)) > max(0.05, 20 * h * (
+            np.hypot(*(x_path[-1] - x_path[-2])) / max(a_path[-1] - a_path[-2], 1e-300)
+            if len(a_path) > 1 else 1.0))
+        if not po.converged or far:
+            h /= 2
+            if h < h_min:
+                near_fold = len(tr_path) > 2 and np.isfinite(tr_path[-1]) and (
+                    abs(tr_path[-1] - 2) < 0.1 or (tr_path[-1] - 2) * (tr_path[-2] - 2) < 0)
+                status = "fold" if near_fold else "failed"
+                message = (f"stopped at amplitude {a_path[-1]:.6g}: "
+                           + ("the trace reached 2, a fold: the helix-born orbit turns back"
+                              if near_fold else f"Newton's method failed ({po.message})"))
+                break
+            continue
+        a_path.append(a)
+        x_path.append(x)
+        tr_path.append(float(po.trace))
+        last = po
+        h = min(2 * h, 0.25)
+    xs = np.array(x_path)
+    return HelixBorn(last if status == "ok" else None, np.array(a_path), xs[:, 0], xs[:, 1],
+                     np.array(tr_path), status, message)

@@ -294,3 +294,44 @@ def test_many_harmonics_compile_in_compact_mode() -> None:
     fp = resolve_fp(float)
     assert compiled.spec_for(kt.Rod(modulus=big), "map", fp, None).compact
     assert not compiled.spec_for(kt.Rod(modulus=small), "map", fp, None).compact
+
+
+# --- the command ------------------------------------------------------------------------------
+
+def test_sequence_command_writes_its_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                           ) -> None:
+    from kirchtaylor.cli import main
+
+    out = tmp_path / "ca"
+    assert main(["sequence", "CA", "--periods", "3", "--out", str(out)]) == 0
+    for name in ("profile.csv", "harmonics.csv", "orbit.npz", "rod_nm.csv", "sequence.png",
+                 "report.md"):
+        assert (out / name).is_file(), name
+    report = (out / "report.md").read_text()
+    assert "Helix-born orbit: ok" in report and "Gromiha" in report
+    data = np.load(out / "orbit.npz")
+    import json
+    assert json.loads(str(data["units"]))["length_nm"] == pytest.approx(0.37629, abs=1e-5)
+    rows = list(csv.reader((out / "rod_nm.csv").read_text().splitlines()[1:]))
+    assert rows[0][:4] == ["s_nm", "x_nm", "y_nm", "z_nm"] and float(rows[1][0]) == 0.0
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["sequence", "CAX"], "repeat must hold only the letters A, C, G, T"),
+    (["sequence", "A"], "at least 2 bases"),
+    (["sequence", "CA", "--table", "nowhere.csv"], "table must be one of"),
+    (["sequence", "CA", "--force-pN", "-3"], "--force-pN"),
+])
+def test_sequence_command_bad_input(argv: list[str], match: str, tmp_path: Path,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    from kirchtaylor.cli import main
+
+    argv = [*argv, "--out", str(tmp_path / "x")]
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own refusal (a bad option value)
+        code = int(exc.code or 0)
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert match in err.strip().splitlines()[-1]  # one line says what is wrong

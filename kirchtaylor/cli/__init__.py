@@ -13,10 +13,10 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from . import certify, chaos, chart, core, explore, periodic
+from . import certify, chaos, chart, core, explore, periodic, sequence
 from .args import Parser
 
-_GROUPS = [core, periodic, chaos, explore, chart, certify]
+_GROUPS = [core, periodic, chaos, explore, chart, certify, sequence]
 
 
 def build_parser() -> argparse.ArgumentParser:

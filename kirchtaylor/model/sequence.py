@@ -154,7 +154,10 @@ def load_table(table: str | Path = "olson1998", *, bending: BendingRule = "margi
     if isinstance(table, str) and table in TABLES:
         text = resources.files("kirchtaylor.model").joinpath(f"data/{table}.csv").read_text()
         name, where = table, f"{table!r}"
-        source = " ".join(ln.lstrip("# ").strip() for ln in text.splitlines()[2:6])
+        head = [ln.lstrip("#").strip() for ln in text.splitlines() if ln.startswith("#")]
+        start = next(i for i, ln in enumerate(head) if ln.startswith("Source:"))
+        stop = next(i for i, ln in enumerate(head) if "doi:" in ln)
+        source = " ".join(head[start : stop + 1]).removeprefix("Source: ")
     elif isinstance(table, (str, Path)):
         path = Path(table)
         if not path.is_file():
