@@ -28,10 +28,11 @@ if TYPE_CHECKING:
 __all__ = ["COMPACT_HARMONICS", "Spec", "checkout", "integrator", "pack_pars", "spec_for"]
 
 #: Fourier profiles of more harmonics than this compile in heyoka's compact mode.
-#: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics"): in full
-#: mode the compilation grows with the harmonics (the "var" system of 40 harmonics takes
-#: tens of seconds), in compact mode it stays near a second while a Taylor step costs
-#: 2-3x more; below this size full mode compiles in a few seconds and steps faster.
+#: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics", CPU s of a
+#: cold compilation): in full mode the "var" system takes 4.2 s at 12 harmonics and the "map"
+#: system 5.3 s at 40 (a first try at 100: minutes); compact mode compiles both in under
+#: 1 s at 12 and 40 and 1.8 s at 100, and steps 1.8x ("map") to 2.4x ("var") slower at 12.
+#: heyoka's disk cache serves any later compilation of the same size in ~0.1 s.
 COMPACT_HARMONICS = 16
 
 
