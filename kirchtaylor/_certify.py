@@ -25,7 +25,7 @@ import numpy as np
 
 from ._checks import BadTypeError
 from ._periodic import PeriodicOrbit
-from .model.profiles import CosineModulus
+from .model.profiles import CosineModulus, FourierModulus
 from .model.rod import Rod
 
 __all__ = ["WRAPPING_METHODS", "Certificate", "StrobeEnclosure", "certify", "enclose_strobe"]
@@ -36,7 +36,7 @@ WRAPPING_METHODS: tuple[WrappingMethod, ...] = ("lohner", "mean-value", "direct"
 """The wrapping controls of `enclose_strobe` and `certify`: "lohner" (Lohner's QR method),
 "mean-value" (the mean-value form, re-centred each step) and "direct" (none)."""
 #: Parameters that can be given as balls (``param_radius`` keys).
-BALL_PARAMETERS = ("p_psi", "p_phi", "force", "alpha", "omega")
+BALL_PARAMETERS = ("p_psi", "p_phi", "force", "alpha", "omega", "amplitude")
 
 _MAX_INFLATIONS = 12  # tries to find an a-priori enclosure before the step is shrunk
 _MAX_HALVINGS = 20  # step shrinks before "step too small"
@@ -64,7 +64,12 @@ def _flint() -> Any:
 
 @dataclass
 class _Balls:
-    """The rod's numbers as arb balls, and the strobe period T = 2 pi / omega."""
+    """The rod's numbers as arb balls, and the strobe period T = 2 pi / omega.
+
+    ``harmonics``: ``(k, c_k, d_k)`` balls of ``E = 1 + sum_k (c_k cos(k omega s) + d_k
+    sin(k omega s))`` (the cosine profile: ``(1, alpha, 0)``; a Fourier profile's
+    coefficients times its amplitude, multiplied in ball arithmetic).
+    """
 
     a: Any
     b: Any
@@ -72,21 +77,48 @@ class _Balls:
     alpha: Any
     omega: Any
     period: Any
+    harmonics: tuple[tuple[int, Any, Any], ...] = ()
 
     @classmethod
     def of(cls, rod: Rod, radius: Mapping[str, float]) -> _Balls:
         from flint import arb
 
         m = rod.modulus
-        assert isinstance(m, CosineModulus)
+        assert isinstance(m, (CosineModulus, FourierModulus))
+        cosine = isinstance(m, CosineModulus)
+        for key in ("alpha", "amplitude"):
+            if radius.get(key, 0.0) and (key == "alpha") != cosine:
+                raise ValueError(f"param_radius[{key!r}] needs a"
+                                 f" {'CosineModulus' if key == 'alpha' else 'FourierModulus'}"
+                                 f" profile, but the rod's is {m.kind!r}")
         values = {"p_psi": rod.params.p_psi, "p_phi": rod.params.p_phi,
-                  "force": rod.params.force, "alpha": m.alpha, "omega": m.omega}
+                  "force": rod.params.force, "omega": m.omega,
+                  "alpha": m.alpha if isinstance(m, CosineModulus) else 0.0,
+                  "amplitude": 1.0 if isinstance(m, CosineModulus) else m.amplitude}
         # NOTE: arb(float) is the double's exact value; a radius widens it into a ball
         balls = {k: arb(v) if radius.get(k, 0.0) == 0 else arb(v, radius[k])
                  for k, v in values.items()}
         w = balls["omega"]
+        if isinstance(m, CosineModulus):
+            harm: tuple[tuple[int, Any, Any], ...] = ((1, balls["alpha"], None),)
+        else:
+            amp = balls["amplitude"]
+            harm = tuple((k, amp * arb(c) if c else None, amp * arb(d) if d else None)
+                         for k, (c, d) in enumerate(zip(m.cos_coeffs, m.sin_coeffs,
+                                                        strict=True), 1) if c or d)
         return cls(balls["p_psi"], balls["p_phi"], balls["force"], balls["alpha"], w,
-                   2 * arb.pi() / w)
+                   2 * arb.pi() / w, harm)
+
+    def modulus(self, phase: Any) -> Any:
+        """E at the phase ``omega s`` (an arb or an arb_series)."""
+        e = 0 * phase + 1
+        for k, c, d in self.harmonics:
+            x = k * phase
+            if c is not None:
+                e = e + c * x.cos()
+            if d is not None:
+                e = e + d * x.sin()
+        return e
 
 
 def _check_radius(param_radius: Mapping[str, float] | None) -> dict[str, float]:
@@ -110,10 +142,9 @@ def _check_radius(param_radius: Mapping[str, float] | None) -> dict[str, float]:
 
 def _unsupported(rod: Rod) -> str | None:
     """Why the rigorous integrator cannot handle this rod (None if it can)."""
-    if not isinstance(rod.modulus, CosineModulus):
-        kind = "homogeneous (no period)" if rod.modulus is None else rod.modulus.kind
-        return (f"profile {kind!r} is not supported: the rigorous integrator knows only"
-                " E(s) = 1 + alpha cos(omega s)")
+    if not isinstance(rod.modulus, (CosineModulus, FourierModulus)):
+        return ("a homogeneous rod is not supported: the rigorous integrator needs a"
+                " periodic profile")
     if rod.params.degenerate:
         return ("|p_psi| = |p_phi| is not supported: the right-hand side has a removable"
                 " 0/0 at a pole that the ball arithmetic does not regularise")
@@ -150,9 +181,8 @@ def _rhs(th: Any, p: Any, v: Sequence[Any] | None, einv: Any, P: _Balls) -> list
 
 
 def _einv_series(P: _Balls, s0: Any, n: int) -> Any:
-    """1/E(s0 + t) as a series in t, ``E = 1 + alpha cos(omega s)``."""
-    cos = _series([P.omega * s0, P.omega], n).cos()
-    return 1 / (1 + P.alpha * cos)
+    """1/E(s0 + t) as a series in t (`_Balls.modulus`)."""
+    return 1 / P.modulus(_series([P.omega * s0, P.omega], n))
 
 
 def _coefficients(P: _Balls, x0: Sequence[Any], s0: Any, n: int) -> list[list[Any]]:
@@ -195,7 +225,7 @@ def _apriori(P: _Balls, w0: Sequence[Any], s0: Any, h: Any) -> list[Any] | None:
     from flint import arb
 
     hh = h * _unit()
-    einv = 1 / (1 + P.alpha * (P.omega * (s0 + hh)).cos())
+    einv = 1 / P.modulus(P.omega * (s0 + hh))
 
     def image(box: Sequence[Any]) -> list[Any]:
         f = _rhs(box[0], box[1], box[2:] if len(box) == 6 else None, einv, P)
@@ -483,6 +513,9 @@ def _provenance(rod: Rod, **extra: Any) -> dict[str, Any]:
     prof: dict[str, Any] = {"kind": "homogeneous"} if m is None else {"kind": m.kind}
     if isinstance(m, CosineModulus):
         prof.update(alpha=m.alpha, omega=m.omega)
+    elif isinstance(m, FourierModulus):
+        prof.update(omega=m.omega, cos_coeffs=list(m.cos_coeffs),
+                    sin_coeffs=list(m.sin_coeffs), amplitude=m.amplitude)
     return {"p_psi": rod.params.p_psi, "p_phi": rod.params.p_phi, "force": rod.params.force,
             "profile": prof, "kirchtaylor": __version__,
             "python-flint": _flint().__version__, **extra}
@@ -499,7 +532,8 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     Parameters
     ----------
     rod : Rod
-        With a `CosineModulus` profile (other profiles give ``status="unsupported"``).
+        With a `CosineModulus` or a `FourierModulus` profile (a homogeneous rod gives
+        ``status="unsupported"``).
     x : sequence of 2 floats
         Centre ``(theta, P_theta)`` of the input box at ``s = 0``.
     radius : float or sequence of 2 floats
@@ -518,7 +552,8 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
         factorisation of ``[D phi] A`` (Lohner's method).
     param_radius : mapping or None
         Radii of balls around the rod's parameters (keys among ``"p_psi", "p_phi",
-        "force", "alpha", "omega"``); by default the exact doubles.
+        "force", "alpha", "omega", "amplitude"``; "alpha" for a cosine profile, "amplitude"
+        for a Fourier one); by default the exact doubles.
     max_steps : int
         Steps allowed before ``status="step_limit"``.
     period : float or None

@@ -594,8 +594,10 @@ def continuation(
         Relative accuracy in omega of the bifurcation points (at most 1e-7 is promised).
     parabolic_tol : float
         As for `classify`.
-    parameter : {"omega_ratio", "alpha", "force", "p_psi", "p_phi"}
-        What moves: ``omega_ratios`` then holds that parameter's values (it must be named:
+    parameter : {"omega_ratio", "alpha", "force", "p_psi", "p_phi", "amplitude"}
+        What moves ("amplitude": a `FourierModulus` profile's overall factor, 0 the
+        helix's E = 1; `kirchtaylor.helix_born` follows the helix along it for any
+        profile): ``omega_ratios`` then holds that parameter's values (it must be named:
         alpha-like values never give an omega branch by accident). For a parameter other
         than omega_ratio the result is a `kirchtaylor.ParameterBranch` (``.values`` the
         parameter, ``.omega_ratio`` each point's omega/omega0; omega stays fixed), its

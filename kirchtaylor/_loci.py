@@ -33,15 +33,16 @@ from .engine.compiled import Spec, checkout, integrator, pack_pars
 from .engine.fp import FloatType, resolve_fp
 from .engine.options import check_tol
 from .engine.runner import outcome_status
-from .model.profiles import CosineModulus
+from .model.profiles import CosineModulus, FourierModulus
 from .model.rod import Rod
 from .results import Provenance
 
 __all__ = ["LOCUS_KINDS", "PARAMETERS", "Codim2", "Locus", "ParameterBranch", "locus",
            "parameter_continuation", "resonance_points"]
 
-PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi")
-"""The rod parameters a branch or a locus can be continued in."""
+PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi", "amplitude")
+"""The rod parameters a branch or a locus can be continued in ("amplitude": the overall
+factor of a `FourierModulus` profile, 0 the helix's E = 1, 1 the profile as given)."""
 LOCUS_KINDS = ("fold", "period-doubling", "pitchfork", "1:3", "1:4")
 """What a locus follows: the trace condition on the monodromy of the orbit (trace 2, -2,
 2, -1 and 0)."""
@@ -49,6 +50,14 @@ LOCUS_KINDS = ("fold", "period-doubling", "pitchfork", "1:3", "1:4")
 LOCUS_TRACE = {"fold": 2.0, "pitchfork": 2.0, "period-doubling": -2.0, "1:3": -1.0, "1:4": 0.0}
 
 _PAR_INDEX = {"p_psi": 0, "p_phi": 1, "force": 2, "omega_ratio": 3, "alpha": 5}
+
+
+def _par_index(name: str, rod: Rod) -> int:
+    """The runtime parameter a continuation moves (a Fourier profile's amplitude is its last
+    value, after the 2 n coefficients)."""
+    if name == "amplitude":
+        return 4 + len(rod.modulus.values) - 1  # type: ignore[union-attr]
+    return _PAR_INDEX[name]
 _MAX_STEPS = 200_000
 _THETA_MARGIN = 1e-3
 _EPS = float(np.finfo(float).eps)
@@ -62,6 +71,9 @@ def _check_parameter(name: str, parameter: Any, rod: Rod) -> str:
     if parameter == "alpha" and not isinstance(rod.modulus, CosineModulus):
         raise ValueError(f"{name} = 'alpha' needs a CosineModulus profile, but the rod's is"
                          f" {rod.modulus!r}")
+    if parameter == "amplitude" and not isinstance(rod.modulus, FourierModulus):
+        raise ValueError(f"{name} = 'amplitude' needs a FourierModulus profile (for a cosine"
+                         " profile continue in 'alpha')")
     if parameter in ("p_psi", "p_phi") and rod.params.pole != 0:
         raise ValueError(f"{name} = {parameter!r}: the rod has p_psi = +-p_phi (a regular"
                          " pole), and moving one momentum changes the equations' form")
@@ -75,6 +87,13 @@ def _check_domain(parameter: str, values: np.ndarray, rod: Rod) -> None:
         bad = "0 <= alpha < 1 (E(s) = 1 + alpha cos(omega s) must stay positive)"
     elif parameter == "omega_ratio" and not np.all(values > 0):
         bad = "omega_ratio > 0"
+    elif parameter == "amplitude":
+        m = rod.modulus
+        assert isinstance(m, FourierModulus)
+        top = float(values.max()) / m.amplitude if m.amplitude else math.inf
+        if values.min() < 0 or not (m.amplitude and 1 + top * (m.min_modulus - 1) > 0):
+            bad = ("0 <= amplitude and E(s) > 0 (the profile's E reaches"
+                   f" {m.min_modulus:.4g} at amplitude {m.amplitude:g})")
     elif parameter in ("force", "p_psi", "p_phi"):
         for v in (values.min(), values.max()):
             try:
@@ -114,7 +133,7 @@ class _VFlow:
                  order: int, omega_ref: float) -> None:
         self.rod, self.fp, self.tol, self.names = rod, fp, tol, names
         self.order, self.omega_ref = order, omega_ref
-        self.idx = tuple(_PAR_INDEX[n] for n in names)
+        self.idx = tuple(_par_index(n, rod) for n in names)
         if rod.modulus is None:
             raise ValueError("a homogeneous rod has no frequency")
         self.spec = Spec(rod.modulus.structure, rod.params.pole, "param-var", fp, tol,
@@ -138,7 +157,7 @@ class _VFlow:
     def value_of(self, name: str) -> float:
         if name == "omega_ratio":
             return float(self.base[3]) / self.omega_ref
-        return float(self.base[_PAR_INDEX[name]])
+        return float(self.base[_par_index(name, self.rod)])
 
     def _at(self, comp: int, *wrt: int) -> int:
         """State index of d(x_comp)/d(z_wrt...) (z = theta, P, parameters...)."""
@@ -154,7 +173,7 @@ class _VFlow:
             if name == "omega_ratio":
                 pars[3] = pars[4] = v * self.omega_ref
             else:
-                pars[_PAR_INDEX[name]] = v
+                pars[_par_index(name, self.rod)] = v
         self.pars = self.fp.array(pars)
         # outside these the equations are singular (E <= 0, no period): a failed point
         self.valid = pars[3] > 0 and (not isinstance(self.rod.modulus, CosineModulus)
@@ -254,6 +273,9 @@ def _rod_with(rod: Rod, parameter: str, value: float, omega_ref: float) -> Rod:
     if parameter == "alpha":
         # a locus ends on alpha = 0 up to rounding
         return rod.with_alpha(0.0 if -1e-12 < value < 0 else value)
+    if parameter == "amplitude":
+        assert isinstance(rod.modulus, FourierModulus)
+        return replace(rod, modulus=replace(rod.modulus, amplitude=max(value, 0.0)))
     return replace(rod, params=rod.params.replace(**{parameter: value}))
 
 
@@ -657,7 +679,8 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         From ``Branch.bifurcations`` (kinds "fold", "period-doubling", "pitchfork") or
         from `resonance_points` ("1:3", "1:4"). It carries its rod and symmetry line.
     parameter : str
-        The second parameter: "alpha" (default), "force", "p_psi" or "p_phi".
+        The second parameter: "alpha" (default), "force", "p_psi", "p_phi" or (a Fourier
+        profile) "amplitude".
     values : array_like
         The range of the parameter to cover (its min and max are used); the locus is
         followed both ways from the bifurcation until it leaves this range or

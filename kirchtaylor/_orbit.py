@@ -291,10 +291,10 @@ def _modulus_fp(rod: Rod, fp: Any, s: np.ndarray) -> Any:
     w = fp.scalar(m.omega)
     if isinstance(m, CosineModulus):
         return 1 + fp.scalar(m.alpha) * np.cos(w * s)
-    e = fp.scalar(1.0)
+    e = fp.scalar(0.0)
     for k, (ck, dk) in enumerate(zip(m.cos_coeffs, m.sin_coeffs, strict=True), 1):
         e = e + fp.scalar(ck) * np.cos(k * w * s) + fp.scalar(dk) * np.sin(k * w * s)
-    return e
+    return 1 + fp.scalar(m.amplitude) * e
 
 
 def _h_scale(rod: Rod, theta: float, p: float) -> float:

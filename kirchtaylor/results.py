@@ -164,7 +164,8 @@ class Provenance:
         if kind == "fourier":
             return Rod(params, FourierModulus(omega=prof["omega"],
                                               cos_coeffs=tuple(prof["cos_coeffs"]),
-                                              sin_coeffs=tuple(prof["sin_coeffs"])))
+                                              sin_coeffs=tuple(prof["sin_coeffs"]),
+                                              amplitude=prof.get("amplitude", 1.0)))
         raise ValueError(f"unknown profile kind {kind!r} in the provenance")
 
     def float_type(self) -> tuple[Any, int | None]:

@@ -74,9 +74,11 @@ def test_not_converged_and_unsupported(centre16: kt.PeriodicOrbit) -> None:
     c = kt.certify(bad)
     assert not c.proved and c.status == "not_converged"
     assert "max iterations" in c.message
-    rod = kt.Rod(centre16.rod.params, kt.FourierModulus(omega=0.3, cos_coeffs=(0.1,)))
+    # Fourier profiles are certified since issue 23 (tests/test_sequence.py); a rod without
+    # a period is what remains unsupported
+    rod = kt.Rod(centre16.rod.params)
     c = kt.certify(dataclasses.replace(centre16, rod=rod))
-    assert not c.proved and c.status == "unsupported" and "fourier" in c.message.lower()
+    assert not c.proved and c.status == "unsupported" and "homogeneous" in c.message.lower()
 
 
 def test_bad_arguments(centre16: kt.PeriodicOrbit) -> None:

@@ -160,5 +160,5 @@ def test_structure_and_properties():
     four = FourierModulus(omega=0.2, cos_coeffs=(0.1,), sin_coeffs=(0.0, 0.05))
     assert four.cos_coeffs == (0.1, 0.0) and four.n_harmonics == 2
     assert four.structure == ("fourier", 2) and not four.is_even
-    assert four.values == (0.2, 0.1, 0.0, 0.0, 0.05)
+    assert four.values == (0.2, 0.1, 0.0, 0.0, 0.05, 1.0)  # omega, c, d, the amplitude
     assert "cos" in four.describe() and "sin" in four.describe()

@@ -335,3 +335,68 @@ def test_sequence_command_bad_input(argv: list[str], match: str, tmp_path: Path,
     err = capsys.readouterr().err
     assert "Traceback" not in err
     assert match in err.strip().splitlines()[-1]  # one line says what is wrong
+
+
+# --- item 3: continuation in the amplitude, loci and certificates of Fourier profiles -------
+
+def test_amplitude_branch_from_the_helix_meets_helix_born() -> None:
+    """An (A)5N5 profile (not even): the pseudo-arclength branch in "amplitude" from the
+    helix and the natural-parameter path of helix_born end on the same orbit; a search of
+    the even (CA)n profile marks that orbit."""
+    rod = kt.Rod(modulus=kt.sequence_profile("AAAAACTGCG"))
+    assert not rod.is_even
+    br = kt.continuation(rod, (rod.theta0, 0.0), np.linspace(0.0, 1.0, 11),
+                         parameter="amplitude")
+    assert br.ok and br.parameter == "amplitude"
+    assert br.values[0] == 0.0 and br.values[-1] == pytest.approx(1.0)
+    assert br.theta[0] == pytest.approx(rod.theta0, abs=1e-12)
+    born = kt.helix_born(rod)
+    assert born.ok and born.amplitude[0] == 0.0 and born.amplitude[-1] == 1.0
+    assert abs(float(born.orbit.theta) - br.theta[-1]) < 1e-9
+    ca = kt.Rod(modulus=kt.sequence_profile("CA"))
+    fps = kt.find_fixed_points(ca, theta_range=(0.3, 2.8), n_grid=200)
+    mark = fps.helix_born()
+    assert mark is not None and mark in fps
+    assert abs(float(mark.theta) - float(kt.helix_born(ca).orbit.theta)) < 1e-10
+
+
+def test_amplitude_locus_of_one_harmonic_is_the_alpha_locus() -> None:
+    """E = 1 + a (0.1 cos w s) is the cosine profile with alpha = 0.1 a: the period-doubling
+    locus near 2 omega0 continued in the amplitude passes where the one in alpha does."""
+    rod_c = kt.Rod.paper(1.9, 0.1)
+    rod_f = kt.Rod(rod_c.params, kt.FourierModulus(omega=rod_c.omega, cos_coeffs=(0.1,)))
+    pd_c = kt.continuation(rod_c, 2.03, [1.9, 2.1], max_step=0.01).period_doublings[0]
+    pd_f = kt.continuation(rod_f, 2.03, [1.9, 2.1], max_step=0.01).period_doublings[0]
+    assert abs(pd_c.omega_ratio - pd_f.omega_ratio) < 1e-12
+    loc_c = kt.locus(pd_c, "alpha", (0.02, 0.12), omega_range=(1.5, 2.5), max_step=0.03)
+    loc_f = kt.locus(pd_f, "amplitude", (0.2, 1.2), omega_range=(1.5, 2.5), max_step=0.3)
+    assert loc_c.ok and loc_f.ok, (loc_c.message, loc_f.message)
+    (w_c, th_c, _), = loc_c.at(0.05)
+    (w_f, th_f, _), = loc_f.at(0.5)
+    assert abs(w_c - w_f) < 1e-10 and abs(th_c - th_f) < 1e-9
+
+
+def test_amplitude_is_refused_where_it_does_not_apply() -> None:
+    with pytest.raises(ValueError, match="amplitude.*FourierModulus"):
+        kt.continuation(kt.Rod.paper(0.6), 2.0, [0.0, 1.0], parameter="amplitude")
+    rod = kt.Rod(modulus=kt.FourierModulus(omega=0.2, cos_coeffs=(0.5,)))
+    with pytest.raises(ValueError, match="amplitude"):
+        kt.continuation(rod, rod.theta0, [0.0, 3.0], parameter="amplitude")  # E < 0 at 2
+
+
+def test_certify_a_sequence_profile() -> None:
+    """The rigorous integrator takes Fourier profiles: a one-harmonic profile certifies the
+    same box as the cosine; the helix-born orbit of (A)5N5 (5 harmonics) is proved."""
+    pytest.importorskip("flint")
+    rod_c = kt.Rod.paper(0.6, 0.1)
+    rod_f = kt.Rod(rod_c.params, kt.FourierModulus(omega=rod_c.omega, cos_coeffs=(0.1,)))
+    c_c = kt.certify(kt.fixed_point(rod_c, (2.0, 0.0)))
+    c_f = kt.certify(kt.fixed_point(rod_f, (2.0, 0.0)))
+    assert c_c.proved and c_f.proved
+    np.testing.assert_allclose(np.array(c_f.trace), np.array(c_c.trace), atol=1e-14)
+    born = kt.helix_born(kt.Rod(modulus=kt.sequence_profile("AAAAACTGCG")))
+    cert = kt.certify(born.orbit)
+    assert cert.proved, cert.message
+    lo, hi = cert.box[0]
+    assert lo <= float(born.orbit.theta) <= hi and hi - lo < 1e-10
+    assert cert.stability == born.orbit.stability

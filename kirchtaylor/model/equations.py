@@ -44,7 +44,7 @@ def n_profile_values(structure: tuple[Any, ...]) -> int:
     """Runtime parameters a profile of this structure reads."""
     if structure[0] in ("none", "cosine"):
         return 0 if structure[0] == "none" else 2
-    return 1 + 2 * structure[1]
+    return 2 + 2 * structure[1]  # omega, the coefficients, the amplitude
 
 
 def _profile_expressions(structure: tuple[Any, ...], s: Any) -> tuple[Any, Any]:

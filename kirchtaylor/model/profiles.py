@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -110,7 +110,8 @@ class CosineModulus:
 class FourierModulus:
     """A general periodic profile, e.g. the stiffness of one tandem repeat:
 
-    ``E(s) = 1 + sum_n (cos_coeffs[n-1] cos(n omega s) + sin_coeffs[n-1] sin(n omega s))``.
+    ``E(s) = 1 + amplitude sum_n (cos_coeffs[n-1] cos(n omega s) + sin_coeffs[n-1]
+    sin(n omega s))``.
 
     Parameters
     ----------
@@ -119,6 +120,9 @@ class FourierModulus:
     cos_coeffs, sin_coeffs : sequence of float
         Coefficients of harmonics 1, 2, ...; the shorter one is padded with zeros. At least
         one harmonic.
+    amplitude : float
+        An overall factor of the variation (default 1; 0 is the homogeneous rod's E). A
+        runtime parameter like the coefficients: continuation in ``"amplitude"`` moves it.
 
     Raises
     ------
@@ -136,6 +140,7 @@ class FourierModulus:
     omega: float
     cos_coeffs: tuple[float, ...] = ()
     sin_coeffs: tuple[float, ...] = ()
+    amplitude: float = 1.0
     kind: ClassVar[str] = "fourier"
     """The profile's kind, "fourier" (names it in provenance and in run files)."""
     _min: float = field(init=False, repr=False, compare=False, default=math.nan)
@@ -153,7 +158,11 @@ class FourierModulus:
         ds += (0.0,) * (n - len(ds))
         object.__setattr__(self, "cos_coeffs", cs)
         object.__setattr__(self, "sin_coeffs", ds)
-        emin = self._minimum()
+        amp = check_finite("amplitude", self.amplitude)
+        if amp < 0:
+            raise ValueError(f"amplitude must be >= 0, but it is {self.amplitude!r} instead")
+        object.__setattr__(self, "amplitude", amp)
+        emin = 1.0 + amp * (self._minimum() - 1.0)  # min of 1 + a X is 1 + a min X, a >= 0
         if not emin > 0:
             raise ValueError(f"the coefficients let E(s) reach {emin:.6g} <= 0; the modulus must"
                              " stay positive")
@@ -284,13 +293,12 @@ class FourierModulus:
         return self._fit
 
     def scaled(self, amplitude: float) -> FourierModulus:
-        """The profile with every coefficient times ``amplitude``: ``1 + amplitude (E - 1)``
-        (0 is the homogeneous rod, 1 this profile)."""
+        """The profile ``1 + amplitude (E - 1)`` (0 is the homogeneous rod, 1 this profile):
+        the same coefficients, ``amplitude`` times this one's."""
         a = check_finite("amplitude", amplitude)
         if a < 0:
             raise ValueError(f"amplitude must be >= 0, but it is {amplitude!r} instead")
-        return FourierModulus(omega=self.omega, cos_coeffs=tuple(a * c for c in self.cos_coeffs),
-                              sin_coeffs=tuple(a * d for d in self.sin_coeffs))
+        return replace(self, amplitude=a * self.amplitude)
 
     @property
     def n_harmonics(self) -> int:
@@ -304,8 +312,9 @@ class FourierModulus:
 
     @property
     def values(self) -> tuple[float, ...]:
-        """The runtime parameters: ``omega``, the cosine, then the sine coefficients."""
-        return (self.omega, *self.cos_coeffs, *self.sin_coeffs)
+        """The runtime parameters: ``omega``, the cosine, then the sine coefficients, then
+        ``amplitude``."""
+        return (self.omega, *self.cos_coeffs, *self.sin_coeffs, self.amplitude)
 
     @property
     def period(self) -> float:
@@ -343,14 +352,15 @@ class FourierModulus:
 
         n = self.n_harmonics
         omega, cs, ds = pars[0], pars[1 : n + 1], pars[n + 1 : 2 * n + 1]
+        amp = pars[2 * n + 1]
         if method == "direct":
-            e, de = 1.0, 0.0
+            e, de = 0.0, 0.0
             for k in range(1, n + 1):
                 arg = k * omega * s
                 cos_k, sin_k = hy.cos(arg), hy.sin(arg)
                 e = e + cs[k - 1] * cos_k + ds[k - 1] * sin_k
                 de = de + k * omega * (ds[k - 1] * cos_k - cs[k - 1] * sin_k)
-            return e, de
+            return 1.0 + amp * e, amp * de
         if method != "chebyshev":
             raise ValueError(f"method must be 'chebyshev' or 'direct', but it is {method!r}")
         c1, s1 = hy.cos(omega * s), hy.sin(omega * s)
@@ -360,11 +370,10 @@ class FourierModulus:
         for _ in range(2, n + 1):
             cheb_c.append(two_c * cheb_c[-1] - cheb_c[-2])
             cheb_s.append(two_c * cheb_s[-1] - cheb_s[-2])
-        e = hy.sum([hy.expression(1.0)] + [cs[k - 1] * cheb_c[k] + ds[k - 1] * cheb_s[k]
-                                           for k in range(1, n + 1)])
-        de = omega * hy.sum([float(k) * (ds[k - 1] * cheb_c[k] - cs[k - 1] * cheb_s[k])
-                             for k in range(1, n + 1)])
-        return e, de
+        e = hy.sum([cs[k - 1] * cheb_c[k] + ds[k - 1] * cheb_s[k] for k in range(1, n + 1)])
+        de = hy.sum([float(k) * (ds[k - 1] * cheb_c[k] - cs[k - 1] * cheb_s[k])
+                     for k in range(1, n + 1)])
+        return 1.0 + amp * e, (amp * omega) * de
 
     def _harmonics(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         s = np.asarray(s, dtype=float)
@@ -377,18 +386,23 @@ class FourierModulus:
     def __call__(self, s: Any) -> np.ndarray:
         cos_k, sin_k, ck, dk = self._harmonics(s)
         k = np.arange(1, self.n_harmonics + 1).reshape(ck.shape)
-        return 1.0 + ((ck * cos_k + dk * sin_k) / k).sum(0)
+        return 1.0 + self.amplitude * ((ck * cos_k + dk * sin_k) / k).sum(0)
 
     def derivative(self, s: Any) -> np.ndarray:
         """``dE/ds`` at the arc lengths ``s`` (array_like), as a float array of their shape."""
         cos_k, sin_k, ck, dk = self._harmonics(s)
-        return self.omega * (dk * cos_k - ck * sin_k).sum(0)
+        return self.amplitude * self.omega * (dk * cos_k - ck * sin_k).sum(0)
 
     def describe(self) -> str:
         """The profile as one line of text, ``E(s) = 1 +c1 cos(1 w s) ..., w = omega``."""
         terms = [f"{c:+g} cos({k} w s)" for k, c in enumerate(self.cos_coeffs, 1) if c]
         terms += [f"{d:+g} sin({k} w s)" for k, d in enumerate(self.sin_coeffs, 1) if d]
-        return f"E(s) = 1 {' '.join(terms)}, w = {self.omega:.10g}"
+        if len(terms) > 8:
+            terms = terms[:6] + [f"... ({len(terms)} terms)"]
+        series = " ".join(terms)
+        if self.amplitude != 1.0:
+            series = f"{self.amplitude:g} ({series})"
+        return f"E(s) = 1 {series}, w = {self.omega:.10g}"
 
 
 @dataclass(frozen=True)
