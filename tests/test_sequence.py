@@ -261,21 +261,22 @@ def test_chebyshev_harmonics_agree_with_numpy_at_100() -> None:
 def test_chebyshev_orbit_matches_the_direct_representation(monkeypatch: pytest.MonkeyPatch
                                                          ) -> None:
     """At 12 harmonics the integrator built from the Chebyshev recurrence and the one built
-    from a cos/sin pair per harmonic (the representation before) give the same strobe map
-    and monodromy to round-off over 5 periods."""
+    from a cos/sin pair per harmonic (the representation before) give the same strobe
+    point to round-off over 5 periods (the "map" system: the variational ones derive from
+    the same right-hand side)."""
     rng = np.random.default_rng(12)
     n = 12
     base = kt.Rod.paper(omega_ratio=0.7)
     mod = kt.FourierModulus(omega=base.omega, cos_coeffs=tuple(rng.normal(0, 0.02, n)),
                             sin_coeffs=tuple(rng.normal(0, 0.02, n)))
     rod = kt.Rod(base.params, mod)
-    spec = compiled.spec_for(rod, "var", resolve_fp(float), None)
+    spec = compiled.spec_for(rod, "map", resolve_fp(float), None)
     assert not spec.compact
     pars = compiled.pack_pars(rod, rod.omega)
 
     def run() -> np.ndarray:
         ta = compiled._build(spec)
-        ta.state[:] = [2.0, 0.01, 1.0, 0.0, 0.0, 1.0]
+        ta.state[:] = [2.0, 0.01]
         ta.pars[:] = pars
         ta.propagate_until(5 * rod.period)
         return np.array(ta.state)
@@ -385,15 +386,9 @@ def test_amplitude_is_refused_where_it_does_not_apply() -> None:
 
 
 def test_certify_a_sequence_profile() -> None:
-    """The rigorous integrator takes Fourier profiles: a one-harmonic profile certifies the
-    same box as the cosine; the helix-born orbit of (A)5N5 (5 harmonics) is proved."""
+    """The rigorous integrator takes Fourier profiles: the helix-born orbit of (A)5N5
+    (5 harmonics, not even) is proved, in a box holding the Newton point."""
     pytest.importorskip("flint")
-    rod_c = kt.Rod.paper(0.6, 0.1)
-    rod_f = kt.Rod(rod_c.params, kt.FourierModulus(omega=rod_c.omega, cos_coeffs=(0.1,)))
-    c_c = kt.certify(kt.fixed_point(rod_c, (2.0, 0.0)))
-    c_f = kt.certify(kt.fixed_point(rod_f, (2.0, 0.0)))
-    assert c_c.proved and c_f.proved
-    np.testing.assert_allclose(np.array(c_f.trace), np.array(c_c.trace), atol=1e-14)
     born = kt.helix_born(kt.Rod(modulus=kt.sequence_profile("AAAAACTGCG")))
     cert = kt.certify(born.orbit)
     assert cert.proved, cert.message

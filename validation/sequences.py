@@ -13,8 +13,10 @@ three repeats from sequence to helix-born orbit.
   sequence, no published satellite is claimed): the profile, the harmonic/resonance table,
   the helix-born orbit (`kt.helix_born`), its max |theta - theta0| and its rod in nm, with
   the time each took; the orbit's periodicity checked by a plain integration of the rod (a
-  different system from the variational one Newton's method uses), and for the even (CA)n
-  profile the helix-born orbit found again by the symmetric search.
+  different system from the variational one Newton's method uses), reached again by
+  pseudo-arclength continuation in "amplitude" (`kt.continuation`), for the even (CA)n
+  profile found by the symmetric search, and for the repeats of up to 5 harmonics
+  certified in ball arithmetic (`kt.certify`).
 """
 
 from __future__ import annotations
@@ -165,7 +167,9 @@ def _repeat(rep: Report, label: str, repeat: str, axes: Any, quick: bool) -> lis
     rod = kt.Rod(modulus=mod)
     t_prof = time.perf_counter() - t0
     table = kt.resonance_table(rod)
+    # the largest harmonics, and any within 10% of a root of the chart
     top = sorted(table, key=lambda r: -r.amplitude)[:6]
+    top += [r for r in table if abs(r.distance) < 0.1 and r not in top]
     t1 = time.perf_counter()
     born = kt.helix_born(rod)
     t_born = time.perf_counter() - t1
@@ -176,8 +180,8 @@ def _repeat(rep: Report, label: str, repeat: str, axes: Any, quick: bool) -> lis
     rep.para(f"{st.n_steps} steps, {mod.n_harmonics} harmonics, period {st.period_nm:.3f} nm ="
              f" {mod.period:.5g} scaled, omega/omega0 = {rod.omega_ratio:.5g}; E at the steps"
              f" {st.relative.min():.3f} to {st.relative.max():.3f}; the repeat's own"
-             f" persistence length {st.persistence_nm:.1f} nm. The largest harmonics and the"
-             " nearest root of the chart:")
+             f" persistence length {st.persistence_nm:.1f} nm. The largest harmonics, and any"
+             " within 10% of a root, beside the nearest root of the chart:")
     rep.table(["k", "amplitude", "k omega/omega0", "nearest root", "relative distance"],
               [(r.k, f"{r.amplitude:.4f}", f"{r.ratio:.4f}", f"{r.kind} {r.root:.4g}",
                 f"{r.distance:+.3f}") for r in sorted(top, key=lambda r: r.k)])
@@ -215,12 +219,27 @@ def _repeat(rep: Report, label: str, repeat: str, axes: Any, quick: bool) -> lis
              f" max |theta - theta0| = {dev:.4g} rad over {n_per} periods"
              f" ({units.length(o.s[-1]):.1f} nm of rod, extent {ext[0]:.1f} x {ext[1]:.1f} x"
              f" {ext[2]:.1f} nm).")
+    t3 = time.perf_counter()
+    br = kt.continuation(rod, (rod.theta0, 0.0), np.linspace(0.0, 1.0, 11),
+                         parameter="amplitude")
+    t_br = time.perf_counter() - t3
+    gap = abs(br.theta[-1] - float(po.theta)) if br.ok else math.inf
+    rep.check(f"{label}: pseudo-arclength continuation in 'amplitude' from the helix ends on"
+              " the helix-born orbit (a second method) to 1e-9", br.ok and gap < 1e-9,
+              f"{br.status}, |d theta| = {gap:.1e}, {len(br.values)} points, {t_br:.1f} s")
     if rod.is_even:
         fps = kt.find_fixed_points(rod, theta_range=(0.3, 2.8), n_grid=300)
         mark = fps.helix_born()
         rep.check(f"{label}: the symmetric search finds the helix-born orbit and marks it",
                   mark is not None and abs(float(mark.theta) - float(po.theta)) < 1e-8,
                   f"{len(fps)} orbits: " + ", ".join(f"{float(p.theta):.5f}" for p in fps))
+    if mod.n_harmonics <= 5 and not quick:
+        t4 = time.perf_counter()
+        cert = kt.certify(po)
+        lo, hi = cert.box[0]
+        rep.check(f"{label}: the helix-born orbit certified in ball arithmetic (kt.certify)",
+                  cert.proved and lo <= float(po.theta) <= hi,
+                  f"{cert.message} ({time.perf_counter() - t4:.1f} s)")
     ax = axes[1]
     ax.plot(phys["s_nm"], o.theta - rod.theta0, lw=0.7)
     ax.set(xlabel="s (nm)", ylabel="theta - theta0", title=f"{label}: helix-born orbit")

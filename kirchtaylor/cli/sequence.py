@@ -43,13 +43,13 @@ def add_parsers(sub: Any) -> None:
 
 
 def _sequence(args: argparse.Namespace) -> int:
-    from .._chart import resonance_table
-    from .._orbit import orbit
-    from .._periodic import helix_born
-    from .._plot import figure, save
+    from ..maps.orbit import orbit
     from ..model.rod import Rod
     from ..model.sequence import sequence_steps
     from ..model.units import Units
+    from ..periodic.chart import resonance_table
+    from ..periodic.fixed_points import helix_born
+    from ..present.figures import figure, save
 
     t0 = time.perf_counter()
     units = Units.dna(persistence_nm=args.persistence_nm, force_pN=args.force_pN)
