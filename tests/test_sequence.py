@@ -310,9 +310,12 @@ def test_sequence_command_writes_its_files(tmp_path: Path, capsys: pytest.Captur
         assert (out / name).is_file(), name
     report = (out / "report.md").read_text()
     assert "Helix-born orbit: ok" in report and "Gromiha" in report
-    data = np.load(out / "orbit.npz")
     import json
-    assert json.loads(str(data["units"]))["length_nm"] == pytest.approx(0.37629, abs=1e-5)
+
+    data = np.load(out / "orbit.npz")
+    attrs = json.loads(str(data["attributes"]))
+    assert json.loads(attrs["physical_units"])["length_nm"] == pytest.approx(0.37629, abs=1e-5)
+    np.testing.assert_allclose(data["z_nm"], data["z"] * 0.3762877814322162, rtol=1e-12)
     rows = list(csv.reader((out / "rod_nm.csv").read_text().splitlines()[1:]))
     assert rows[0][:4] == ["s_nm", "x_nm", "y_nm", "z_nm"] and float(rows[1][0]) == 0.0
 

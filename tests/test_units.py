@@ -74,3 +74,36 @@ def test_dna_units_refuse_bad_numbers(name: str) -> None:
         kt.Units.dna(**{name: -2.0})
     with pytest.raises(TypeError, match=name):
         kt.Units.dna(**{name: "50"})
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz", ".h5"])
+def test_saved_orbits_record_their_units(tmp_path, suffix: str) -> None:
+    """Orbit.save(path, units=...) writes the rod in nm beside the scaled columns and the
+    units as an attribute, read back equal."""
+    import json
+
+    u = kt.Units.dna(persistence_nm=45.0, force_pN=12.0)
+    o = kt.orbit(kt.Rod.paper(0.6), (2.0, 0.0), 20.0, 51)
+    p = o.save(tmp_path / f"rod{suffix}", units=u)
+    if suffix == ".npz":
+        data = np.load(p)
+        attrs = json.loads(str(data["attributes"]))
+        x_nm, x = data["x_nm"], data["x"]
+        assert json.loads(str(data["units"]))["x_nm"] == "nm"
+    elif suffix == ".h5":
+        import h5py
+
+        with h5py.File(p) as f:
+            attrs = dict(f.attrs)
+            x_nm, x = f["x_nm"][()], f["x"][()]
+            assert f["curvature_per_nm"].attrs["units"] == "1/nm"
+    else:
+        lines = p.read_text().splitlines()
+        attrs = {ln[2:].split(": ", 1)[0]: ln[2:].split(": ", 1)[1]
+                 for ln in lines if ln.startswith("# ")}
+        i = next(i for i, ln in enumerate(lines) if not ln.startswith("#"))
+        header = lines[i].split(",")
+        data = np.array([[float(v) for v in ln.split(",")] for ln in lines[i + 1:]])
+        x_nm, x = data[:, header.index("x_nm")], data[:, header.index("x")]
+    assert kt.Units.from_dict(json.loads(attrs["physical_units"])) == u
+    np.testing.assert_allclose(x_nm, x * u.length_nm, rtol=1e-15)

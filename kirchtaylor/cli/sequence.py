@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import time
 from pathlib import Path
 from typing import Any
@@ -125,10 +124,7 @@ def _sequence(args: argparse.Namespace) -> int:
                   min(20_001, max(401, 60 * args.periods * mod.n_harmonics + 1)))
         dev = o.max_deviation(rod.theta0)
         phys = units.orbit(o)
-        np.savez_compressed(out / "orbit.npz", s=o.s.astype(float), theta=o.theta.astype(float),
-                            p_theta=o.p_theta.astype(float), xyz=o.xyz.astype(float),
-                            units=json.dumps(units.to_dict()),
-                            provenance=json.dumps(o.provenance.to_dict()))
+        o.save(out / "orbit.npz", units=units)  # every column, the rod in nm, the units
         with open(out / "rod_nm.csv", "w", newline="") as fh:
             fh.write(f"# {units.describe()}\n")
             w = csv.writer(fh)

@@ -90,8 +90,13 @@ def check_path(path: Any, allowed: tuple[str, ...] = _SUFFIXES) -> Path:
     return p
 
 
-def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
+def save_orbit(o: Any, path: Any, *, radius: float | None = None, units: Any = None) -> Path:
     """Write orbit ``o`` to ``path`` in the format its suffix names.
+
+    ``units`` (a `kirchtaylor.Units`, or anything with its ``length``, ``curvature`` and
+    ``to_dict``): also the columns ``s_nm``, ``x_nm``, ``y_nm``, ``z_nm``,
+    ``curvature_per_nm`` and ``torsion_per_nm``, and the units as the attribute
+    ``physical_units`` (JSON), so that the file says how its scaled numbers read in nm.
 
     ``.csv``: ``# key: value`` lines with the attributes and units, a header line, one row
     per sample (17 significant digits). ``.npz``: compressed, one array per column plus
@@ -111,18 +116,27 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
     """
     p = check_path(path, _SUFFIXES)
     cols, attrs = orbit_arrays(o), orbit_attributes(o)
+    col_units = dict(ORBIT_UNITS)
+    if units is not None:
+        for name in ("s", "x", "y", "z"):
+            cols[f"{name}_nm"] = np.asarray(units.length(cols[name]), dtype=float)
+            col_units[f"{name}_nm"] = "nm"
+        for name in ("curvature", "torsion"):
+            cols[f"{name}_per_nm"] = np.asarray(units.curvature(cols[name]), dtype=float)
+            col_units[f"{name}_per_nm"] = "1/nm"
+        attrs["physical_units"] = json.dumps(units.to_dict())
     suffix = p.suffix.lower()
     if suffix == ".csv":
-        _write_csv(p, cols, attrs, ORBIT_UNITS)
+        _write_csv(p, cols, attrs, col_units)
     elif suffix == ".npz":
         np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
-                            units=json.dumps({k: ORBIT_UNITS[k] for k in cols}))
+                            units=json.dumps({k: col_units[k] for k in cols}))
     elif suffix == ".vtp":
 
         radius = default_radius(o) if radius is None else radius
         _write_vtp(p, np.asarray(o.xyz, dtype=float), cols, attrs, float(radius))
     else:
-        _write_h5(p, cols, attrs, {k: (ORBIT_UNITS[k], "sample along the rod (s)")
+        _write_h5(p, cols, attrs, {k: (col_units[k], "sample along the rod (s)")
                                    for k in cols})
     return p
 

@@ -131,13 +131,15 @@ class Orbit(ResultRepr):
         """The material frame ``(d1, d2, d3)`` at each sample, shape (m, 3, 3)."""
         return _geometry.material_frame(self.theta, self.psi, self.phi)
 
-    def save(self, path: Any) -> Any:
+    def save(self, path: Any, *, units: Any = None) -> Any:
         """Write this orbit to ``path``: ``.csv``, ``.npz``, ``.h5``/``.hdf5`` or ``.vtp``
         (ParaView) by suffix: every column with its units and the attributes (CSV ``# key:
-        value`` lines, NPZ/HDF5 metadata, VTK field data). Returns the path."""
+        value`` lines, NPZ/HDF5 metadata, VTK field data). With ``units`` (a
+        `kirchtaylor.Units`) also the rod in nm and the units themselves. Returns the
+        path."""
         from ..io.export import save_orbit
 
-        return save_orbit(self, path)
+        return save_orbit(self, path, units=units)
 
     @property
     def k_drift(self) -> float:
