@@ -223,10 +223,22 @@ def _repeat(rep: Report, label: str, repeat: str, axes: Any, quick: bool) -> lis
     br = kt.continuation(rod, (rod.theta0, 0.0), np.linspace(0.0, 1.0, 11),
                          parameter="amplitude")
     t_br = time.perf_counter() - t3
-    gap = abs(br.theta[-1] - float(po.theta)) if br.ok else math.inf
-    rep.check(f"{label}: pseudo-arclength continuation in 'amplitude' from the helix ends on"
-              " the helix-born orbit (a second method) to 1e-9", br.ok and gap < 1e-9,
-              f"{br.status}, |d theta| = {gap:.1e}, {len(br.values)} points, {t_br:.1f} s")
+    # the symmetric (even-profile) path steps past the end of the range; the full 2-D path
+    # stops on it: where it does not, theta at amplitude 1 is a cubic through the 4 nearest
+    # branch points (steps ~0.01: an interpolation error well below 1e-7)
+    if br.ok and br.values[-1] == 1.0:
+        th1, how, bound = float(br.theta[-1]), "its last point", 1e-9
+    elif br.ok:
+        near = np.argsort(np.abs(br.values - 1.0))[:4]
+        th1 = float(np.polyval(np.polyfit(br.values[near], br.theta[near], 3), 1.0))
+        how, bound = "a cubic through its 4 points nearest amplitude 1", 1e-7
+    else:
+        th1, how, bound = math.nan, "", 0.0
+    gap = abs(th1 - float(po.theta)) if br.ok else math.inf
+    rep.check(f"{label}: pseudo-arclength continuation in 'amplitude' from the helix reaches"
+              f" the helix-born orbit (a second method) to {bound:g}", br.ok and gap < bound,
+              f"{br.status}, {how}: |d theta| = {gap:.1e}, {len(br.values)} points,"
+              f" {t_br:.1f} s")
     if rod.is_even:
         fps = kt.find_fixed_points(rod, theta_range=(0.3, 2.8), n_grid=300)
         mark = fps.helix_born()
