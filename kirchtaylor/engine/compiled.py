@@ -25,7 +25,15 @@ from .fp import FloatType
 if TYPE_CHECKING:
     from ..model.rod import Rod
 
-__all__ = ["Spec", "checkout", "integrator", "pack_pars", "spec_for"]
+__all__ = ["COMPACT_HARMONICS", "Spec", "checkout", "integrator", "pack_pars", "spec_for"]
+
+#: Fourier profiles of more harmonics than this compile in heyoka's compact mode.
+#: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics", CPU s of a
+#: cold compilation): in full mode the "var" system takes 4.2 s at 12 harmonics and the "map"
+#: system 5.3 s at 40 (a first try at 100: minutes); compact mode compiles both in under
+#: 1 s at 12 and 40 and 1.8 s at 100, and steps 1.8x ("map") to 2.4x ("var") slower at 12.
+#: heyoka's disk cache serves any later compilation of the same size in ~0.1 s.
+COMPACT_HARMONICS = 16
 
 
 @dataclass(frozen=True)
@@ -50,8 +58,9 @@ class Spec:
 
     @property
     def compact(self) -> bool:
-        """Compiled in heyoka's compact mode (see `_build`)."""
-        return self.kind == "param-var"
+        """Compiled in heyoka's compact mode (see `_build` and `COMPACT_HARMONICS`)."""
+        return self.kind == "param-var" or (
+            self.structure[0] == "fourier" and self.structure[1] > COMPACT_HARMONICS)
 
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone): the spec a
