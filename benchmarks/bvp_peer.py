@@ -132,11 +132,14 @@ def main() -> int:
     eq0 = kt.bvp(rod, 4.0, kt.Tweezers(force=1.0))
     t0c = time.process_time()
     w0 = time.perf_counter()
-    br = kt.bvp_continuation(eq0, "turns", [0.0, 100.0], max_points=200, n_samples=41)
+    # NOTE: max_step = 0.06: the straight branch's arclength is 6.36 per turn (the tangent's
+    # turns component 0.157 at the start), so 200 points cover about 2 turns
+    br = kt.bvp_continuation(eq0, "turns", [0.0, 2.0], max_points=200, n_samples=41,
+                             max_step=0.06)
     cpu_c, wall_c = time.process_time() - t0c, time.perf_counter() - w0
     t0c = time.process_time()
-    br_ns = kt.bvp_continuation(eq0, "turns", [0.0, 100.0], max_points=200, n_samples=41,
-                                stability=False)
+    br_ns = kt.bvp_continuation(eq0, "turns", [0.0, 2.0], max_points=200, n_samples=41,
+                                stability=False, max_step=0.06)
     cpu_ns = time.process_time() - t0c
 
     lines = [

@@ -36,6 +36,7 @@ from ..results import Provenance, ResultRepr
 from . import shooting as sh
 from .ends import Clamped, Ends, Tweezers
 from .solve import Equilibrium, equilibrium, problem_for
+from .stability import stability as stability_of
 
 __all__ = ["BVP_PARAMETERS", "BvpBranch", "SpecialPoint", "bvp_continuation", "switch_branch"]
 
@@ -547,6 +548,24 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
                  int(np.argmin(qs)))
         lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
         lam_b, q_b = _golden_min(q, min(lo_, hi_), max(lo_, hi_))
+        # the zero found must be the first one from point i: just before it the rod must
+        # still have point i's stability (else look again between point i and it)
+        for _ in range(3):
+            if lam_b not in cache or not q_b < 1e-6:
+                break
+            before = lam_b - 1e-6 * (b - a)
+            got = _fixed_lambda(curve, e0.iterate, before)
+            if got is None:
+                break
+            st = stability_of(got[0], got[1].iterate, True)
+            if st.stable == br.stable[i]:
+                break
+            grid = np.linspace(a, before, 9)
+            qs = [q(float(x)) for x in grid]
+            j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
+                     int(np.argmin(qs)))
+            lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
+            lam_b, q_b = _golden_min(q, min(lo_, hi_), max(lo_, hi_))
         if lam_b not in cache or not q_b < 1e-6:
             continue
         prob, it = cache[lam_b]
