@@ -6,16 +6,34 @@ paper's eq. 7) with ``e3`` along the force; the material frame is ``R = Rz(psi) 
 Rz(phi)`` applied to the fixed frame, so ``d1 = R e1``, ``d2 = R e2``, ``d3 = R e3``, and
 its twist density (the rotation rate about d3) is ``u3 = phi' + psi' cos theta``.
 
-Writhe: Fuller's formula relative to the force axis,
-``Wr = (1/2 pi) integral psi' (1 - cos theta) ds``, not the Gauss double integral of the
-open centreline. Why: the rod is an open piece whose ends are held along the force (the
-setting of the linking-number argument the paper adopts from magnetic-tweezer work, where
-Lk counts the turns of the end frame about the force axis); with this writhe,
-``Lk = Tw + Wr = (Delta psi + Delta phi)/2 pi`` holds exactly along the rod, the writhe
-is additive (a density one can plot), and it costs O(m) instead of O(m^2). The Gauss double
-integral of an open curve has none of these (it depends on how the ends would be closed).
-Fuller's formula needs the tangent never to point against the axis (theta = pi), which the
-potential wall excludes for ``|P_psi| != |P_phi|``.
+Writhe: Fuller's formula relative to a straight reference that points the way the rod
+advances, ``sigma e3`` with ``sigma = sign(z_end - z_start)`` (``sigma = -1`` for the
+paper's helix, theta0 > pi/2),
+``2 pi Wr = sigma integral psi' (1 - sigma cos theta) ds``. Why Fuller's rather than the
+Gauss double integral of the open centreline: the rod is an open piece whose ends are held
+along the force (the setting of the linking-number argument the paper adopts from
+magnetic-tweezer work, where Lk counts the turns of the end frame about the axis); with this
+writhe ``Lk = Tw + Wr = (sigma Delta psi + Delta phi)/2 pi`` holds exactly along the rod, the
+writhe is additive (a density one can plot), and it costs O(m) instead of O(m^2).
+
+Why the direction of advance: the reference is the straight rod the piece is deformed from,
+and the writhe of a helix must come out as ``(1 - cos gamma)`` per turn with the sign of its
+handedness, gamma the angle between the tangent and the direction of advance. With the
+reference pointing backwards (``+e3`` for a rod going down the axis) Fuller's formula counts
+``(1 + cos gamma)`` per turn with the wrong sign: the two references differ by
+``Delta psi / pi``, two turns of writhe per turn of the helix, the ambiguity of Fuller's
+formula when the tangent path is carried over the antipode of the reference.
+
+End correction: the Gauss double integral of the open piece is not Fuller's writhe; it grows
+at the same rate along a helix, but it leaves out the crossings between the piece and the
+straight ends that would close it along the axis, so the two differ by an end term that is
+bounded in the length (for the paper's helix 0.387 turns at 200 units of arc length,
+0.409 at 2000, levelling off; see validation/results/rod_geometry.md, which compares the
+two).
+Fuller's formula needs the tangent never to point against the reference (theta = pi for
+``sigma = 1``, theta = 0 for ``sigma = -1``): the potential wall excludes both for
+``|P_psi| != |P_phi|``, and the regularised poles (``P_psi = +-P_phi``) leave the integrand
+finite at the pole they regularise.
 """
 
 from __future__ import annotations
@@ -25,8 +43,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["accumulated_twist", "curvature", "last", "material_frame", "torsion",
-           "twist_density", "writhe_along"]
+__all__ = ["accumulated_twist", "advance_sign", "curvature", "last", "material_frame",
+           "torsion", "twist_density", "writhe_along"]
 
 
 def _modulus(rod: Any, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -113,19 +131,33 @@ def accumulated_twist(rod: Any, s: Any) -> np.ndarray:
     return twist_density(rod, s) * (s - (s[0] if s.size else 0.0))
 
 
-def writhe_along(rod: Any, s: Any, psi: Any, phi: Any) -> np.ndarray:
-    """Fuller's writhe about the force axis from the first sample to each one (turns).
+def advance_sign(xyz: Any) -> int:
+    """``sigma = sign(z_end - z_start)`` of a centreline, shape (m, 3): +1 when the piece
+    advances along ``e3``, -1 along ``-e3`` (+1 for a piece that does not advance)."""
+    x = np.asarray(xyz, dtype=float)
+    if x.shape[0] < 2:
+        return 1
+    return -1 if x[-1, 2] < x[0, 2] else 1
+
+
+def writhe_along(rod: Any, s: Any, psi: Any, phi: Any, sigma: int = 1) -> np.ndarray:
+    """Fuller's writhe relative to the straight reference ``sigma e3`` from the first sample
+    to each one (turns), shape (m,); ``sigma`` from `advance_sign`.
 
     Notes
     -----
-    ``2 pi Wr(s) = integral psi' (1 - cos theta) ds = Delta psi + Delta phi - 2 pi Tw(s)``,
-    since ``phi' + psi' = u3 + psi' (1 - cos theta)``: taken from the integrated angles, so
-    it is as accurate as the orbit (no quadrature of samples).
+    ``2 pi Wr(s) = sigma integral psi' (1 - sigma cos theta) ds
+    = sigma Delta psi + Delta phi - 2 pi Tw(s)``, since ``phi' = u3 - psi' cos theta``: taken
+    from the integrated angles, so it is as accurate as the orbit (no quadrature of samples).
+    On a helix of angle gamma to its direction of advance this is ``(1 - cos gamma)`` per
+    turn of psi, with the sign of the handedness.
     """
+    if sigma not in (1, -1):
+        raise ValueError(f"sigma must be 1 or -1, but it is {sigma!r}")
     psi, phi = (np.asarray(v, dtype=float) for v in (psi, phi))
     if psi.size == 0:
         return psi
-    return (psi - psi[0] + phi - phi[0] - accumulated_twist(rod, s)) / (2 * math.pi)
+    return (sigma * (psi - psi[0]) + phi - phi[0] - accumulated_twist(rod, s)) / (2 * math.pi)
 
 
 def last(values: np.ndarray) -> float:

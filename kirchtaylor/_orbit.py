@@ -107,13 +107,25 @@ class Orbit(ResultRepr):
         return _geometry.accumulated_twist(self.rod, self.s)
 
     @property
+    def advance(self) -> int:
+        """``sigma``: +1 if the piece advances along ``e3`` (``z_end >= z_start``), -1 along
+        ``-e3`` (the paper's helix, theta0 > pi/2); the writhe's reference is ``sigma e3``."""
+        return _geometry.advance_sign(self.xyz)
+
+    @property
     def writhe_along(self) -> np.ndarray:
-        """Fuller's writhe about the force axis from the start to each sample (turns)."""
-        return _geometry.writhe_along(self.rod, self.s, self.psi, self.phi)
+        """Fuller's writhe from the start to each sample (turns), shape (m,), relative to a
+        straight rod along the direction of advance ``sigma e3`` (see `advance`):
+        ``2 pi Wr(s) = sigma integral psi' (1 - sigma cos theta) ds``."""
+        return _geometry.writhe_along(self.rod, self.s, self.psi, self.phi, self.advance)
 
     @property
     def writhe(self) -> float:
-        """Fuller's writhe of the whole piece about the force axis (turns)."""
+        """Fuller's writhe of the whole piece (turns) relative to a straight rod along the
+        direction it advances: ``(1 - cos gamma)`` per turn of a helix whose tangent makes
+        the angle gamma with that direction, negative for a left-handed one. The Gauss
+        double integral of the open piece differs from it by a bounded end term (see the
+        guide, "Twist, writhe and linking number")."""
         return _geometry.last(self.writhe_along)
 
     @property
@@ -123,7 +135,8 @@ class Orbit(ResultRepr):
 
     @property
     def linking_number(self) -> float:
-        """``Lk = Tw + Wr`` (turns): the rotation of the end frame about the force axis."""
+        """``Lk = Tw + Wr = (sigma Delta psi + Delta phi)/2 pi`` (turns): the rotation of the
+        end frame about the direction of advance ``sigma e3``."""
         return self.twist_number + self.writhe
 
     @property

@@ -1,6 +1,7 @@
 """Geometry along the rod (Orbit.curvature, torsion, twist, writhe, frame): the E = 1 helix
 against its closed forms, a non-helical orbit against independent computations from the
-centreline alone (finite differences, a polygon form of Fuller's writhe)."""
+centreline alone (finite differences, a polygon form of Fuller's writhe, the Gauss double
+integral of the open centreline)."""
 
 from __future__ import annotations
 
@@ -41,9 +42,11 @@ def test_helix_geometry_matches_closed_forms(helix_orbit: kt.Orbit) -> None:
     assert _rel(o.torsion, tau) < 1e-10
     assert _rel(o.twist, p_phi) < 1e-10  # u3 = P_phi / Gamma0, Gamma0 = 1
     assert _rel(o.accumulated_twist[-1], p_phi * L) < 1e-10
-    # Fuller about the force axis: 2 pi Wr = psi' (1 - cos theta0) L
-    wr = w * (1 - c0) * L / (2 * math.pi)
-    assert abs(o.writhe - wr) / wr < 1e-10, (o.writhe, wr)
+    # Fuller about the direction of advance, -e3 here (theta0 > pi/2):
+    # 2 pi Wr = -psi' (1 + cos theta0) L, negative (left-handed), |Wr| < 1 per turn
+    assert o.advance == -1 and o.xyz[-1, 2] < 0
+    wr = -w * (1 + c0) * L / (2 * math.pi)
+    assert abs(o.writhe - wr) / abs(wr) < 1e-10, (o.writhe, wr)
     assert abs(o.twist_number - p_phi * L / (2 * math.pi)) < 1e-10 * o.twist_number
     # phi itself: phi' = P_phi - psi' cos theta0
     assert _rel(o.phi[1:] / o.s[1:], p_phi - w * c0) < 1e-10
@@ -91,15 +94,15 @@ def test_curvature_torsion_twist_against_finite_differences(wavy: kt.Rod) -> Non
     assert np.max(np.abs(u3 - o.twist[2:-2])) < 1e-9
 
 
-def _fuller_polygon(xyz: np.ndarray, t0: np.ndarray, t1: np.ndarray) -> float:
-    """Fuller's writhe about e3 of the polygon through ``xyz`` (turns), written
+def _fuller_polygon(xyz: np.ndarray, t0: np.ndarray, t1: np.ndarray, pole: float) -> float:
+    """Fuller's writhe about ``pole * e3`` of the polygon through ``xyz`` (turns), written
     independently of the package: the tangent path is the edge directions (with the end
     tangents) on the unit sphere, and 2 pi Wr is the signed area between that path and the
-    pole e3, summed as spherical triangles (pole, t_i, t_i+1) (Van Oosterom-Strackee)."""
+    pole, summed as spherical triangles (pole, t_i, t_i+1) (Van Oosterom-Strackee)."""
     e = np.diff(xyz, axis=0)
     tan = np.vstack([t0, e / np.linalg.norm(e, axis=1, keepdims=True), t1])
     a, b = tan[:-1], tan[1:]
-    z = np.array([0.0, 0.0, 1.0])
+    z = np.array([0.0, 0.0, pole])
     num = np.cross(a, b) @ z
     den = 1 + a @ z + b @ z + np.einsum("ij,ij->i", a, b)
     return float(np.sum(2 * np.arctan2(num, den)) / (2 * math.pi))
@@ -117,7 +120,8 @@ def test_writhe_against_independent_polygon_sum_with_second_order(wavy: kt.Rod) 
         o = po.shape(n_periods=L / wavy.period, n_samples=n)
         assert abs(o.writhe - ref.writhe) < 1e-10 * abs(ref.writhe)  # same integration
         f = o.frame[:, 2]
-        errs.append(abs(_fuller_polygon(o.xyz, f[0], f[-1]) - ref.writhe))
+        pole = 1.0 if o.xyz[-1, 2] >= o.xyz[0, 2] else -1.0  # the way the rod advances
+        errs.append(abs(_fuller_polygon(o.xyz, f[0], f[-1], pole) - ref.writhe))
     orders = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
     assert all(1.9 < q < 2.1 for q in orders), (errs, orders)
     assert errs[-1] < 1e-3 * abs(ref.writhe)
@@ -125,8 +129,12 @@ def test_writhe_against_independent_polygon_sum_with_second_order(wavy: kt.Rod) 
 
 def test_linking_number_is_the_end_frame_rotation(wavy: kt.Rod) -> None:
     o = kt.orbit(wavy, (2.3, 0.0), 200.0, 501)
-    lk = (o.psi[-1] - o.psi[0] + o.phi[-1] - o.phi[0]) / (2 * math.pi)
+    # the rod advances along -e3 (theta ~ 2.3): near theta = pi the frame is
+    # Rz(psi - phi) Ry(pi), a rotation by phi - psi about -e3
+    assert o.advance == -1
+    lk = (-(o.psi[-1] - o.psi[0]) + o.phi[-1] - o.phi[0]) / (2 * math.pi)
     assert abs(o.linking_number - lk) < 1e-12 * abs(lk)
+    assert abs(o.linking_number - (o.twist_number + o.writhe)) < 1e-12 * abs(lk)
     assert o.writhe_along[0] == 0.0 and o.writhe_along[-1] == o.writhe
 
 
@@ -147,3 +155,74 @@ def test_empty_orbit_geometry_is_empty_and_writhe_nan(helix_orbit: kt.Orbit) -> 
                     phi=helix_orbit.phi[:0], xyz=helix_orbit.xyz[:0])
     assert empty.curvature.shape == (0,)
     assert math.isnan(empty.writhe)
+
+
+# Four helices: advancing along -e3 (theta0 = 2.043, the paper's) and +e3 (theta0 = 1.0),
+# each in both hands (P_psi, P_phi -> -P_psi, -P_phi mirrors the helix).
+HELICES = {
+    "paper, left, advancing -e3": (0.086, 0.043, None),
+    "mirror, right, advancing -e3": (-0.086, -0.043, None),
+    "theta0 = 1, right, advancing +e3": (0.086, 0.08, 1.0),
+    "theta0 = 1, left, advancing +e3": (-0.086, -0.08, 1.0),
+}
+
+
+def _helix_rod(a: float, b: float, theta0: float | None) -> kt.Rod:
+    params = kt.RodParameters(p_psi=a, p_phi=b)
+    if theta0 is not None:
+        params = kt.RodParameters(p_psi=a, p_phi=b,
+                                  force=float(hom.force_for_theta0(params, theta0)))
+    return kt.Rod(params)
+
+
+def _gauss_writhe(xyz: np.ndarray) -> float:
+    """The Gauss double integral ``(1/4 pi) sum_i!=j (e_i x e_j) . (m_i - m_j) / |m_i -
+    m_j|^3`` over the polygon's edges ``e`` and midpoints ``m`` (turns), written apart from
+    the package (it sees only the centreline points): second order in the spacing (the
+    integrand vanishes on the diagonal)."""
+    e = np.diff(xyz, axis=0)
+    m = 0.5 * (xyz[1:] + xyz[:-1])
+    r = m[:, None, :] - m[None, :, :]
+    d = np.sqrt(np.einsum("ijk,ijk->ij", r, r))
+    np.fill_diagonal(d, np.inf)
+    c = np.cross(e[:, None, :], e[None, :, :])
+    return float((np.einsum("ijk,ijk->ij", c, r) / d**3).sum() / (4 * math.pi))
+
+
+@pytest.mark.parametrize("name", list(HELICES))
+def test_helix_writhe_sign_is_handedness_and_below_one_per_turn(name: str) -> None:
+    """Regression (issue 21): Fuller's reference pointed against the advance of the paper's
+    helix, giving +1.454 per turn (more than one: no helix writhes that much)."""
+    rod = _helix_rod(*HELICES[name])
+    h = hom.helix(rod.params)
+    turns = 8.0
+    o = kt.orbit(rod, (rod.theta0, 0.0), turns * 2 * math.pi / abs(float(h.psi_rate)), 401)
+    per_turn = o.writhe / turns
+    hand = {"right": 1, "left": -1}[h.handedness]
+    assert np.sign(per_turn) == hand == np.sign(o.torsion[0])
+    assert 0 < abs(per_turn) < 1
+    # gamma, the tangent's angle to the direction of advance: cos gamma = |cos theta0|
+    assert abs(abs(per_turn) - (1 - abs(math.cos(rod.theta0)))) < 1e-10
+    assert o.advance == int(np.sign(math.cos(rod.theta0)))
+    assert abs(o.linking_number - (o.twist_number + o.writhe)) < 1e-12 * abs(o.linking_number)
+
+
+@pytest.mark.parametrize("name", list(HELICES))
+def test_helix_writhe_against_gauss_double_integral(name: str) -> None:
+    """The Gauss double integral of the open helix (Richardson-extrapolated from 40 and 80
+    points per turn) grows per turn as the package's writhe (to 1%), with its sign, and
+    the two differ by an end term that does not grow with the length."""
+    rod = _helix_rod(*HELICES[name])
+    period = 2 * math.pi / abs(float(hom.helix(rod.params).psi_rate))
+    gauss, fuller = {}, {}
+    for turns in (6, 12):
+        g = [_gauss_writhe(kt.orbit(rod, (rod.theta0, 0.0), turns * period,
+                                    turns * ppt + 1).xyz) for ppt in (40, 80)]
+        gauss[turns] = g[1] + (g[1] - g[0]) / 3
+        fuller[turns] = kt.orbit(rod, (rod.theta0, 0.0), turns * period, 11).writhe
+    slope_gauss = (gauss[12] - gauss[6]) / 6
+    slope = fuller[12] / 12
+    assert abs(slope_gauss - slope) < 0.01 * abs(slope), (slope_gauss, slope)
+    ends = [fuller[n] - gauss[n] for n in (6, 12)]
+    assert all(0 < abs(e) < 0.5 and np.sign(e) == np.sign(slope) for e in ends), ends
+    assert abs(ends[1] - ends[0]) < 0.03, ends
