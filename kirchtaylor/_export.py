@@ -6,6 +6,13 @@ status and the full provenance go with it as attributes. "Scaled units" are the 
 lengths in the unit that makes the bending stiffness at E = 1 equal to 1 (arc length s,
 positions, 1/curvature), angles in radians, momenta and forces in the matching units.
 
+The ``.vtp`` arrays are written in VTK's inline ``binary`` encoding (base64 of a byte count
+and the little-endian values), not as ASCII: VTK's ASCII parser cannot read ``nan`` (a
+homogeneous rod's omega, omega/omega0 or a straight piece's torsion made the reader stop
+and return 0 points), and base64 keeps every double exactly. Attributes with no value
+(omega and omega/omega0 of a rod without a profile) are left out of the field data and
+named in its ``missing`` string array.
+
 HDF5 rather than netCDF through xarray: h5py is already a dependency (the run files), and
 xarray (with a netCDF backend) would add dependencies for labelling that per-dataset
 ``units`` and ``axes`` attributes already carry. A ``.vtp`` is VTK's XML polydata, written
@@ -32,7 +39,7 @@ ORBIT_UNITS = {
     "phi": "rad", "x": "scaled length", "y": "scaled length", "z": "scaled length",
     "K": "scaled energy (H - integral of dH/ds)", "curvature": "1/scaled length",
     "torsion": "1/scaled length", "twist": "rad/scaled length", "accumulated_twist": "rad",
-    "writhe_along": "turns (Fuller, about the force axis)",
+    "writhe_along": "turns (Fuller, about the direction of advance)",
     **{f"d{i}_{c}": "1 (unit vector)" for i in (1, 2, 3) for c in "xyz"},
 }
 _SUFFIXES = (".csv", ".npz", ".h5", ".hdf5", ".vtp")
@@ -180,13 +187,30 @@ def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
             d.attrs["units"], d.attrs["axes"] = meta[k]
 
 
-def _vtk_array(name: str, values: np.ndarray, components: int = 1) -> str:
-    flat = np.asarray(values, dtype=float).ravel()
-    text = " ".join(f"{v:.17g}" for v in flat)
+_VTK_TYPES = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64"}
+
+
+def _vtk_array(name: str, values: Any, components: int = 1, dtype: str = "<f8") -> str:
+    """One ``<DataArray>`` in VTK's inline binary encoding: base64 of a UInt32 byte count
+    followed by the values (little-endian), so NaN and inf survive (ASCII ``nan`` does not
+    parse in VTK's reader)."""
+    import base64
+
+    flat = np.ascontiguousarray(np.asarray(values).ravel(), dtype=np.dtype(dtype))
+    raw = flat.tobytes()
+    data = base64.b64encode(np.uint32(len(raw)).astype("<u4").tobytes() + raw).decode("ascii")
     # NumberOfTuples is what VTK reads the size of a FieldData array from
-    return (f'<DataArray type="Float64" Name="{escape(name)}" NumberOfComponents='
-            f'"{components}" NumberOfTuples="{flat.size // components}" format="ascii">'
-            f'{text}</DataArray>')
+    return (f'<DataArray type="{_VTK_TYPES[flat.dtype]}" Name="{escape(name)}"'
+            f' NumberOfComponents="{components}" NumberOfTuples="{flat.size // components}"'
+            f' format="binary">{data}</DataArray>')
+
+
+def _vtk_strings(name: str, values: list[str]) -> str:
+    """A string array of field data (ASCII: VTK reads strings as the bytes of each,
+    each ended by a zero)."""
+    codes = " ".join(" ".join(str(b) for b in v.encode("utf-8")) + " 0" for v in values)
+    return (f'<DataArray type="String" Name="{escape(name)}" NumberOfTuples="{len(values)}"'
+            f' format="ascii">{codes}</DataArray>')
 
 
 def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, Any],
@@ -198,15 +222,18 @@ def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, 
     point_data += [_vtk_array(k, v) for k, v in scalars.items()]
     point_data += [_vtk_array(k, v, 3) for k, v in vectors.items()]
     numeric = {k: v for k, v in attrs.items() if isinstance(v, (int, float))}
-    field = [_vtk_array(k, np.array([v])) for k, v in numeric.items()]
+    missing = [k for k, v in numeric.items() if not math.isfinite(v)]
+    field = [_vtk_array(k, np.array([v])) for k, v in numeric.items() if k not in missing]
+    if missing:
+        field.append(_vtk_strings("missing", missing))
     text_attrs = {k: v for k, v in attrs.items() if k not in numeric}
+    field += [_vtk_strings(k, [str(v)]) for k, v in text_attrs.items()]
     comment = escape(json.dumps(text_attrs, default=str)).replace("--", "- -")
     piece = (f'<Piece NumberOfPoints="{m}" NumberOfVerts="0" NumberOfLines="{1 if m else 0}"'
              ' NumberOfStrips="0" NumberOfPolys="0">')
-    lines = ('<Lines><DataArray type="Int64" Name="connectivity" format="ascii">'
-             f'{" ".join(map(str, range(m)))}</DataArray>'
-             '<DataArray type="Int64" Name="offsets" format="ascii">'
-             f'{m if m else ""}</DataArray></Lines>')
+    lines = ("<Lines>" + _vtk_array("connectivity", np.arange(m), dtype="<i8")
+             + _vtk_array("offsets", np.array([m] if m else [], dtype=np.int64), dtype="<i8")
+             + "</Lines>")
     xml = f"""<?xml version="1.0"?>
 <!-- kirchtaylor rod: {comment} -->
 <VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">

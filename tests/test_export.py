@@ -88,6 +88,75 @@ def test_vtp_read_back_by_vtk(tmp_path: Path, orb: kt.Orbit) -> None:
     assert vtk_to_numpy(fd.GetArray("writhe"))[0] == orb.writhe
 
 
+def _read_vtp(path: Path):  # type: ignore[no-untyped-def]
+    vtk_io = pytest.importorskip("vtkmodules.vtkIOXML")
+    reader = vtk_io.vtkXMLPolyDataReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    assert reader.GetErrorCode() == 0
+    return reader.GetOutput()
+
+
+ROD_KINDS = {
+    "homogeneous": lambda: kt.Rod(kt.RodParameters()),
+    "cosine": lambda: kt.Rod.paper(omega_ratio=0.92, alpha=0.1),
+    "fourier": lambda: kt.Rod(kt.RodParameters(),
+                              kt.FourierModulus(omega=0.2, cos_coeffs=(0.1, 0.05),
+                                                sin_coeffs=(0.02,))),
+}
+
+
+@pytest.mark.parametrize("kind", list(ROD_KINDS))
+def test_vtp_of_every_profile_reads_back_with_all_points(tmp_path: Path, kind: str) -> None:
+    """Regression (issue 21): a homogeneous rod's field data held ASCII ``nan`` (omega,
+    omega_ratio), and VTK's reader then read 0 points. Every column comes back exactly,
+    the missing attributes are named, the present ones are there."""
+    pytest.importorskip("vtkmodules.vtkIOXML")
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    rod = ROD_KINDS[kind]()
+    o = kt.orbit(rod, (rod.theta0 + 0.1, 0.0), 60.0, 201)
+    poly = _read_vtp(o.save(tmp_path / f"{kind}.vtp"))
+    assert poly.GetNumberOfPoints() == o.s.size == 201 and poly.GetNumberOfLines() == 1
+    assert poly.GetLines().GetNumberOfConnectivityIds() == 201
+    np.testing.assert_array_equal(vtk_to_numpy(poly.GetPoints().GetData()), o.xyz)
+    pd, cols = poly.GetPointData(), orbit_arrays(o)
+    for name, v in cols.items():
+        if name[:1] == "d" or name in ("x", "y", "z"):
+            continue
+        np.testing.assert_array_equal(vtk_to_numpy(pd.GetArray(name)), v, err_msg=name)
+    for i, name in enumerate(("d1", "d2", "d3")):
+        np.testing.assert_array_equal(vtk_to_numpy(pd.GetArray(name)), o.frame[:, i])
+    fd = poly.GetFieldData()
+    assert vtk_to_numpy(fd.GetArray("writhe"))[0] == o.writhe
+    assert vtk_to_numpy(fd.GetArray("omega0"))[0] == rod.omega0
+    assert fd.GetAbstractArray("profile").GetValue(0) == (
+        "homogeneous" if rod.modulus is None else rod.modulus.kind)
+    assert fd.GetAbstractArray("status").GetValue(0) == "ok"
+    if kind == "homogeneous":
+        assert fd.GetArray("omega") is None and fd.GetArray("omega_ratio") is None
+        missing = fd.GetAbstractArray("missing")
+        assert {missing.GetValue(i) for i in range(missing.GetNumberOfValues())} == {
+            "omega", "omega_ratio"}
+    else:
+        assert vtk_to_numpy(fd.GetArray("omega"))[0] == rod.omega
+        assert fd.GetAbstractArray("missing") is None
+
+
+def test_vtp_keeps_non_finite_point_data(tmp_path: Path, orb: kt.Orbit) -> None:
+    """NaN in a column (the torsion where the curvature vanishes) is written and read back
+    as NaN, with every point still there."""
+    from dataclasses import replace
+
+    pytest.importorskip("vtkmodules.vtkIOXML")
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    bad = replace(orb, K=np.where(np.arange(orb.s.size) % 7 == 0, np.nan, orb.K))
+    poly = _read_vtp(bad.save(tmp_path / "nan.vtp"))
+    assert poly.GetNumberOfPoints() == orb.s.size
+    np.testing.assert_array_equal(vtk_to_numpy(poly.GetPointData().GetArray("K")), bad.K)
+
+
 def test_periodic_orbit_shape_saves(tmp_path: Path, rod: kt.Rod) -> None:
     po = kt.fixed_point(rod, (2.3, 0.0))
     o = po.shape(n_samples=51)
