@@ -55,6 +55,9 @@ nav:
 hooks:
   - docs/hooks.py
 
+extra_css:
+  - stylesheets/extra.css
+
 markdown_extensions:
   - admonition
   - attr_list

@@ -9,6 +9,8 @@
 - The validation and benchmark reports live outside ``docs/`` (validation/results/*.md with
   their figures, benchmarks/RESULTS.md); they are added to the site as generated files under
   ``results/``, and the results page must link every one of them (a warning otherwise).
+  Their pages hide the navigation and table-of-contents side bars, so that the figures
+  (each a link to the PNG at full size, see validation/_common.py) get the page's width.
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ REPORTS = (
 )
 RESULTS_PAGE = "results.md"
 
+#: A Markdown image not already inside a link: ``![alt](x.png)``.
+_BARE_IMAGE = re.compile(r"(?<!\[)!\[([^\]]*)\]\(([^)\s]+\.png)\)")
 _TICKED = re.compile(r"``?([A-Za-z_][A-Za-z0-9_]*)(?:\(\))?``?")
 #: A backquoted dotted path with a private part, e.g. `kirchtaylor._export.save_orbit`.
 _PRIVATE_PATH = re.compile(r"`([A-Za-z_][\w]*(?:\.[\w]+)*\._[A-Za-z0-9][\w.]*)`")
@@ -158,6 +162,10 @@ def unlinked_reports(markdown: str) -> list[str]:
 
 
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
+    if page.file.src_uri.startswith("results/"):
+        # mkdocs-material reads ``hide`` from the page's metadata when it renders the page
+        page.meta["hide"] = sorted({*page.meta.get("hide", ()), "navigation", "toc"})
+        markdown = _BARE_IMAGE.sub(r"[![\1](\2)](\2)", markdown)
     if page.file.src_uri == RESULTS_PAGE:
         for uri in unlinked_reports(markdown):
             log.warning(f"{RESULTS_PAGE} does not link the report {uri}")

@@ -35,6 +35,8 @@ __all__ = [
     "md_table",
     "median_time",
     "output_dir",
+    "result_stamp",
+    "staleness",
 ]
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -52,6 +54,71 @@ def output_dir(quick: bool) -> Path:
         out = Path(tempfile.gettempdir()) / "kirchtaylor-validation-quick"
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+def _git(*args: str) -> str | None:
+    """Output of a git command in the repository, or None (no git, not a checkout)."""
+    import subprocess
+
+    try:
+        out = subprocess.run(["git", "-C", str(RESULTS.parent.parent), *args],
+                             capture_output=True, text=True, timeout=20, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() if out.returncode == 0 else None
+
+
+def source_commit() -> str:
+    """The checkout's commit (short hash, ``+dirty`` when files differ from it), or "-"."""
+    head = _git("rev-parse", "--short", "HEAD")
+    if head is None:
+        return "-"
+    dirty = _git("status", "--porcelain", "--untracked-files=no", "--", "kirchtaylor",
+                 "validation")
+    return head + ("+dirty" if dirty else "")
+
+
+def result_stamp(md: Path) -> dict[str, str]:
+    """The ``date (UTC)``, ``kirchtaylor`` version and ``quick`` flag a results file was
+    written with (read from its machine table; empty when it has none)."""
+    import re
+
+    try:
+        text = md.read_text(encoding="utf-8")
+    except OSError:
+        return {}
+    out = {}
+    for key in ("date (UTC)", "kirchtaylor", "kirchtaylor commit"):
+        m = re.search(r"^\| " + re.escape(key) + r" \| ([^|]+) \|", text, re.M)
+        if m:
+            out[key] = m.group(1).strip()
+    out["quick"] = "yes" if "in quick mode (short variant)" in text else "no"
+    return out
+
+
+def staleness(name: str, results: Path = RESULTS) -> str | None:
+    """Why ``results/<name>.md`` is out of date, or None when it is current: missing, no
+    stamp, written by another kirchtaylor version than the installed one, or its script
+    ``validation/<name>.py`` differs from the one of the commit that last wrote it."""
+    import kirchtaylor
+
+    md = results / f"{name}.md"
+    if not md.is_file():
+        return "missing"
+    stamp = result_stamp(md)
+    if "kirchtaylor" not in stamp or "date (UTC)" not in stamp:
+        return "no version/date stamp"
+    if stamp["kirchtaylor"] != kirchtaylor.__version__:
+        return f"written by kirchtaylor {stamp['kirchtaylor']}, {kirchtaylor.__version__} installed"
+    # the script against the one the committed results were made with: the commit that
+    # last wrote the results file (results rewritten but not committed yet are current)
+    rel = md.resolve().relative_to(RESULTS.parent.parent)
+    if results == RESULTS and not _git("status", "--porcelain", "--", str(rel)):
+        made = _git("log", "-1", "--format=%h", "--", str(rel))
+        if made and _git("diff", "--quiet", made, "--", f"validation/{name}.py") is None:
+            return f"its script validation/{name}.py changed after the results ({made})"
+    return None
+    return None
 
 
 def cpu_model() -> str:
@@ -80,6 +147,7 @@ def machine_facts() -> dict[str, str]:
         "load average (1 min) at start": f"{os.getloadavg()[0]:.2f}",
         "python": platform.python_version(),
         "kirchtaylor": kirchtaylor.__version__,
+        "kirchtaylor commit": source_commit(),
         "heyoka": hy.__version__,
         "heyoka simd size (double)": str(hy.recommended_simd_size()),
         "numpy": np.__version__,
@@ -232,7 +300,9 @@ class Report:
         if self.notices:
             tail += ["", "## Notices (parts skipped)", ""] + [f"- {n}" for n in self.notices]
         if fig is not None:
-            tail += ["", f"![{self.name}]({self.png_path.name})"]
+            # a link around the figure: on the docs site a click opens it at full size
+            tail += ["", f"[![{self.name}]({self.png_path.name})]({self.png_path.name})", "",
+                     "*Click the figure to open it at full size.*"]
         text = "\n".join(head) + "\n" + "\n\n".join(self.parts) + "\n\n" + "\n".join(tail) + "\n"
         self.md_path.write_text(text, encoding="utf-8")
         if fig is not None:
