@@ -166,8 +166,11 @@ def main(quick: bool = False) -> int:
         " log(N)/N bound of regular orbits; the same chaotic exponents at other tolerances"
         " and in extended precision; and a SIGKILLed, resumed HDF5 run against an"
         " uninterrupted one.", quick=quick)
-    fig = figure(figsize=(17, 10))
-    axes = fig.subplots(2, 3)
+    # two columns (readable in the docs' content column; the site links the full size):
+    # three FLI maps and the MEGNO map, then the chaotic fraction and the exponents
+    fig = figure(figsize=(12, 15), layout="constrained")
+    grid_axes = fig.subplots(3, 2)
+    map_axes = [grid_axes[0, 0], grid_axes[0, 1], grid_axes[1, 0]]
 
     # ------------------------------------------------------------------ maps
     theta = np.linspace(0.1, 3.0, grid[0])
@@ -175,7 +178,7 @@ def main(quick: bool = False) -> int:
     window = (0.1, 3.0, -0.5, 0.5)
     map_rows, timing_rows = [], []
     maps = {}
-    for ax, (ratio, alpha) in zip(axes[0], [(1.0, 0.1), (2.0, 0.1), (1.0, 0.5)], strict=True):
+    for ax, (ratio, alpha) in zip(map_axes, [(1.0, 0.1), (2.0, 0.1), (1.0, 0.5)], strict=True):
         rod = kt.Rod.paper(ratio, alpha)
         t0 = time.perf_counter()
         m = indicator_map(rod, theta, p_theta, n_map)
@@ -185,7 +188,7 @@ def main(quick: bool = False) -> int:
         im = plot_indicator_map(ax, m, fixed_points=fps,
                                 title=f"FLI, N = {n_map}, omega/omega0 = {ratio:g},"
                                 f" alpha = {alpha:g}")
-        fig.colorbar(im, ax=ax)
+        fig.colorbar(im, ax=ax, label=f"FLI after {n_map} periods")
         n_orb = theta.size * p_theta.size
         map_rows.append((f"{ratio:g}", f"{alpha:g}", f"{grid[0]}x{grid[1]}", n_map,
                          chaotic_fraction(m), chaotic_fraction(m, indicator="fli"),
@@ -378,7 +381,7 @@ def main(quick: bool = False) -> int:
              f" {t_sw:.0f} s.")
     rep.table(["omega/omega0", *[f"alpha = {a:g}" for a in alphas]],
               [(f"{r:g}", *frac[i]) for i, r in enumerate(ratios)])
-    ax = axes[1, 0]
+    ax = grid_axes[2, 0]
     for j, a in enumerate(alphas):
         ax.plot(ratios, frac[:, j], "o-", label=f"alpha = {a:g}")
     ax.set_xlabel(r"$\omega/\omega_0$")
@@ -386,7 +389,7 @@ def main(quick: bool = False) -> int:
     ax.legend()
     ax.set_title(f"chaotic fraction, {fgrid[0]}x{fgrid[1]} grid, N = {n_frac}")
 
-    ax = axes[1, 1]
+    ax = grid_axes[2, 1]
     s_reg, s_lay = runs["regular"].periods_history, runs["layer"].periods_history
     ax.loglog(s_reg, np.abs(runs["regular"].history[0]), label="island centre (0.6 omega0)")
     ax.loglog(s_reg, np.abs(runs["regular"].history[1]), label="torus beside it")
@@ -398,12 +401,14 @@ def main(quick: bool = False) -> int:
               label="(log N + C)/(N T)")
     ax.set_xlabel("N (periods)")
     ax.set_ylabel(r"$|\lambda_N|$ (per unit arc length)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=8.5)
     ax.set_title("finite-arc-length exponent")
 
-    ax = axes[1, 2]
-    plot_indicator_map(ax, m1, indicator="megno", vmax=10,
-                       title=f"MEGNO, omega0, alpha = 0.1, N = {n_map}")
+    ax = grid_axes[1, 1]
+    mesh = plot_indicator_map(ax, m1, indicator="megno", vmax=10,
+                              title=f"MEGNO, omega0, alpha = 0.1, N = {n_map}")
+    fig.colorbar(mesh, ax=ax, extend="max",
+                 label=f"MEGNO after {n_map} periods (2 regular, >4 chaotic; cut at 10)")
 
     # ------------------------------------------------------------- throughput
     import copy

@@ -299,9 +299,11 @@ def main(quick: bool = False) -> int:
                       ratio > 1, f"{ratio:.0f}x")
 
     # ----------------------------------------------------------- figure
-    n_pan = len(orbits) + (1 if "chaotic" in orbits else 0)
-    fig = figure(figsize=(5.2 * n_pan, 4.6))
-    axes = np.atleast_1d(fig.subplots(1, n_pan))
+    # two columns (readable in the docs' content column; the site links the full size):
+    # the work-precision panels, then the strobe points and a panel for the legend
+    fig = figure(figsize=(11, 9.2), layout="constrained")
+    grid_axes = fig.subplots(2, 2)
+    axes = [grid_axes[0, 0], grid_axes[0, 1]]
     style = {"kt double event": ("o-", "C0"), "kt double grid": ("s--", "C9"),
              "kt longdouble": ("^-", "C1"), "kt real128": ("D-", "C3"),
              "scipy DOP853": ("v-", "C2"), "scipy Radau": ("<-", "C4"),
@@ -312,25 +314,33 @@ def main(quick: bool = False) -> int:
                 continue
             t, e = np.array([q[0] for q in pts]), np.array([q[1] for q in pts])
             mk, col = style[solver]
-            ax.loglog(t, np.maximum(e, 1e-30), mk, color=col, ms=4, lw=1, label=solver)
-        ax.axhline(max(float(ref_diff[key].max()), 1e-30), color="k", ls=":", lw=0.8,
+            ax.loglog(t, np.maximum(e, 1e-30), mk, color=col, ms=5, lw=1.2, label=solver)
+        ax.axhline(max(float(ref_diff[key].max()), 1e-30), color="k", ls=":", lw=0.9,
                    label="|ref a - ref b|")
-        ax.axhline(floor[key], color="grey", ls="-.", lw=0.8, label="input-rounding floor")
+        ax.axhline(floor[key], color="grey", ls="-.", lw=0.9, label="input-rounding floor")
         ax.set_xlabel("wall time (s), one orbit")
         ax.set_ylabel(f"max error over {n_per} periods")
-        ax.set_title(f"{key} orbit, start {orbits[key]}", fontsize=9)
+        ax.set_title(f"{key} orbit, start {orbits[key]}")
         ax.grid(True, which="major", lw=0.3)
-    axes[0].legend(fontsize=6)
+    for ax in axes[len(orbits):]:
+        ax.set_axis_off()
+    leg_ax = grid_axes[1, 1]
+    leg_ax.set_axis_off()
+    handles, labels = axes[0].get_legend_handles_labels()
+    leg_ax.legend(handles, labels, loc="center", fontsize=11, title="solver",
+                  title_fontsize=11, frameon=False)
+    ax = grid_axes[1, 0]
     if "chaotic" in orbits:
-        ax = axes[-1]
         sm = kt.strobe(rod, [ISLAND, CHAOTIC], 2000)
         for i, (lab, col) in enumerate((("island", "C0"), ("chaotic", "C3"))):
             pts = sm.points[i].astype(float)
-            ax.plot(pts[:, 0], pts[:, 1], ".", ms=1, color=col, label=lab)
-        ax.set_xlabel("theta")
-        ax.set_ylabel("P_theta")
-        ax.set_title("2000 strobe points of both orbits", fontsize=9)
-        ax.legend(fontsize=7, markerscale=8)
+            ax.plot(pts[:, 0], pts[:, 1], ".", ms=1.5, color=col, label=lab)
+        ax.set_xlabel("theta (rad)")
+        ax.set_ylabel("P_theta (scaled units)")
+        ax.set_title("2000 strobe points of both orbits")
+        ax.legend(markerscale=8)
+    else:
+        ax.set_axis_off()
     fig.suptitle("Strobe map, omega = 0.6 omega0, alpha = 0.1: error against run time")
     return rep.write(fig)
 
