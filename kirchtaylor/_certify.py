@@ -716,8 +716,10 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
         From `fixed_point` or `find_fixed_points`, of any period k (parallel shooting over
         its k strobe points).
     radius : float or None
-        Half-width of the box around each strobe point. None: start at 1e-12 and widen
-        (up to three times) to a few times the Newton correction the test sees.
+        Half-width of the box around each strobe point. None: start at 1e-12, then
+        (up to three times) widen the box to a few times the Newton correction the test
+        sees, or shrink it when ``||I - C DF||`` is not below 1 on it (near a fold, where
+        that norm grows with the box).
     box : array_like, shape (2, 2) or (k, 2, 2), or None
         Test exactly this box (``((theta_lo, theta_hi), (p_lo, p_hi))`` per point) instead;
         its centre is where the map is evaluated.
@@ -860,6 +862,15 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
                        f" K(Z) inside Z: {inside}")
             if inside:
                 break
+            # NOTE: near a fold (trace -> 2) C ~ DF^-1 is large and ||I - C DF(Z)|| grows
+            # with the box: at 0.6 omega0, theta 2.8904 (trace 1.99976) it was 2.89 on the
+            # starting radius 1e-12 and 0.029 on 1e-14. An automatic radius therefore
+            # shrinks the box (to norm ~ 1/4, never below 4 Newton steps) instead of giving
+            # up; a given radius or box is tested as it is.
+            shrunk = radii * (0.25 / norm) if norm >= 1 else radii
+            if norm >= 1 and attempt < tries - 1 and float(np.max(shrunk)) > 4 * step_size:
+                radii = np.maximum(shrunk, 4 * step_size)
+                continue
             if norm >= 1:
                 return result("krawczyk_failed", f"the Krawczyk test failed: ||I - C DF||"
                               f" <= {norm:.3g} is not below 1 on a box of radius"
