@@ -210,3 +210,19 @@ def test_docstring_examples(module: str, tmp_path: Path,
         if result.failed:
             failures.append("".join(out))
     assert not failures, "\n".join(failures)
+
+
+def test_report_pages_get_the_width_and_linked_figures() -> None:
+    """Report pages hide the side bars; a bare figure becomes a link to the PNG (full size
+    on click), a figure already linked is left alone."""
+    from types import SimpleNamespace
+
+    hooks = _load_hooks()
+    page = SimpleNamespace(file=SimpleNamespace(src_uri="results/validation/x.md"), meta={})
+    md = "text\n\n![x](x.png)\n\n[![y](y.png)](y.png)\n"
+    out = hooks.on_page_markdown(md, page, None, None)
+    assert "[![x](x.png)](x.png)" in out and out.count("[![y](y.png)](y.png)") == 1
+    assert "](y.png)](y.png)](y.png)" not in out
+    assert set(page.meta["hide"]) == {"navigation", "toc"}
+    other = SimpleNamespace(file=SimpleNamespace(src_uri="guide.md"), meta={})
+    assert hooks.on_page_markdown(md, other, None, None) == md and "hide" not in other.meta

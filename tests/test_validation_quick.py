@@ -49,3 +49,28 @@ def test_quick_output_is_not_the_committed_results(tmp_path: Path) -> None:
 
     assert output_dir(quick=True) == tmp_path
     assert output_dir(quick=True) != RESULTS
+
+
+def test_staleness_flags_missing_unstamped_and_other_versions(tmp_path: Path) -> None:
+    import kirchtaylor
+    from validation._common import md_table, result_stamp, staleness
+
+    def write(name: str, version: str | None, quick: bool = False) -> None:
+        rows = [("date (UTC)", "2026-12-20 10:00")] + (
+            [("kirchtaylor", version)] if version else [])
+        mode = " in quick mode (short variant)." if quick else "."
+        (tmp_path / f"{name}.md").write_text(
+            f"# t\n\nProduced by `python -m validation.{name}`{mode}\n\n"
+            + md_table(["item", "value"], rows) + "\n")
+
+    assert staleness("nothing", tmp_path) == "missing"
+    write("old", "0.0.1")
+    assert staleness("old", tmp_path) == (
+        f"written by kirchtaylor 0.0.1, {kirchtaylor.__version__} installed")
+    write("bare", None)
+    assert staleness("bare", tmp_path) == "no version/date stamp"
+    write("now", kirchtaylor.__version__, quick=True)
+    assert staleness("now", tmp_path) is None
+    assert result_stamp(tmp_path / "now.md") == {
+        "date (UTC)": "2026-12-20 10:00", "kirchtaylor": kirchtaylor.__version__,
+        "quick": "yes"}

@@ -112,8 +112,10 @@ def staleness(name: str, results: Path = RESULTS) -> str | None:
         return f"written by kirchtaylor {stamp['kirchtaylor']}, {kirchtaylor.__version__} installed"
     # the script against the one the committed results were made with: the commit that
     # last wrote the results file (results rewritten but not committed yet are current)
+    if results != RESULTS:
+        return None
     rel = md.resolve().relative_to(RESULTS.parent.parent)
-    if results == RESULTS and not _git("status", "--porcelain", "--", str(rel)):
+    if not _git("status", "--porcelain", "--", str(rel)):
         made = _git("log", "-1", "--format=%h", "--", str(rel))
         if made and _git("diff", "--quiet", made, "--", f"validation/{name}.py") is None:
             return f"its script validation/{name}.py changed after the results ({made})"
