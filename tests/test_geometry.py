@@ -226,3 +226,18 @@ def test_helix_writhe_against_gauss_double_integral(name: str) -> None:
     ends = [fuller[n] - gauss[n] for n in (6, 12)]
     assert all(0 < abs(e) < 0.5 and np.sign(e) == np.sign(slope) for e in ends), ends
     assert abs(ends[1] - ends[0]) < 0.03, ends
+
+
+def test_looped_orbit_writhe_against_gauss_double_integral() -> None:
+    """A looped periodic orbit advancing along +e3 (left island, 0.82 omega0): the Gauss
+    sum of the open piece is within the end term of the package's writhe, and about 12
+    turns from Fuller's formula about the opposite reference."""
+    rod = kt.Rod.paper(omega_ratio=0.82, alpha=0.1)
+    po = kt.fixed_point(rod, (0.72, 0.0))
+    assert po.converged
+    o = kt.orbit(rod, (float(po.theta), 0.0), 300.0, 801)
+    assert o.advance == 1 and np.ptp(o.theta) > 1.5
+    g = _gauss_writhe(o.xyz)
+    other = o.writhe - float(o.psi[-1] - o.psi[0]) / math.pi
+    assert abs(o.writhe - g) < 1, (o.writhe, g)
+    assert abs(other - g) > 5, (other, g)

@@ -151,6 +151,34 @@ def gauss_table(rep: Report, quick: bool) -> tuple[list[Any], bool]:
     return curves, ok_sign and ok_slope and ok_end and ok_order
 
 
+def gauss_orbits(rep: Report, quick: bool) -> bool:
+    """Non-helical periodic orbits (looped ones advancing along +e3 among them): the
+    package's writhe against the Gauss sum, beside Fuller's with the opposite reference."""
+    cases = ((0.82, 0.7205, "left island"), (0.85, 0.9165, "left island"),
+             (1.00, 1.5783, "centre island"), (0.92, 2.2601, "main island"))
+    length, n = 300.0, (1001 if quick else 2001)
+    rows, ok = [], True
+    for ratio, guess, label in cases:
+        rod = kt.Rod.paper(omega_ratio=ratio, alpha=0.1)
+        po = kt.fixed_point(rod, (guess, 0.0))
+        o = kt.orbit(rod, (float(po.theta), 0.0), length, n)
+        other = o.writhe - o.advance * float(o.psi[-1] - o.psi[0]) / math.pi
+        g = gauss_polygon(o.xyz)
+        ok &= abs(o.writhe - g) < 1 and abs(other - g) > 5
+        rows.append((f"{ratio:.2f}, {label}", f"{float(po.theta):.4f}",
+                     f"{o.xyz[-1, 2]:+.1f}", f"{o.advance:+d}", f"{o.writhe:+.4f}",
+                     f"{g:+.4f}", f"{o.writhe - g:+.3f}", f"{other:+.4f}"))
+    rep.table(["omega/omega0, orbit", "theta(0)", "z(300)", "sigma", "Wr (package)",
+               "Wr Gauss (polygon)", "Wr - Wr Gauss", "Fuller about -sigma e3"], rows,
+              f"Symmetric period-1 orbits of the paper's rod (alpha = 0.1) over s in [0, 300],"
+              f" {n} points: the Gauss sum of the open piece against the package's writhe"
+              " (Fuller about the direction of advance sigma e3) and against Fuller's"
+              " formula with the opposite reference, which differs by 2 Delta psi / 2 pi.")
+    rep.check("non-helical orbits: Wr within 1 turn of the Gauss sum, the opposite"
+              " reference more than 5 turns off", ok)
+    return ok
+
+
 def main(quick: bool = False) -> int:
     rep = Report(
         NAME, "Geometry along the rod: curvature, torsion, twist, writhe",
@@ -190,6 +218,7 @@ def main(quick: bool = False) -> int:
               f"worst {worst:.1e}")
 
     gauss_curves, _ = gauss_table(rep, quick)
+    gauss_orbits(rep, quick)
 
     cases = [("omega/omega0 = 0.92, alpha = 0.1", 0.92, 0.1),
              ("omega = omega0, alpha = 0.01", 1.0, 0.01)]
