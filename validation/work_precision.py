@@ -301,9 +301,10 @@ def main(quick: bool = False) -> int:
     # ----------------------------------------------------------- figure
     # two columns (readable in the docs' content column; the site links the full size):
     # the work-precision panels, then the strobe points and a panel for the legend
-    fig = figure(figsize=(11, 9.2), layout="constrained")
-    grid_axes = fig.subplots(2, 2)
-    axes = [grid_axes[0, 0], grid_axes[0, 1]]
+    both = "chaotic" in orbits
+    fig = figure(figsize=(11, 9.2) if both else (11, 4.8), layout="constrained")
+    grid_axes = np.atleast_2d(fig.subplots(2 if both else 1, 2))
+    axes = [grid_axes[0, 0], grid_axes[0, 1]] if both else [grid_axes[0, 0]]
     style = {"kt double event": ("o-", "C0"), "kt double grid": ("s--", "C9"),
              "kt longdouble": ("^-", "C1"), "kt real128": ("D-", "C3"),
              "scipy DOP853": ("v-", "C2"), "scipy Radau": ("<-", "C4"),
@@ -322,15 +323,17 @@ def main(quick: bool = False) -> int:
         ax.set_ylabel(f"max error over {n_per} periods")
         ax.set_title(f"{key} orbit, start {orbits[key]}")
         ax.grid(True, which="major", lw=0.3)
-    for ax in axes[len(orbits):]:
-        ax.set_axis_off()
-    leg_ax = grid_axes[1, 1]
+    leg_ax = grid_axes[-1, 1]
     leg_ax.set_axis_off()
-    handles, labels = axes[0].get_legend_handles_labels()
+    seen: dict[str, Any] = {}
+    for ax in axes:  # every solver once, whichever panel it appears in
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(lab, h)
+    handles, labels = list(seen.values()), list(seen)
     leg_ax.legend(handles, labels, loc="center", fontsize=11, title="solver",
                   title_fontsize=11, frameon=False)
-    ax = grid_axes[1, 0]
-    if "chaotic" in orbits:
+    if both:
+        ax = grid_axes[1, 0]
         sm = kt.strobe(rod, [ISLAND, CHAOTIC], 2000)
         for i, (lab, col) in enumerate((("island", "C0"), ("chaotic", "C3"))):
             pts = sm.points[i].astype(float)
@@ -339,8 +342,6 @@ def main(quick: bool = False) -> int:
         ax.set_ylabel("P_theta (scaled units)")
         ax.set_title("2000 strobe points of both orbits")
         ax.legend(markerscale=8)
-    else:
-        ax.set_axis_off()
     fig.suptitle("Strobe map, omega = 0.6 omega0, alpha = 0.1: error against run time")
     return rep.write(fig)
 
