@@ -36,7 +36,7 @@ RESULTS_PAGE = "results.md"
 #: A Markdown image not already inside a link: ``![alt](x.png)``.
 _BARE_IMAGE = re.compile(r"(?<!\[)!\[([^\]]*)\]\(([^)\s]+\.png)\)")
 _TICKED = re.compile(r"``?([A-Za-z_][A-Za-z0-9_]*)(?:\(\))?``?")
-#: A backquoted dotted path with a private part, e.g. `kirchtaylor._export.save_orbit`.
+#: A backquoted dotted path with a private part, e.g. `kirchtaylor.io.export.save_orbit`.
 _PRIVATE_PATH = re.compile(r"`([A-Za-z_][\w]*(?:\.[\w]+)*\._[A-Za-z0-9][\w.]*)`")
 
 
