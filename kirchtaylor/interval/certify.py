@@ -912,7 +912,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
 
 #: Certificates of the main job's island centres, written by ``python -m
 #: validation.certify`` (with their proof logs), read by ``kirchtaylor reproduce``.
-CACHE_FILE = Path(__file__).resolve().parent / "certified_centres.json"
+CACHE_FILE = Path(__file__).resolve().parent.parent / "certified_centres.json"
 
 
 def cached_certificates(path: str | Path | None = None) -> list[dict[str, Any]]:
