@@ -408,7 +408,7 @@ def main(quick: bool = False) -> int:
     mesh = plot_indicator_map(ax, m1, indicator="megno", vmax=10,
                               title=f"MEGNO, omega0, alpha = 0.1, N = {n_map}")
     fig.colorbar(mesh, ax=ax, extend="max",
-                 label=f"MEGNO after {n_map} periods (2 regular, >4 chaotic; cut at 10)")
+                 label=f"MEGNO after {n_map} periods (cut at 10)")
 
     # ------------------------------------------------------------- throughput
     import copy
