@@ -125,7 +125,7 @@ class Orbit(ResultRepr):
         direction it advances: ``(1 - cos gamma)`` per turn of a helix whose tangent makes
         the angle gamma with that direction, negative for a left-handed one. The Gauss
         double integral of the open piece differs from it by a bounded end term (see the
-        guide, "Twist, writhe and linking number")."""
+        guide, "Drawing a rod, its geometry, and files")."""
         return _geometry.last(self.writhe_along)
 
     @property
