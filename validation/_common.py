@@ -73,8 +73,9 @@ def source_commit() -> str:
     head = _git("rev-parse", "--short", "HEAD")
     if head is None:
         return "-"
+    # the code only: results files being rewritten by a run do not make it dirty
     dirty = _git("status", "--porcelain", "--untracked-files=no", "--", "kirchtaylor",
-                 "validation")
+                 "validation/*.py")
     return head + ("+dirty" if dirty else "")
 
 
