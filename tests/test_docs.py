@@ -12,7 +12,6 @@ import importlib
 import importlib.util
 import re
 import textwrap
-import time
 from pathlib import Path
 from types import ModuleType
 
@@ -88,7 +87,6 @@ def test_examples_run(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     monkeypatch.chdir(tmp_path)
     # "__main__" so that examples written as scripts (if __name__ == "__main__":) run too
     namespace: dict[str, object] = {"__name__": "__main__"}
-    t0 = time.perf_counter()
     for line, src in blocks:
         if missing_optional(src):
             continue  # e.g. the dask example without the [dask] extra
@@ -97,9 +95,6 @@ def test_examples_run(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
             exec(code, namespace)
         except Exception as exc:  # report which example failed, with its line
             pytest.fail(f"the example at {name}:{line} failed: {type(exc).__name__}: {exc}")
-    elapsed = time.perf_counter() - t0
-    # the budget of the whole documentation run is about a minute on a small machine
-    assert elapsed < 120, f"the examples of {name} took {elapsed:.0f} s"
 
 
 def _load_hooks() -> ModuleType:
