@@ -78,7 +78,11 @@ def main(quick: bool = False) -> int:
     buckled = kt.bvp_continuation(buckled_start, "turns", [2.0, 0.0], stability=True,
                                   max_points=60 if quick else 300)
     t_buckled = time.perf_counter() - t0
-    rep.check("buckled branch followed", buckled.ok, f"{buckled.status}: {buckled.message}")
+    # the quick variant stops after 60 points, before the branch closes
+    rep.check("buckled branch followed", buckled.ok or (quick and buckled.status ==
+                                                        "max-points" and
+                                                        len(buckled.values) == 60),
+              f"{buckled.status}: {buckled.message}")
     specials = sorted([*buckled.folds, *buckled.bifurcations], key=lambda sp: sp.index)
     bad = []
     for j in buckled.stability_changes():
