@@ -1,31 +1,125 @@
 """The ``kirchtaylor`` console script: the command line, with Ctrl-C handled from the first
-instant.
+instant to the last.
 
-# NOTE: importing the package takes ~1.3 s (heyoka, numpy, mpmath); a Ctrl-C in that time
-# used to end in a traceback, because the command line's own handler is not there yet. This
-# module imports nothing of the package until it is inside the handler.
+A Ctrl-C at any moment ends the command with exit status 130 and one line on stderr:
+
+* while the package is imported (~1.3 s: heyoka, numpy, mpmath), before the command line's
+  own handler exists: this module imports nothing of the package until it is inside the
+  handler;
+* during the work: the command line turns the KeyboardInterrupt into its one line;
+* where Python cannot raise it: a KeyboardInterrupt that lands in a ``__del__`` method, a
+  weakref callback or a Cython ``__dealloc__`` (h5py's) is "ignored" by Python: it printed
+  a traceback and the command carried on and exited 0. The interrupt is delivered again
+  instead (`_unraisable`), at the next point where Python can raise it;
+* after the work, while the interpreter shuts down (joining threads, atexit functions):
+  an interrupt there printed "Exception ignored in: <module 'threading'>" and exited 0, or,
+  after Python had restored the default handler, killed the process without a word. The
+  shutdown is therefore done here, under a handler that exits 130 at once, and the process
+  ends with ``os._exit`` once the Python-level clean-up is done (`_finish`).
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
+from typing import Any
+
+#: Set by the first SIGINT; the command line reads it (a library may turn the interrupt
+#: into an error of its own, or swallow it).
+INTERRUPTED = False
+_LINE = "kirchtaylor: interrupted"
+
+
+def _on_sigint(signum: int, frame: Any) -> None:
+    global INTERRUPTED
+    INTERRUPTED = True
+    raise KeyboardInterrupt
+
+
+def _exit_interrupted(*_: Any) -> None:
+    """Write the one line and end the process now (nothing is left to clean up)."""
+    try:
+        sys.stdout.flush()
+    except Exception:  # noqa: BLE001 - a closed pipe must not stop the exit
+        pass
+    os.write(2, (_LINE + "\n").encode())
+    os._exit(130)
+
+
+def _unraisable(hook: Any) -> Any:
+    def handle(unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt) or (
+                unraisable.exc_type is not None
+                and issubclass(unraisable.exc_type, KeyboardInterrupt)):
+            # Python could not raise it where it landed: raise it again where it can
+            global INTERRUPTED
+            INTERRUPTED = True
+            signal.raise_signal(signal.SIGINT)
+            return
+        hook(unraisable)
+
+    return handle
+
+
+def install() -> None:
+    """The interrupt handling of the console script (idempotent)."""
+    if getattr(sys.unraisablehook, "_kirchtaylor", False):
+        return
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # a background job keeps it
+        signal.signal(signal.SIGINT, _on_sigint)
+    hook = _unraisable(sys.unraisablehook)
+    hook._kirchtaylor = True  # type: ignore[attr-defined]
+    sys.unraisablehook = hook
 
 
 def main() -> int:
     """Run ``kirchtaylor.cli.main``; an interrupt at any moment is one line and exit 130."""
+    install()
     try:
         from kirchtaylor.cli import main as cli_main
     except BaseException as exc:
         # a library's import may wrap the interrupt in an error of its own (heyoka does)
-        if _interrupted(exc):
-            print("kirchtaylor: interrupted", file=sys.stderr)
-            return 130
+        if INTERRUPTED or _interrupted(exc):
+            _exit_interrupted()
         raise
     try:
-        return cli_main()
+        rc = cli_main()
     except KeyboardInterrupt:
-        print("kirchtaylor: interrupted", file=sys.stderr)
-        return 130
+        _exit_interrupted()
+    except SystemExit as exc:  # argparse's --help / usage errors
+        rc = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+        if exc.code is not None and not isinstance(exc.code, int):
+            print(exc.code, file=sys.stderr)
+    if INTERRUPTED and rc != 130:
+        # swallowed by a library after it stopped the work: the work is not complete
+        _exit_interrupted()
+    _finish(int(rc))
+    return int(rc)  # pragma: no cover - _finish does not return
+
+
+def _finish(rc: int) -> None:
+    """Shut down under a handler that turns a Ctrl-C into the one line and exit 130."""
+    import atexit
+    import threading
+
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, _exit_interrupted)
+    # what Py_FinalizeEx does first: join the non-daemon threads, then the atexit functions
+    shutdown = getattr(threading, "_shutdown", None)
+    if shutdown is not None:
+        shutdown()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001 - e.g. a closed pipe: nothing more can be said
+            pass
+    # from here no Python code runs: an interrupt now waits, and is seen
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    if signal.SIGINT in signal.sigpending():
+        _exit_interrupted()
+    os._exit(rc)
 
 
 def _interrupted(exc: BaseException | None) -> bool:

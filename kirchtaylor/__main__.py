@@ -1,3 +1,5 @@
-from .cli import main
+"""``python -m kirchtaylor``: the console script (Ctrl-C handled to the last instant)."""
+
+from _kirchtaylor_launcher import main
 
 raise SystemExit(main())

@@ -11,6 +11,7 @@ from typing import Any
 import mpmath
 
 from . import homogeneous
+from ._checks import check_count, check_digits, check_instance
 from .model.params import PAPER_THETA0, RodParameters, helix_force
 
 __all__ = ["MAX_ORDER", "PAPER_COEFFICIENTS", "PAPER_THETA0", "appendix_report",
@@ -113,8 +114,11 @@ def appendix_rows(
     >>> all(r["agrees"] for r in rows if r["name"].startswith("c") and r["paper"] is not None)
     True
     """
-    if isinstance(order, int) and not isinstance(order, bool) and order > MAX_ORDER:
-        raise ValueError(f"order must be at most {MAX_ORDER}, but it is {order}")
+    check_count("order", order, 0, MAX_ORDER)
+    check_digits("dps", dps)
+    if params is not None:
+        check_instance("params", params, (RodParameters, homogeneous.ExactParameters),
+                       "a RodParameters, a homogeneous.ExactParameters or None")
     p = default_parameters(dps) if params is None else params
     coeffs = homogeneous.potential_taylor(p, order, dps=dps)
     source = ("inferred from the Appendix's theta0 = 2.043" if _is_inferred(p)
@@ -181,6 +185,8 @@ def appendix_report(
     >>> print(appendix_report().splitlines()[0])
     Appendix of da Fonseca, Malta and de Aguiar: Taylor expansion of V about theta0
     """
+    check_count("order", order, 0, MAX_ORDER)
+    check_digits("dps", dps)
     p = default_parameters(dps) if params is None else params
     rows = appendix_rows(p, order=order, dps=dps)
     width = dps + 8

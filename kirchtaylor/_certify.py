@@ -23,7 +23,15 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._checks import BadTypeError
+from ._checks import (
+    MAX_STEPS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_finite,
+    check_positive,
+    short_repr,
+)
 from ._periodic import PeriodicOrbit
 from .model.profiles import CosineModulus
 from .model.rod import Rod
@@ -100,8 +108,8 @@ def _check_radius(param_radius: Mapping[str, float] | None) -> dict[str, float]:
         if k not in BALL_PARAMETERS:
             raise ValueError(f"param_radius keys must be among {BALL_PARAMETERS}, but one is"
                              f" {k!r}")
-        r = float(v)
-        if not (math.isfinite(r) and r >= 0):
+        r = check_finite(f"param_radius[{k!r}]", v)
+        if not r >= 0:
             raise ValueError(f"param_radius[{k!r}] must be non-negative and finite, but it is"
                              f" {v!r} instead")
         out[k] = r
@@ -441,23 +449,22 @@ def _inside(box: np.ndarray, point: Sequence[Any]) -> bool:
                    for (lo, hi), v in zip(box, point, strict=True))
 
 
+#: Caps on the interval integration's settings: the Taylor series' cost grows like the
+#: square of its order, arb's with the precision, and every step is Python (~ms each).
+MAX_TAYLOR_ORDER = 60
+MAX_ARB_PREC = 2048
+
+
 def _options(taylor_order: Any, prec: Any, steps: Any, method: Any, max_steps: Any) -> None:
-    if isinstance(taylor_order, bool) or not isinstance(taylor_order, int | np.integer) \
-            or taylor_order < 4:
-        raise ValueError(f"taylor_order must be an integer >= 4, but it is {taylor_order!r}"
-                         " instead")
-    if isinstance(prec, bool) or not isinstance(prec, int | np.integer) or prec < 53:
-        raise ValueError(f"prec must be an integer >= 53 (bits), but it is {prec!r} instead")
-    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int | np.integer)
-                              or steps < 1):
-        raise ValueError(f"steps must be a positive integer or None, but it is {steps!r}"
-                         " instead")
-    if method not in WRAPPING_METHODS:
-        raise ValueError(f"method must be one of {WRAPPING_METHODS}, but it is {method!r} instead")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) \
-            or max_steps < 1:
-        raise ValueError(f"max_steps must be a positive integer, but it is {max_steps!r}"
-                         " instead")
+    check_count("taylor_order", taylor_order, 4, MAX_TAYLOR_ORDER)
+    check_count("prec", prec, 53, MAX_ARB_PREC)
+    check_choice("method", method, WRAPPING_METHODS)
+    check_count("max_steps", max_steps, 1, MAX_STEPS)
+    if steps is not None:
+        check_count("steps", steps, 1, MAX_STEPS)
+        if steps > max_steps:
+            raise ValueError(f"steps = {steps} exceeds max_steps = {max_steps} (steps per"
+                             " period); raise max_steps to allow that many")
 
 
 class _Precision:
@@ -562,14 +569,19 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     if centre.shape != (2,) or not np.all(np.isfinite(centre)):
         raise ValueError(f"x must be two finite numbers (theta, p_theta), but it is {x!r}"
                          " instead")
-    rad = np.broadcast_to(np.asarray(radius, dtype=float), (2,))
-    if not np.all(np.isfinite(rad)) or np.any(rad < 0):
+    rad = np.broadcast_to(np.array([check_finite("radius", r) for r in np.ravel(
+        np.asarray(radius, dtype=object))] if not isinstance(radius, (str, bytes)) else
+        [check_finite("radius", radius)]), (2,)) if np.size(radius) in (1, 2) else None
+    if rad is None:
+        raise ValueError(f"radius must be one number or two (theta, p_theta), but it is"
+                         f" {short_repr(radius, 60)}")
+    if np.any(rad < 0):
         raise ValueError(f"radius must be non-negative and finite, but it is {radius!r}"
                          " instead")
     _options(taylor_order, prec, steps, method, max_steps)
     pr = _check_radius(param_radius)
-    if period is not None and not (math.isfinite(float(period)) and float(period) > 0):
-        raise ValueError(f"period must be positive and finite, but it is {period!r} instead")
+    if period is not None:
+        check_positive("period", period)
     prov = _provenance(rod, taylor_order=taylor_order, prec=prec, steps=steps, method=method,
                        param_radius=pr, period=period)
     t0 = time.perf_counter()
@@ -761,10 +773,7 @@ def certify(po: PeriodicOrbit, *, radius: float | None = None, box: Any = None,
     if not isinstance(po, PeriodicOrbit):
         raise BadTypeError(f"po must be a PeriodicOrbit, but it is {po!r} instead")
     if radius is not None:
-        r = float(radius)
-        if not (math.isfinite(r) and r > 0):
-            raise ValueError(f"radius must be positive and finite, but it is {radius!r}"
-                             " instead")
+        check_positive("radius", radius)
     k = int(po.order)
     tested = None if box is None else _check_boxes(box, k)
     _options(taylor_order, prec, steps, method, max_steps)

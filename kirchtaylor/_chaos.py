@@ -20,7 +20,16 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_initial, check_theta_inside
+from ._checks import (
+    MAX_PERIODS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_finite,
+    check_initial,
+    check_instance,
+    check_theta_inside,
+)
 from ._strobe import check_rod, period_in, strobe_period
 from .engine.compiled import Spec, integrator, pack_pars, spec_for
 from .engine.fp import FloatType
@@ -433,7 +442,7 @@ class IndicatorStepper:
                  period: float | None = None, batch: bool | None = None,
                  threads: int | None = None, max_steps: int | None = None,
                  executor: Executor | None = None, block: int | None = None) -> None:
-        self.n_periods = check_count("n_periods", n_periods, 1)
+        self.n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
         self.setup = make_setup(
             rod, tol=tol, fp_type=fp_type, prec=prec, period=period, renorm=renorm,
             batch=batch, n=_count_rows(initial), max_steps=max_steps,
@@ -743,9 +752,7 @@ class IndicatorMap(ResultRepr):
         ValueError
             For an unknown indicator.
         """
-        if indicator not in INDICATORS:
-            raise ValueError(f"indicator must be one of {INDICATORS}, but it is"
-                             f" {indicator!r} instead")
+        check_choice("indicator", indicator, INDICATORS)
         return np.asarray(getattr(self, indicator))
 
     @property
@@ -826,7 +833,7 @@ def indicator_map(rod: Rod, theta: Any, p_theta: Any, n_periods: int,
     (1, 2)
     """
     th, pp, init = grid_points(theta, p_theta)
-    n_periods = check_count("n_periods", n_periods, 1)
+    n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     if "every" in options:
         raise TypeError("indicator_map() got an unexpected keyword argument 'every'")
     ci = indicators(rod, init, n_periods, every=n_periods, **options)
@@ -850,15 +857,15 @@ def default_threshold(indicator: Indicator, n_periods: int) -> float:
     ``2 (log N + log 10) / (N T)`` is the same as FLI's bound per unit arc length, returned
     here per period (multiply by 1/T), so it needs the period: use FLI or MEGNO instead.
     """
-    n = check_count("n_periods", n_periods, 1)
+    n = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     if indicator == "fli":
         return 2.0 * math.log(n) + math.log(10.0)
     if indicator == "megno":
         return 4.0
     if indicator == "lyapunov":
         return 2.0 * (math.log(n) + math.log(10.0)) / n
-    raise ValueError(f"indicator must be one of {INDICATORS}, but it is {indicator!r}"
-                     " instead")
+    check_choice("indicator", indicator, INDICATORS)
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def chaotic_fraction(imap: IndicatorMap, *, indicator: Indicator = "megno",
@@ -880,14 +887,18 @@ def chaotic_fraction(imap: IndicatorMap, *, indicator: Indicator = "megno",
     float
         In [0, 1]; NaN only when no cell completed.
     """
+    check_instance("imap", imap, IndicatorMap, "an IndicatorMap")
     vals = imap.values(indicator)
     if indicator == "lyapunov":
         vals = vals * imap.period
-    thr = default_threshold(indicator, imap.n_periods) if threshold is None else float(
-        threshold)
+    thr = default_threshold(indicator, imap.n_periods) if threshold is None else check_finite(
+        "threshold", threshold)
     ok = np.isfinite(vals) & (imap.status == "ok")
     if mask is not None:
-        m = np.asarray(mask, dtype=bool)
+        m = np.asarray(mask)
+        if m.dtype != bool:
+            raise BadTypeError(f"mask must be an array of booleans, but its dtype is"
+                               f" {m.dtype}")
         if m.shape != vals.shape:
             raise ValueError(f"mask must have shape {vals.shape}, but its shape is {m.shape}")
         ok &= m

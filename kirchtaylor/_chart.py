@@ -14,6 +14,15 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import (
+    BadTypeError,
+    check_choice,
+    check_finite,
+    check_flag,
+    check_instance,
+    check_range,
+    short_repr,
+)
 from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
 from ._loci import LOCUS_KINDS, Locus, locus, resonance_points
 from ._periodic import find_fixed_points
@@ -38,7 +47,10 @@ def axis_roots(omega_range: tuple[float, float] = (0.2, 5.0)) -> dict[str, list[
     ones), -2 at ``2/(2n + 1)`` (parametric resonances, 2 omega0/n for odd n), -1 at
     ``3/(3n + 1)`` and ``3/(3n + 2)``, and 0 at ``4/(2n + 1)``.
     """
-    lo, hi = omega_range
+    lo, hi = check_range("omega_range", omega_range)
+    if not lo > 0:
+        raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
+                         f" {omega_range!r}")
     out: dict[str, list[float]] = {k: [] for k in ("fold", "period-doubling", "1:3", "1:4")}
     for n in range(0, 200):
         for kind, ws in (("fold", [1 / n] if n else []),
@@ -297,11 +309,19 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
     ...            shade_grid=(2, 2))                                    # doctest: +SKIP
     """
     if rod is None:
-        rod = Rod.paper(alpha=alpha_line)
-    if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
-    w_lo, w_hi = (float(x) for x in omega_range)
-    a_lo, a_hi = (float(x) for x in alpha_range)
+        rod = Rod.paper(alpha=check_finite("alpha_line", alpha_line))
+    check_instance("rod", rod, Rod, "a Rod or None")
+    w_lo, w_hi = check_range("omega_range", omega_range)
+    a_lo, a_hi = check_range("alpha_range", alpha_range)
+    alpha_line = check_finite("alpha_line", alpha_line)
+    quick, progress = check_flag("quick", quick), check_flag("progress", progress)
+    if period2 is not None:
+        period2 = check_flag("period2", period2)
+    if isinstance(kinds, (str, bytes)) or not hasattr(kinds, "__iter__"):
+        raise BadTypeError(f"kinds must be a tuple of names among {LOCUS_KINDS}, but it is"
+                           f" {short_repr(kinds, 60)}")
+    for k in kinds:
+        check_choice("kinds", k, LOCUS_KINDS)
     if not 0 < w_lo < w_hi:
         raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
                          f" {omega_range!r}")

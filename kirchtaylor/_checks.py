@@ -14,8 +14,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BadTypeError", "check_count", "check_finite", "check_initial", "check_positive",
-           "check_fits",
+__all__ = ["MAX_DPS", "MAX_ORBIT_ORDER", "MAX_PERIODS", "MAX_POINTS", "MAX_PREC", "MAX_STEPS",
+           "BadTypeError", "check_choice",
+           "check_count", "check_digits", "check_finite", "check_fits", "check_flag",
+           "check_initial", "check_instance", "check_positive", "check_range", "check_reals",
            "check_theta_inside", "short_repr"]
 
 
@@ -34,9 +36,13 @@ def check_finite(name: str, value: Any) -> float:
     """``value`` as a finite float; `BadTypeError` for a non-number (strings and booleans
     included), ValueError for NaN or infinity, both naming ``name``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise BadTypeError(f"{name} must be a real number, but it is {short_repr(value)}"
+        raise BadTypeError(f"{name} must be a real number, but it is {short_repr(value, 60)}"
                            " instead")
-    v = float(value)
+    try:
+        v = float(value)
+    except (OverflowError, TypeError, ValueError):  # an int beyond a double's range
+        raise ValueError(f"{name} must be finite, but it is {short_repr(value, 60)}"
+                         " instead") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, but it is {value!r} instead")
     return v
@@ -47,15 +53,116 @@ def check_finite(name: str, value: Any) -> float:
 MAX_COUNT = 2**62
 
 
+# NOTE: caps on the work one argument can ask for. Each bounds a call that would otherwise run
+# for hours or exhaust memory before any result (issue 21: certify(steps=10**6), dps=10**6,
+# prec=3000 compiled for minutes); they are far above what any computation here needs.
+#: Most mpmath digits (``dps``) any function takes: 10^4 digits is the CLI's Appendix limit.
+MAX_DPS = 10_000
+#: Most bits of mantissa (``prec``) for ``fp_type=heyoka.real``: the Taylor order grows
+#: with the precision (~0.35 per bit) and so does the compile time (order 90 at 256 bits).
+MAX_PREC = 512
+#: Most strobe periods one call integrates (10^9 periods: ~10^12 Taylor steps).
+MAX_PERIODS = 10**9
+#: Most Taylor steps per orbit a step budget may allow.
+MAX_STEPS = 10**12
+#: Most points along one branch or locus (each costs Newton iterations over whole orbits).
+MAX_POINTS = 10**6
+#: The longest period k (in strobe periods) of a periodic orbit: each Newton iteration
+#: integrates k periods with the variational equations.
+MAX_ORBIT_ORDER = 1000
+
+
+def _plain(value: Any) -> str:
+    """``value`` for a one-line message (a long array is cut)."""
+    return short_repr(value, 60)
+
+
 def check_count(name: str, value: Any, minimum: int, maximum: int = MAX_COUNT) -> int:
     """``value`` as an int in ``[minimum, maximum]`` (`BadTypeError` for a non-integer)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise BadTypeError(f"{name} must be an integer, but it is {short_repr(value)} instead")
+        raise BadTypeError(f"{name} must be an integer, but it is {_plain(value)} instead")
     if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, but it is {value!r} instead")
+        raise ValueError(f"{name} must be >= {minimum}, but it is {_plain(value)} instead")
     if value > maximum:
-        raise ValueError(f"{name} must be <= {maximum:.3g}, but it is {value!r} instead")
+        raise ValueError(f"{name} must be <= {maximum:.3g}, but it is {_plain(value)} instead")
     return int(value)
+
+
+def check_digits(name: str, value: Any, maximum: int = MAX_DPS) -> int:
+    """Decimal digits ``value`` as an int in ``[1, maximum]``."""
+    return check_count(name, value, 1, maximum)
+
+
+def check_choice(name: str, value: Any, choices: Any) -> str:
+    """``value`` as one of the strings ``choices`` (`BadTypeError` for a non-string)."""
+    if not isinstance(value, str):
+        raise BadTypeError(f"{name} must be one of {tuple(choices)}, but it is {_plain(value)}"
+                           " instead")
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {tuple(choices)}, but it is {value!r}"
+                         " instead")
+    return value
+
+
+def check_flag(name: str, value: Any) -> bool:
+    """``value`` as a bool (True or False only: ``progress=object()`` is an error)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise BadTypeError(f"{name} must be True or False, but it is {_plain(value)} instead")
+    return bool(value)
+
+
+def check_instance(name: str, value: Any, types: Any, what: str) -> Any:
+    """``value`` unchanged if it is an instance of ``types``; `BadTypeError` naming ``what``
+    (e.g. "a Rod") otherwise."""
+    if not isinstance(value, types):
+        raise BadTypeError(f"{name} must be {what}, but it is {_plain(value)} instead")
+    return value
+
+
+def check_range(name: str, value: Any, *, lo: float | None = None, hi: float | None = None,
+                ) -> tuple[float, float]:
+    """``value`` as a pair ``(a, b)`` of finite floats with ``a < b`` (within ``[lo, hi]``
+    when given)."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+        raise BadTypeError(f"{name} must be a pair (min, max), but it is {_plain(value)}"
+                           " instead")
+    if len(value) != 2:
+        raise ValueError(f"{name} must be a pair (min, max), but it has {len(value)}"
+                         f" items: {_plain(value)}")
+    a, b = (check_finite(name, v) for v in value)
+    if not a < b:
+        raise ValueError(f"{name} must have min < max, but it is {_plain(value)}")
+    if (lo is not None and a < lo) or (hi is not None and b > hi):
+        raise ValueError(f"{name} must lie within [{lo}, {hi}], but it is {_plain(value)}")
+    return a, b
+
+
+def check_reals(name: str, value: Any, *, min_size: int = 0) -> np.ndarray:
+    """``value`` as a 1-D float array of finite numbers (`BadTypeError` for strings, bytes,
+    booleans, complex numbers or objects)."""
+    if isinstance(value, (str, bytes)):
+        raise BadTypeError(f"{name} must be a sequence of real numbers, but it is"
+                           f" {_plain(value)} instead")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of real numbers, but it is"
+                         f" {_plain(value)}") from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.dtype.kind not in "iuf":
+        raise BadTypeError(f"{name} must be a sequence of real numbers, but it is"
+                           f" {_plain(value)} instead")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, but its shape is {arr.shape}")
+    if arr.size < min_size:
+        raise ValueError(f"{name} must have at least {min_size} values, but it has"
+                         f" {arr.size}")
+    out = arr.astype(float)
+    if not np.isfinite(out).all():
+        i = int(np.argmin(np.isfinite(out)))
+        raise ValueError(f"{name} must be finite, but item {i} is {out[i]!r}")
+    return out
 
 
 def check_positive(name: str, value: Any) -> float:

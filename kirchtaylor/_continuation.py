@@ -17,7 +17,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_positive
+from ._checks import MAX_POINTS, check_count, check_positive
 from ._periodic import (
     LINES,
     Line,
@@ -694,7 +694,7 @@ def continuation(
     h0 = _line_h0(ln)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp, tol_ = opts.fp, opts.tol
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     min_step = check_positive("min_step", min_step)
     bif_tol = check_positive("bif_tol", bif_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
@@ -883,7 +883,7 @@ def period_doubling_branch(
     fp, tol = opts.fp, opts.tol
     max_step = options.pop("max_step", None)
     min_step = check_positive("min_step", options.pop("min_step", 1e-7))
-    max_points = check_count("max_points", options.pop("max_points", 5000), 2)
+    max_points = check_count("max_points", options.pop("max_points", 5000), 2, MAX_POINTS)
     bif_tol = check_positive("bif_tol", options.pop("bif_tol", 1e-10))
     parabolic_tol = check_positive("parabolic_tol", options.pop("parabolic_tol", 1e-9))
     if options:

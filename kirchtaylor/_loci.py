@@ -18,7 +18,7 @@ from typing import Any, cast
 import numpy as np
 
 from . import homogeneous
-from ._checks import check_count, check_positive
+from ._checks import MAX_POINTS, check_count, check_positive, check_range
 from ._continuation import (
     Bifurcation,
     Branch,
@@ -384,7 +384,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
         return _full_continuation(
             rod, start, vs, parameter, k, tol=check_tol(tol), max_step=max_step,
             min_step=check_positive("min_step", min_step),
-            max_points=check_count("max_points", max_points, 2),
+            max_points=check_count("max_points", max_points, 2, MAX_POINTS),
             parabolic_tol=check_positive("parabolic_tol", parabolic_tol), reading=reading)
     if isinstance(start, PeriodicOrbit) and not start.converged:
         raise ValueError(f"start is not a periodic orbit: its Newton iteration did not"
@@ -393,7 +393,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
     h0 = _line_h0(ln)
     fp = resolve_fp(fp_type, prec)
     tol_ = check_tol(tol)
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     min_step = check_positive("min_step", min_step)
     bif_tol = check_positive("bif_tol", bif_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
@@ -721,14 +721,14 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
                          " omega_ratio and parameter)")
     vs = _check_values(values)
     _check_domain(parameter, vs, rod)
-    w_lo, w_hi = (float(x) for x in omega_range)
-    if not 0 < w_lo < w_hi:
+    w_lo, w_hi = check_range("omega_range", omega_range)
+    if not 0 < w_lo:
         raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
                          f" {omega_range!r}")
     tol_ = check_tol(tol)
     max_step = check_positive("max_step", max_step)
     min_step = check_positive("min_step", min_step)
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     lo, hi = float(vs.min()), float(vs.max())
     scale = max(hi - lo, 1e-300)
     omega_ref = bifurcation.omega_ref if math.isfinite(bifurcation.omega_ref) else rod.omega0

@@ -17,7 +17,14 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_initial, check_positive, check_theta_inside
+from ._checks import (
+    MAX_ORBIT_ORDER,
+    check_count,
+    check_finite,
+    check_initial,
+    check_positive,
+    check_theta_inside,
+)
 from ._strobe import check_rod
 from .engine.compiled import checkout, integrator, pack_pars, spec_for
 from .engine.fp import FloatType
@@ -77,10 +84,11 @@ def classify(trace: float, *, parabolic_tol: float = 1e-9) -> Stability:
     >>> classify(2 - 9e-11), classify(2 - 9e-11, parabolic_tol=1e-14)
     ('parabolic', 'elliptic')
     """
-    t = float(trace)
-    if not math.isfinite(t):
-        raise ValueError(f"trace must be finite, but it is {trace!r} instead")
-    if abs(abs(t) - 2.0) <= parabolic_tol:
+    t = check_finite("trace", trace)
+    tol = check_finite("parabolic_tol", parabolic_tol)
+    if tol < 0:
+        raise ValueError(f"parabolic_tol must be >= 0, but it is {parabolic_tol!r}")
+    if abs(abs(t) - 2.0) <= tol:
         return "parabolic"
     if abs(t) < 2.0:
         return "elliptic"
@@ -443,8 +451,8 @@ def check_order(order: Any, period: Any, owner: str) -> int:
         warnings.warn(f"{owner}(period=k) is now order=k (the strobe period T is"
                       " rod.period)", DeprecationWarning, stacklevel=3)
         order = period
-        return check_count("period", order, 1)
-    return check_count("order", order, 1)
+        return check_count("period", order, 1, MAX_ORBIT_ORDER)
+    return check_count("order", order, 1, MAX_ORBIT_ORDER)
 
 
 def _trust_radius(trust_radius: Any, max_step: Any) -> float:

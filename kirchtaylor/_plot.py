@@ -23,6 +23,14 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import (
+    BadTypeError,
+    check_count,
+    check_finite,
+    check_flag,
+    check_positive,
+    short_repr,
+)
 from .io.atomic import write_with
 
 __all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE",
@@ -340,11 +348,24 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
     """
     from matplotlib.collections import PolyCollection
 
+    if not all(hasattr(orbit, k) for k in ("xyz", "frame")):
+        raise BadTypeError(f"orbit must be an Orbit (with .xyz and .frame), but it is"
+                           f" {short_repr(orbit, 60)} instead")
+    if ax is not None and not hasattr(ax, "add_collection"):
+        raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is"
+                           f" {short_repr(ax, 60)} instead")
+    azimuth, elevation = check_finite("azimuth", azimuth), check_finite("elevation", elevation)
+    check_flag("stripe", stripe)
+    n_around = check_count("n_around", n_around, 4, 1024)
+    max_rings = check_count("max_rings", max_rings, 2, 100_000)
+    if radius is not None:
+        radius = check_positive("radius", radius)
+    for name, c in (("colour", colour), ("stripe_colour", stripe_colour)):
+        if c is not None:
+            _colour(name, c)
     xyz = np.asarray(orbit.xyz, dtype=float)
     if xyz.ndim != 2 or xyz.shape[0] < 2:
         raise ValueError(f"orbit must have at least two samples, but it has {xyz.shape[0]}")
-    if int(n_around) < 4:
-        raise ValueError(f"n_around must be at least 4, but it is {n_around!r} instead")
     keep = np.unique(np.linspace(0, xyz.shape[0] - 1, min(int(max_rings), xyz.shape[0]))
                      .round().astype(int))
     xyz = xyz[keep]
@@ -415,6 +436,17 @@ def _axis_name(azimuth: float) -> str:
     a = azimuth % 360
     names = {270.0: "x", 90.0: "-x", 0.0: "y", 180.0: "-y"}
     return names.get(round(a, 9), f"across (view azimuth {azimuth:g} deg)")
+
+
+def _colour(name: str, colour: Any) -> None:
+    """Refuse what matplotlib cannot read as a colour, naming the argument."""
+    from matplotlib.colors import to_rgb
+
+    try:
+        to_rgb(colour)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a matplotlib colour, but it is"
+                         f" {short_repr(colour, 60)}") from None
 
 
 def _rgb(colour: Any, default: np.ndarray) -> np.ndarray:

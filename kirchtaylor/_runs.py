@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ._chaos import DEFAULT_RENORM, ChaosIndicators, IndicatorMap, IndicatorStepper, map_from
-from ._checks import check_count, check_initial, check_theta_inside
+from ._checks import MAX_PERIODS, check_count, check_initial, check_theta_inside
 from ._strobe import DEFAULT_RESTART, METHODS, StrobeMap, check_rod, strobe
 from .engine.compiled import integrator, spec_for
 from .engine.fp import FloatType
@@ -240,7 +240,7 @@ def run_strobe(
     check_rod(rod)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
-    n_periods = check_count("n_periods", n_periods, 1)
+    n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     chunk = check_count("chunk", chunk, 1)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec, batch=batch, threads=threads)
     fp, tol_ = opts.fp, opts.tol
@@ -437,7 +437,7 @@ def run_indicators(
      progress) = _take("run_indicators", options, renorm=DEFAULT_RENORM, every=None, v0=None,
                        tol=None, fp_type=float, prec=None, batch=None, threads=None,
                        max_steps=None, executor=None, block=None, progress=False)
-    n_periods = check_count("n_periods", n_periods, 1)
+    n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     grid_arrays: dict[str, np.ndarray] = {}
     if grid is not None:
         from ._chaos import grid_points

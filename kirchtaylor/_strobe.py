@@ -17,6 +17,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ._checks import (
+    MAX_PERIODS,
     BadTypeError,
     check_count,
     check_finite,
@@ -145,6 +146,7 @@ def check_rod(rod: Any) -> Rod:
 def _restart(restart_every: int | None, chunk: int | None) -> int:
     if chunk is not None:
         warnings.warn("strobe(chunk=) is now restart_every=", DeprecationWarning, stacklevel=3)
+        check_count("chunk", chunk, 1)
         if restart_every is None:
             restart_every = chunk
     return check_count("restart_every", DEFAULT_RESTART if restart_every is None
@@ -245,7 +247,7 @@ def strobe(
     check_rod(rod)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
-    n_periods = check_count("n_periods", n_periods, 1)
+    n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     first_period = check_count("first_period", first_period, 0)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec, max_steps=max_steps, batch=batch,
                    threads=threads)
@@ -453,6 +455,8 @@ def map_jacobian(rod: Rod, x0: Any, n_periods: float, *, tol: float | None = Non
     check_theta_inside("x0", x, rod.params.pole)
     x = x[0]
     n = check_positive("n_periods", n_periods)
+    if n > MAX_PERIODS:
+        raise ValueError(f"n_periods must be <= {MAX_PERIODS:.3g}, but it is {n_periods!r}")
     s0 = check_finite("s0", s0)
     t_per = strobe_period(rod, None)
     spec = spec_for(rod, "var", fp, opts.tol)

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ._chaos import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
-from ._checks import check_count, check_fits
+from ._checks import MAX_PERIODS, check_count, check_fits
 from ._strobe import BULK_METHOD, METHODS, strobe
 from .engine.fp import FLOAT_TYPES
 from .engine.options import Options
@@ -278,7 +278,7 @@ def sweep(
     if init.ndim != 2 or init.shape[1] != 2 or init.shape[0] == 0 or not np.isfinite(
             init).all():
         raise ValueError(f"initial must be finite with shape (n, 2), but it is {initial!r}")
-    n_periods = check_count("n_periods", n_periods, 1)
+    n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     what_t = tuple(what)
     if not what_t or any(w not in WHAT for w in what_t):
         raise ValueError(f"what must be a non-empty subset of {WHAT}, but it is {what!r}")

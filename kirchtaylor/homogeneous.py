@@ -39,7 +39,7 @@ from typing import Any, TypeAlias
 import mpmath
 import numpy as np
 
-from ._checks import BadTypeError
+from ._checks import BadTypeError, check_count, check_digits, short_repr
 from .model.params import RodParameters
 
 __all__ = [
@@ -76,11 +76,12 @@ _GUARD = 10  # extra digits carried internally, dropped when rounding the result
 def _check_dps(dps: Any) -> int:
     if dps is None:
         return _DEFAULT_DPS
-    if isinstance(dps, bool) or not isinstance(dps, numbers.Integral) or dps < 1:
-        raise (ValueError if isinstance(dps, numbers.Integral) and not isinstance(dps, bool)
-               else BadTypeError)(f"dps must be None or a positive integer, but it is"
-                                  f" {dps!r} instead")
-    return int(dps)
+    if isinstance(dps, bool) or not isinstance(dps, numbers.Integral):
+        raise BadTypeError(f"dps must be None or a positive integer, but it is"
+                           f" {short_repr(dps, 40)} instead")
+    # NOTE: capped (MAX_DPS = 10^4 digits): dps=10**6 ran for hours and dps=10**30 raised
+    # an OverflowError from inside mpmath (issue 21)
+    return check_digits("dps", int(dps))
 
 
 @contextmanager
@@ -113,10 +114,16 @@ def _real(name: str, value: Any) -> Any:
     return v
 
 
+#: The highest Taylor order (or derivative) the series take: the recursion costs ~order^2
+#: mpmath operations (500 is the Appendix command's limit too).
+MAX_SERIES_ORDER = 500
+
+
 def _check_order(name: str, order: Any) -> int:
-    if isinstance(order, bool) or not isinstance(order, numbers.Integral) or order < 0:
-        raise ValueError(f"{name} must be an integer >= 0, but it is {order!r} instead")
-    return int(order)
+    if isinstance(order, bool) or not isinstance(order, numbers.Integral):
+        raise BadTypeError(f"{name} must be an integer >= 0, but it is {short_repr(order, 40)}"
+                           " instead")
+    return check_count(name, int(order), 0, MAX_SERIES_ORDER)
 
 
 def _exact(name: str, value: Any) -> Any:
@@ -1134,6 +1141,25 @@ def _cubic_roots(a: Any, bm: Any, fm: Any, h: Any, known: list[Any]) -> list[Any
     return sorted([r, q / qa, qc / q])
 
 
+def _degenerate_as_value_error(fn: Any) -> Any:
+    """A ZeroDivisionError inside the closed form means the cubic's roots coincide at the
+    working precision (e.g. theta = 1e-300, where cos theta rounds to 1): a bad argument."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(params: Any, theta: Any, p_theta: Any = 0.0, **kw: Any) -> Any:
+        try:
+            return fn(params, theta, p_theta, **kw)
+        except ZeroDivisionError:
+            raise ValueError(f"theta = {short_repr(theta, 40)}, p_theta ="
+                             f" {short_repr(p_theta, 40)} is too close to a pole for the closed"
+                             " form at this precision (its roots coincide): raise dps or move"
+                             " theta away from 0 and pi") from None
+
+    return wrapper
+
+
+@_degenerate_as_value_error
 def elliptic_orbit(
     params: Params, theta: float, p_theta: float = 0.0, *, dps: int | None = None
 ) -> EllipticOrbit:

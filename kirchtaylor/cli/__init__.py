@@ -40,23 +40,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (ValueError, OSError) as exc:  # bad input, or an output that cannot be written
-        print(f"kirchtaylor {args.command}: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except MemoryError:
-        print(f"kirchtaylor {args.command}: error: out of memory: ask for fewer orbits,"
-              " periods or samples", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print(f"kirchtaylor {args.command}: interrupted", file=sys.stderr)
         return 130
-    except Exception as exc:  # a bug or a library failure: still one line, unless debugging
-        if os.environ.get("KIRCHTAYLOR_DEBUG"):
-            raise
-        print(f"kirchtaylor {args.command}: internal error ({type(exc).__name__}):"
-              f" {_one_line(exc)} (set KIRCHTAYLOR_DEBUG=1 for the traceback)",
-              file=sys.stderr)
-        return 3
+    except Exception as exc:
+        if not _interrupted(exc):
+            return _failed(args.command, exc)
+        # the interrupt, wrapped by a library in an error of its own
+        print(f"kirchtaylor {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _failed(command: str, exc: Exception) -> int:
+    """The one line and exit status of a command that failed."""
+    if isinstance(exc, (ValueError, OSError)):  # bad input, or an output not writable
+        print(f"kirchtaylor {command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    if isinstance(exc, MemoryError):
+        print(f"kirchtaylor {command}: error: out of memory: ask for fewer orbits,"
+              " periods or samples", file=sys.stderr)
+        return 2
+    if os.environ.get("KIRCHTAYLOR_DEBUG"):  # a bug or a library failure: one line too
+        raise exc
+    print(f"kirchtaylor {command}: internal error ({type(exc).__name__}):"
+          f" {_one_line(exc)} (set KIRCHTAYLOR_DEBUG=1 for the traceback)", file=sys.stderr)
+    return 3
+
+
+def _interrupted(exc: BaseException | None) -> bool:
+    """Whether ``exc`` is, or was caused by, a KeyboardInterrupt, or came while the console
+    script had seen a Ctrl-C (a library may swallow the interrupt and fail otherwise)."""
+    if getattr(sys.modules.get("_kirchtaylor_launcher"), "INTERRUPTED", False):
+        return True
+    seen = 0
+    while exc is not None and seen < 20:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc, seen = exc.__cause__ or exc.__context__, seen + 1
+    return False
 
 
 def _one_line(exc: BaseException) -> str:

@@ -10,6 +10,8 @@ from typing import Any
 import heyoka as hy
 import numpy as np
 
+from .._checks import MAX_PREC, BadTypeError, short_repr
+
 __all__ = ["FLOAT_TYPES", "FloatType", "resolve_fp"]
 
 
@@ -79,19 +81,22 @@ def resolve_fp(fp_type: Any = float, prec: int | None = None) -> FloatType:
     TypeError
         For a ``prec`` that is not an integer.
     ValueError
-        For an unknown type, for ``heyoka.real`` without a ``prec``, or a ``prec`` given with
-        another type.
+        For an unknown type, for ``heyoka.real`` without a ``prec``, a ``prec`` above
+        `kirchtaylor._checks.MAX_PREC` (512 bits), or a ``prec`` given with another type.
     """
     if prec is not None and (isinstance(prec, bool) or not isinstance(prec, (int, np.integer))):
-        raise TypeError(f"prec must be an integer (bits of mantissa), but it is {prec!r}"
-                        " instead")
+        raise BadTypeError(f"prec must be an integer (bits of mantissa), but it is"
+                           f" {short_repr(prec, 40)} instead")
     if fp_type is hy.real:
         if prec is None:
             raise ValueError("fp_type=heyoka.real needs prec= (bits of mantissa)")
         p = int(prec)
-        if not hy.real_prec_min() <= p <= hy.real_prec_max():
-            raise ValueError(f"prec must be between {hy.real_prec_min()} and"
-                             f" {hy.real_prec_max()}, but it is {prec!r} instead")
+        # NOTE: the Taylor order (and heyoka's compile time) grows with the precision: 256
+        # bits compile in ~4 s here, 3000 bits ran for minutes (issue 21).
+        top = min(MAX_PREC, hy.real_prec_max())
+        if not hy.real_prec_min() <= p <= top:
+            raise ValueError(f"prec must be between {hy.real_prec_min()} and {top} (bits of"
+                             f" mantissa), but it is {short_repr(prec, 40)} instead")
         return FloatType("real", hy.real, p, 2.0 ** (1 - p))
     if prec is not None:
         raise ValueError(f"prec= applies only to fp_type=heyoka.real, not to {fp_type!r}")
@@ -102,8 +107,10 @@ def resolve_fp(fp_type: Any = float, prec: int | None = None) -> FloatType:
         return FloatType("longdouble", np.longdouble, int(fi.nmant) + 1, float(fi.eps))
     if fp_type is hy.real128:
         return FloatType("real128", hy.real128, 113, 2.0**-112)
-    raise ValueError("fp_type must be float, numpy.longdouble, heyoka.real128 or heyoka.real,"
-                     f" but it is {fp_type!r} instead")
+    # a type object that is not one of these is a bad value; anything else a wrong type
+    err = ValueError if isinstance(fp_type, type) else BadTypeError
+    raise err("fp_type must be float, numpy.longdouble, heyoka.real128 or heyoka.real,"
+              f" but it is {short_repr(fp_type, 60)} instead")
 
 
 #: The types by name, for provenance and files.

@@ -8,10 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import check_count, check_positive
+from .._checks import MAX_STEPS, BadTypeError, check_count, check_positive, short_repr
 from .fp import FloatType, resolve_fp
 
-__all__ = ["Options"]
+__all__ = ["MAX_THREADS", "Options"]
+
+#: Most worker threads a call may ask for (each keeps an integrator copy).
+MAX_THREADS = 1024
 
 
 @dataclass(frozen=True)
@@ -75,13 +78,13 @@ class Options:
                                  f" {self.fp.name} ({self.fp.eps * 1e-3:.3g}), but it is"
                                  f" {self.tol!r}: a smaller one buys no accuracy and raises"
                                  " the Taylor order without bound")
-        for name in ("max_steps", "threads"):
+        for name, top in (("max_steps", MAX_STEPS), ("threads", MAX_THREADS)):
             v = getattr(self, name)
             if v is not None:
-                object.__setattr__(self, name, check_count(name, v, 1))
+                object.__setattr__(self, name, check_count(name, v, 1, top))
         if self.batch is not None and not isinstance(self.batch, (bool, np.bool_)):
-            raise TypeError(f"batch must be True, False or None, but it is {self.batch!r}"
-                            " instead")
+            raise BadTypeError(f"batch must be True, False or None, but it is"
+                               f" {short_repr(self.batch, 40)} instead")
         if self.batch and self.fp.name != "double":
             raise ValueError(f"batch=True needs fp_type=float, not {self.fp.name}")
 

@@ -20,7 +20,7 @@ from typing import Any
 import heyoka as hy
 import numpy as np
 
-from .._checks import check_count
+from .._checks import check_count, check_flag
 from .compiled import Spec, checkout
 from .fp import FloatType
 
@@ -179,9 +179,11 @@ def thread_pool(threads: int | None, n_items: int) -> Iterator[ThreadPoolExecuto
 
 def progress_bar(enabled: bool, total: int, desc: str | None = None,
                  unit: str = "orbit-period") -> Any:
-    """A tqdm bar counted in ``unit`` (a silent one when not ``enabled``)."""
+    """A tqdm bar counted in ``unit`` (a silent one when not ``enabled``, which must be a
+    bool: ``progress=object()`` is refused, not read as True)."""
     from tqdm.auto import tqdm
 
+    enabled = check_flag("progress", enabled)
     return tqdm(total=total, desc=desc, unit=unit, disable=not enabled)
 
 

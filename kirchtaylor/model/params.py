@@ -25,9 +25,29 @@ def helix_force(p_psi: float, p_phi: float, theta: float) -> float:
     From ``V'(theta) = 0``: ``F = (a - b cos) (b - a cos) / sin^4`` with ``a = p_psi`` and
     ``b = p_phi``. Plain floats; `kirchtaylor.homogeneous.force_for_theta0` is the
     arbitrary-precision version that also checks the point is a minimum.
+
+    Raises
+    ------
+    TypeError
+        If an argument is not a real number.
+    ValueError
+        If an argument is not finite, or ``sin(theta) = 0`` (no force puts a helix on a
+        pole), or the force is not finite (theta too close to a pole).
     """
-    c, s = math.cos(theta), math.sin(theta)
-    return (p_psi - p_phi * c) * (p_phi - p_psi * c) / s**4
+    a, b = check_finite("p_psi", p_psi), check_finite("p_phi", p_phi)
+    t = check_finite("theta", theta)
+    c, s = math.cos(t), math.sin(t)
+    if s == 0:
+        raise ValueError(f"theta must not be a multiple of pi (a pole, sin(theta) = 0), but"
+                         f" it is {theta!r}")
+    try:
+        f = (a - b * c) * (b - a * c) / s**4
+    except (OverflowError, ZeroDivisionError):
+        f = math.inf
+    if not math.isfinite(f):
+        raise ValueError(f"theta = {theta!r} is too close to a pole: the force"
+                         f" (a - b cos)(b - a cos)/sin^4 overflows")
+    return f
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .._checks import check_finite
+from .._checks import BadTypeError, check_finite, short_repr
 
 __all__ = ["CosineModulus", "FourierModulus", "Modulus"]
 
@@ -23,6 +23,22 @@ def _positive_omega(omega: Any) -> float:
     if w <= 0:
         raise ValueError(f"omega must be positive, but it is {omega!r} instead")
     return w
+
+
+#: Most harmonics a FourierModulus may have (its right-hand side is compiled term by term).
+MAX_HARMONICS = 10_000
+
+
+def _coefficients(name: str, values: Any) -> tuple[float, ...]:
+    """A sequence of finite reals (bytes and strings are not: b"x" was read as [120])."""
+    if isinstance(values, (str, bytes, bytearray)) or not isinstance(
+            values, (Sequence, np.ndarray)):
+        raise BadTypeError(f"{name} must be a sequence of real numbers, but it is"
+                           f" {short_repr(values, 60)} instead")
+    if len(values) > MAX_HARMONICS:
+        raise ValueError(f"{name} may have at most {MAX_HARMONICS} harmonics, but it has"
+                         f" {len(values)}")
+    return tuple(check_finite(f"{name}[{i}]", c) for i, c in enumerate(values))
 
 
 @dataclass(frozen=True)
@@ -142,8 +158,8 @@ class FourierModulus:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "omega", _positive_omega(self.omega))
-        cs = tuple(check_finite(f"cos_coeffs[{i}]", c) for i, c in enumerate(self.cos_coeffs))
-        ds = tuple(check_finite(f"sin_coeffs[{i}]", d) for i, d in enumerate(self.sin_coeffs))
+        cs = _coefficients("cos_coeffs", self.cos_coeffs)
+        ds = _coefficients("sin_coeffs", self.sin_coeffs)
         n = max(len(cs), len(ds))
         if n == 0:
             raise ValueError("FourierModulus needs at least one harmonic, but both coefficient"

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from typing import Literal
 
 from .. import homogeneous
+from .._checks import check_choice, check_instance, check_positive
 from .params import RodParameters
 from .profiles import CosineModulus, FourierModulus, Modulus
 
@@ -45,15 +45,12 @@ class Rod:
     modulus: Modulus | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.params, RodParameters):
-            raise ValueError(f"params must be a RodParameters, but it is {self.params!r} instead")
-        if self.modulus is not None and not isinstance(
-            self.modulus, (CosineModulus, FourierModulus)
-        ):
-            raise ValueError(
-                "modulus must be a CosineModulus, a FourierModulus or None, but it is"
-                f" {self.modulus!r} instead"
-            )
+        # a wrong type is a TypeError (DESIGN.md); BadTypeError is a ValueError too, as the
+        # message was before 0.2
+        check_instance("params", self.params, RodParameters, "a RodParameters")
+        if self.modulus is not None:
+            check_instance("modulus", self.modulus, (CosineModulus, FourierModulus),
+                           "a CosineModulus, a FourierModulus or None")
 
     @classmethod
     def paper(
@@ -66,12 +63,10 @@ class Rod:
     ) -> Rod:
         """The paper's setting: ``E(s) = 1 + alpha cos(omega s)``, ``omega = omega_ratio *
         omega0`` under ``reading`` (see `READINGS`)."""
-        p = RodParameters() if params is None else params
-        w0 = _reference_omega(p, reading)
-        ratio = float(omega_ratio)
-        if not (math.isfinite(ratio) and ratio > 0):
-            raise ValueError(f"omega_ratio must be positive and finite, but it is {omega_ratio!r}"
-                             " instead")
+        p = RodParameters() if params is None else check_instance(
+            "params", params, RodParameters, "a RodParameters or None")
+        ratio = check_positive("omega_ratio", omega_ratio)
+        w0 = _reference_omega(p, check_choice("reading", reading, READINGS))
         return cls(p, CosineModulus(alpha=alpha, omega=ratio * w0))
 
     @cached_property
@@ -110,7 +105,8 @@ class Rod:
         """The same rod with the profile's frequency set to ``omega_ratio * omega0``."""
         if self.modulus is None:
             raise ValueError("a homogeneous rod has no frequency to set")
-        w = float(omega_ratio) * _reference_omega(self.params, reading)
+        w = check_positive("omega_ratio", omega_ratio) * _reference_omega(
+            self.params, check_choice("reading", reading, READINGS))
         return replace(self, modulus=replace(self.modulus, omega=w))
 
     def with_alpha(self, alpha: float) -> Rod:
