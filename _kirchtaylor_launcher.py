@@ -47,28 +47,48 @@ def _exit_interrupted(*_: Any) -> None:
     os._exit(130)
 
 
-def _unraisable(hook: Any) -> Any:
+def _unraisable(hook: Any, again: Any) -> Any:
     def handle(unraisable: Any) -> None:
         if isinstance(unraisable.exc_value, KeyboardInterrupt) or (
                 unraisable.exc_type is not None
                 and issubclass(unraisable.exc_type, KeyboardInterrupt)):
-            # Python could not raise it where it landed: raise it again where it can
+            # Python could not raise it where it landed: have it raised again, once this
+            # hook has returned (a signal raised from here would land in the hook itself)
             global INTERRUPTED
             INTERRUPTED = True
-            signal.raise_signal(signal.SIGINT)
+            again.set()
             return
         hook(unraisable)
 
     return handle
 
 
+def _redeliver(again: Any) -> None:
+    """A daemon thread's loop: SIGINT the main thread again whenever `_unraisable` asks."""
+    import threading
+    import time
+
+    main = threading.main_thread().ident
+    while True:
+        again.wait()
+        again.clear()
+        time.sleep(0.005)  # let the hook and the finaliser that called it return
+        if main is not None:
+            signal.pthread_kill(main, signal.SIGINT)
+
+
 def install() -> None:
     """The interrupt handling of the console script (idempotent)."""
     if getattr(sys.unraisablehook, "_kirchtaylor", False):
         return
+    import threading
+
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # a background job keeps it
         signal.signal(signal.SIGINT, _on_sigint)
-    hook = _unraisable(sys.unraisablehook)
+    again = threading.Event()
+    threading.Thread(target=_redeliver, args=(again,), name="kirchtaylor-interrupts",
+                     daemon=True).start()
+    hook = _unraisable(sys.unraisablehook, again)
     hook._kirchtaylor = True  # type: ignore[attr-defined]
     sys.unraisablehook = hook
 
@@ -91,9 +111,9 @@ def main() -> int:
         rc = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
         if exc.code is not None and not isinstance(exc.code, int):
             print(exc.code, file=sys.stderr)
-    if INTERRUPTED and rc != 130:
-        # swallowed by a library after it stopped the work: the work is not complete
-        _exit_interrupted()
+    # NOTE: a command may take Ctrl-C as its normal end (`explore` stops serving and exits
+    # 0); an interrupt that Python could not raise was delivered again (`_unraisable`), so
+    # the status the command returned stands.
     _finish(int(rc))
     return int(rc)  # pragma: no cover - _finish does not return
 

@@ -17,6 +17,7 @@ under a server), the only place a worker touches the page.
 
 from __future__ import annotations
 
+import logging
 import math
 import socket
 import threading
@@ -702,6 +703,28 @@ def _free_port(address: str) -> int:
         return int(s.getsockname()[1])
 
 
+class _OneLineWebsocketErrors(logging.Filter):
+    """A websocket connection refused in Bokeh's handshake (a malformed or forged session
+    token, a missing subprotocol) is one log line, not tornado's traceback: anyone who can
+    reach the port can send one, and the server stays up either way."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.exc_info and str(record.msg).startswith("Uncaught exception") and any(
+                "/ws" in str(a) for a in (record.args or ())):
+            exc = record.exc_info[1]
+            record.msg = "refused a websocket connection: bad session token or handshake (%s: %s)"
+            record.args = (type(exc).__name__, str(exc).splitlines()[0] if str(exc) else "")
+            record.exc_info = None
+            record.exc_text = None
+        return True
+
+
+def _quiet_websocket_errors() -> None:
+    log = logging.getLogger("tornado.application")
+    if not any(isinstance(f, _OneLineWebsocketErrors) for f in log.filters):
+        log.addFilter(_OneLineWebsocketErrors())
+
+
 def make_server(port: int = 0, *, io_loop: Any = None,
                 settings: dict[str, str] | None = None,
                 on_page: Callable[[Explorer], None] | None = None) -> Any:
@@ -729,6 +752,7 @@ def make_server(port: int = 0, *, io_loop: Any = None,
     from bokeh.server.server import Server
 
     address = "127.0.0.1"
+    _quiet_websocket_errors()
     if port == 0:
         port = _free_port(address)
     def page(doc: Any) -> None:

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from . import certify, chaos, chart, core, explore, periodic
-from .args import Parser
+from .args import Parser, check_outputs
 
 _GROUPS = [core, periodic, chaos, explore, chart, certify]
 
@@ -39,6 +39,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        check_outputs(args)  # before any work
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print(f"kirchtaylor {args.command}: interrupted", file=sys.stderr)

@@ -7,8 +7,8 @@ import math
 import re
 from typing import Any
 
-__all__ = ["Parser", "add_progress_option", "add_rod_options", "count", "grid", "positive",
-           "rod_from"]
+__all__ = ["Parser", "add_progress_option", "add_rod_options", "check_outputs", "count", "grid",
+           "positive", "rod_from"]
 
 # NOTE: argparse takes "-1e-3" for an option because its test for negative numbers knows
 # no exponent; this one does, so `--alpha -1e-3` and `--p-range -1e-3 1e-3` parse.
@@ -85,7 +85,7 @@ def add_rod_options(p: argparse.ArgumentParser, *, omega_ratio: float = 0.6) -> 
     d = RodParameters()
     p.add_argument("--omega-ratio", type=positive, default=omega_ratio,
                    help="omega/omega0, omega0 = sqrt(V''(theta0))")
-    p.add_argument("--alpha", type=real, default=0.1, help="modulus amplitude, |alpha| < 1")
+    p.add_argument("--alpha", type=real, default=0.1, help="modulus amplitude, 0 <= alpha < 1")
     p.add_argument("--p-psi", type=real, default=d.p_psi, help="P_psi")
     p.add_argument("--p-phi", type=real, default=d.p_phi, help="P_phi")
     p.add_argument("--force", type=real, default=d.force,
@@ -102,6 +102,37 @@ def rod_from(args: argparse.Namespace) -> Any:
     params = RodParameters(p_psi=args.p_psi, p_phi=args.p_phi, force=args.force)
     return Rod.paper(omega_ratio=args.omega_ratio, alpha=args.alpha, params=params,
                      reading=args.reading)
+
+
+#: Commands whose ``--out`` names a folder (the others name a file, written in its folder).
+_FOLDER_OUT = ("reproduce",)
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output folder of a command exists (created if need be) and is writable, before
+    any work starts: a read-only folder used to fail only after the computation.
+
+    Raises OSError naming the option and the folder.
+    """
+    import tempfile
+    from pathlib import Path
+
+    paths: list[tuple[str, Any]] = []
+    if isinstance(getattr(args, "out", None), str):
+        paths.append(("--out", args.out))
+    paths += [("--save", p) for p in getattr(args, "save", None) or []]
+    if isinstance(getattr(args, "resume", None), str):
+        paths.append(("--resume", args.resume))
+    for option, text in paths:
+        path = Path(text)
+        folder = path if args.command in _FOLDER_OUT else path.parent
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=folder):
+                pass
+        except OSError as exc:
+            raise OSError(f"{option} {text}: cannot write in the folder {folder}"
+                          f" ({exc.strerror or type(exc).__name__})") from None
 
 
 def add_progress_option(p: argparse.ArgumentParser) -> None:

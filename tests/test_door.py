@@ -1,0 +1,197 @@
+"""Issue 21, items 4 and 5 beyond the fuzz: Ctrl-C at random moments, output folders checked
+before the work, the CLI's help agreeing with its checks, the explorer's handshake errors,
+and the examples the issue names (each a regression test)."""
+
+from __future__ import annotations
+
+import math
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kirchtaylor as kt
+from kirchtaylor import homogeneous
+from kirchtaylor.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+# ----------------------------------------------------------------------------- interrupts
+
+
+@pytest.mark.parametrize("name", ["chaos", "strobe"])
+def test_ctrl_c_at_random_moments_is_exit_130_and_one_line(name: str) -> None:
+    # issue 21: Ctrl-C during `chaos` exited 0 with a KeyboardInterrupt traceback in 2 of 8
+    # trials; the 50-trial run per command is validation/interrupts.py
+    from validation.interrupts import LONG, trials
+
+    got, _, span = trials(name, LONG[name], 3, random.Random(hash(name) % 1000))
+    bad = [(t.delay, t.returncode, t.stderr[-400:]) for t in got if not t.good]
+    assert not bad, f"{name} (T = {span:.1f} s): {bad}"
+
+
+def test_an_interrupt_python_ignores_is_delivered_again(tmp_path: Path) -> None:
+    # the mechanism of issue 21's "exit 0 with a traceback": a KeyboardInterrupt that lands
+    # in a __del__ (or h5py's Cython dealloc) is printed as "Exception ignored" and lost
+    code = (
+        "import _kirchtaylor_launcher as L, signal, sys, time\n"
+        "L.install()\n"
+        "class A:\n"
+        "    def __del__(self):\n"
+        "        signal.raise_signal(signal.SIGINT); sum(range(10))\n"
+        "try:\n"
+        "    a = A(); del a\n"
+        "    for _ in range(100): time.sleep(0.01)\n"
+        "    print('not interrupted')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, cwd=tmp_path)
+    assert out.stdout.strip() == "interrupted", out
+    assert "Exception ignored" not in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_an_interrupt_at_shutdown_is_exit_130_and_one_line(tmp_path: Path) -> None:
+    # after the work, while threads are joined: exit 0 with "Exception ignored in: <module
+    # 'threading'>" (or, later, a silent death by SIGINT) before
+    code = (
+        "import _kirchtaylor_launcher as L, signal, threading, time\n"
+        "L.install()\n"
+        "threading.Thread(target=time.sleep, args=(0.5,)).start()\n"
+        "threading.Timer(0.2, signal.raise_signal, (signal.SIGINT,)).start()\n"
+        "L._finish(0)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, cwd=tmp_path)
+    assert out.returncode == 130, out
+    assert out.stderr.strip().splitlines() == ["kirchtaylor: interrupted"], out.stderr
+
+
+# --------------------------------------------------------------------- the command line
+
+
+@pytest.mark.parametrize("argv", [
+    ["strobe", "--out", "{f}/sub/x.png"],
+    ["orbit", "--out", "{f}/x.png"],
+    ["orbit", "--out", "{d}/x.png", "--save", "{f}/o.csv"],
+    ["chaos", "--out", "{f}/x.h5"],
+    ["continuation", "--out", "{f}/x.png"],
+    ["chart", "--quick", "--out", "{f}/x.png"],
+    ["reproduce", "--quick", "--out", "{f}/out"],
+])
+def test_output_folders_are_checked_before_the_work(argv: list[str], tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]
+                                                    ) -> None:
+    # a folder that cannot be made (its parent is a file; root writes anywhere else)
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    rc = main([a.replace("{f}", str(f)).replace("{d}", str(tmp_path)) for a in argv])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1, err
+    assert "cannot write in the folder" in err and str(f) in err
+
+
+def test_alpha_help_agrees_with_the_check(capsys: pytest.CaptureFixture[str]) -> None:
+    # issue 21: --alpha's help said |alpha| < 1, but -0.001 was refused
+    with pytest.raises(SystemExit):
+        main(["strobe", "--help"])
+    assert "0 <= alpha < 1" in capsys.readouterr().out
+    rc = main(["strobe", "--alpha", "-0.001", "--out", "/nonexistent-kt/x.png"])
+    assert rc == 2
+    assert "0 <= alpha < 1" in capsys.readouterr().err
+
+
+def test_explorer_logs_one_line_for_a_malformed_websocket_token() -> None:
+    pytest.importorskip("bokeh")
+    import asyncio
+    import logging
+
+    from tornado.httpclient import HTTPRequest
+    from tornado.websocket import websocket_connect
+
+    from kirchtaylor._explore import BackgroundServer
+
+    records: list[logging.LogRecord] = []
+
+    class Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            records.append(record)
+
+    h = Keep(level=logging.WARNING)
+    logging.getLogger("tornado").addHandler(h)
+    try:
+        with BackgroundServer() as url:
+            async def connect(token: str) -> None:
+                req = HTTPRequest(url.replace("http", "ws") + "ws",
+                                  headers={"Origin": url.rstrip("/")})
+                try:
+                    c = await websocket_connect(req, subprotocols=["bokeh", token])
+                    await asyncio.sleep(0.2)
+                    c.close()
+                except Exception:  # noqa: BLE001 - the client side may see a closed socket
+                    pass
+
+            for token in ("garbage", "a.b.c", "eyJ4IjoxfQ", "%%%"):
+                asyncio.run(connect(token))
+            import urllib.request
+
+            assert urllib.request.urlopen(url, timeout=30).status == 200  # still up
+    finally:
+        logging.getLogger("tornado").removeHandler(h)
+    assert records, "no handshake error was logged at all"
+    for r in records:
+        assert r.exc_info is None and "\n" not in r.getMessage(), r.getMessage()
+
+
+# ------------------------------------------------------------ the issue's named examples
+
+
+def _refused(fn, arg: str, kind: type[Exception] = ValueError) -> str:
+    with pytest.raises(kind) as e:
+        fn()
+    msg = str(e.value)
+    assert arg in msg and "\n" not in msg, msg
+    return msg
+
+
+def test_the_issues_examples_are_refused_at_the_door(rod06: kt.Rod) -> None:
+    import heyoka as hy
+
+    p = kt.RodParameters()
+    po = kt.fixed_point(rod06, (2.08, 0.0))
+    _refused(lambda: kt.certify(po, steps=10**6), "max_steps")
+    _refused(lambda: kt.certify(po, taylor_order=2000), "taylor_order")
+    _refused(lambda: kt.enclose_strobe(rod06, (2.0, 0.0), steps=10**7), "max_steps")
+    _refused(lambda: kt.strobe(rod06, [[2.0, 0.0]], 1, fp_type=hy.real, prec=3000), "prec")
+    _refused(lambda: homogeneous.force_for_theta0(p, 2.043, dps=10**6), "dps")
+    _refused(lambda: homogeneous.theta0(p, dps=10**30), "dps")
+    _refused(lambda: kt.map_jacobian(rod06, (2.0, 0.0), 1e300), "n_periods")
+    _refused(lambda: homogeneous.elliptic_orbit(p, 1e-300), "theta")
+    _refused(lambda: kt.helix_force(0.086, 0.043, 0.0), "theta")
+    for bad in (math.nan, math.inf, 1j):
+        _refused(lambda bad=bad: kt.helix_force(0.086, 0.043, bad), "theta",
+                 TypeError if isinstance(bad, complex) else ValueError)
+    o = kt.orbit(rod06, (2.0, 0.0), rod06.period, 21)
+    _refused(lambda: kt.plot_rod(o, azimuth=math.nan), "azimuth")
+    _refused(lambda: kt.plot_rod(None), "orbit", TypeError)
+    _refused(lambda: kt.classify(0.5, parabolic_tol=math.nan), "parabolic_tol")
+    imap = kt.indicator_map(rod06, [1.5, 2.0], [0.0], 2)
+    _refused(lambda: kt.chaotic_fraction(imap, threshold=math.nan), "threshold")
+    _refused(lambda: kt.FourierModulus(0.12, cos_coeffs=b"x"), "cos_coeffs", TypeError)
+    _refused(lambda: kt.strobe(rod06, [[2.0, 0.0]], 1, progress=object()), "progress",
+             TypeError)
+    _refused(lambda: kt.Rod.paper(omega_ratio="abc"), "omega_ratio", TypeError)
+    with pytest.warns(DeprecationWarning):
+        _refused(lambda: kt.strobe(rod06, [[2.0, 0.0]], 1, chunk=0), "chunk")
+    _refused(lambda: kt.Rod("not parameters", None), "params", TypeError)
+    _refused(lambda: kt.Rod(p, "not a profile"), "modulus", TypeError)
+    br = kt.continuation(kt.Rod.paper(1.9, 0.1), (2.03, 0.0), (1.9, 2.1))
+    _refused(lambda: kt.locus(br.bifurcations[0], omega_range=0.5), "omega_range", TypeError)
+    # a 3000-row array is quoted short, on one line
+    msg = _refused(lambda: kt.strobe(rod06, np.full((3000, 2), np.nan), 1), "initial")
+    assert len(msg) < 300
