@@ -288,8 +288,8 @@ def targets(v: Valid) -> list[Target]:
                  "Helix": homogeneous.helix(v.params)}
     for cname, inst in instances.items():
         for mname, member in inspect.getmembers(type(inst)):
-            if mname.startswith("_") or mname in SKIPPED or isinstance(member, (property, type)) or not (
-                    inspect.isfunction(member) or inspect.ismethod(member)):
+            plain = inspect.isfunction(member) or inspect.ismethod(member)
+            if mname.startswith("_") or mname in SKIPPED or not plain:
                 continue
             out.append(Target(f"{cname}.{mname}", getattr(inst, mname)))
     return [t for t in out if _has_signature(t.fn)]
