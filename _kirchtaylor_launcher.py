@@ -89,7 +89,7 @@ def install() -> None:
     threading.Thread(target=_redeliver, args=(again,), name="kirchtaylor-interrupts",
                      daemon=True).start()
     hook = _unraisable(sys.unraisablehook, again)
-    hook._kirchtaylor = True  # type: ignore[attr-defined]
+    hook._kirchtaylor = True
     sys.unraisablehook = hook
 
 

@@ -114,7 +114,7 @@ def test_explorer_logs_one_line_for_a_malformed_websocket_token() -> None:
     from tornado.httpclient import HTTPRequest
     from tornado.websocket import websocket_connect
 
-    from kirchtaylor._explore import BackgroundServer
+    from kirchtaylor.jobs.explore import BackgroundServer
 
     records: list[logging.LogRecord] = []
 
