@@ -148,7 +148,11 @@ def main(quick: bool = False) -> int:
     if quick:
         plan = [("chaos", LONG["chaos"], 2), ("strobe", LONG["strobe"], 2)]
     else:
-        plan = [(k, v, 50) for k, v in LONG.items()] + [(k, v, 10) for k, v in SHORT.items()]
+        # NOTE: reproduce --quick runs ~90 s on this shared machine (load ~20): 20 trials
+        # of it; 50 of chaos and strobe; 5 of every other command
+        plan = ([("chaos", LONG["chaos"], 50), ("strobe", LONG["strobe"], 50),
+                 ("reproduce --quick", LONG["reproduce --quick"], 20)]
+                + [(k, v, 5) for k, v in SHORT.items()])
     rows = []
     everything: list[Trial] = []
     for name, args, n in plan:
