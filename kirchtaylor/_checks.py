@@ -17,7 +17,8 @@ import numpy as np
 __all__ = ["MAX_DPS", "MAX_ORBIT_ORDER", "MAX_PERIODS", "MAX_POINTS", "MAX_PREC", "MAX_STEPS",
            "BadTypeError", "check_choice",
            "check_count", "check_digits", "check_finite", "check_fits", "check_flag",
-           "check_initial", "check_instance", "check_positive", "check_range", "check_reals",
+           "check_initial", "check_instance", "check_positive", "check_range", "check_real_array",
+           "check_reals", "check_parallel", "check_path", "check_callback",
            "check_theta_inside", "short_repr"]
 
 
@@ -137,6 +138,49 @@ def check_range(name: str, value: Any, *, lo: float | None = None, hi: float | N
     return a, b
 
 
+def check_real_array(name: str, value: Any) -> np.ndarray:
+    """``value`` (a number or an array of any shape) as a float array of finite numbers;
+    `BadTypeError` for strings, bytes, booleans, complex numbers or objects."""
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise BadTypeError(f"{name} must be real numbers, but it is {_plain(value)} instead")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of real numbers, but it is"
+                         f" {_plain(value)}") from None
+    if arr.dtype.kind not in "iuf":
+        raise BadTypeError(f"{name} must be real numbers, but it is {_plain(value)} instead")
+    out = arr.astype(float)
+    if not np.isfinite(out).all():
+        raise ValueError(f"{name} must be finite, but it holds {out[~np.isfinite(out)][0]!r}")
+    return out
+
+
+def check_parallel(executor: Any, block: Any) -> int | None:
+    """An ``executor`` (anything with ``submit``, or None) and a ``block`` size (orbits per
+    task, None or an int >= 1); ``block`` is checked even without an executor."""
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise BadTypeError(f"executor must be a concurrent.futures.Executor (with .submit) or"
+                           f" None, but it is {_plain(executor)} instead")
+    return None if block is None else check_count("block", block, 1)
+
+
+def check_path(name: str, value: Any) -> Any:
+    """A file path: a str or an os.PathLike (`BadTypeError` otherwise)."""
+    if not isinstance(value, (str, os.PathLike)):
+        raise BadTypeError(f"{name} must be a file path (str or os.PathLike), but it is"
+                           f" {_plain(value)} instead")
+    return value
+
+
+def check_callback(name: str, value: Any) -> Any:
+    """None or a callable."""
+    if value is not None and not callable(value):
+        raise BadTypeError(f"{name} must be callable or None, but it is {_plain(value)}"
+                           " instead")
+    return value
+
+
 def check_reals(name: str, value: Any, *, min_size: int = 0) -> np.ndarray:
     """``value`` as a 1-D float array of finite numbers (`BadTypeError` for strings, bytes,
     booleans, complex numbers or objects)."""
@@ -156,8 +200,8 @@ def check_reals(name: str, value: Any, *, min_size: int = 0) -> np.ndarray:
     if arr.ndim != 1:
         raise ValueError(f"{name} must be one-dimensional, but its shape is {arr.shape}")
     if arr.size < min_size:
-        raise ValueError(f"{name} must have at least {min_size} values, but it has"
-                         f" {arr.size}")
+        what = "a non-empty sequence" if min_size == 1 else f"at least {min_size} values"
+        raise ValueError(f"{name} must be {what} of real numbers, but it has {arr.size}")
     out = arr.astype(float)
     if not np.isfinite(out).all():
         i = int(np.argmin(np.isfinite(out)))
@@ -180,6 +224,9 @@ def check_initial(initial: Any, fp: Any, *, name: str = "initial", pairs: bool =
     One pair ``(theta, p_theta)`` is taken as n = 1. With ``pairs=False`` exactly one pair
     is expected (and the message says so).
     """
+    if isinstance(initial, (str, bytes)):
+        raise BadTypeError(f"{name} must be an array of (theta, p_theta) pairs, but it is"
+                           f" {short_repr(initial, 60)}")
     try:
         arr = np.asarray(initial, dtype=object)
     except (TypeError, ValueError) as exc:  # ragged input
@@ -193,8 +240,9 @@ def check_initial(initial: Any, fp: Any, *, name: str = "initial", pairs: bool =
         raise ValueError(f"{name} must have {want}, but its shape is {np.shape(initial)}"
                          " instead")
     for v in arr.ravel():
-        if isinstance(v, (bool, np.bool_, str, bytes)):
-            raise BadTypeError(f"{name} must contain real numbers, but it contains {v!r}")
+        if isinstance(v, (bool, np.bool_, str, bytes, complex)):
+            raise BadTypeError(f"{name} must contain real numbers, but it contains"
+                               f" {short_repr(v, 40)}")
     try:
         out = fp.array(arr).reshape(arr.shape)
         finite = np.isfinite(out.astype(float))

@@ -39,7 +39,7 @@ from typing import Any, TypeAlias
 import mpmath
 import numpy as np
 
-from ._checks import BadTypeError, check_count, check_digits, short_repr
+from ._checks import BadTypeError, check_count, check_digits, check_real_array, short_repr
 from .model.params import RodParameters
 
 __all__ = [
@@ -466,7 +466,13 @@ def potential_taylor(
     with _working(dps):
         a, b, f = _abf(params)
         t0 = _theta0(a, b, f) if about is None else _real("about", about)
-        return [_out(c, dps) for c in _series(a, b, f, t0, order)]
+        try:
+            series = _series(a, b, f, t0, order)
+        except ValueError as exc:
+            if about is None:
+                raise
+            raise ValueError(f"about = {short_repr(about, 40)}: {exc}") from None
+        return [_out(c, dps) for c in series]
 
 
 # -------------------------------------------------------------------------- minima
@@ -845,7 +851,7 @@ class Helix:
 
     def centreline(self, s: Any) -> np.ndarray:
         """``x(s)`` with ``x(0) = 0`` and ``psi(0) = 0``, shape ``s.shape + (3,)``."""
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         st, ct, w = math.sin(float(self.theta0)), float(self.axial_rate), float(self.psi_rate)
         if w == 0:
             xy = (st * s, np.zeros_like(s))
@@ -1000,7 +1006,7 @@ class EllipticOrbit:
         return -float(self.u2), -float(self.u1), -float(self.u3)
 
     def _reduced(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         lam, m = float(self.rate), float(self.modulus)
         k = float(_ellipk_cached(self.modulus))
         tau = lam * (s - float(self.phase))
@@ -1046,7 +1052,7 @@ class EllipticOrbit:
 
     def _integral(self, s: Any, which: str) -> np.ndarray:
         """``psi(s)`` or ``z(s)`` (zero at ``s = 0``) in mpmath, one point at a time."""
-        s_arr = np.asarray(s, dtype=float)
+        s_arr = check_real_array("s", s)
         # NOTE: the results are floats, so 20 digits leave ample margin for the quasi-periodic
         # reduction tau = 2 K j + r at large s.
         with mpmath.workdps(20):
@@ -1334,7 +1340,7 @@ class LocalisedOrbit:
     W: Real
 
     def _t(self, s: Any) -> tuple[np.ndarray, np.ndarray]:
-        x = float(self.W) * np.asarray(s, dtype=float) / 2
+        x = float(self.W) * check_real_array("s", s) / 2
         return np.tanh(x), 1 / np.cosh(x)
 
     def theta_at(self, s: Any) -> np.ndarray:
@@ -1361,13 +1367,13 @@ class LocalisedOrbit:
 
     def psi_at(self, s: Any) -> np.ndarray:
         """``psi(s) = M s/2 + sign(M) atan((W/|M|) tanh(W s/2))``, ``psi(0) = 0``."""
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         m, w = self.p_psi, float(self.W)
         return m * s / 2 + math.copysign(1.0, m) * np.arctan(w / abs(m) * np.tanh(w * s / 2))
 
     def z_at(self, s: Any) -> np.ndarray:
         """``z(s) = pole * (s - 2 (1 - u0) tanh(W s/2) / W)``, ``z(0) = 0``."""
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         w = float(self.W)
         return self.pole * (s - 2 * (1 - float(self.u0)) * np.tanh(w * s / 2) / w)
 

@@ -66,12 +66,16 @@ BAD: dict[str, list[Bad]] = {
              _b(_OBJ, "object()"), _b(1e300, strict=False), _b(-1e300, strict=False),
              _b(1e-300, strict=False), _b(0.0, strict=False), _b(-1.0, strict=False)],
     "count": [_b(0, strict=False), _b(-1), _b(10**30), _b(2**63), _b(1.5), _b(True),
-              _b("3"), _b(_NAN), _b(10**12, "10**12")],
+              _b("3"), _b(_NAN), _b(10**12, "10**12", strict=False)],
+    # counts of work (periods, samples, grid points, iterations): 10**12 must be refused
+    "work": [_b(0, strict=False), _b(-1), _b(10**30), _b(2**63), _b(1.5), _b(True),
+             _b("3"), _b(_NAN), _b(10**12, "10**12")],
     "digits": [_b(0), _b(-5), _b(10**6, "10**6"), _b(10**30, "10**30"), _b(2.5), _b("30"),
                _b(True)],
     "prec": [_b(0), _b(3000), _b(10**6, "10**6"), _b(1.5), _b(True), _b("128")],
     "order": [_b(-1), _b(2000), _b(10**9, "10**9"), _b(1.5), _b(True), _b("6")],
     "choice": [_b("nope"), _b(3), _b(b"x"), _b(_OBJ, "object()")],
+    "decimal": [_b(_NAN), _b(_INF), _b(1 + 2j), _b(True), _b("abc"), _b(_OBJ, "object()")],
     "flag": [_b("yes"), _b(_OBJ, "object()"), _b(2), _b(_NAN)],
     "rod": [_b(None), _b("a rod"), _b(3), _b(kt.RodParameters(), "RodParameters()")],
     "params": [_b("params"), _b(3), _b(_OBJ, "object()")],
@@ -98,10 +102,10 @@ BAD: dict[str, list[Bad]] = {
 
 #: The kind of an argument, by name (else from its default, see `kind_of`).
 KIND: dict[str, str] = {
-    **dict.fromkeys(["n_periods", "n_samples", "max_steps", "threads", "renorm", "every",
-                     "chunk", "block", "restart_every", "max_iter", "n_grid", "n_p",
-                     "max_points", "first_period", "n_around", "max_rings", "steps",
-                     "index", "n"], "count"),
+    **dict.fromkeys(["max_steps", "threads", "renorm", "every", "chunk", "block",
+                     "restart_every", "first_period", "index"], "count"),
+    **dict.fromkeys(["n_periods", "n_samples", "max_iter", "n_grid", "n_p", "max_points",
+                     "n_around", "max_rings", "steps", "n"], "work"),
     **dict.fromkeys(["dps"], "digits"),
     **dict.fromkeys(["prec"], "prec"),
     **dict.fromkeys(["taylor_order", "order"], "order"),
@@ -161,7 +165,28 @@ SKIPPED = {
 }
 
 
-def kind_of(name: str, param: inspect.Parameter) -> str | None:
+#: Optional arguments a valid call of a callable needs (its defaults alone are refused).
+BASE_EXTRA: dict[str, dict[str, Any]] = {
+    "FourierModulus": {"cos_coeffs": (0.1,)},
+    "homogeneous.localised_orbit": {"params": kt.RodParameters(0.05, 0.05, 0.01)},
+}
+
+#: Kinds that differ for one callable: (callable, argument) -> kind.
+KIND_OF = {
+    ("map_jacobian", "n_periods"): "real",  # any positive arc length in periods
+    ("homogeneous.ExactParameters", "p_psi"): "decimal",  # exact decimal strings welcome
+    ("homogeneous.ExactParameters", "p_phi"): "decimal",
+    ("homogeneous.ExactParameters", "force"): "decimal",
+    ("homogeneous.force_for_theta0", "theta0"): "decimal",
+}
+
+#: Kinds whose right type is a string (a string that is not allowed is a ValueError).
+STRING_KINDS = {"choice", "decimal", "colour", "path"}
+
+
+def kind_of(name: str, param: inspect.Parameter, owner: str = "") -> str | None:
+    if (owner, name) in KIND_OF:
+        return KIND_OF[(owner, name)]
     if name in KIND:
         return KIND[name]
     d = param.default
@@ -350,11 +375,12 @@ def cases(v: Valid) -> Iterator[tuple[Target, dict[str, Any], str, Bad, bool]]:
                     missing.append(name)
         if missing:
             continue
+        base.update(BASE_EXTRA.get(t.name, {}))
         strict_only = t.name in EXPENSIVE or _short(t.name) in EXPENSIVE
         for name, p in sig.parameters.items():
             if p.kind in (p.VAR_KEYWORD, p.VAR_POSITIONAL) or name in NOT_FUZZED:
                 continue
-            kind = kind_of(name, p)
+            kind = kind_of(name, p, t.name)
             if kind is None:
                 continue
             for bad in BAD[kind]:
@@ -390,7 +416,8 @@ def call(t: Target, base: dict[str, Any], arg: str, bad: Bad, v: Valid) -> Outco
         if not _names(msg, arg):
             return Outcome(t.name, arg, bad.label, "unnamed", f"{type(exc).__name__}:"
                            f" {msg[:200]}", dt)
-        if isinstance(exc, TypeError) is False and _wrong_type(bad.value, arg):
+        kind = kind_of(arg, inspect.Parameter(arg, inspect.Parameter.KEYWORD_ONLY), t.name)
+        if not isinstance(exc, TypeError) and _wrong_type(bad.value, kind):
             return Outcome(t.name, arg, bad.label, "ValueError for a type", msg[:200], dt)
         return Outcome(t.name, arg, bad.label, "refused", msg[:200], dt)
     except Exception as exc:  # noqa: BLE001 - the point: any other type is flagged
@@ -414,11 +441,11 @@ def _names(msg: str, arg: str) -> bool:
     return any(a in msg for a in (arg, *ALIASES.get(arg, ())))
 
 
-def _wrong_type(value: Any, arg: str) -> bool:
+def _wrong_type(value: Any, kind: str | None) -> bool:
     """A bad value of the wrong type (not merely out of range): TypeError is due."""
-    if isinstance(value, (bool, np.bool_, str, bytes, complex)) or value is _OBJ:
-        return True
-    return False
+    if isinstance(value, str):
+        return kind not in STRING_KINDS
+    return isinstance(value, (bool, np.bool_, bytes, complex)) or value is _OBJ
 
 
 def run_all(v: Valid) -> list[Outcome]:

@@ -527,9 +527,15 @@ def test_ctrl_c_during_start_up_is_one_line() -> None:
     import sys
     import time
 
+    # NOTE: a SIGINT before CPython has imported `site` (0.1-0.4 s on a loaded machine) is a
+    # "Fatal Python error" of the interpreter's own start-up, before any code of ours runs:
+    # the signal goes after that, into the package's import
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    startup = time.perf_counter() - t0
     proc = subprocess.Popen([sys.executable, "-m", "_kirchtaylor_launcher", "appendix"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.15)
+    time.sleep(startup + 0.15)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     if proc.returncode == 0:  # pragma: no cover - the import beat the signal

@@ -94,7 +94,7 @@ def test_inline_executor_passes_exceptions() -> None:
         (([0.0], [0.1], INIT, 2), {}, "omega_ratios must be positive"),
         (([0.6], [1.0], INIT, 2), {}, "alphas must satisfy 0 <= alpha < 1"),
         (([], [0.1], INIT, 2), {}, "omega_ratios must be a non-empty"),
-        (([0.6], [0.1], [[1.0, 2.0, 3.0]], 2), {}, r"initial must be finite with shape"),
+        (([0.6], [0.1], [[1.0, 2.0, 3.0]], 2), {}, r"initial must have shape \(n, 2\)"),
         (([0.6], [0.1], INIT, 0), {}, "n_periods must be >= 1"),
         (([0.6], [0.1], INIT, 2), {"what": ("fli",)}, "what must be a non-empty subset"),
         (([0.6], [0.1], INIT, 2), {"reading": "square"}, "reading must be one of"),

@@ -28,6 +28,8 @@ from .._checks import (
     check_finite,
     check_initial,
     check_instance,
+    check_parallel,
+    check_reals,
     check_theta_inside,
 )
 from ..engine.compiled import Spec, integrator, pack_pars, spec_for
@@ -592,6 +594,7 @@ def indicators(
     >>> ci.lyapunov.shape, ci.ok
     ((1,), True)
     """
+    block = check_parallel(executor, block)
     if chunk is not None:
         check_count("chunk", chunk, 1)
         warnings.warn("indicators(chunk=) no longer does anything (progress and results never"
@@ -789,12 +792,8 @@ def _edges(axis: np.ndarray) -> np.ndarray:
 
 def grid_points(theta: Any, p_theta: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validated grid axes and the (np * nt, 2) initial conditions, row-major in P."""
-    th = np.asarray(theta, dtype=float).ravel()
-    pp = np.asarray(p_theta, dtype=float).ravel()
-    for name, a in (("theta", th), ("p_theta", pp)):
-        if a.size == 0 or not np.isfinite(a).all():
-            raise ValueError(f"{name} must be a non-empty array of finite values, but it is"
-                             f" {a!r} instead")
+    th = check_reals("theta", theta, min_size=1)
+    pp = check_reals("p_theta", p_theta, min_size=1)
     tt, qq = np.meshgrid(th, pp)
     return th, pp, np.c_[tt.ravel(), qq.ravel()]
 

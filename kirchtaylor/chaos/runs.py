@@ -21,7 +21,17 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import MAX_PERIODS, check_count, check_initial, check_theta_inside
+from .._checks import (
+    MAX_PERIODS,
+    check_callback,
+    check_choice,
+    check_count,
+    check_flag,
+    check_initial,
+    check_parallel,
+    check_path,
+    check_theta_inside,
+)
 from ..engine.compiled import integrator, spec_for
 from ..engine.fp import FloatType
 from ..engine.options import Options
@@ -127,7 +137,9 @@ def _identity(kind: str, rod: Rod, fp: FloatType, tol: float | None, **settings:
 
 
 def _prepare(path: Any, resume: bool, overwrite: bool) -> Path:
-    p = Path(path)
+    check_flag("resume", resume)
+    check_flag("overwrite", overwrite)
+    p = Path(check_path("path", path))
     if resume and not p.exists():
         raise FileNotFoundError(f"nothing to resume: {p} does not exist")
     if not resume and p.exists() and not overwrite:
@@ -237,9 +249,9 @@ def run_strobe(
     method, tol, fp_type, prec, batch, threads, progress = _take(
         "run_strobe", options, method="event", tol=None, fp_type=float, prec=None, batch=None,
         threads=None, progress=False)
+    check_callback("callback", callback)
     check_rod(rod)
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
+    check_choice("method", method, METHODS)
     n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     chunk = check_count("chunk", chunk, 1)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec, batch=batch, threads=threads)
@@ -342,6 +354,7 @@ def run_strobe(
 def load_strobe(path: str | os.PathLike[str]) -> StrobeMap:
     """The committed part of a streamed strobe run as a `StrobeMap` (points up to
     ``completed``)."""
+    check_path("path", path)
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -437,6 +450,8 @@ def run_indicators(
      progress) = _take("run_indicators", options, renorm=DEFAULT_RENORM, every=None, v0=None,
                        tol=None, fp_type=float, prec=None, batch=None, threads=None,
                        max_steps=None, executor=None, block=None, progress=False)
+    check_callback("callback", callback)
+    check_parallel(executor, block)
     n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     grid_arrays: dict[str, np.ndarray] = {}
     if grid is not None:
@@ -541,6 +556,7 @@ def _decode_state(stored: dict[str, np.ndarray], n: int) -> dict[str, Any]:
 def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
     """The committed part of a streamed indicator run as `ChaosIndicators` (the values
     after ``completed`` periods, the histories up to there)."""
+    check_path("path", path)
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -567,6 +583,7 @@ def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
 
 def load_map(path: str | os.PathLike[str]) -> IndicatorMap:
     """The indicator map of a run started with ``grid=``."""
+    check_path("path", path)
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -580,6 +597,7 @@ def load_map(path: str | os.PathLike[str]) -> IndicatorMap:
 
 def read_info(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Kind, completed periods, settings, provenance and sessions of a run file."""
+    check_path("path", path)
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -611,6 +629,9 @@ def resume_run(path: str | os.PathLike[str], *, n_periods: int | None = None,
         As for `run_indicators` (they do not change the numbers; ``executor`` and
         ``block`` apply to indicator runs).
     """
+    check_path("path", path)
+    check_parallel(executor, block)
+    check_callback("callback", callback)
     info = read_info(path)
     ident, settings = info["identity"], info["settings"]
     prov = Provenance.from_dict(info["provenance"])

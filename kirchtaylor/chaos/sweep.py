@@ -18,8 +18,18 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import MAX_PERIODS, check_count, check_fits
-from ..engine.fp import FLOAT_TYPES
+from .._checks import (
+    MAX_PERIODS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_fits,
+    check_initial,
+    check_instance,
+    check_parallel,
+    check_reals,
+)
+from ..engine.fp import FLOAT_TYPES, resolve_fp
 from ..engine.options import Options
 from ..engine.runner import progress_bar
 from ..maps.strobe import BULK_METHOD, METHODS, strobe
@@ -99,6 +109,7 @@ class SweepCell:
 
 def run_cell(cell: SweepCell) -> dict[str, Any]:
     """Compute one cell (runs on a worker): a dict of plain numpy arrays."""
+    check_instance("cell", cell, SweepCell, "a SweepCell")
     rod = cell.rod()
     fp_type = fp_type_named(cell.fp_name)
     out: dict[str, Any] = {"index": cell.index, "period": rod.period, "versions": versions()}
@@ -194,10 +205,7 @@ class SweepResult(ResultRepr):
 
 
 def _axis(name: str, values: Any, *, positive: bool, below_one: bool = False) -> np.ndarray:
-    a = np.atleast_1d(np.asarray(values, dtype=float))
-    if a.ndim != 1 or a.size == 0 or not np.isfinite(a).all():
-        raise ValueError(f"{name} must be a non-empty 1-D sequence of finite numbers, but it"
-                         f" is {values!r} instead")
+    a = check_reals(name, values, min_size=1)
     if positive and not (a > 0).all():
         raise ValueError(f"{name} must be positive, but it is {values!r} instead")
     if below_one and not ((a >= 0) & (a < 1)).all():
@@ -272,26 +280,20 @@ def sweep(
     """
     ratios = _axis("omega_ratios", omega_ratios, positive=True)
     alpha = _axis("alphas", alphas, positive=False, below_one=True)
-    init = np.asarray(initial, dtype=float)
-    if init.ndim == 1:
-        init = init.reshape(1, -1)
-    if init.ndim != 2 or init.shape[1] != 2 or init.shape[0] == 0 or not np.isfinite(
-            init).all():
-        raise ValueError(f"initial must be finite with shape (n, 2), but it is {initial!r}")
+    init = check_initial(initial, resolve_fp(float)).astype(float)
+    check_parallel(executor, None)
     n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     what_t = tuple(what)
     if not what_t or any(w not in WHAT for w in what_t):
         raise ValueError(f"what must be a non-empty subset of {WHAT}, but it is {what!r}")
-    if reading not in READINGS:
-        raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
+    check_choice("reading", reading, READINGS)
+    check_choice("method", method, METHODS)
     renorm = check_count("renorm", renorm, 1)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp = opts.fp
     p = RodParameters() if params is None else params
     if not isinstance(p, RodParameters):
-        raise ValueError(f"params must be a RodParameters, but it is {params!r} instead")
+        raise BadTypeError(f"params must be a RodParameters, but it is {params!r} instead")
     # each cell's result: the points of every orbit over every period, plus ~1 kB of
     # bookkeeping; a 10^6 x 10^6 sweep is refused here, not after building 10^12 cells
     check_fits(f"a sweep of {ratios.size} x {alpha.size} cells",

@@ -564,11 +564,11 @@ def enclose_strobe(rod: Rod, x: Sequence[float], *, radius: float | Sequence[flo
     try:
         centre = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise BadTypeError(f"x must be two numbers (theta, p_theta), but it is {x!r}"
-                           " instead") from None
+        raise BadTypeError(f"x must be two numbers (theta, p_theta), but it is"
+                           f" {short_repr(x, 60)} instead") from None
     if centre.shape != (2,) or not np.all(np.isfinite(centre)):
-        raise ValueError(f"x must be two finite numbers (theta, p_theta), but it is {x!r}"
-                         " instead")
+        raise ValueError(f"x must be two finite numbers (theta, p_theta), but it is"
+                         f" {short_repr(x, 60)} instead")
     rad = np.broadcast_to(np.array([check_finite("radius", r) for r in np.ravel(
         np.asarray(radius, dtype=object))] if not isinstance(radius, (str, bytes)) else
         [check_finite("radius", radius)]), (2,)) if np.size(radius) in (1, 2) else None

@@ -148,9 +148,10 @@ class Orbit(ResultRepr):
 
     def max_deviation(self, theta0: float) -> float:
         """``max_s |theta(s) - theta0|`` (the Appendix's measure); NaN without samples."""
+        t0 = check_finite("theta0", theta0)
         if self.theta.size == 0:
             return math.nan
-        return float(np.max(np.abs(self.theta.astype(float) - theta0)))
+        return float(np.max(np.abs(self.theta.astype(float) - t0)))
 
 
 def orbit(

@@ -19,9 +19,11 @@ import numpy as np
 from .._checks import (
     MAX_PERIODS,
     BadTypeError,
+    check_choice,
     check_count,
     check_finite,
     check_initial,
+    check_parallel,
     check_positive,
     check_theta_inside,
 )
@@ -245,8 +247,8 @@ def strobe(
     ((2, 11, 2), True)
     """
     check_rod(rod)
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, but it is {method!r} instead")
+    check_choice("method", method, METHODS)
+    block = check_parallel(executor, block)
     n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     first_period = check_count("first_period", first_period, 0)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec, max_steps=max_steps, batch=batch,

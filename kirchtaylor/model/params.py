@@ -45,8 +45,8 @@ def helix_force(p_psi: float, p_phi: float, theta: float) -> float:
     except (OverflowError, ZeroDivisionError):
         f = math.inf
     if not math.isfinite(f):
-        raise ValueError(f"theta = {theta!r} is too close to a pole: the force"
-                         f" (a - b cos)(b - a cos)/sin^4 overflows")
+        raise ValueError(f"the force (a - b cos)(b - a cos)/sin^4 overflows for p_psi ="
+                         f" {p_psi!r}, p_phi = {p_phi!r}, theta = {theta!r}")
     return f
 
 

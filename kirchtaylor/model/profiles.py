@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .._checks import BadTypeError, check_finite, short_repr
+from .._checks import BadTypeError, check_finite, check_real_array, short_repr
 
 __all__ = ["CosineModulus", "FourierModulus", "Modulus"]
 
@@ -111,11 +111,11 @@ class CosineModulus:
         return 1.0 + alpha * hy.cos(omega * s), -alpha * omega * hy.sin(omega * s)
 
     def __call__(self, s: Any) -> np.ndarray:
-        return 1.0 + self.alpha * np.cos(self.omega * np.asarray(s, dtype=float))
+        return 1.0 + self.alpha * np.cos(self.omega * check_real_array("s", s))
 
     def derivative(self, s: Any) -> np.ndarray:
         """``dE/ds`` at the arc lengths ``s`` (array_like), as a float array of their shape."""
-        return -self.alpha * self.omega * np.sin(self.omega * np.asarray(s, dtype=float))
+        return -self.alpha * self.omega * np.sin(self.omega * check_real_array("s", s))
 
     def describe(self) -> str:
         """The profile as one line of text, e.g. ``E(s) = 1 + 0.1 cos(0.12 s)``."""
@@ -248,7 +248,7 @@ class FourierModulus:
         return e, de
 
     def _harmonics(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         k = np.arange(1, self.n_harmonics + 1).reshape((-1,) + (1,) * s.ndim)
         arg = k * self.omega * s
         c = np.asarray(self.cos_coeffs).reshape(k.shape)

@@ -139,4 +139,5 @@ def _reference_omega(params: RodParameters, reading: str) -> float:
         return float(homogeneous.omega0(params))
     if reading == "eq5":
         return float(homogeneous.omega0_eq5(params))
-    raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
+    check_choice("reading", reading, READINGS)
+    raise AssertionError("unreachable")  # pragma: no cover

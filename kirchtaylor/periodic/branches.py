@@ -17,7 +17,16 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._checks import MAX_POINTS, check_count, check_positive
+from .._checks import (
+    MAX_POINTS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_positive,
+    check_real_array,
+    check_reals,
+    short_repr,
+)
 from ..engine.options import Options
 from ..model.rod import READINGS, Rod
 from ..results import Provenance
@@ -502,12 +511,8 @@ def _hidden_pair(eq: _Equation, kind: BifurcationKind, p: list[_Point], index: i
 
 
 def _check_ratios(omega_ratios: Any) -> np.ndarray:
-    try:
-        w = np.asarray(omega_ratios, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise ValueError("omega_ratios must be an array of positive numbers, but it is"
-                         f" {omega_ratios!r}") from None
-    if w.size < 2 or not np.all(np.isfinite(w)) or not np.all(w > 0):
+    w = check_reals("omega_ratios", omega_ratios)
+    if w.size < 2 or not np.all(w > 0):
         raise ValueError("omega_ratios must hold at least two positive finite values, but it"
                          f" is {omega_ratios!r}")
     if w[0] == w[-1]:
@@ -524,16 +529,17 @@ def _start_from(start: Any, line: Line | None) -> tuple[float, Line]:
             return float(start.theta), "0"
         raise ValueError("start is a PeriodicOrbit off P_theta = 0 without a known symmetry"
                          " line; take it from find_fixed_points or pass its theta")
-    arr = np.asarray(start, dtype=float).ravel()
+    arr = check_real_array("start", start).ravel()
     if arr.size == 2:
         if arr[1] != 0:
             raise ValueError("start must lie on a symmetry line (p_theta = 0), but it is"
-                             f" {start!r}; pass a PeriodicOrbit from find_fixed_points for an"
-                             " orbit that crosses P_theta = 0 at s = T/2 only")
+                             f" {short_repr(start, 60)}; pass a PeriodicOrbit from"
+                             " find_fixed_points for an orbit that crosses P_theta = 0 at"
+                             " s = T/2 only")
         arr = arr[:1]
     if arr.size != 1 or not math.isfinite(arr[0]) or not 0 < arr[0] < math.pi:
         raise ValueError("start must be a theta in (0, pi), a (theta, 0) pair or a"
-                         f" PeriodicOrbit, but it is {start!r}")
+                         f" PeriodicOrbit, but it is {short_repr(start, 60)}")
     ln: Line = "0" if line is None else line
     _line_h0(ln)
     return float(arr[0]), ln
@@ -667,24 +673,21 @@ def continuation(
         # equation from a (theta, p_theta) start): kirchtaylor.periodic.loci
         from .loci import PARAMETERS, parameter_continuation
 
-        if parameter not in PARAMETERS:
-            raise ValueError(f"parameter must be one of {PARAMETERS}, but it is"
-                             f" {parameter!r} instead")
+        check_choice("parameter", parameter, PARAMETERS)
         return parameter_continuation(
             rod, start, omega_ratios, parameter=parameter, order=order, period=period, line=line,
             reading=reading, tol=tol, fp_type=fp_type, prec=prec, max_step=max_step,
             min_step=min_step, max_points=max_points, bif_tol=bif_tol,
             parabolic_tol=parabolic_tol)
     if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+        raise BadTypeError(f"rod must be a Rod, but it is {rod!r} instead")
     if rod.modulus is None:
         raise ValueError("a homogeneous rod has no frequency to continue in; give the rod a"
                          " modulus profile")
     if not rod.is_even:
         raise ValueError(f"the profile {rod.modulus.describe()} is not even in s, so there"
                          " are no symmetric orbits to continue")
-    if reading not in READINGS:
-        raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
+    check_choice("reading", reading, READINGS)
     k = check_order(order, period, "continuation")
     if isinstance(start, PeriodicOrbit) and start.order != k:
         raise ValueError(f"start is an orbit of order {start.order} but order = {k}; pass"
@@ -868,9 +871,9 @@ def period_doubling_branch(
     omega solved from ``G_2k = 0``.
     """
     if not isinstance(branch, Branch):
-        raise ValueError(f"branch must be a Branch, but it is {branch!r} instead")
+        raise BadTypeError(f"branch must be a Branch, but it is {branch!r} instead")
     if not isinstance(bifurcation, Bifurcation) or bifurcation.kind != "period-doubling":
-        raise ValueError(f"bifurcation must be a period-doubling Bifurcation, but it is"
+        raise BadTypeError(f"bifurcation must be a period-doubling Bifurcation, but it is"
                          f" {bifurcation!r}")
     if bifurcation.order != branch.order:
         raise ValueError(f"the bifurcation (order {bifurcation.order}) does not belong to a"

@@ -19,11 +19,15 @@ import numpy as np
 
 from .._checks import (
     MAX_ORBIT_ORDER,
+    MAX_PERIODS,
+    BadTypeError,
+    check_choice,
     check_count,
     check_finite,
     check_initial,
     check_positive,
     check_theta_inside,
+    short_repr,
 )
 from ..engine.compiled import checkout, integrator, pack_pars, spec_for
 from ..engine.fp import FloatType
@@ -204,10 +208,9 @@ class PeriodicOrbit(ResultRepr):
         """
         from ..maps.orbit import orbit
 
-        n = float(self.order if n_periods is None else n_periods)
-        if not (math.isfinite(n) and n > 0):
-            raise ValueError(f"n_periods must be positive and finite, but it is {n_periods!r}"
-                             " instead")
+        n = float(self.order if n_periods is None else check_positive("n_periods", n_periods))
+        if n > MAX_PERIODS:
+            raise ValueError(f"n_periods must be <= {MAX_PERIODS:.3g}, but it is {n_periods!r}")
         period = self.rod.period
         if period is None:  # pragma: no cover - periodic orbits need a profile
             raise ValueError("the orbit's rod has no period")
@@ -551,7 +554,7 @@ def fixed_point(
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp = opts.fp
     k = check_order(order, period, "fixed_point")
-    max_iter = check_count("max_iter", max_iter, 1)
+    max_iter = check_count("max_iter", max_iter, 1, MAX_NEWTON)
     radius = _trust_radius(trust_radius, max_step)
     if ftol is not None:
         ftol = check_positive("ftol", ftol)
@@ -567,8 +570,7 @@ def fixed_point(
 
 
 def _line_h0(line: Any) -> int:
-    if line not in LINES:
-        raise ValueError(f"line must be one of {LINES}, but it is {line!r} instead")
+    check_choice("line", line, LINES)
     return LINES.index(line)
 
 
@@ -668,12 +670,17 @@ def _scan_failures(thetas: np.ndarray, status: np.ndarray, g: np.ndarray, what: 
             " are not searched"]
 
 
+#: Most points of a search grid (each an orbit over k periods), and most Newton iterations.
+MAX_GRID = 10**6
+MAX_NEWTON = 10_000
+
+
 def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, float]:
-    try:
-        a, b = (float(v) for v in rng)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high), but it is {rng!r}") from None
-    if not (math.isfinite(a) and math.isfinite(b) and lo <= a < b <= hi):
+    if isinstance(rng, (str, bytes)) or not hasattr(rng, "__len__") or len(rng) != 2:
+        raise BadTypeError(f"{name} must be a pair (low, high), but it is"
+                           f" {short_repr(rng, 60)}")
+    a, b = check_finite(name, rng[0]), check_finite(name, rng[1])
+    if not lo <= a < b <= hi:
         raise ValueError(f"{name} must satisfy {lo:g} <= low < high <= {hi:g}, but it is"
                          f" {rng!r}")
     return a, b
@@ -831,21 +838,22 @@ def find_fixed_points(
     [(0.604, 'hyperbolic'), (0.721, 'elliptic'), (2.13, 'elliptic')]
     """
     check_rod(rod)
-    if method not in ("symmetric", "grid"):
-        raise ValueError(f"method must be 'symmetric' or 'grid', but it is {method!r} instead")
+    check_choice("method", method, ("symmetric", "grid"))
     k = check_order(order, period, "find_fixed_points")
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp, tol_ = opts.fp, opts.tol
     lo, hi = _check_range("theta_range", theta_range, 0.0, math.pi)
-    n_grid = check_count("n_grid", n_grid, 2) if n_grid is not None else (
+    # NOTE: a grid point costs an orbit over k periods (and Newton from every minimum)
+    n_grid = check_count("n_grid", n_grid, 2, MAX_GRID) if n_grid is not None else (
         1000 if method == "symmetric" else 60)
-    max_iter = check_count("max_iter", max_iter, 1)
+    max_iter = check_count("max_iter", max_iter, 1, MAX_NEWTON)
     same_tol = check_positive("same_tol", same_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
+    # checked whatever the method (they were ignored by the symmetric search)
+    p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
+    n_p = check_count("n_p", n_p, 2, MAX_GRID)
     flow = _Flow(rod, fp, tol_)
     if method == "grid":
-        p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
-        n_p = check_count("n_p", n_p, 2)
         return _grid_search(rod, flow, k, (lo, hi, n_grid), (p_lo, p_hi, n_p),
                             max_iter=max_iter, same_tol=same_tol, parabolic_tol=parabolic_tol)
     if not rod.is_even:

@@ -18,7 +18,15 @@ from typing import Any, cast
 import numpy as np
 
 from .. import homogeneous
-from .._checks import MAX_POINTS, check_count, check_positive, check_range
+from .._checks import (
+    MAX_POINTS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_positive,
+    check_range,
+    short_repr,
+)
 from ..engine.compiled import Spec, checkout, integrator, pack_pars
 from ..engine.fp import FloatType, resolve_fp
 from ..engine.options import check_tol
@@ -56,9 +64,7 @@ _AXIS = 0.01  # a locus that stops this close (relative to the range) to its low
 
 
 def _check_parameter(name: str, parameter: Any, rod: Rod) -> str:
-    if parameter not in PARAMETERS:
-        raise ValueError(f"{name} must be one of {PARAMETERS}, but it is {parameter!r}"
-                         " instead")
+    check_choice(name, parameter, PARAMETERS)
     if parameter == "alpha" and not isinstance(rod.modulus, CosineModulus):
         raise ValueError(f"{name} = 'alpha' needs a CosineModulus profile, but the rod's is"
                          f" {rod.modulus!r}")
@@ -367,13 +373,12 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
     from ..model.rod import READINGS
 
     if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+        raise BadTypeError(f"rod must be a Rod, but it is {rod!r} instead")
     if rod.modulus is None:
         raise ValueError("a homogeneous rod has no periodic orbits to continue; give the rod"
                          " a modulus profile")
     parameter = _check_parameter("parameter", parameter, rod)
-    if reading not in READINGS:
-        raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
+    check_choice("reading", reading, READINGS)
     k = check_order(order, period, "continuation")
     if isinstance(start, PeriodicOrbit) and start.order != k:
         raise ValueError(f"start is an orbit of order {start.order} but order = {k}; pass"
@@ -707,10 +712,9 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     ('ok', True)
     """
     if not isinstance(bifurcation, Bifurcation):
-        raise ValueError(f"bifurcation must be a Bifurcation, but it is {bifurcation!r}")
+        raise BadTypeError(f"bifurcation must be a Bifurcation, but it is {bifurcation!r}")
     kind = str(bifurcation.kind)
-    if kind not in LOCUS_KINDS:
-        raise ValueError(f"bifurcation.kind must be one of {LOCUS_KINDS}, but it is {kind!r}")
+    check_choice("bifurcation.kind", kind, LOCUS_KINDS)
     rod = bifurcation.rod
     if rod is None:
         raise ValueError("bifurcation carries no rod; take it from a Branch's bifurcations")
@@ -877,12 +881,14 @@ def resonance_points(branch: Branch, kinds: tuple[str, ...] = ("1:3", "1:4")
     met along the branch.
     """
     if not isinstance(branch, Branch) or isinstance(branch, ParameterBranch):
-        raise ValueError(f"branch must be a Branch in omega_ratio, but it is {branch!r}")
+        raise BadTypeError(f"branch must be a Branch in omega_ratio, but it is {branch!r}")
     out = []
     rod = branch.rod
+    if isinstance(kinds, (str, bytes)) or not hasattr(kinds, "__iter__"):
+        raise BadTypeError(f"kinds must be a tuple of names among ('1:3', '1:4'), but it is"
+                           f" {short_repr(kinds, 60)}")
     for kind in kinds:
-        if kind not in ("1:3", "1:4"):
-            raise ValueError(f"kinds must be among ('1:3', '1:4'), but it holds {kind!r}")
+        check_choice("kinds", kind, ("1:3", "1:4"))
         tr = branch.trace - LOCUS_TRACE[kind]
         h0 = _line_h0(branch.line)
         for i in np.nonzero(np.sign(tr[:-1]) * np.sign(tr[1:]) < 0)[0]:

@@ -348,7 +348,9 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
                            f" {short_repr(ax, 60)} instead")
     azimuth, elevation = check_finite("azimuth", azimuth), check_finite("elevation", elevation)
     check_flag("stripe", stripe)
-    n_around = check_count("n_around", n_around, 4, 1024)
+    n_around = check_count("n_around", n_around, -(2**62), 1024)
+    if n_around < 4:
+        raise ValueError(f"n_around must be at least 4, but it is {n_around!r} instead")
     max_rings = check_count("max_rings", max_rings, 2, 100_000)
     if radius is not None:
         radius = check_positive("radius", radius)
@@ -374,6 +376,12 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
         radius = default_radius(orbit)
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"radius must be positive, but it is {radius!r} instead")
+    # NOTE: a tube far thicker than the rod's extent (or thinner than rounding) draws
+    # nothing readable, and radius = 1e300 overflowed inside matplotlib
+    extent = float(np.ptp(xyz, axis=0).max()) or 1.0
+    if not 1e-9 * extent <= radius <= extent:
+        raise ValueError(f"radius must lie between 1e-9 and 1 times the rod's extent"
+                         f" ({extent:.3g}), but it is {radius!r}")
     pts, nrm = tube_mesh(xyz, frame, float(radius), int(n_around))
     # quads between ring i and i+1, faces j and j+1 (mod n_around)
     j0 = np.arange(n_around)
