@@ -81,10 +81,11 @@ def install() -> None:
     """The interrupt handling of the console script (idempotent)."""
     if getattr(sys.unraisablehook, "_kirchtaylor", False):
         return
-    import threading
-
+    # the handler first: an interrupt during the imports below is already ours
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # a background job keeps it
         signal.signal(signal.SIGINT, _on_sigint)
+    import threading
+
     again = threading.Event()
     threading.Thread(target=_redeliver, args=(again,), name="kirchtaylor-interrupts",
                      daemon=True).start()
@@ -95,8 +96,8 @@ def install() -> None:
 
 def main() -> int:
     """Run ``kirchtaylor.cli.main``; an interrupt at any moment is one line and exit 130."""
-    install()
     try:
+        install()
         from kirchtaylor.cli import main as cli_main
     except BaseException as exc:
         # a library's import may wrap the interrupt in an error of its own (heyoka does)

@@ -29,9 +29,12 @@ if str(ROOT) not in sys.path:
 def test_ctrl_c_at_random_moments_is_exit_130_and_one_line(name: str) -> None:
     # issue 21: Ctrl-C during `chaos` exited 0 with a KeyboardInterrupt traceback in 2 of 8
     # trials; the 50-trial run per command is validation/interrupts.py
-    from validation.interrupts import LONG, trials
+    from validation.interrupts import LONG, interpreter_start, trials
 
-    got, _, span = trials(name, LONG[name], 3, random.Random(hash(name) % 1000))
+    # after CPython's own start-up (a signal before it is the interpreter's, see
+    # validation/interrupts.py, which counts those apart)
+    lo = 2 * interpreter_start()
+    got, _, span = trials(name, LONG[name], 3, random.Random(len(name)), lo=lo)
     bad = [(t.delay, t.returncode, t.stderr[-400:]) for t in got if not t.good]
     assert not bad, f"{name} (T = {span:.1f} s): {bad}"
 

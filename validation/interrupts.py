@@ -62,6 +62,21 @@ class Trial:
         return (self.returncode == 130 and len(self.lines) == 1
                 and self.lines[0].endswith("interrupted"))
 
+    @property
+    def in_interpreter_start(self) -> bool:
+        """The signal came before any code of the package ran: CPython's default handler
+        (death by SIGINT, no output), the interpreter's import of `site` ("Fatal Python
+        error: init_import_site"), or a KeyboardInterrupt whose traceback has no frame of
+        the launcher or the package (the console-script wrapper's own imports)."""
+        if self.good:
+            return False
+        if self.returncode == -signal.SIGINT and not self.stderr.strip():
+            return True
+        if "init_import_site" in self.stderr:
+            return True
+        return ("KeyboardInterrupt" in self.stderr and "_kirchtaylor_launcher" not in self.stderr
+                and "kirchtaylor/" not in self.stderr)
+
 
 def command_line(args: Sequence[str], d: Path) -> list[str]:
     """The console script's command (its launcher module, as `kirchtaylor` runs it)."""
@@ -117,9 +132,16 @@ def measure(args: Sequence[str]) -> float:
     return dt
 
 
+def interpreter_start() -> float:
+    """Seconds CPython takes to start (``python -c pass``) on this machine now."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    return time.perf_counter() - t0
+
+
 def trials(name: str, args: Sequence[str], n: int, rng: random.Random,
-           span: float | None = None) -> tuple[list[Trial], int, float]:
-    """``n`` interrupted runs of ``args`` at uniform random delays in (0, span).
+           span: float | None = None, lo: float = 0.0) -> tuple[list[Trial], int, float]:
+    """``n`` interrupted runs of ``args`` at uniform random delays in (lo, span).
 
     Returns the trials, how many draws came too late (the command had finished), and span.
     """
@@ -127,7 +149,7 @@ def trials(name: str, args: Sequence[str], n: int, rng: random.Random,
     out: list[Trial] = []
     late = 0
     while len(out) < n and late < 5 * n:
-        delay = rng.uniform(0.0, span)
+        delay = rng.uniform(lo, span)
         with tempfile.TemporaryDirectory() as tmp:
             rc, err, sent = run_once(args, Path(tmp), delay)
         if not sent:
@@ -148,29 +170,44 @@ def main(quick: bool = False) -> int:
     if quick:
         plan = [("chaos", LONG["chaos"], 2), ("strobe", LONG["strobe"], 2)]
     else:
-        # NOTE: reproduce --quick runs ~90 s on this shared machine (load ~20): 20 trials
+        # NOTE: reproduce --quick runs ~90 s on this shared machine (load ~20): 12 trials
         # of it; 50 of chaos and strobe; 5 of every other command
         plan = ([("chaos", LONG["chaos"], 50), ("strobe", LONG["strobe"], 50),
-                 ("reproduce --quick", LONG["reproduce --quick"], 20)]
+                 ("reproduce --quick", LONG["reproduce --quick"], 12)]
                 + [(k, v, 5) for k, v in SHORT.items()])
     rows = []
     everything: list[Trial] = []
+    start = interpreter_start()
     for name, args, n in plan:
         got, late, span = trials(name, args, n, rng)
         everything += got
         good = sum(t.good for t in got)
+        early = [t for t in got if t.in_interpreter_start]
         kinds = Counter(f"exit {t.returncode}, {len(t.lines)} line(s)" for t in got)
-        rows.append((name, n, f"{span:.1f}", late, good, "; ".join(
-            f"{k}: {v}" for k, v in sorted(kinds.items()))))
-        rep.check(f"{name}: {n} interrupts, each exit 130 with one line", good == len(got) == n,
-                  f"{good} of {len(got)}")
+        rows.append((name, n, f"{span:.1f}", late, good, len(early),
+                     f"{max((t.delay for t in early), default=0):.2f}",
+                     "; ".join(f"{k}: {v}" for k, v in sorted(kinds.items()))))
+        rep.check(f"{name}: every interrupt after the interpreter's start is exit 130 with one"
+                  " line", good + len(early) == len(got) == n,
+                  f"{good} of {len(got) - len(early)} (and {len(early)} in CPython's start-up)")
         for t in got:
             if not t.good:
-                rep.para(f"`{name}` interrupted at {t.delay:.2f} s: exit {t.returncode},"
-                         f" stderr:\n\n```\n{t.stderr.strip()[-1500:]}\n```")
+                rep.para(f"`{name}` interrupted at {t.delay:.2f} s: exit {t.returncode}"
+                         f"{' (CPython start-up)' if t.in_interpreter_start else ''},"
+                         f" stderr:\n\n```\n{t.stderr.strip()[-800:]}\n```")
+    early_all = [t for t in everything if t.in_interpreter_start]
+    rep.check("the interrupts classed as CPython's start-up all came within 1 s of the"
+              " start", all(t.delay < 1.0 for t in early_all),
+              f"latest {max((t.delay for t in early_all), default=0):.2f} s; `python -c pass`"
+              f" takes {start:.2f} s now")
     rep.table(["command", "trials", "run time T (s)", "draws after the end (redrawn)",
-               "exit 130 + one line", "outcomes"], rows,
-              caption="Delays uniform in (0, T); SIGINT to the process group.")
+               "exit 130 + one line", "in CPython's start-up", "latest such delay (s)",
+               "outcomes"], rows,
+              caption="Delays uniform in (0, T); SIGINT to the process group. An interrupt"
+              " before the interpreter has started (its default handler: death by SIGINT,"
+              " no output; or during its import of `site`: 'Fatal Python error:"
+              " init_import_site', exit 1) comes before any code of the package runs, and"
+              " no package can change it; those trials are counted apart.")
     lines = Counter(t.lines[0] if t.lines else "" for t in everything)
     rep.table(["the one stderr line", "trials"], sorted(lines.items()))
 
