@@ -30,6 +30,8 @@ def short_repr(value: Any, limit: int = 120) -> str:
     """``repr(value)`` cut to ``limit`` characters (a bad 10^5-row array is not quoted
     whole)."""
     text = repr(value)
+    if "\n" in text:  # numpy arrays print on many lines: one line, runs of blanks as one
+        text = " ".join(text.split())
     return text if len(text) <= limit else f"{text[: limit - 20]}... ({len(text)} characters)"
 
 
@@ -138,6 +140,11 @@ def check_range(name: str, value: Any, *, lo: float | None = None, hi: float | N
     return a, b
 
 
+def _holds_bool(value: Any) -> bool:
+    """Whether a nested list holds a boolean (numpy reads [True, 0.5] as [1.0, 0.5])."""
+    return any(isinstance(v, (bool, np.bool_)) for v in np.asarray(value, dtype=object).ravel())
+
+
 def check_real_array(name: str, value: Any) -> np.ndarray:
     """``value`` (a number or an array of any shape) as a float array of finite numbers;
     `BadTypeError` for strings, bytes, booleans, complex numbers or objects."""
@@ -148,7 +155,8 @@ def check_real_array(name: str, value: Any) -> np.ndarray:
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of real numbers, but it is"
                          f" {_plain(value)}") from None
-    if arr.dtype.kind not in "iuf":
+    if arr.dtype.kind not in "iuf" or (arr.size <= 10_000 and isinstance(value, (list, tuple))
+                                        and _holds_bool(value)):
         raise BadTypeError(f"{name} must be real numbers, but it is {_plain(value)} instead")
     out = arr.astype(float)
     if not np.isfinite(out).all():

@@ -174,6 +174,7 @@ BASE_EXTRA: dict[str, dict[str, Any]] = {
 #: Kinds that differ for one callable: (callable, argument) -> kind.
 KIND_OF = {
     ("map_jacobian", "n_periods"): "real",  # any positive arc length in periods
+    ("PeriodicOrbit.shape", "n_periods"): "real",
     ("homogeneous.ExactParameters", "p_psi"): "decimal",  # exact decimal strings welcome
     ("homogeneous.ExactParameters", "p_phi"): "decimal",
     ("homogeneous.ExactParameters", "force"): "decimal",
@@ -471,6 +472,7 @@ def test_every_public_callable_is_fuzzed(valid: Valid) -> None:
     assert not missing, f"no valid value for the required arguments {missing}"
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
 def test_bad_arguments_are_refused_at_the_door(valid: Valid) -> None:
     t0 = time.perf_counter()
     got = run_all(valid)

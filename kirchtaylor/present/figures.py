@@ -442,6 +442,9 @@ def _colour(name: str, colour: Any) -> None:
     """Refuse what matplotlib cannot read as a colour, naming the argument."""
     from matplotlib.colors import to_rgb
 
+    if not isinstance(colour, (str, tuple, list, np.ndarray)):
+        raise BadTypeError(f"{name} must be a matplotlib colour (a name or an RGB tuple), but"
+                           f" it is {short_repr(colour, 60)}")
     try:
         to_rgb(colour)
     except (TypeError, ValueError):
