@@ -198,3 +198,17 @@ def test_the_issues_examples_are_refused_at_the_door(rod06: kt.Rod) -> None:
     # a 3000-row array is quoted short, on one line
     msg = _refused(lambda: kt.strobe(rod06, np.full((3000, 2), np.nan), 1), "initial")
     assert len(msg) < 300
+
+
+@pytest.mark.parametrize("argv", [
+    "appendix --dps 1000000", "appendix --order 100000",
+    "strobe --periods 1e12 --out {d}/x.png", "orbit --periods 1e300 --out {d}/x.png",
+    "orbit --samples 1e12 --out {d}/x.png", "chaos --periods 1e12 --grid 2x2 --out {d}/y.h5",
+    "certify --taylor-order 5000", "certify --max-steps 1e30", "fixed-points --grid 1e9",
+    "continuation --steps 1e12 --out {d}/c.png", "strobe --theta-min nan --out {d}/x.png",
+])
+def test_the_command_line_refuses_unbounded_work_in_one_line(
+        argv: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rc = main(argv.replace("{d}", str(tmp_path)).split())
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "error:" in err, err
