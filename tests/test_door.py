@@ -31,10 +31,14 @@ def test_ctrl_c_at_random_moments_is_exit_130_and_one_line(name: str) -> None:
     # trials; the 50-trial run per command is validation/interrupts.py
     from validation.interrupts import LONG, interpreter_start, trials
 
-    # after CPython's own start-up (a signal before it is the interpreter's, see
-    # validation/interrupts.py, which counts those apart)
+    # NOTE: CI cost. The commands are made long (10x the periods) so that they are still
+    # running when the signal comes, drawn between the end of CPython's own start-up (a
+    # signal before it is the interpreter's; validation/interrupts.py counts those apart)
+    # and 3 s later: the import, the compilation and the first chunks.
+    args = [str(10 * int(a)) if prev == "--periods" else a
+            for prev, a in zip(["", *LONG[name][:-1]], LONG[name], strict=True)]
     lo = 2 * interpreter_start()
-    got, _, span = trials(name, LONG[name], 3, random.Random(len(name)), lo=lo)
+    got, _, span = trials(name, args, 3, random.Random(len(name)), span=lo + 3.0, lo=lo)
     bad = [(t.delay, t.returncode, t.stderr[-400:]) for t in got if not t.good]
     assert not bad, f"{name} (T = {span:.1f} s): {bad}"
 
