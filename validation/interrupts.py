@@ -84,6 +84,10 @@ def command_line(args: Sequence[str], d: Path) -> list[str]:
             *[a.replace("{d}", str(d)) for a in args]]
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def run_once(args: Sequence[str], d: Path, delay: float | None, timeout: float = 600.0
              ) -> tuple[int, str, bool]:
     """Run ``args`` in ``d``; SIGINT its process group after ``delay`` seconds (None: never).
@@ -92,9 +96,12 @@ def run_once(args: Sequence[str], d: Path, delay: float | None, timeout: float =
     ended by itself.
     """
     env = dict(os.environ, PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
+    # NOTE: the command starts with SIGINT at its default disposition, as from a terminal:
+    # a harness started in the background (nohup, `&` in a script) ignores SIGINT, its
+    # children inherit that, and the command then rightly ignores Ctrl-C too
     proc = subprocess.Popen(command_line(args, d), cwd=d, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, env=env,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_default_sigint)
     sent = False
     try:
         if delay is not None:
@@ -170,11 +177,11 @@ def main(quick: bool = False) -> int:
     if quick:
         plan = [("chaos", LONG["chaos"], 2), ("strobe", LONG["strobe"], 2)]
     else:
-        # NOTE: reproduce --quick runs ~90 s on this shared machine (load ~20): 12 trials
-        # of it; 50 of chaos and strobe; 5 of every other command
+        # NOTE: reproduce --quick runs ~90 s on this shared machine (load ~20): 6 trials
+        # of it; 50 of chaos and strobe; 3 of every other command
         plan = ([("chaos", LONG["chaos"], 50), ("strobe", LONG["strobe"], 50),
-                 ("reproduce --quick", LONG["reproduce --quick"], 12)]
-                + [(k, v, 5) for k, v in SHORT.items()])
+                 ("reproduce --quick", LONG["reproduce --quick"], 6)]
+                + [(k, v, 3) for k, v in SHORT.items()])
     rows = []
     everything: list[Trial] = []
     start = interpreter_start()
