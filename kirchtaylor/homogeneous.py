@@ -81,6 +81,8 @@ def _check_dps(dps: Any) -> int:
                            f" {short_repr(dps, 40)} instead")
     # NOTE: capped (MAX_DPS = 10^4 digits): dps=10**6 ran for hours and dps=10**30 raised
     # an OverflowError from inside mpmath (issue 21)
+    if dps < 1:
+        raise ValueError(f"dps must be None or a positive integer, but it is {dps!r} instead")
     return check_digits("dps", int(dps))
 
 
@@ -123,6 +125,8 @@ def _check_order(name: str, order: Any) -> int:
     if isinstance(order, bool) or not isinstance(order, numbers.Integral):
         raise BadTypeError(f"{name} must be an integer >= 0, but it is {short_repr(order, 40)}"
                            " instead")
+    if order < 0:
+        raise ValueError(f"{name} must be an integer >= 0, but it is {order!r} instead")
     return check_count(name, int(order), 0, MAX_SERIES_ORDER)
 
 

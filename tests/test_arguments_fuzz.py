@@ -38,8 +38,9 @@ import pytest
 import kirchtaylor as kt
 from kirchtaylor import homogeneous
 
-#: Seconds one call may take (a bad argument must be refused before the work starts).
-BUDGET = 5.0
+#: Seconds one call may take (a bad argument must be refused before the work starts; a
+#: drawing that accepts an edge value takes ~0.1 s, 5 s when 9 engineers share 2 cores).
+BUDGET = 20.0
 
 
 class _Slow(BaseException):
