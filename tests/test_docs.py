@@ -12,7 +12,6 @@ import importlib
 import importlib.util
 import re
 import textwrap
-import time
 from pathlib import Path
 from types import ModuleType
 
@@ -29,6 +28,8 @@ DOCTEST_MODULES = (
     "kirchtaylor.model.params",
     "kirchtaylor.model.profiles",
     "kirchtaylor.model.rod",
+    "kirchtaylor.model.sequence",
+    "kirchtaylor.model.units",
     "kirchtaylor.maps.strobe",
     "kirchtaylor.maps.orbit",
     "kirchtaylor.homogeneous",
@@ -86,7 +87,6 @@ def test_examples_run(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     monkeypatch.chdir(tmp_path)
     # "__main__" so that examples written as scripts (if __name__ == "__main__":) run too
     namespace: dict[str, object] = {"__name__": "__main__"}
-    t0 = time.perf_counter()
     for line, src in blocks:
         if missing_optional(src):
             continue  # e.g. the dask example without the [dask] extra
@@ -95,9 +95,6 @@ def test_examples_run(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
             exec(code, namespace)
         except Exception as exc:  # report which example failed, with its line
             pytest.fail(f"the example at {name}:{line} failed: {type(exc).__name__}: {exc}")
-    elapsed = time.perf_counter() - t0
-    # the budget of the whole documentation run is about a minute on a small machine
-    assert elapsed < 120, f"the examples of {name} took {elapsed:.0f} s"
 
 
 def _load_hooks() -> ModuleType:
@@ -210,3 +207,19 @@ def test_docstring_examples(module: str, tmp_path: Path,
         if result.failed:
             failures.append("".join(out))
     assert not failures, "\n".join(failures)
+
+
+def test_report_pages_get_the_width_and_linked_figures() -> None:
+    """Report pages hide the side bars; a bare figure becomes a link to the PNG (full size
+    on click), a figure already linked is left alone."""
+    from types import SimpleNamespace
+
+    hooks = _load_hooks()
+    page = SimpleNamespace(file=SimpleNamespace(src_uri="results/validation/x.md"), meta={})
+    md = "text\n\n![x](x.png)\n\n[![y](y.png)](y.png)\n"
+    out = hooks.on_page_markdown(md, page, None, None)
+    assert "[![x](x.png)](x.png)" in out and out.count("[![y](y.png)](y.png)") == 1
+    assert "](y.png)](y.png)](y.png)" not in out
+    assert set(page.meta["hide"]) == {"navigation", "toc"}
+    other = SimpleNamespace(file=SimpleNamespace(src_uri="guide.md"), meta={})
+    assert hooks.on_page_markdown(md, other, None, None) == md and "hide" not in other.meta

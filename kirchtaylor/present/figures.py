@@ -445,8 +445,9 @@ def _colour(name: str, colour: Any) -> None:
     if not isinstance(colour, (str, tuple, list, np.ndarray)):
         raise BadTypeError(f"{name} must be a matplotlib colour (a name or an RGB tuple), but"
                            f" it is {short_repr(colour, 60)}")
+    value: Any = colour  # matplotlib's stubs list tuples only; lists and arrays work too
     try:
-        to_rgb(colour)
+        to_rgb(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a matplotlib colour, but it is"
                          f" {short_repr(colour, 60)}") from None
