@@ -15,7 +15,7 @@ from ._checks import check_count, check_finite, check_fits, check_initial, check
 from ._strobe import check_rod
 from .engine.compiled import checkout, pack_pars, spec_for
 from .engine.options import Options
-from .engine.runner import default_step_budget, failure_text, outcome_status
+from .engine.runner import default_step_budget, failure_text, outcome_status, step_callback
 from .model.equations import pole_terms
 from .model.profiles import CosineModulus
 from .model.rod import Rod
@@ -247,7 +247,8 @@ def orbit(
                            [scale, 1 / fp.scalar(rod.params.gamma0)]])
     state = fp.array([x0[0, 0], x0[0, 1], psi0 * scale, 0, 0, 0, 0, 0])
     with checkout(spec, s0, state, pars) as ta:
-        outcome, min_h, max_h, nsteps, *_, out = ta.propagate_grid(grid, max_steps=budget)
+        outcome, min_h, max_h, nsteps, *_, out = ta.propagate_grid(grid, max_steps=budget,
+                                                               **step_callback())
         t_reached, tol_used = float(ta.time), ta.tol
     status = outcome_status(outcome)
     m = 0 if out is None else out.shape[0]

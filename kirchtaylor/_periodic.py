@@ -22,7 +22,7 @@ from ._strobe import check_rod
 from .engine.compiled import checkout, integrator, pack_pars, spec_for
 from .engine.fp import FloatType
 from .engine.options import Options
-from .engine.runner import outcome_status
+from .engine.runner import outcome_status, step_callback
 from .model.equations import N_FIXED_PARS
 from .model.rod import Rod
 from .results import Provenance, ResultRepr
@@ -263,7 +263,8 @@ class _Flow:
         with checkout(self.spec, h0 * self.half, fp.array([x[0], x[1], 1, 0, 0, 1]),
                       self.pars) as ta:
             res = ta.propagate_until((h0 + nh) * self.half,
-                                     max_steps=_MAX_STEPS * max(1, abs(nh)))
+                                     max_steps=_MAX_STEPS * max(1, abs(nh)),
+                                     **step_callback())
             st = np.array(ta.state)
         self.evaluations += 1
         status = outcome_status(res[0])

@@ -50,9 +50,9 @@ class Deferred(Executor):
             f.set_result(fn(*args, **kwargs))
 
 
-def page(executor: Executor | None = None, **settings: str) -> ex.Explorer:
+def page(executor: Executor | None = None, query=None, **settings: str) -> ex.Explorer:
     return ex.Explorer(Document(), executor=executor or Inline(), post=lambda fn: fn(),
-                       settings={**SMALL, **settings})
+                       settings={**SMALL, **settings}, query=query)
 
 
 def map_points(e: ex.Explorer) -> np.ndarray:
@@ -157,8 +157,13 @@ def test_a_newer_request_cancels_an_older_one():
     pool.run(reverse=True)  # the newest job first: the stale one must post nothing
     rod = kt.Rod.paper(omega_ratio=0.8, alpha=0.1)
     np.testing.assert_array_equal(map_points(e), direct_map(rod, ex.FULL_VIEW, 6, 20))
-    want = [o.theta for o in kt.find_fixed_points(rod) if o.converged]
-    np.testing.assert_allclose(e.fixed_source.data["theta"], want)
+    np.testing.assert_allclose(e.fixed_source.data["theta"], fixed_in_view(rod, ex.FULL_VIEW))
+
+
+def fixed_in_view(rod, view, key="theta"):
+    t0, t1, p0, p1 = view
+    return [getattr(o, key) for o in kt.find_fixed_points(rod) if o.converged
+            and t0 <= o.theta <= t1 and p0 <= o.p_theta <= p1]
 
 
 def test_clicks_in_quick_succession_keep_every_orbit():
@@ -200,10 +205,14 @@ def test_box_zoom_back_and_reset():
 def test_fixed_points_overlay_with_stability():
     e = page(omega_ratio="1.2")
     rod = kt.Rod.paper(omega_ratio=1.2, alpha=0.1)
-    found = [o for o in kt.find_fixed_points(rod) if o.converged]
     d = e.fixed_source.data
-    np.testing.assert_allclose(d["theta"], [o.theta for o in found])
-    assert d["stability"] == [o.stability for o in found]
+    # the fixed points in view only: the legend lists the kinds shown
+    np.testing.assert_allclose(d["theta"], fixed_in_view(rod, ex.FULL_VIEW))
+    assert d["stability"] == fixed_in_view(rod, ex.FULL_VIEW, "stability")
+    box = (1.8, 2.6, -0.1, 0.1)
+    e.zoom(*box)
+    np.testing.assert_allclose(e.fixed_source.data["theta"], fixed_in_view(rod, box))
+    e.back()
     assert {"elliptic", "hyperbolic"} <= set(d["stability"])
     assert d["marker"][d["stability"].index("hyperbolic")] == "x"
     e.show_fixed(False)
@@ -220,6 +229,12 @@ def test_colouring_by_chaos_indicator(mode):
     orbit = np.asarray(e.map_source.data["orbit"])
     np.testing.assert_allclose(e.map_source.data["c"], getattr(res, mode)[orbit])
     assert e.colorbar.visible and e.colorbar.title == mode.upper()
+    # a fixed scale, not the map's percentiles: the regular reference is on it
+    lo, hi, marks = ex.indicator_scale(mode, 20)
+    assert (e.mapper.low, e.mapper.high) == (lo, hi)
+    reference = 2.0 if mode == "megno" else np.log(20)
+    assert any(abs(k - reference) < 1e-12 and "regular" in v for k, v in marks.items())
+    assert set(e.colorbar.ticker.ticks) == set(marks)
     e.colour_by("orbit")
     np.testing.assert_allclose(e.map_source.data["c"], orbit / 5)
     assert not e.colorbar.visible
@@ -314,3 +329,154 @@ def test_port_option_is_checked(capsys):
     with pytest.raises(SystemExit):
         cli.main(["explore", "--port", "70000"])
     assert "must be from 0 to 65535" in capsys.readouterr().err
+
+
+def test_megno_scale_is_the_same_for_every_map():
+    a = page(omega_ratio="0.6", query={"fixed": ["0"]})
+    a.colour_by("megno")
+    b = page(omega_ratio="1.0", alpha="0.3", query={"fixed": ["0"]})
+    b.colour_by("megno")
+    assert (a.mapper.low, a.mapper.high) == (b.mapper.low, b.mapper.high) == ex.MEGNO_SCALE
+    assert ex.indicator_scale("fli", 300)[1] == 2 * kt.default_threshold("fli", 300)
+
+
+def test_stop_ends_a_running_integration_at_its_next_step():
+    """The pathological rod of issue 25 (its chunk took 15 s): stopped after 0.5 s."""
+    import threading
+    import time
+
+    from kirchtaylor.engine.runner import cancellable
+
+    bad = kt.Rod.paper(omega_ratio=1e-9, alpha=0.999999)
+    flag = threading.Event()
+    timer = threading.Timer(0.5, flag.set)
+    t = time.perf_counter()
+    timer.start()
+    with cancellable(flag):
+        sm = kt.strobe(bad, ex.seed_grid(ex.FULL_VIEW, 8), 100, method=ex.BULK_METHOD)
+    took = time.perf_counter() - t
+    assert set(sm.status) == {"stopped (taylor_outcome.cb_stop)"}, set(sm.status)
+    print(f"stopped {took - 0.5:.3f} s after the flag")
+    assert took < 5  # generous: the bound is one Taylor step, far below a chunk's 15 s
+    # an unset flag changes nothing, bit for bit
+    x = ex.seed_grid(ex.FULL_VIEW, 5)
+    rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    with cancellable(threading.Event()):
+        got = kt.strobe(rod, x, 20, method=ex.BULK_METHOD).points
+    np.testing.assert_array_equal(got, kt.strobe(rod, x, 20, method=ex.BULK_METHOD).points)
+
+
+def test_stop_button_keeps_what_was_shown_and_says_where_it_stopped():
+    pool = Deferred()
+    e = page(pool, query={"fixed": ["0"]})
+    pool.run()
+    shown = map_points(e).copy()
+    e.inputs["omega_ratio"].value = "0.7"
+    assert "computing map: 0/20 periods" in e.status.text and not e.stop_button.disabled
+    assert e.map_renderer.glyph.fill_alpha < 0.5  # the old map faded while the new computes
+    e.stop()
+    pool.run()
+    np.testing.assert_array_equal(map_points(e), shown)
+    assert e.status.text.startswith("stopped: map"), e.status.text
+    assert e.stop_button.disabled and e.map_renderer.glyph.fill_alpha == 0.8
+    e.inputs["omega_ratio"].value = "0.8"  # and the next request runs
+    pool.run()
+    rod = kt.Rod.paper(omega_ratio=0.8, alpha=0.1)
+    np.testing.assert_array_equal(map_points(e), direct_map(rod, ex.FULL_VIEW, 6, 20))
+
+
+def query_of(e: ex.Explorer) -> dict:
+    from urllib.parse import parse_qs
+
+    return parse_qs(e.url_state.text)
+
+
+def test_url_round_trip_restores_fields_view_seeds_and_colouring():
+    e = page(alpha="0.15", query={"fixed": ["0"]})
+    e.zoom(1.8, 2.4, -0.05, 0.06)
+    e.seed(2.1, 0.01)
+    e.seed(2.2, -0.02)
+    e.select(0)
+    e.colour_by("megno")
+    q = query_of(e)
+    assert q["alpha"] == ["0.15"] and q["colour"] == ["megno"] and q["sel"] == ["0"]
+    f = page(query=q)
+    assert f.rod == e.rod and f.views[-1] == e.views[-1] and f.colour == "megno"
+    assert list(f.seeds.values()) == list(e.seeds.values())
+    assert f.selected == list(f.seeds)[0]
+    np.testing.assert_array_equal(map_points(f), map_points(e))
+    np.testing.assert_array_equal(f.seed_source.data["theta"], e.seed_source.data["theta"])
+    assert f.url_state.text == e.url_state.text
+
+
+def test_bad_url_entries_are_a_message_and_the_rest_is_used():
+    state, problems = ex.parse_query({"alpha": [b"2"], "view": [b"1,0,0,1"],
+                                      "seeds": [b"2.0,0.1;-1,0;x"], "colour": [b"red"]})
+    assert state["seeds"] == [(2.0, 0.1)] and state["view"] is None
+    assert state["settings"] == {} and state["colour"] == "orbit"
+    text = " | ".join(problems)
+    for want in ("alpha must satisfy", "view:", "theta must be in (0, pi)", "colour must be"):
+        assert want in text, text
+    e = page(query={"alpha": ["2"], "fixed": ["0"]})
+    assert "URL: rod: alpha must satisfy" in e.message.text and e.rod.modulus.alpha == 0.1
+
+
+def test_downloads_metadata_names_every_parameter():
+    import json
+
+    e = page(omega_ratio="0.65", p_psi="0.09", query={"fixed": ["0"]})
+    md = json.loads(e.meta.text)
+    assert md["stem"] == "kirchtaylor_w0.65_a0.1_ppsi0.09_pphi0.043_frequency_N20"
+    rod = kt.Rod.paper(omega_ratio=0.65, alpha=0.1, params=kt.RodParameters(p_psi=0.09))
+    assert md["period_T"] == rod.period and md["omega"] == rod.modulus.omega
+    assert abs(md["omega_ratio"] - 0.65) < 1e-12 and md["periods"] == 20
+    header = "\n".join(md["header"])
+    for word in ("omega_ratio=", "alpha=0.1", "p_psi=0.09", "p_phi=0.043", "reading=",
+                 "period_T=", "periods=20", "units:", "radians", "s = k T"):
+        assert word in header, word
+    assert "alpha = 0.1" in e.map_figure.title.text and "N = 20" in e.map_figure.title.text
+    assert json.loads(md["png_text"]["Parameters"])["omega_ratio"] == md["omega_ratio"]
+
+
+def test_long_maps_show_every_kth_period(monkeypatch):
+    monkeypatch.setattr(ex, "SHOW_MAX", 40)
+    e = page(periods="30", query={"fixed": ["0"]})  # 6 x 31 points: every 5th period reaches the page
+    assert e.stride == 5 and "every 5th period shown" in e.status.text
+    d = e.map_source.data
+    pts = kt.strobe(e.rod, ex.seed_grid(ex.FULL_VIEW, 6), 30, method=ex.BULK_METHOD).points
+    for j in range(6):
+        mine = np.asarray(d["orbit"]) == j
+        np.testing.assert_array_equal(np.asarray(d["k"])[mine], np.arange(0, 31, 5))
+        np.testing.assert_array_equal(np.asarray(d["theta"])[mine], pts[j, ::5, 0])
+
+
+def test_typed_seed_and_its_errors():
+    e = page(query={"fixed": ["0"]})
+    e.seed_theta.value, e.seed_p.value = "2.25", "0.03"
+    e.seed_typed()
+    assert list(e.seeds.values()) == [(2.25, 0.03)]
+    e.seed_theta.value = "abc"
+    e.seed_typed()
+    assert "seed: theta and P_theta must be numbers" in e.message.text
+    assert len(e.seeds) == 1
+
+
+def test_branch_panel_shows_the_continuation_and_a_click_sets_omega(monkeypatch):
+    monkeypatch.setattr(ex, "MAX_BRANCHES", 1)
+    monkeypatch.setattr(ex, "BRANCH_SPAN", {"omega_ratio": 0.05, "alpha": 0.05})
+    e = page(omega_ratio="0.6")
+    assert len(e.branch_source.data["x"]) == 0  # off by default: no cost
+    e.branches_in("omega_ratio")
+    elliptic = [o for o in kt.find_fixed_points(e.rod) if o.converged
+                and o.stability == "elliptic" and ex.FULL_VIEW[0] <= o.theta <= ex.FULL_VIEW[1]]
+    start = min(elliptic, key=lambda o: abs(o.theta - sum(ex.FULL_VIEW[:2]) / 2))
+    want = [kt.continuation(e.rod, start, [0.6, end], max_step=0.05 / ex.BRANCH_STEPS)
+            for end in (0.55, 0.65)]
+    d = e.branch_source.data
+    np.testing.assert_array_equal(d["x"], np.concatenate([b.omega_ratio for b in want]))
+    np.testing.assert_array_equal(d["theta"], np.concatenate([b.theta for b in want]))
+    assert e.branch_span.location == 0.6
+    assert query_of(e)["branch"] == ["omega_ratio"]
+    e.set_parameter(0.62)
+    assert e.inputs["omega_ratio"].value == "0.62" and e.rod == kt.Rod.paper(0.62, 0.1)
+    assert e.branch_span.location == 0.62

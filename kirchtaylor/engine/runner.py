@@ -9,11 +9,14 @@ recorded. The `Ledger` keeps each orbit's status, message and step statistics ac
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
+import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,12 +27,42 @@ from .._checks import check_count
 from .compiled import Spec, checkout
 from .fp import FloatType
 
-__all__ = ["STEPS_PER_PERIOD", "Ledger", "Segment", "choose_batch", "default_step_budget",
-           "outcome_status", "progress_bar", "propagate", "split_orbits", "thread_pool"]
+__all__ = ["STEPS_PER_PERIOD", "Ledger", "Segment", "cancellable", "choose_batch",
+           "default_step_budget", "outcome_status", "progress_bar", "propagate",
+           "split_orbits", "step_callback", "thread_pool"]
 
 #: Default step budget per period of integration (orbits of the paper's rod take 18 to ~700
 #: per period at tol = eps, the most for fast bounces near the poles).
 STEPS_PER_PERIOD = 10_000
+
+
+_STOP: ContextVar[threading.Event | None] = ContextVar("kirchtaylor_stop", default=None)
+
+
+@contextmanager
+def cancellable(stop: threading.Event) -> Iterator[None]:
+    """Integrations started in this context (this thread) end at their next Taylor step once
+    ``stop`` is set: each orbit then ends with the status "stopped (...cb_stop)".
+
+    For interactive callers (the explorer's stop button): the numbers of an integration that
+    is not stopped are unchanged, bit for bit (heyoka's step callback only reads the flag).
+    """
+    token = _STOP.set(stop)
+    try:
+        yield
+    finally:
+        _STOP.reset(token)
+
+
+def step_callback() -> dict[str, Any]:
+    """``{"callback": ...}`` for heyoka's ``propagate_*`` when the calling context is
+    `cancellable`, else ``{}`` (no callback, no cost)."""
+    stop = _STOP.get()
+    if stop is None:
+        return {}
+    # NOTE: checked at every step; the GIL is taken for it (about a microsecond against
+    # the ~10-100 us of a step of these systems)
+    return {"callback": lambda ta: not stop.is_set()}
 
 
 def default_step_budget(n_periods: float) -> int:
@@ -195,6 +228,7 @@ class _Job:
     grid: np.ndarray | None  # time grid (grid propagation), or None
     events: tuple[int, int, Any] | None  # (points to record, k of the first, period T)
     budget: Callable[[np.ndarray], int]
+    stop: dict[str, Any] = dataclasses.field(default_factory=dict)  # see `step_callback`
 
 
 def propagate(spec: Spec, pars: list[Any], x: np.ndarray, *, t0: Any,
@@ -213,7 +247,8 @@ def propagate(spec: Spec, pars: list[Any], x: np.ndarray, *, t0: Any,
     In a SIMD batch heyoka stops every lane when one fails; the lanes stopped that way are
     integrated again on their own, so an orbit's result never depends on its neighbours.
     """
-    job = _Job(spec, pars, x, t0, t1, grid, events, budget)
+    # read here, in the calling thread: the context does not reach the pool's threads
+    job = _Job(spec, pars, x, t0, t1, grid, events, budget, step_callback())
     if spec.batch > 1:
         _batch(job, np.arange(x.shape[0]), on_segment, pool)
     else:
@@ -244,10 +279,10 @@ def _scalar(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], N
                 ta.nt_events[0].callback.setup(buf, period, k_first)
             ms = job.budget(np.array([j]))
             if job.grid is None:
-                res = ta.propagate_until(job.t1, max_steps=ms)
+                res = ta.propagate_until(job.t1, max_steps=ms, **job.stop)
                 out = None
             else:
-                res = ta.propagate_grid(job.grid, max_steps=ms)
+                res = ta.propagate_grid(job.grid, max_steps=ms, **job.stop)
                 got = res[-1]
                 out = np.full((job.grid.shape[0], spec.dim), np.nan, dtype=dtype)
                 if got is not None and got.shape[0]:
@@ -283,10 +318,10 @@ def _batch(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], No
                 ta.nt_events[0].callback.setup(buf, period, k_first)
             ms = job.budget(g)
             if grid is None:
-                ta.propagate_until(float(job.t1), max_steps=ms)
+                ta.propagate_until(float(job.t1), max_steps=ms, **job.stop)
                 out = None
             else:
-                out = ta.propagate_grid(grid, max_steps=ms)[-1]  # (m, dim, b)
+                out = ta.propagate_grid(grid, max_steps=ms, **job.stop)[-1]  # (m, dim, b)
             lanes = ta.propagate_res
             times = np.asarray(ta.time, dtype=float)
             final = np.array(ta.state)
@@ -314,4 +349,4 @@ def _batch(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], No
     _fan_out(work, len(groups), pool)
     if redo:
         _scalar(_Job(spec.scalar(), job.pars, job.x, job.t0, job.t1, job.grid, job.events,
-                     job.budget), np.array(sorted(redo)), on_segment, pool)
+                     job.budget, job.stop), np.array(sorted(redo)), on_segment, pool)
