@@ -79,11 +79,16 @@ CHUNK = DEFAULT_RESTART
 # headless chromium on a loaded machine): updates of a fast job are merged, which took a
 # seeded orbit of 300 periods from 0.95 s to the figure below (benchmarks/explorer.py).
 SEND_EVERY = 0.25  # seconds between two updates of one job
-#: Points of the map sent to the browser at most: beyond it the page shows every k-th period
-#: of each orbit (the status and the downloads say which k).
-# NOTE: drawn with WebGL; 250k points keep the page's frames short (benchmarks/explorer.py),
-# and the map's columns for them are about 8 MB.
-SHOW_MAX = 250_000
+#: A map (or seeded orbit) of more points than this reaches the page thinned: the first point
+#: in each cell of a grid of about the map's pixels (`THIN_CELLS` across the view), over the
+#: view and one view-size around it (points beyond are not sent). What the page draws is the
+#: same at screen resolution; the status says how many points were sent.
+# NOTE: drawing every point stalled the tab at ~29k points of a 100000-period orbit (issue
+# 25); thinned, a regular orbit of 1e5 periods is a few thousand points. WebGL was no help in
+# headless chromium (software GL: 20 frames of 100k points took > 120 s, canvas 0.85 s per
+# frame, at a load of 28 on 2 cores), so the map stays on canvas and the thinning bounds it.
+THIN_ABOVE = 20_000
+THIN_CELLS = (1000, 600)
 ROD_PERIODS = 10  # the 3D rod and theta(s) of the selected orbit span this many periods
 ROD_SAMPLES = 1200
 MAX_PERIODS = 100_000
@@ -302,9 +307,34 @@ def seed_grid(view: tuple[float, float, float, float], n: int) -> np.ndarray:
     return np.c_[tt.ravel(), qq.ravel()][:n]
 
 
-def stride_for(n_orbits: int, periods: int) -> int:
-    """Show every k-th period so that at most `SHOW_MAX` points of the map reach the page."""
-    return max(1, -(-n_orbits * (periods + 1) // SHOW_MAX))
+class Thinner:
+    """Keeps the first point that falls in each cell of a grid over ``view`` (``cells``
+    across it) and one view-size around it; drops the others and those beyond the grid."""
+
+    def __init__(self, view: tuple[float, float, float, float],
+                 cells: tuple[int, int] | None = None) -> None:
+        t0, t1, p0, p1 = view
+        cells = THIN_CELLS if cells is None else cells
+        self.d = ((t1 - t0) / cells[0], (p1 - p0) / cells[1])
+        self.lo = (t0 - (t1 - t0), p0 - (p1 - p0))
+        self.n = (3 * cells[0], 3 * cells[1])
+        self.seen = np.zeros(self.n[0] * self.n[1], dtype=bool)
+        self.offered = self.kept = 0
+
+    def keep(self, theta: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Mask of the points (in order) that land in a cell no earlier point took."""
+        ix = np.floor((theta - self.lo[0]) / self.d[0])
+        iy = np.floor((p - self.lo[1]) / self.d[1])
+        inside = np.flatnonzero((ix >= 0) & (ix < self.n[0]) & (iy >= 0) & (iy < self.n[1]))
+        cell = iy[inside].astype(np.int64) * self.n[0] + ix[inside].astype(np.int64)
+        uniq, first = np.unique(cell, return_index=True)
+        new = ~self.seen[uniq]
+        self.seen[uniq[new]] = True
+        mask = np.zeros(theta.shape, dtype=bool)
+        mask[inside[first[new]]] = True
+        self.offered += theta.size
+        self.kept += int(new.sum())
+        return mask
 
 
 def indicator_scale(mode: str, periods: int) -> tuple[float, float, dict[float, str]]:
@@ -341,8 +371,9 @@ def describe(rod: Rod, periods: int, reading: str) -> dict[str, Any]:
     mod = rod.modulus
     assert mod is not None and rod.period is not None
     w0 = _reference_omega(rod.params, reading)
-    return {"omega_ratio": mod.omega / w0, "alpha": getattr(mod, "alpha", math.nan), "p_psi": rod.params.p_psi,
-            "p_phi": rod.params.p_phi, "force": rod.params.force, "reading": reading,
+    return {"omega_ratio": mod.omega / w0, "alpha": getattr(mod, "alpha", math.nan),
+            "p_psi": rod.params.p_psi, "p_phi": rod.params.p_phi, "force": rod.params.force,
+            "reading": reading,
             "omega0": w0, "omega": mod.omega, "period_T": rod.period, "periods": periods}
 
 
@@ -405,7 +436,7 @@ class Explorer:
         self.branch_parameter = state["branch"]
         self._indicator_values: dict[str, np.ndarray] | None = None
         self._fixed_found: list[Any] = []
-        self.stride = 1
+        self.thinned = False
         self._build(state["fixed"])
         self._say("; ".join(problems))
         self.recompute()
@@ -465,12 +496,10 @@ class Explorer:
             name="branch_points")
 
         t0, t1, p0, p1 = self.views[-1]
-        # NOTE: WebGL: canvas drawing of every point stalled the tab at ~29k points of a
-        # 100000-period orbit and took 2-3 s per update at 3000 periods (issue 25)
         p: Any = figure(name="map", height=430, min_width=460, sizing_mode="stretch_width",
                         x_range=bm.Range1d(t0, t1), y_range=bm.Range1d(p0, p1),
                         tools="tap,pan,wheel_zoom,save", x_axis_label="theta (rad)",
-                        y_axis_label="P_theta", output_backend="webgl")
+                        y_axis_label="P_theta", output_backend="canvas")
         p.add_tools(bm.BoxSelectTool(dimensions="both"))
         p.toolbar.active_drag = None
         p.toolbar.logo = None
@@ -493,8 +522,6 @@ class Explorer:
         legend = p.legend[0]
         legend.orientation = "horizontal"
         legend.location = "center"
-        legend.title = "fixed points"
-        legend.title_location = "left"
         legend.border_line_color = None
         legend.padding = legend.margin = 2
         p.add_layout(legend, "below")
@@ -504,7 +531,7 @@ class Explorer:
         p.on_event("tap", lambda ev: self.seed(ev.x, ev.y))
         p.on_event("selectiongeometry", self._on_box)
         self.map_figure = p
-        self.readout = bm.Div(text="cursor: move over the map", name="readout", width=420,
+        self.readout = bm.Div(text="cursor: move over the map", name="readout", width=330,
                               styles={"font-family": "monospace", "font-size": "12px"})
         p.js_on_event("mousemove", bm.CustomJS(args={"out": self.readout}, code="""
             if (window._kt_pending) return;
@@ -524,9 +551,9 @@ class Explorer:
             active=("orbit", "fli", "megno").index(self.colour))
         self.colour_choice.on_change(
             "active", lambda a, o, n: self.colour_by(("orbit", "fli", "megno")[n]))
-        self.back_button = bm.Button(label="back", name="back", width=60)
+        self.back_button = bm.Button(label="back", name="back", width=55)
         self.back_button.on_click(self.back)
-        self.reset_button = bm.Button(label="reset", name="reset", width=60)
+        self.reset_button = bm.Button(label="reset", name="reset", width=55)
         self.reset_button.on_click(self.reset)
         self.seed_theta = bm.TextInput(title="seed theta", name="seed_theta", width=85,
                                        value="", description="theta of an orbit to seed"
@@ -544,7 +571,7 @@ class Explorer:
         clear = bm.Button(label="clear", name="clear", width=80)
         clear.on_click(self.clear_seeds)
 
-        csv = bm.Button(label="CSV", name="csv", width=60)
+        csv = bm.Button(label="CSV", name="csv", width=50)
         csv.js_on_click(bm.CustomJS(
             args={"m": self.map_source, "s": self.seed_source, "meta": self.meta},
             code=_SAVE_JS + """
@@ -559,7 +586,7 @@ class Explorer:
             }
             save(new Blob([rows.join("\\n") + "\\n"], {type: "text/csv"}), md.stem + ".csv");
         """))
-        png = bm.Button(label="PNG", name="png", width=60)
+        png = bm.Button(label="PNG", name="png", width=50)
         png.js_on_click(bm.CustomJS(args={"fig": p, "meta": self.meta}, code=_SAVE_JS + """
             const md = JSON.parse(meta.text);
             Bokeh.index.find_one(fig).export("png").to_blob()
@@ -567,7 +594,7 @@ class Explorer:
               .then((blob) => save(blob, md.stem + ".png"));
         """))
 
-        r = figure(name="rod", width=320, height=280, match_aspect=True,
+        r = figure(name="rod", width=315, height=235, match_aspect=True,
                    title="selected orbit's rod, 10 periods", tools="pan,wheel_zoom,save",
                    output_backend="canvas", x_axis_label="u (scaled length)",
                    y_axis_label="v")
@@ -580,12 +607,12 @@ class Explorer:
                                  name="rod_colorbar"), "right")
         self.rod_figure = r
         self.azimuth = bm.Slider(title="azimuth (deg)", start=-180, end=180, value=30,
-                                 step=1, name="azimuth", width=155)
+                                 step=1, name="azimuth", width=150)
         self.elevation = bm.Slider(title="elevation (deg)", start=-90, end=90, value=20,
-                                   step=1, name="elevation", width=155)
+                                   step=1, name="elevation", width=150)
         for s in (self.azimuth, self.elevation):
             s.on_change("value", lambda a, o, n: self._draw_rod())
-        th = figure(name="theta_s", width=320, height=170, x_axis_label="s",
+        th = figure(name="theta_s", width=315, height=135, x_axis_label="s",
                     y_axis_label="theta", title="theta(s) of the selected orbit",
                     tools="pan,wheel_zoom,save")
         th.toolbar.logo = None
@@ -619,17 +646,21 @@ class Explorer:
             row(i["reading"], i["periods"]), row(i["orbits"], self.stop_button),
             self.status, self.message, self.note, help_div, width=275)
         tools = column(
-            self.fixed_toggle, bm.Div(text="colour by"), self.colour_choice,
-            row(self.back_button, self.reset_button, bm.Div(text="download"), csv, png),
+            self.fixed_toggle, row(bm.Div(text="colour by", width=60), self.colour_choice),
+            row(self.back_button, self.reset_button, bm.Div(text="download", width=60), csv,
+                png),
             row(self.seed_theta, self.seed_p, seed_button), self.orbit_list,
-            row(remove, clear), width=300)
-        middle = column(p, row(self.readout, bm.Div(text="branches in"),
+            row(remove, clear), width=315)
+        middle = column(p, row(self.readout, bm.Div(text="branches in", width=75),
                                self.branch_choice), b, sizing_mode="stretch_width")
-        right = column(tools, r, row(self.azimuth, self.elevation), th, width=325)
+        right = column(tools, r, row(self.azimuth, self.elevation), th, width=320)
         self.layout = row(settings, middle, right, self.url_state, self.meta,
                           name="explorer", sizing_mode="stretch_width")
         self.doc.add_root(self.layout)
         self.doc.title = "kirchtaylor explorer"
+        # the URL holds the state from the start (a page opened bare gets the defaults')
+        self.doc.js_on_event("document_ready", bm.CustomJS(args={"u": self.url_state}, code="""
+            history.replaceState(null, "", "?" + u.text);"""))
         if self._own_pool:
             self.doc.on_session_destroyed(lambda ctx: self.close())
 
@@ -736,13 +767,14 @@ class Explorer:
             " (E(s) = 1 + alpha cos(omega s), T = 2 pi / omega)",
             f"periods={self.periods}, map orbits={self.n_orbits} on a grid over view"
             f" theta in [{view[0]!r}, {view[1]!r}], P_theta in [{view[2]!r}, {view[3]!r}];"
-            f" map points every {self.stride} period(s)",
+            + (" map points thinned to one per screen cell (see the status)" if self.thinned
+               else " every map point"),
             "units: k the period index (point k at s = k T), s the paper's scaled arc length,"
             " theta in radians, P_theta in the paper's scaled units",
         ]
         png_text = {"Title": self.map_figure.title.text, "Software": "kirchtaylor explorer",
                     "Parameters": json.dumps({**d, "orbits": self.n_orbits,
-                                              "view": list(view), "stride": self.stride}),
+                                              "view": list(view), "thinned": self.thinned}),
                     "Units": header[-1]}
         self.meta.text = json.dumps({"stem": stem, "period_T": d["period_T"],
                                      "header": header, "png_text": png_text, **d})
@@ -774,7 +806,8 @@ class Explorer:
         self.map_figure.title.text = (
             f"omega/omega0 = {_short(d['omega_ratio'])}, alpha = {_short(d['alpha'])},"
             f" P_psi = {_short(d['p_psi'])}, P_phi = {_short(d['p_phi'])}"
-            f" ({d['reading']}), N = {self.periods}: points at s = 2 pi k/omega")
+            f" ({d['reading']} reading)\nN = {self.periods} periods: points at s = 2 pi k/omega,"
+            f" k = 0..N, T = {_short(d['period_T'])}")
         self.branch_span.location = self.rod_value(self.branch_parameter)
         self._start_map()
         if self.seeds:
@@ -1001,13 +1034,13 @@ class Explorer:
         fig = self.map_figure
         fig.x_range.start, fig.x_range.end, fig.y_range.start, fig.y_range.end = view
         self._map_seeds = seed_grid(view, self.n_orbits)
-        self.stride = stride_for(self.n_orbits, self.periods)
+        self.thinned = self.n_orbits * (self.periods + 1) > THIN_ABOVE
         self._indicator_values = None
         self.map_renderer.glyph.fill_alpha = 0.25  # the old map, faded, until the new one
         self._done_text = ""
         self._progress("map", f"computing map: 0/{self.periods} periods", 0.0)
         self._submit("map", self._map_job, self.rod, self.periods, self._map_seeds,
-                     self.stride)
+                     Thinner(view) if self.thinned else None)
         if self.colour != "orbit":
             self._start_indicators()
 
@@ -1083,10 +1116,10 @@ class Explorer:
 
     # ------------------------------------------------------------- jobs (executor side)
     def _chunks(self, kind: str, gen: int, rod: Rod, x0: np.ndarray,
-                periods: int, stride: int = 1) -> Any:
+                periods: int, thin: Thinner | None = None) -> Any:
         """Strobe ``x0`` (n, 2) chunk by chunk while the job is current. Yields the periods
         done, the new points as flat columns (NaN-free; the first block starts with the
-        seeds; the periods k with k % stride == 0 only), whether the block is the first,
+        seeds; those ``thin`` keeps, if given), whether the block is the first,
         and how many orbits have stopped (a pole, the step budget: see `strobe`), at most
         every `SEND_EVERY` seconds."""
         ids = np.arange(len(x0))
@@ -1104,11 +1137,11 @@ class Explorer:
             ks = np.arange(k, k + m + 1)
             if k > 0:
                 pts, ks = pts[:, 1:], ks[1:]
-            keep = ks % stride == 0
-            block, ks = pts[:, keep], ks[keep]
-            th, q = block[..., 0].ravel(), block[..., 1].ravel()
+            th, q = pts[..., 0].ravel(), pts[..., 1].ravel()
             good = np.isfinite(th) & np.isfinite(q)
-            orb = np.repeat(ids, block.shape[1])
+            if thin is not None:
+                good &= thin.keep(th, q)
+            orb = np.repeat(ids, pts.shape[1])
             kk = np.tile(ks, ids.size)
             held.append({"theta": th[good], "p_theta": q[good], "orbit": orb[good],
                          "k": kk[good]})
@@ -1121,15 +1154,15 @@ class Explorer:
                 first, sent, held = False, time.perf_counter(), []
 
     def _map_job(self, kind: str, gen: int, rod: Rod, periods: int, seeds: np.ndarray,
-                 stride: int = 1) -> None:
+                 thin: Thinner | None = None) -> None:
         self.timings[kind] = 0.0
-        for k, block, first, stopped in self._chunks(kind, gen, rod, seeds, periods, stride):
+        for k, block, first, stopped in self._chunks(kind, gen, rod, seeds, periods, thin):
             final = k == periods or stopped == len(seeds)
             text = f"map: {len(seeds)} orbits, {k}/{periods} periods"
             if not final:
                 text = "computing " + text
-            if stride > 1:
-                text += f", every {stride}th period shown"
+            if thin is not None:
+                text += f", {thin.kept} of {thin.offered} points shown (one per screen cell)"
             if stopped:
                 text += f", {stopped} stopped early"
             if final:
@@ -1140,12 +1173,14 @@ class Explorer:
                    seeds: dict[int, tuple[float, float]]) -> None:
         for sid, xy in seeds.items():
             self.timings[kind] = 0.0
-            stride = stride_for(1, periods)
+            thin = Thinner(self.views[-1]) if periods + 1 > THIN_ABOVE else None
             for k, block, first, _ in self._chunks(kind, gen, rod, np.array([xy]), periods,
-                                                   stride):
+                                                   thin):
                 block["orbit"] = np.full(block["orbit"].shape, sid)
                 self._update(kind, gen, partial(self._seed_chunk, sid, first, block))
                 text = f"seeded orbit {sid}: {k}/{periods} periods"
+                if thin is not None:
+                    text += f", {thin.kept} of {thin.offered} points shown"
                 self._update(kind, gen, partial(self._progress, kind, text))
 
     def _fixed_job(self, kind: str, gen: int, rod: Rod) -> None:

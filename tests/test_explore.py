@@ -438,16 +438,29 @@ def test_downloads_metadata_names_every_parameter():
     assert json.loads(md["png_text"]["Parameters"])["omega_ratio"] == md["omega_ratio"]
 
 
-def test_long_maps_show_every_kth_period(monkeypatch):
-    monkeypatch.setattr(ex, "SHOW_MAX", 40)
-    e = page(periods="30", query={"fixed": ["0"]})  # 6 x 31 points: every 5th period reaches the page
-    assert e.stride == 5 and "every 5th period shown" in e.status.text
+def test_long_maps_reach_the_page_one_point_per_screen_cell(monkeypatch):
+    monkeypatch.setattr(ex, "THIN_ABOVE", 100)
+    monkeypatch.setattr(ex, "THIN_CELLS", (40, 30))
+    e = page(periods="250", query={"fixed": ["0"]})  # 6 x 251 points: thinned
+    assert e.thinned and "points shown (one per screen cell)" in e.status.text
     d = e.map_source.data
-    pts = kt.strobe(e.rod, ex.seed_grid(ex.FULL_VIEW, 6), 30, method=ex.BULK_METHOD).points
-    for j in range(6):
-        mine = np.asarray(d["orbit"]) == j
-        np.testing.assert_array_equal(np.asarray(d["k"])[mine], np.arange(0, 31, 5))
-        np.testing.assert_array_equal(np.asarray(d["theta"])[mine], pts[j, ::5, 0])
+    pts = kt.strobe(e.rod, ex.seed_grid(ex.FULL_VIEW, 6), 250, method=ex.BULK_METHOD).points
+    orbit, k = np.asarray(d["orbit"]), np.asarray(d["k"])
+    got = np.c_[d["theta"], d["p_theta"]]
+    np.testing.assert_array_equal(got, pts[orbit, k])  # every point shown is a strobe point
+    # one point per cell, and every cell of the grid that the map visits has one
+    t0, t1, p0, p1 = ex.FULL_VIEW
+    dx, dy = (t1 - t0) / 40, (p1 - p0) / 30
+
+    def cells(xy):
+        ix = np.floor((xy[:, 0] - (t0 - (t1 - t0))) / dx)
+        iy = np.floor((xy[:, 1] - (p0 - (p1 - p0))) / dy)
+        ok = (ix >= 0) & (ix < 120) & (iy >= 0) & (iy < 90)
+        return set(zip(ix[ok].astype(int), iy[ok].astype(int), strict=True))
+    shown = cells(got)
+    assert len(shown) == len(got)
+    assert shown == cells(pts.reshape(-1, 2))
+    assert len(got) < 6 * 251 / 2
 
 
 def test_typed_seed_and_its_errors():

@@ -147,7 +147,9 @@ def test_omega_changes_the_fixed_point_overlay(driver, url):
                   what="fixed points")
     set_field(driver, "omega_ratio", "1.2")
     rod = kt.Rod.paper(omega_ratio=1.2, alpha=0.1)
-    want = [o.theta for o in kt.find_fixed_points(rod) if o.converged]
+    t0, t1, p0, p1 = ex.FULL_VIEW  # the overlay shows those in view
+    want = [o.theta for o in kt.find_fixed_points(rod) if o.converged
+            and t0 <= o.theta <= t1 and p0 <= o.p_theta <= p1]
     got = until(lambda: (t := columns(driver, "fixed_points", "theta")["theta"]) != first
                 and t, what="the new fixed points")
     np.testing.assert_allclose(got, want)
@@ -181,23 +183,57 @@ def press(drv: Any, name: str) -> None:
         Bokeh.index.find_one(doc.get_model_by_name(arguments[0])).button_el.click();""", name)
 
 
-def test_downloads_csv_of_the_points_and_png_of_the_map(driver, url, tmp_path):
+def png_text(data: bytes) -> dict[str, str]:
+    """The tEXt chunks of a PNG, each CRC checked (zlib's CRC-32, not the page's)."""
+    import struct
+    import zlib
+
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    out, i = {}, 8
+    while i < len(data):
+        (n,) = struct.unpack(">I", data[i:i + 4])
+        kind, body = data[i + 4:i + 8], data[i + 8:i + 8 + n]
+        (crc,) = struct.unpack(">I", data[i + 8 + n:i + 12 + n])
+        assert zlib.crc32(kind + body) == crc, kind
+        if kind == b"tEXt":
+            key, _, value = body.partition(b"\0")
+            out[key.decode("latin-1")] = value.decode("latin-1")
+        i += 12 + n
+    return out
+
+
+def test_downloads_carry_every_parameter_and_are_named_after_them(driver, url, tmp_path):
+    import json
+
     driver.execute_cdp_cmd("Browser.setDownloadBehavior",
                            {"behavior": "allow", "downloadPath": str(tmp_path)})
     open_page(driver, url)
+    stem = "kirchtaylor_w0.6_a0.1_ppsi0.086_pphi0.043_frequency_N40"
     press(driver, "csv")
-    csv = until(lambda: (f := tmp_path / "kirchtaylor_points.csv").exists() and f,
-                what="the CSV")
-    rows = until(lambda: (r := csv.read_text().splitlines()) and len(r) == N_MAP + 1 and r,
+    csv = until(lambda: (f := tmp_path / f"{stem}.csv").exists() and f, what="the CSV")
+    rows = until(lambda: (r := csv.read_text().splitlines()) and len(r) > N_MAP and r,
                  what="the whole CSV")
-    assert rows[0] == "kind,orbit,theta,p_theta"
-    d = columns(driver, "map_points", "theta", "p_theta")
-    kind, orbit, theta, p = rows[1].split(",")
-    assert kind == "map" and float(theta) == d["theta"][0] and float(p) == d["p_theta"][0]
+    header = [r for r in rows if r.startswith("#")]
+    body = [r for r in rows if not r.startswith("#")]
+    rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    text = "\n".join(header)
+    for want in ("omega_ratio=0.6", "alpha=0.1", "p_psi=0.086", "p_phi=0.043",
+                 "reading='frequency'", f"period_T={rod.period!r}", "periods=40",
+                 "units:", "radians"):
+        assert want in text, (want, text)
+    assert body[0] == "kind,orbit,k,s,theta,p_theta" and len(body) == N_MAP + 1
+    d = columns(driver, "map_points", "theta", "p_theta", "k")
+    kind, orbit, k, s, theta, p = body[2].split(",")
+    assert kind == "map" and int(k) == d["k"][1] == 1
+    assert float(s) == rod.period and float(theta) == d["theta"][1]
     press(driver, "png")
-    png = until(lambda: (f := tmp_path / "kirchtaylor_map.png").exists() and f
+    png = until(lambda: (f := tmp_path / f"{stem}.png").exists() and f
                 and f.stat().st_size > 10_000 and f, what="the PNG")
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    meta = png_text(png.read_bytes())
+    assert "omega/omega0 = 0.6, alpha = 0.1" in meta["Title"] and "N = 40" in meta["Title"]
+    pars = json.loads(meta["Parameters"])
+    assert pars["period_T"] == rod.period and pars["periods"] == 40 and pars["orbits"] == 8
+    assert "radians" in meta["Units"]
 
 
 def drag_box(drv: Any, a: tuple[float, float], b: tuple[float, float]) -> None:
@@ -229,3 +265,128 @@ def test_box_select_zooms_in_and_back_and_reset_return(driver, url):
         until(seeds_in_box, what="the map of the box")
         press(driver, button)
         until(lambda: driver.execute_script(rng) == list(ex.FULL_VIEW), what=button)
+
+
+_SHOWN = """const doc = Bokeh.documents[0];
+    const view = Bokeh.index.find_one(doc.get_model_by_name(arguments[0]));
+    return view.markup_el.textContent;"""
+
+
+def shown(drv: Any, name: str) -> str:
+    """The text a Div's view shows (in its shadow root)."""
+    return str(drv.execute_script(_SHOWN, name))
+
+
+def test_stop_cancels_a_pathological_map_within_a_second(driver, url):
+    # issue 25: this rod's first chunk kept the old map for 15 s and could not be cancelled
+    driver.get(url + "?omega_ratio=1e-9&alpha=0.999999&fixed=0&periods=300")
+    until(lambda: "computing map" in shown(driver, "status"), what="the computing state")
+    time.sleep(0.5)  # inside the first chunk (of 100 periods: a million steps per orbit)
+    assert "computing map: 0/300 periods" in shown(driver, "status")
+    took = driver.execute_async_script("""
+        const done = arguments[arguments.length - 1];
+        const doc = Bokeh.documents[0];
+        const status = Bokeh.index.find_one(doc.get_model_by_name("status"));
+        const t0 = performance.now();
+        Bokeh.index.find_one(doc.get_model_by_name("stop")).button_el.click();
+        const poll = setInterval(() => {
+          if (status.markup_el.textContent.startsWith("stopped")) {
+            clearInterval(poll); done((performance.now() - t0) / 1000);
+          }
+        }, 5);""")
+    print(f"stop -> 'stopped' shown (the worker free again): {took:.3f} s")
+    assert took < 1.0, took
+    assert columns(driver, "map_points", "theta")["theta"] == []  # no half chunk shown
+    driver.get(url + "?fixed=0")  # the page answers the next request at once
+    until(lambda: len(columns(driver, "map_points", "theta")["theta"]) == N_MAP,
+          timeout=60, what="the next map after the stop")
+
+
+def test_url_round_trip_restores_the_page(driver, url):
+    driver.get(url + "?fixed=0")
+    until(lambda: len(columns(driver, "map_points", "theta")["theta"]) == N_MAP, what="map")
+    set_field(driver, "alpha", "0.15")
+    drag_box(driver, (1.8, 0.1), (2.4, -0.1))
+    until(lambda: "view=1.8" in driver.current_url, what="the view in the URL")
+    click_data(driver, 2.1, 0.02)
+    href = until(lambda: "seeds=" in (u := driver.current_url) and u, what="seeds in the URL")
+    rng = """const f = Bokeh.documents[0].get_model_by_name("map");
+        return [f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end];"""
+    box = driver.execute_script(rng)
+    seed = until(lambda: (c := columns(driver, "seed_points", "theta", "p_theta"))
+                 and len(c["theta"]) == 41 and c, what="the seeded orbit")
+    driver.get(href)  # a reload, or the link opened elsewhere
+    again = until(lambda: (c := columns(driver, "seed_points", "theta", "p_theta"))
+                  and len(c["theta"]) == 41 and c, what="the seed after the reload")
+    assert again == seed  # the same point, bit for bit, and its orbit
+    assert driver.execute_script(rng) == box
+    value = """return Bokeh.documents[0].get_model_by_name(arguments[0]).value;"""
+    assert driver.execute_script(value, "alpha") == "0.15"
+    assert driver.current_url == href
+
+
+def test_a_long_orbit_keeps_the_page_answering(driver, url):
+    """100 100 points (as many as one 100000-period orbit) streamed in while the view
+    pans every frame: the page's frame times and a round trip to it, measured."""
+    driver.get(url + "?periods=1000&orbits=100&fixed=0")
+    until(lambda: "computing" in shown(driver, "status"), what="the computing state")
+    driver.execute_script("""
+        window._kt = {frames: [], run: true};
+        const fig = Bokeh.documents[0].get_model_by_name("map");
+        let last = performance.now(), j = 0;
+        const frame = (t) => {
+          window._kt.frames.push(t - last); last = t;
+          const d = 0.002 * Math.sin(j++ / 10);  // pan a little: every frame redraws
+          fig.x_range.setv({start: 0.15 + d, end: Math.PI - 0.15 + d});
+          if (window._kt.run) requestAnimationFrame(frame);
+        };
+        requestAnimationFrame(frame);""")
+    trips = []
+    end = time.monotonic() + 300
+    while time.monotonic() < end:
+        t = time.perf_counter()
+        n = len(columns(driver, "map_points", "k")["k"])
+        trips.append(time.perf_counter() - t)
+        if n == 100 * 1001:
+            break
+        time.sleep(0.3)
+    time.sleep(1.0)  # frames with every point drawn
+    frames = driver.execute_script("window._kt.run = false; return window._kt.frames;")
+    frames = np.array(frames[1:]) / 1000
+    print(f"{len(frames)} frames: median {np.median(frames) * 1e3:.1f} ms, 95th percentile"
+          f" {np.percentile(frames, 95) * 1e3:.1f} ms, worst {frames.max() * 1e3:.0f} ms;"
+          f" round trips median {np.median(trips):.3f} s, worst {max(trips):.3f} s")
+    assert n == 100 * 1001
+    # the stall of issue 25 lasted until the tab was given up: any frame under 2 s answers
+    assert frames.max() < 2.0 and max(trips) < 2.0
+
+
+def test_layout_fits_1280_by_720(driver, url, tmp_path):
+    driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                           {"width": 1280, "height": 720, "deviceScaleFactor": 1,
+                            "mobile": False})
+    try:
+        open_page(driver, url)
+        size = driver.execute_script("""return [document.documentElement.scrollWidth,
+            window.innerWidth, window.innerHeight];""")
+        assert size[0] <= size[1] == 1280, size
+        # every widget and figure inside the window's width; the map and the fields whole
+        boxes = driver.execute_script("""
+            const out = {};
+            for (const m of Bokeh.documents[0].all_models) {
+              if (!m.name || !m.visible) continue;
+              const v = Bokeh.index.find_one(m);
+              if (!v || !v.el || !v.el.getBoundingClientRect) continue;
+              const r = v.el.getBoundingClientRect();
+              if (r.width > 0) out[m.name] = [r.left, r.top, r.right, r.bottom];
+            }
+            return out;""")
+        for name, (left, _, right, _) in boxes.items():
+            assert left >= 0 and right <= 1280.5, (name, left, right)
+        for name in ("map", "omega_ratio", "alpha", "periods", "stop", "status", "csv",
+                     "png", "colour", "rod"):
+            assert boxes[name][3] <= 720.5, (name, boxes[name])
+        shot = tmp_path / "explorer_1280x720.png"
+        assert driver.save_screenshot(str(shot))
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
