@@ -40,7 +40,7 @@ SECTION = "Throughput by region"
 
 
 def regions() -> list[tuple[str, str, kt.Rod, np.ndarray, int]]:
-    from kirchtaylor._explore import FULL_VIEW, seed_grid
+    from kirchtaylor.jobs.explore import FULL_VIEW, seed_grid
 
     res = kt.Rod.paper(omega_ratio=1.0, alpha=0.3)
     a = np.array([(t, p) for p in np.linspace(-0.05, 0.05, 8)
@@ -75,7 +75,7 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "RESULTS.md")
     args = ap.parse_args()
     regs = regions()
-    for _, kind, rod, x, n in regs:  # compile
+    for _, kind, rod, x, _n in regs:  # compile
         run(kind, rod, x[:4], 2)
     la0 = load()
     times: dict[int, list[float]] = {i: [] for i in range(len(regs))}
@@ -87,7 +87,7 @@ def main() -> int:
             times[i].append(cpu)
             steps[i], okn[i] = spp, k
     rows = []
-    for i, (name, kind, _, x, n) in enumerate(regs):
+    for i, (name, _kind, _, x, n) in enumerate(regs):
         med = statistics.median(times[i])
         rows.append((name, f"{len(x)} x {n}", f"{len(x) * n / med:.3g}", f"{steps[i]:.0f}",
                      f"{okn[i]}/{len(x)}", f"{min(times[i]):.2f}-{max(times[i]):.2f}"))

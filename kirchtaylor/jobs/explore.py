@@ -36,14 +36,14 @@ from urllib.parse import urlencode
 
 import numpy as np
 
-from ._chaos import default_threshold, indicators
-from ._continuation import continuation
-from ._orbit import orbit
-from ._periodic import find_fixed_points
-from ._strobe import BULK_METHOD, DEFAULT_RESTART, strobe
-from .engine.runner import cancellable
-from .model.params import RodParameters
-from .model.rod import READINGS, Rod, _reference_omega
+from ..chaos.indicators import default_threshold, indicators
+from ..engine.runner import cancellable
+from ..maps.orbit import orbit
+from ..maps.strobe import BULK_METHOD, DEFAULT_RESTART, strobe
+from ..model.params import RodParameters
+from ..model.rod import READINGS, Rod, _reference_omega
+from ..periodic.branches import continuation
+from ..periodic.fixed_points import find_fixed_points
 
 __all__ = ["DEFAULTS", "Explorer", "make_server", "parse_query", "parse_settings", "serve"]
 
