@@ -29,13 +29,18 @@ import statistics
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.actions.action_builder import ActionBuilder
 
-import kirchtaylor as kt
-from kirchtaylor.jobs import explore as ex
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import kirchtaylor as kt  # noqa: E402
+from kirchtaylor.jobs import explore as ex  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 SECTION = "# Explorer (issue 12)"
@@ -221,12 +226,147 @@ def _write(text: str, path: Path) -> None:
     path.write_text(new)
 
 
+SECTION_25 = "Explorer: stop, long orbits (issue 25)"
+_TEXT = """const v = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(arguments[0]));
+    return v.markup_el.textContent;"""
+_STOP = """const done = arguments[arguments.length - 1];
+    const doc = Bokeh.documents[0];
+    const status = Bokeh.index.find_one(doc.get_model_by_name("status"));
+    const t0 = performance.now();
+    Bokeh.index.find_one(doc.get_model_by_name("stop")).button_el.click();
+    const poll = setInterval(() => {
+      if (status.markup_el.textContent.startsWith("stopped")) {
+        clearInterval(poll); done((performance.now() - t0) / 1000);
+      }
+    }, 5);"""
+_FRAMES = """window._kt = {frames: [], run: true};
+    const fig = Bokeh.documents[0].get_model_by_name("map");
+    let last = performance.now(), j = 0;
+    const frame = (t) => {
+      window._kt.frames.push(t - last); last = t;
+      const d = 0.002 * Math.sin(j++ / 10);
+      fig.x_range.setv({start: 0.15 + d, end: Math.PI - 0.15 + d});
+      if (window._kt.run) requestAnimationFrame(frame);
+    };
+    requestAnimationFrame(frame);"""
+
+
+def _until(fn: Any, timeout: float, what: str) -> Any:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        try:
+            v = fn()
+        except Exception:  # still loading
+            v = None
+        if v:
+            return v
+        time.sleep(0.05)
+    raise RuntimeError(f"timed out waiting for {what}")
+
+
+def measure_25(reps: int, periods: int, shots: Path | None) -> dict[str, Any]:
+    """Stop latency on the pathological rod, and a ``periods``-period orbit streamed into
+    the page while it pans every frame: frame times and round trips."""
+    import numpy as np
+
+    out: dict[str, Any] = {"stop": [], "load": [os.getloadavg()[0]]}
+    bg = ex.BackgroundServer()
+    with bg as url:
+        drv = _driver()
+        drv.set_script_timeout(600)
+        try:
+            for _ in range(reps):
+                drv.get(url + "?omega_ratio=1e-9&alpha=0.999999&fixed=0")
+                _until(lambda: "computing map" in drv.execute_script(_TEXT, "status"), 120,
+                       "the computing state")
+                time.sleep(1.0)
+                out["stop"].append(float(drv.execute_async_script(_STOP)))
+            drv.get(url + f"?periods={periods}&orbits=1&fixed=0")
+            _until(lambda: "computing" in drv.execute_script(_TEXT, "status"), 120,
+                   "the long orbit")
+            t0 = time.monotonic()
+            drv.execute_script(_FRAMES)
+            trips = []
+            while time.monotonic() - t0 < 3600:
+                t = time.perf_counter()
+                text = drv.execute_script(_TEXT, "status")
+                trips.append(time.perf_counter() - t)
+                if text.startswith("map:"):
+                    break
+                time.sleep(0.5)
+            time.sleep(1.0)
+            frames = np.array(drv.execute_script(
+                "window._kt.run = false; return window._kt.frames;")[1:]) / 1000
+            out.update(long_wall=time.monotonic() - t0, long_status=text, trips=trips,
+                       frames=frames, shown=_n(drv, "map_points"),
+                       integration=bg.pages[-1].timings.get("map", float("nan")))
+            out["load"].append(os.getloadavg()[0])
+            if shots is not None:
+                _shots_25(drv, url, shots)
+        finally:
+            drv.quit()
+    return out
+
+
+def _shots_25(drv: webdriver.Chrome, url: str, shots: Path) -> None:
+    shots.mkdir(parents=True, exist_ok=True)
+    drv.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                        {"width": 1280, "height": 720, "deviceScaleFactor": 1,
+                         "mobile": False})
+    for name, colour, branch in (("explorer.png", "megno", "omega_ratio"),
+                                 ("explorer_fli.png", "fli", "off")):
+        drv.get(url + f"?seeds=2.45,0.0;1.2,0.0&colour={colour}&branch={branch}")
+        _until(lambda: _n(drv, "map_points") == 48 * 301, 600, "the map")
+        _until(lambda: "FLI and MEGNO of" in drv.execute_script(_TEXT, "note"), 600,
+               "the indicators")
+        _until(lambda: not drv.execute_script(_TEXT, "status").startswith("\u23f3"), 600,
+               "the page idle")
+        time.sleep(2)
+        drv.save_screenshot(str(shots / name))
+    drv.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+
+
+def _section_25(r: dict[str, Any], periods: int) -> str:
+    import numpy as np
+
+    f = r["frames"]
+    return "\n".join([
+        f"Produced by `python benchmarks/explorer.py --issue25`: headless Debian chromium, load"
+        f" average (1 min) {r['load'][0]:.1f} at start, {r['load'][1]:.1f} at end, on 2 cores.",
+        "",
+        "| measure | value |", "| --- | --- |",
+        "| stop -> the page says 'stopped' (worker free), pathological rod omega/omega0 = 1e-9,"
+        f" alpha = 0.999999, {len(r['stop'])} runs | median {statistics.median(r['stop']):.3f}"
+        f" s, worst {max(r['stop']):.3f} s |",
+        f"| one orbit of {periods} periods: integration in the page | {r['integration']:.1f} s"
+        f" (wall {r['long_wall']:.1f} s) |",
+        f"| points sent to the page (one per screen cell) | {r['shown']} of {periods + 1} |",
+        f"| frame interval while it streams and the view pans every frame ({len(f)} frames) |"
+        f" median {np.median(f) * 1e3:.0f} ms, 95th percentile"
+        f" {np.percentile(f, 95) * 1e3:.0f} ms, worst {f.max() * 1e3:.0f} ms |",
+        f"| round trip to the page (webdriver script) meanwhile | median"
+        f" {statistics.median(r['trips']) * 1e3:.0f} ms, worst {max(r['trips']) * 1e3:.0f} ms |",
+        "",
+        f"Final status: {r['long_status']}", ""])
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--issue25", action="store_true",
+                    help="measure stop latency and a long orbit instead (issue 25)")
+    ap.add_argument("--long-periods", type=int, default=100_000)
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--screenshots", type=Path, default=None, help="write the guide's PNGs here")
     ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
     args = ap.parse_args()
+    if args.issue25:
+        from benchmarks._bench import write_section
+
+        r25 = measure_25(args.reps, args.long_periods, args.screenshots)
+        text = _section_25(r25, args.long_periods)
+        print(text)
+        write_section(SECTION_25, text, args.out)
+        return 0 if max(r25["stop"]) < 1.0 else 1
     r = measure(args.reps, args.screenshots)
     text = _section(r)
     print(text)
