@@ -281,11 +281,15 @@ def measure_25(reps: int, periods: int, shots: Path | None) -> dict[str, Any]:
                        "the computing state")
                 time.sleep(1.0)
                 out["stop"].append(float(drv.execute_async_script(_STOP)))
-            drv.get(url + f"?periods={periods}&orbits=1&fixed=0")
+            drv.get(url + "?orbits=1&fixed=0")
+            _until(lambda: drv.execute_script(_TEXT, "status").startswith("map:"), 120,
+                   "the page")
+            t0 = time.monotonic()
+            drv.execute_script(_FRAMES)  # drawing; then the long orbit is asked for
+            drv.execute_script("""const doc = Bokeh.documents[0];
+                doc.get_model_by_name("periods").value = arguments[0];""", str(periods))
             _until(lambda: "computing" in drv.execute_script(_TEXT, "status"), 120,
                    "the long orbit")
-            t0 = time.monotonic()
-            drv.execute_script(_FRAMES)
             trips = []
             while time.monotonic() - t0 < 3600:
                 t = time.perf_counter()

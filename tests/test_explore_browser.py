@@ -326,10 +326,12 @@ def test_url_round_trip_restores_the_page(driver, url):
 
 
 def test_a_long_orbit_keeps_the_page_answering(driver, url):
-    """100 100 points (as many as one 100000-period orbit) streamed in while the view
-    pans every frame: the page's frame times and a round trip to it, measured."""
-    driver.get(url + "?periods=1000&orbits=100&fixed=0")
-    until(lambda: "computing" in shown(driver, "status"), what="the computing state")
+    """One orbit of 20000 periods (thinned as a 100000-period one is; the benchmark runs
+    that one, benchmarks/explorer.py --issue25) streamed in while the view pans every frame:
+    the page's frame times and round trips to it, measured."""
+    periods = 20_000
+    driver.get(url + "?orbits=1&fixed=0")
+    until(lambda: shown(driver, "status").startswith("map: 1 orbits, 40/40"), what="the page")
     driver.execute_script("""
         window._kt = {frames: [], run: true};
         const fig = Bokeh.documents[0].get_model_by_name("map");
@@ -341,22 +343,27 @@ def test_a_long_orbit_keeps_the_page_answering(driver, url):
           if (window._kt.run) requestAnimationFrame(frame);
         };
         requestAnimationFrame(frame);""")
+    set_field(driver, "periods", str(periods))  # the page loaded and drawing: now the orbit
+    until(lambda: "computing" in shown(driver, "status"), what="the computing state")
     trips = []
     end = time.monotonic() + 300
     while time.monotonic() < end:
         t = time.perf_counter()
-        n = len(columns(driver, "map_points", "k")["k"])
+        text = shown(driver, "status")
         trips.append(time.perf_counter() - t)
-        if n == 100 * 1001:
+        if text.startswith("map:"):
             break
         time.sleep(0.3)
     time.sleep(1.0)  # frames with every point drawn
     frames = driver.execute_script("window._kt.run = false; return window._kt.frames;")
     frames = np.array(frames[1:]) / 1000
-    print(f"{len(frames)} frames: median {np.median(frames) * 1e3:.1f} ms, 95th percentile"
-          f" {np.percentile(frames, 95) * 1e3:.1f} ms, worst {frames.max() * 1e3:.0f} ms;"
-          f" round trips median {np.median(trips):.3f} s, worst {max(trips):.3f} s")
-    assert n == 100 * 1001
+    n = len(columns(driver, "map_points", "k")["k"])
+    print(f"{text}; {len(frames)} frames: median {np.median(frames) * 1e3:.1f} ms, 95th"
+          f" percentile {np.percentile(frames, 95) * 1e3:.1f} ms, worst"
+          f" {frames.max() * 1e3:.0f} ms; round trips median {np.median(trips):.3f} s, worst"
+          f" {max(trips):.3f} s")
+    assert f"{periods}/{periods} periods" in text and f"of {periods + 1} points shown" in text
+    assert n < (periods + 1) / 2  # thinned to one point per screen cell
     # the stall of issue 25 lasted until the tab was given up: any frame under 2 s answers
     assert frames.max() < 2.0 and max(trips) < 2.0
 

@@ -105,6 +105,7 @@ BRANCH_SPAN = {"omega_ratio": 0.3, "alpha": 0.3}  # each way from the current va
 #: a few seconds of continuation, after every change of the rod).
 BRANCH_CHOICES = ("off", "omega_ratio", "alpha")
 BRANCH_STEPS = 30  # continuation steps per unit span (each way: span * steps)
+SWITCH_INTERVAL = 2e-4  # seconds: the GIL switch interval of an explorer's server process
 _KINDS = ("map", "seeds", "fixed", "indicators", "rod", "branches")
 _BUSY_TEXT = {"fixed": "fixed points: searching", "indicators": "FLI and MEGNO: computing",
               "rod": "rod: integrating", "seeds": "seeded orbit: integrating",
@@ -1296,6 +1297,15 @@ def make_server(port: int = 0, *, io_loop: Any = None,
     from bokeh.application.handlers.function import FunctionHandler
     from bokeh.server.server import Server
 
+    import sys
+
+    # NOTE: the stop flag is read by a Python step callback, so a running integration takes
+    # the GIL at every Taylor step; with CPython's default 5 ms switch interval the server's
+    # event loop waited up to 5 ms for each of its many GIL acquisitions, and a page opened
+    # during a 100000-period orbit was shown only when the orbit had ended (85 s at a load
+    # of 19 on 2 cores). At 0.2 ms it was shown after 8.6 s, and the stop button answers.
+    # Process-wide: the explorer's server is the process's work.
+    sys.setswitchinterval(min(sys.getswitchinterval(), SWITCH_INTERVAL))
     address = "127.0.0.1"
     if port == 0:
         port = _free_port(address)
