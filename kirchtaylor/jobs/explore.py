@@ -1293,11 +1293,11 @@ def make_server(port: int = 0, *, io_loop: Any = None,
         Its ``port`` is the port it listens on. BokehJS is served by the server itself
         (no CDN), so the page works offline.
     """
+    import sys
+
     from bokeh.application import Application
     from bokeh.application.handlers.function import FunctionHandler
     from bokeh.server.server import Server
-
-    import sys
 
     # NOTE: the stop flag is read by a Python step callback, so a running integration takes
     # the GIL at every Taylor step; with CPython's default 5 ms switch interval the server's
