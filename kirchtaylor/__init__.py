@@ -3,7 +3,8 @@
 The public surface. The stages below it, lowest first; each imports only from its own
 stage or lower ones (checked in CI by import-linter's layers contract in pyproject.toml):
 
-* ``model``: rod parameters, stiffness profiles, the rod, Hamilton's equations;
+* ``model``: rod parameters, stiffness profiles (from coefficients, samples or a DNA
+  sequence and its step table), physical units, the rod, Hamilton's equations;
 * ``homogeneous``: the mpmath closed forms of the homogeneous rod (public, stands apart);
 * ``engine``: heyoka plumbing only (number types, the compile cache, the one chunk runner,
   the shared options); ``results``: the result convention (statuses, typed provenance);
@@ -51,16 +52,28 @@ from .interval.certify import (
 from .maps.orbit import Orbit, orbit
 from .maps.strobe import MapJacobian, StrobeMap, map_jacobian, strobe
 from .model.params import PAPER_THETA0, RodParameters, helix_force
-from .model.profiles import CosineModulus, FourierModulus
+from .model.profiles import CosineModulus, FourierModulus, SampleFit
 from .model.rod import READINGS, Rod
+from .model.sequence import (
+    TABLES,
+    SequenceSteps,
+    StepTable,
+    load_table,
+    sequence_profile,
+    sequence_steps,
+)
+from .model.units import Units
 from .periodic.branches import Bifurcation, Branch, continuation, period_doubling_branch
-from .periodic.chart import Chart, axis_roots, chart
+from .periodic.chart import Chart, HarmonicResonance, axis_roots, chart, resonance_table
 from .periodic.fixed_points import (
     FixedPoints,
+    HelixBorn,
     PeriodicOrbit,
     classify,
     find_fixed_points,
     fixed_point,
+    helix_born,
+    with_amplitude,
 )
 from .periodic.loci import (
     LOCUS_KINDS,
@@ -107,6 +120,19 @@ __all__ = [
     "ChaosIndicators",
     "CosineModulus",
     "FourierModulus",
+    "SampleFit",
+    "SequenceSteps",
+    "StepTable",
+    "TABLES",
+    "Units",
+    "HarmonicResonance",
+    "HelixBorn",
+    "helix_born",
+    "resonance_table",
+    "with_amplitude",
+    "load_table",
+    "sequence_profile",
+    "sequence_steps",
     "IndicatorMap",
     "MapJacobian",
     "Options",
