@@ -21,12 +21,16 @@ from ._certify import WRAPPING_METHODS, Certificate, StrobeEnclosure, certify, e
 from ._chaos import (
     ChaosIndicators,
     IndicatorMap,
+    LyapunovEstimate,
     chaotic_fraction,
     default_threshold,
+    estimate_exponent,
     fli,
     indicator_map,
     indicators,
     lyapunov,
+    pick_orbits,
+    regular_threshold,
 )
 from ._chart import Chart, axis_roots, chart
 from ._checks import BadTypeError
@@ -55,6 +59,7 @@ from ._runs import (
 )
 from ._strobe import MapJacobian, StrobeMap, map_jacobian, strobe
 from ._sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
+from .chaos.spectrum import LyapunovSpectrum, lyapunov_spectrum
 from .engine.options import Options
 from .model.params import PAPER_THETA0, RodParameters, helix_force
 from .model.profiles import CosineModulus, FourierModulus
@@ -123,6 +128,12 @@ __all__ = [
     "load_map",
     "load_strobe",
     "lyapunov",
+    "LyapunovEstimate",
+    "estimate_exponent",
+    "LyapunovSpectrum",
+    "lyapunov_spectrum",
+    "pick_orbits",
+    "regular_threshold",
     "map_jacobian",
     "orbit",
     "period_doubling_branch",

@@ -20,7 +20,7 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_initial, check_theta_inside
+from ._checks import check_count, check_finite, check_initial, check_theta_inside
 from ._strobe import check_rod, period_in, strobe_period
 from .engine.compiled import Spec, integrator, pack_pars, spec_for
 from .engine.fp import FloatType
@@ -34,6 +34,7 @@ from .engine.runner import (
     split_orbits,
     thread_pool,
 )
+from .model.equations import Kind
 from .model.rod import Rod
 from .results import Provenance, ResultRepr, count_summary, orbit_summary
 
@@ -45,7 +46,11 @@ __all__ = [
     "fli",
     "indicator_map",
     "indicators",
+    "LyapunovEstimate",
+    "estimate_exponent",
     "lyapunov",
+    "pick_orbits",
+    "regular_threshold",
 ]
 
 Indicator = Literal["fli", "megno", "lyapunov"]
@@ -53,6 +58,9 @@ INDICATORS = ("fli", "megno", "lyapunov")
 
 #: Default periods between renormalisations of the tangent vector.
 DEFAULT_RENORM = 10
+
+#: Fewest blocks a block length must give to enter the error estimate (`LyapunovEstimate`).
+DEFAULT_MIN_BLOCKS = 10
 
 
 # --------------------------------------------------------------------------------------
@@ -136,6 +144,186 @@ class ChaosIndicators(ResultRepr):
     def message(self) -> str:
         """"all orbits completed", or the failures' messages."""
         return orbit_summary(self.status, self.messages)
+
+    def lyapunov_estimate(self, *, min_blocks: int = DEFAULT_MIN_BLOCKS) -> LyapunovEstimate:
+        """The exponent of each orbit with an error bar and a convergence diagnostic, from
+        the recorded history (see `LyapunovEstimate` for the method and its limits).
+
+        Raises
+        ------
+        ValueError
+            For ``min_blocks < 2``, or a history too coarse for ``2 min_blocks`` blocks
+            (record it more often with ``every=``).
+        """
+        return estimate_exponent(self.s_history, self.log_norm, self.period,
+                                 min_blocks=min_blocks, status=self.status)
+
+    def to_xarray(self) -> Any:
+        """The indicators as an ``xarray.Dataset``: per-orbit variables on dimension
+        ``orbit``, histories on ``(orbit, period)``, the provenance in ``attrs`` (needs the
+        optional ``xarray`` extra)."""
+        from ._export import indicators_dataset
+
+        return indicators_dataset(self)
+
+    def save(self, path: Any) -> Any:
+        """Write the indicators and their histories to ``.npz`` or ``.h5``/``.hdf5``
+        (``.csv``: the per-orbit table only), with units and provenance, under a temporary
+        name renamed into place; returns the path."""
+        from ._export import save_indicators
+
+        return save_indicators(self, path)
+
+    def plot(self, ax: Any = None, *, min_blocks: int = DEFAULT_MIN_BLOCKS) -> Any:
+        """The convergence of each orbit's exponent: the running estimate ``L_k / (k T)``
+        against k, its final error bar (`lyapunov_estimate`) and the regular orbit's
+        ``log(k) / (k T)`` for reference. Returns the axes (a new figure when None)."""
+        from ._plot import plot_convergence
+
+        periods = self.periods_history
+        try:
+            est = self.lyapunov_estimate(min_blocks=min_blocks)
+            err: np.ndarray | None = est.error
+        except ValueError:  # a history too short for blocks: no error bars
+            err = None
+        return plot_convergence(ax, periods, self.history, self.lyapunov, err,
+                                period=self.period, ylabel=r"$\lambda$ (per unit arc length)")
+
+    def __repr__(self) -> str:
+        return (f"ChaosIndicators({self.lyapunov.shape[0]} orbits, {self.n_periods} periods"
+                f" of T = {self.period:.6g}; lyapunov {_range_text(self.lyapunov)}, fli"
+                f" {_range_text(self.fli)}, megno {_range_text(self.megno)}; {self.message})")
+
+
+# --------------------------------------------------------------------------------------
+# error bars of finite-arc-length exponents
+
+@dataclass(frozen=True, repr=False)
+class LyapunovEstimate(ResultRepr):
+    """Finite-arc-length Lyapunov exponents with error bars and a convergence diagnostic.
+
+    Attributes
+    ----------
+    exponent : ndarray, shape (n,)
+        ``L_K / (K T)`` with K the last recorded period that is a multiple of the history's
+        spacing (the run's own value when N is one).
+    error : ndarray, shape (n,)
+        One standard error by batch means: the largest over the block lengths tried.
+    naive_error : ndarray, shape (n,)
+        The standard error from the shortest blocks, as if successive blocks were
+        independent (what ``error`` is compared with).
+    block_periods : ndarray of int, shape (j,)
+        The block lengths tried, in periods: the history's spacing times 1, 2, 4, ...
+        while at least ``min_blocks`` blocks fit.
+    block_error : ndarray, shape (n, j)
+        The standard error at each block length (rising to a plateau when correlations
+        are shorter than the blocks).
+    drift : ndarray, shape (n,)
+        The exponent over the second half of the run minus that over the first half.
+    converged : ndarray of bool, shape (n,)
+        ``|drift| <= 2 * (2 error)``: the halves agree within two of their combined
+        standard deviations (each half's variance is about twice the whole run's).
+    periods : ndarray of int, shape (m,)
+        Recorded periods k; with `running`, the convergence curve.
+    running : ndarray, shape (n, m)
+        Running estimates ``L_k / (k T)``.
+    period : float
+        The strobe period T.
+    min_blocks : int
+
+    Notes
+    -----
+    The growth ``L_k = log |v(k T)|`` is cut into B blocks of b periods; block j's
+    exponent is ``lambda_j = (L_{(j+1) b} - L_{j b}) / (b T)``, their mean is the run's
+    exponent, and ``std(lambda_j) / sqrt(B)`` its standard error if the blocks are
+    independent. Successive blocks of a chaotic orbit are correlated (an orbit sticks to
+    an island's edge for a while), so the error is taken at every block length
+    ``b = every * 2^i`` and the largest kept (the blocking method of Flyvbjerg and
+    Petersen).
+
+    Limits: the error bar is that of the finite-arc-length exponent of this orbit's
+    ergodic component; it cannot see correlations longer than ``N / min_blocks`` periods
+    (long stickiness), for which `converged` and the spread of independent runs are the
+    check. A regular orbit has no stationary block exponent: its ``|v|`` grows at most
+    linearly, so the estimate decays like ``log(k) / (k T)`` and ``error`` is not an error
+    bar of a positive limit (compare the estimate with that bound instead).
+
+    References
+    ----------
+    H. Flyvbjerg, H. G. Petersen, "Error estimates on averages of correlated data",
+    J. Chem. Phys. 91, 461 (1989).
+    """
+
+    exponent: np.ndarray
+    error: np.ndarray
+    naive_error: np.ndarray
+    block_periods: np.ndarray
+    block_error: np.ndarray
+    drift: np.ndarray
+    converged: np.ndarray
+    periods: np.ndarray
+    running: np.ndarray
+    period: float
+    min_blocks: int
+
+    def __repr__(self) -> str:
+        rows = [f"{v:.6g} +- {e:.2g} (drift {d:+.2g}{'' if c else ', not converged'})"
+                for v, e, d, c in zip(self.exponent[:4], self.error[:4], self.drift[:4],
+                                      self.converged[:4], strict=True)]
+        more = f", ... ({self.exponent.size} orbits)" if self.exponent.size > 4 else ""
+        return (f"LyapunovEstimate({'; '.join(rows)}{more}; blocks of"
+                f" {int(self.block_periods[0])}..{int(self.block_periods[-1])} periods)")
+
+
+def estimate_exponent(s_history: np.ndarray, log_sum: np.ndarray, period: float, *,
+                      min_blocks: int = DEFAULT_MIN_BLOCKS, status: Any = None
+                      ) -> LyapunovEstimate:
+    """`LyapunovEstimate` of accumulated log growths ``log_sum`` (shape (n, m)) recorded
+    at arc lengths ``s_history`` (shape (m,)), uniformly spaced apart from the last."""
+    min_blocks = check_count("min_blocks", min_blocks, 2)
+    ks = np.rint(np.asarray(s_history, float) / period).astype(np.int64)
+    lg = np.asarray(log_sum, dtype=float)
+    step = int(ks[0])
+    # the records k = step, 2 step, ... from the start (the last, N, may be off that grid)
+    n_rec = int(np.argmin(np.r_[ks == step * np.arange(1, ks.size + 1), False]))
+    if n_rec < 2 * min_blocks:
+        raise ValueError(f"min_blocks = {min_blocks} needs at least {2 * min_blocks} equally"
+                         f" spaced history records, but there are {n_rec}: record the"
+                         " history more often (every=)")
+    grid = np.concatenate([np.zeros((lg.shape[0], 1)), lg[:, :n_rec]], axis=1)
+    sizes, errors = [], []
+    b = 1
+    while n_rec // b >= min_blocks:
+        n_b = n_rec // b
+        ends = grid[:, b * np.arange(n_b + 1)]
+        lam = np.diff(ends, axis=1) / (b * step * period)
+        errors.append(lam.std(axis=1, ddof=1) / math.sqrt(n_b))
+        sizes.append(b * step)
+        b *= 2
+    block_error = np.stack(errors, axis=1)
+    k_last = n_rec * step
+    half = n_rec // 2
+    first = grid[:, half] / (half * step * period)
+    second = (grid[:, 2 * half] - grid[:, half]) / (half * step * period)
+    err = block_error.max(axis=1)
+    drift = second - first
+    conv = np.abs(drift) <= 4.0 * err
+    if status is not None:
+        conv &= np.asarray(status) == "ok"
+    running = lg / np.asarray(s_history, float)
+    return LyapunovEstimate(grid[:, n_rec] / (k_last * period), err, block_error[:, 0],
+                            np.array(sizes, dtype=np.int64), block_error, drift, conv, ks,
+                            running, float(period), min_blocks)
+
+
+def _range_text(values: np.ndarray) -> str:
+    v = np.asarray(values, dtype=float)
+    fin = v[np.isfinite(v)]
+    if fin.size == 0:
+        return "all NaN"
+    if fin.size == 1:
+        return f"{fin[0]:.4g}"
+    return f"{fin.min():.4g} to {fin.max():.4g}"
 
 
 # --------------------------------------------------------------------------------------
@@ -243,9 +431,10 @@ class TangentSetup:
 def make_setup(rod: Rod, *, tol: float | None = None, fp_type: Any = float,
                prec: int | None = None, period: float | None = None,
                renorm: int = DEFAULT_RENORM, batch: bool | None = None, n: int = 1,
-               max_steps: int | None = None, threads: int | None = None) -> TangentSetup:
+               max_steps: int | None = None, threads: int | None = None,
+               kind: Kind = "tangent") -> TangentSetup:
     """Validate the options shared by every indicator verb and compile (or fetch) the
-    integrator."""
+    integrator (``kind``: "tangent", one tangent vector; "var", the 2x2 tangent map)."""
     check_rod(rod)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec, max_steps=max_steps, batch=batch,
                    threads=threads)
@@ -254,7 +443,7 @@ def make_setup(rod: Rod, *, tol: float | None = None, fp_type: Any = float,
     t_per = strobe_period(rod, period)
     period_fp = period_in(fp, rod, period)
     b = choose_batch(fp, n, opts.batch)
-    spec = spec_for(rod, "tangent", fp, opts.tol, batch=b)
+    spec = spec_for(rod, kind, fp, opts.tol, batch=b)
     n_pars = np.shape(integrator(spec).pars)[0]
     pars = tuple(pack_pars(rod, 2 * math.pi / t_per, n_pars))
     if b > 1:
@@ -769,6 +958,70 @@ class IndicatorMap(ResultRepr):
         te, pe = self.theta_edges, self.p_theta_edges
         return float(te[0]), float(te[-1]), float(pe[0]), float(pe[-1])
 
+    def to_xarray(self) -> Any:
+        """The map as an ``xarray.Dataset`` on dimensions ``(p_theta, theta)``, with units
+        and the provenance in ``attrs`` (needs the optional ``xarray`` extra)."""
+        from ._export import indicator_map_dataset
+
+        return indicator_map_dataset(self)
+
+    def save(self, path: Any) -> Any:
+        """Write the map to ``.csv`` (one row per cell), ``.npz`` or ``.h5``/``.hdf5`` by
+        suffix, with units and provenance, under a temporary name renamed into place;
+        returns the path."""
+        from ._export import save_indicator_map
+
+        return save_indicator_map(self, path)
+
+    def plot(self, ax: Any = None, *, indicator: Indicator = "megno",
+             vmax: float | None = None, fixed_points: Any = ()) -> Any:
+        """Draw the map of ``indicator`` on ``ax`` (a new figure when None) with a colour
+        bar on a fixed scale: MEGNO from 0 to 8 with the regular value 2 and the chaos
+        threshold 4 marked; FLI from 0 to twice its chaos threshold (`default_threshold`,
+        marked); the exponent from 0 to 5 times its threshold. ``fixed_points`` (objects
+        with ``.theta``, ``.p_theta``, ``.stability``) are marked. Returns the axes.
+        """
+        from ._plot import plot_indicator_grid
+
+        vals = self.values(indicator)
+        marks: dict[str, float] = {}
+        if indicator == "megno":
+            top = 8.0
+            marks = {"regular (2)": 2.0, "chaos threshold (4)": 4.0}
+            label = r"MEGNO $\langle Y\rangle_N$"
+        elif indicator == "fli":
+            thr = default_threshold("fli", self.n_periods)
+            top = 2.0 * thr
+            marks = {f"chaos threshold ({thr:.3g})": thr}
+            label = r"FLI $\max_k \log|v(kT)|$"
+        else:
+            thr = default_threshold("lyapunov", self.n_periods) / self.period
+            top = 5.0 * thr
+            marks = {f"chaos threshold ({thr:.3g})": thr}
+            label = r"$\lambda_N$ (per unit arc length)"
+        ratio = "" if self.omega_ratio is None else rf"$\omega/\omega_0$ = {self.omega_ratio:.4g}, "
+        alpha = self.provenance.profile.get("alpha")
+        title = ratio + (rf"$\alpha$ = {alpha:g}, " if alpha is not None else "") + (
+            f"N = {self.n_periods} periods")
+        return plot_indicator_grid(ax, self.theta_edges, self.p_theta_edges, vals,
+                                   vmin=0.0, vmax=top if vmax is None else float(vmax),
+                                   label=label, marks=marks, fixed_points=fixed_points,
+                                   title=title)
+
+    def pick(self, kind: Literal["chaotic", "regular"] = "chaotic", n: int = 1,
+             **options: Any) -> np.ndarray:
+        """Initial conditions of ``kind`` from this map: see `pick_orbits`."""
+        return pick_orbits(self, kind, n, **options)
+
+    def __repr__(self) -> str:
+        ratio = "homogeneous" if self.omega_ratio is None else (
+            f"omega/omega0 = {self.omega_ratio:.6g}")
+        frac = chaotic_fraction(self)
+        return (f"IndicatorMap({self.p_theta.size}x{self.theta.size} cells, theta"
+                f" {self.theta[0]:.4g}..{self.theta[-1]:.4g}, P_theta {self.p_theta[0]:.4g}.."
+                f"{self.p_theta[-1]:.4g}, {ratio}, {self.n_periods} periods; MEGNO > 4 in"
+                f" {100 * frac:.1f}% of the cells; {self.message})")
+
 
 def _edges(axis: np.ndarray) -> np.ndarray:
     a = np.asarray(axis, dtype=float)
@@ -894,3 +1147,109 @@ def chaotic_fraction(imap: IndicatorMap, *, indicator: Indicator = "megno",
     if not ok.any():
         return math.nan
     return float(np.count_nonzero(vals[ok] > thr) / np.count_nonzero(ok))
+
+
+def regular_threshold(indicator: Indicator, n_periods: int) -> float:
+    """Regular side of an indicator after N periods (`pick_orbits`): MEGNO 2.5 (0 at an
+    elliptic centre, 2 on a torus, growing like ``lambda N T / 2`` in chaos); FLI
+    ``log N + log 10`` (a torus's ``|v|`` grows like a N with a of order one to ten);
+    the exponent, per period, ``(log N + log 10) / N`` (multiply by 1/T for arc length).
+    """
+    n = check_count("n_periods", n_periods, 1)
+    if indicator == "megno":
+        return 2.5
+    if indicator == "fli":
+        return math.log(n) + math.log(10.0)
+    if indicator == "lyapunov":
+        return (math.log(n) + math.log(10.0)) / n
+    raise ValueError(f"indicator must be one of {INDICATORS}, but it is {indicator!r}"
+                     " instead")
+
+
+def pick_orbits(imap: IndicatorMap, kind: Literal["chaotic", "regular"] = "chaotic",
+                n: int = 1, *, indicator: Indicator = "megno", threshold: float | None = None,
+                interior: bool = True) -> np.ndarray:
+    """Initial conditions of chaotic (or regular) orbits read off an indicator map.
+
+    Parameters
+    ----------
+    imap : IndicatorMap
+    kind : {"chaotic", "regular"}
+        Chaotic: the cell's indicator is above ``threshold`` (default `default_threshold`:
+        MEGNO 4, FLI ``2 log N + log 10``). Regular: below it (default
+        `regular_threshold`: MEGNO 2.5, FLI ``log N + log 10``). Cells between the two
+        defaults are picked by neither; for "lyapunov" the exponent times T is compared.
+    n : int
+        How many to pick (>= 1).
+    indicator : {"megno", "fli", "lyapunov"}
+    threshold : float, optional
+        Replaces the default of ``kind``.
+    interior : bool
+        Pick only cells whose eight neighbours (those inside the grid) are of the same
+        kind and completed, so a pick does not sit on a boundary between a chaotic layer
+        and a torus that the grid does not resolve.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        ``(theta, P_theta)`` of the picks, ``k <= n`` (fewer when fewer cells qualify,
+        none when none does). The first is the most extreme cell (largest indicator for
+        chaotic, smallest for regular); each next one the qualifying cell farthest from
+        those already picked, in coordinates scaled by the grid's extent, so the picks
+        spread over the region.
+
+    Raises
+    ------
+    TypeError
+        If ``imap`` is not an `IndicatorMap`.
+    ValueError
+        For a bad ``kind``, ``n``, ``indicator`` or ``threshold``.
+
+    Examples
+    --------
+    >>> rod = Rod.paper(omega_ratio=1.0, alpha=0.5)
+    >>> m = indicator_map(rod, [0.6, 1.0, 1.4], [-0.2, 0.0, 0.2], 50)
+    >>> pick_orbits(m, "chaotic", 2, interior=False).shape[1]
+    2
+    """
+    if not isinstance(imap, IndicatorMap):
+        raise TypeError(f"imap must be an IndicatorMap, but it is {type(imap).__name__}")
+    if kind not in ("chaotic", "regular"):
+        raise ValueError(f"kind must be 'chaotic' or 'regular', but it is {kind!r} instead")
+    n = check_count("n", n, 1)
+    vals = imap.values(indicator).astype(float)
+    if indicator == "lyapunov":
+        vals = vals * imap.period
+    if threshold is None:
+        thr = (default_threshold(indicator, imap.n_periods) if kind == "chaotic"
+               else regular_threshold(indicator, imap.n_periods))
+    else:
+        thr = check_finite("threshold", threshold)
+    done = np.isfinite(vals) & (imap.status == "ok")
+    good = done & ((vals > thr) if kind == "chaotic" else (vals < thr))
+    if interior:
+        padded = np.pad(good, 1, constant_values=True)
+        inside = np.pad(np.ones_like(good), 1, constant_values=False)
+        ok = good.copy()
+        rows, cols = good.shape
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                nb = padded[1 + di: 1 + di + rows, 1 + dj: 1 + dj + cols]
+                real = inside[1 + di: 1 + di + rows, 1 + dj: 1 + dj + cols]
+                ok &= nb | ~real
+        good = ok
+    cand = np.argwhere(good)
+    if cand.size == 0:
+        return np.zeros((0, 2))
+    pts = np.c_[imap.theta[cand[:, 1]], imap.p_theta[cand[:, 0]]].astype(float)
+    span = np.array([np.ptp(imap.theta) or 1.0, np.ptp(imap.p_theta) or 1.0])
+    scaled = pts / span
+    score = vals[cand[:, 0], cand[:, 1]]
+    first = int(np.argmax(score) if kind == "chaotic" else np.argmin(score))
+    chosen = [first]
+    dist = np.hypot(*(scaled - scaled[first]).T)
+    while len(chosen) < min(n, len(pts)):
+        nxt = int(np.argmax(dist))
+        chosen.append(nxt)
+        dist = np.minimum(dist, np.hypot(*(scaled - scaled[nxt]).T))
+    return pts[chosen]

@@ -23,8 +23,11 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-__all__ = ["ORBIT_UNITS", "check_path", "orbit_arrays", "orbit_attributes", "save_orbit",
-           "save_strobe"]
+from .io.atomic import write_with
+
+__all__ = ["INDICATOR_UNITS", "ORBIT_UNITS", "check_path", "indicator_map_dataset",
+           "indicators_dataset", "orbit_arrays", "orbit_attributes", "save_indicator_map",
+           "save_indicators", "save_orbit", "save_strobe"]
 
 #: unit of each array `save_orbit` writes.
 ORBIT_UNITS = {
@@ -221,3 +224,176 @@ def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, 
 </VTKFile>
 """
     p.write_text(xml)
+
+
+# --------------------------------------------------------------------------- indicators
+
+#: unit of each array the indicator exports write.
+INDICATOR_UNITS = {
+    "theta": "rad", "p_theta": "scaled momentum", "fli": "1 (log of a tangent-vector norm)",
+    "megno": "1", "lyapunov": "1/scaled length", "status": "", "s": "scaled length",
+    "period_index": "strobe period k (s = k T)", "log_norm": "1 (log of a tangent-vector norm)",
+    "fli_history": "1 (log of a tangent-vector norm)", "megno_history": "1",
+    "final_theta": "rad", "final_p_theta": "scaled momentum", "steps": "Taylor steps",
+    "orbit": "index",
+}
+
+
+def _indicator_attributes(result: Any) -> dict[str, Any]:
+    prov = result.provenance
+    return {**_rod_attributes(prov.rod()), "period": float(result.period),
+            "n_periods": int(result.n_periods), "message": result.message,
+            "units": "scaled units (see docs/guide.md)",
+            "provenance": json.dumps(prov.to_dict(), default=str)}
+
+
+def _check_status_words(status: Any) -> np.ndarray:
+    return np.asarray(status).astype(str)
+
+
+def save_indicator_map(imap: Any, path: Any) -> Path:
+    """Write an `IndicatorMap` to ``.csv`` (``# key: value`` lines, then one row per cell:
+    theta, p_theta, fli, megno, lyapunov, status), ``.npz`` or ``.h5``/``.hdf5`` (the axes
+    and one (n_p_theta, n_theta) array per indicator), with the rod, ``n_periods``, the
+    period, units and provenance; written under a temporary name and renamed.
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a str or Path.
+    ValueError
+        For another suffix.
+    """
+    p = check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
+    attrs = _indicator_attributes(imap)
+    status = _check_status_words(imap.status)
+    grids = {k: np.asarray(getattr(imap, k), dtype=float) for k in ("fli", "megno", "lyapunov")}
+    suffix = p.suffix.lower()
+    if suffix == ".csv":
+        tt, pp = np.meshgrid(np.asarray(imap.theta, float), np.asarray(imap.p_theta, float))
+        cols = {"theta": tt.ravel(), "p_theta": pp.ravel(),
+                **{k: v.ravel() for k, v in grids.items()}}
+        head = [f"# {k}: {v}" for k, v in attrs.items()]
+        head.append("# column_units: " + json.dumps(
+            {k: INDICATOR_UNITS[k] for k in [*cols, "status"]}))
+        head.append(",".join([*cols, "status"]))
+        data = np.column_stack(list(cols.values()))
+        rows = [",".join(f"{v:.17g}" for v in row) + f",{st}"
+                for row, st in zip(data, status.ravel(), strict=True)]
+        write_with(p, lambda tmp: tmp.write_text("\n".join(head + rows) + "\n"))
+        return p
+    arrays: dict[str, Any] = {"theta": np.asarray(imap.theta, float),
+                              "p_theta": np.asarray(imap.p_theta, float), **grids,
+                              "status": status}
+    if suffix == ".npz":
+        write_with(p, lambda tmp: np.savez_compressed(
+            tmp, **arrays, attributes=json.dumps(attrs),
+            units=json.dumps({k: INDICATOR_UNITS[k] for k in arrays})))
+    else:
+        cell = "(p_theta, theta) cell of the grid"
+        meta = {"theta": ("rad", "(theta)"), "p_theta": ("scaled momentum", "(p_theta)"),
+                **{k: (INDICATOR_UNITS[k], cell) for k in (*grids, "status")}}
+        write_with(p, lambda tmp: _write_h5(tmp, arrays, attrs, meta))
+    return p
+
+
+def save_indicators(ci: Any, path: Any) -> Path:
+    """Write `ChaosIndicators` to ``.npz`` or ``.h5``/``.hdf5`` (per-orbit arrays and the
+    histories of shape (n, m) at ``s``), or ``.csv`` (the per-orbit table: orbit,
+    lyapunov, fli, megno, final_theta, final_p_theta, steps, status), with the rod,
+    units and provenance; written under a temporary name and renamed.
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a str or Path.
+    ValueError
+        For another suffix.
+    """
+    p = check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
+    attrs = _indicator_attributes(ci)
+    status = _check_status_words(ci.status)
+    fin = np.asarray(ci.final, dtype=float)
+    per_orbit = {"lyapunov": np.asarray(ci.lyapunov, float), "fli": np.asarray(ci.fli, float),
+                 "megno": np.asarray(ci.megno, float), "final_theta": fin[:, 0],
+                 "final_p_theta": fin[:, 1], "steps": np.asarray(ci.steps, float)}
+    suffix = p.suffix.lower()
+    if suffix == ".csv":
+        cols = {"orbit": np.arange(status.size, dtype=float), **per_orbit}
+        head = [f"# {k}: {v}" for k, v in attrs.items()]
+        head.append("# column_units: " + json.dumps(
+            {k: INDICATOR_UNITS[k] for k in [*cols, "status"]}))
+        head.append(",".join([*cols, "status"]))
+        data = np.column_stack(list(cols.values()))
+        rows = [",".join(f"{v:.17g}" for v in row) + f",{st}"
+                for row, st in zip(data, status, strict=True)]
+        write_with(p, lambda tmp: tmp.write_text("\n".join(head + rows) + "\n"))
+        return p
+    arrays: dict[str, Any] = {**per_orbit, "status": status,
+                              "s": np.asarray(ci.s_history, float),
+                              "period_index": np.asarray(ci.periods_history),
+                              "log_norm": np.asarray(ci.log_norm, float),
+                              "fli_history": np.asarray(ci.fli_history, float),
+                              "megno_history": np.asarray(ci.megno_history, float)}
+    if suffix == ".npz":
+        write_with(p, lambda tmp: np.savez_compressed(
+            tmp, **arrays, attributes=json.dumps(attrs),
+            units=json.dumps({k: INDICATOR_UNITS[k] for k in arrays})))
+    else:
+        hist = "(orbit, recorded period)"
+        meta = {k: (INDICATOR_UNITS[k], "(orbit)") for k in (*per_orbit, "status")}
+        meta |= {"s": (INDICATOR_UNITS["s"], "(recorded period)"),
+                 "period_index": (INDICATOR_UNITS["period_index"], "(recorded period)"),
+                 **{k: (INDICATOR_UNITS[k], hist)
+                    for k in ("log_norm", "fli_history", "megno_history")}}
+        write_with(p, lambda tmp: _write_h5(tmp, arrays, attrs, meta))
+    return p
+
+
+def _xarray() -> Any:
+    try:
+        import xarray
+    except ImportError as exc:  # pragma: no cover - xarray comes with the test extra
+        raise ImportError("to_xarray() needs xarray: pip install 'kirchtaylor[xarray]'"
+                          ) from exc
+    return xarray
+
+
+def _plain_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
+    # netCDF attributes take numbers and strings only
+    return {k: (v if isinstance(v, (int, float, str)) else str(v)) for k, v in attrs.items()}
+
+
+def indicator_map_dataset(imap: Any) -> Any:
+    """An `IndicatorMap` as an ``xarray.Dataset``: ``fli``, ``megno``, ``lyapunov`` and
+    ``status`` on ``(p_theta, theta)``, every variable with its ``units``."""
+    xr = _xarray()
+    dims = ("p_theta", "theta")
+    data = {k: (dims, np.asarray(getattr(imap, k), dtype=float), {"units": INDICATOR_UNITS[k]})
+            for k in ("fli", "megno", "lyapunov")}
+    data["status"] = (dims, _check_status_words(imap.status), {})
+    coords = {"theta": ("theta", np.asarray(imap.theta, float), {"units": "rad"}),
+              "p_theta": ("p_theta", np.asarray(imap.p_theta, float),
+                          {"units": "scaled momentum"})}
+    return xr.Dataset(data, coords=coords, attrs=_plain_attrs(_indicator_attributes(imap)))
+
+
+def indicators_dataset(ci: Any) -> Any:
+    """`ChaosIndicators` as an ``xarray.Dataset``: per-orbit variables on ``orbit``, the
+    histories on ``(orbit, period_index)`` with the coordinate ``s``."""
+    xr = _xarray()
+    fin = np.asarray(ci.final, dtype=float)
+    n = fin.shape[0]
+    per = {"lyapunov": ci.lyapunov, "fli": ci.fli, "megno": ci.megno,
+           "final_theta": fin[:, 0], "final_p_theta": fin[:, 1], "steps": ci.steps}
+    data: dict[str, Any] = {k: ("orbit", np.asarray(v, dtype=float),
+                                {"units": INDICATOR_UNITS[k]}) for k, v in per.items()}
+    data["status"] = ("orbit", _check_status_words(ci.status), {})
+    hist = ("orbit", "period_index")
+    for k in ("log_norm", "fli_history", "megno_history"):
+        data[k] = (hist, np.asarray(getattr(ci, k), dtype=float), {"units": INDICATOR_UNITS[k]})
+    coords = {"orbit": ("orbit", np.arange(n), {}),
+              "period_index": ("period_index", np.asarray(ci.periods_history),
+                               {"units": INDICATOR_UNITS["period_index"]}),
+              "s": ("period_index", np.asarray(ci.s_history, float), {"units": "scaled length"})}
+    return xr.Dataset(data, coords=coords, attrs=_plain_attrs(_indicator_attributes(ci)))

@@ -633,13 +633,44 @@ class FixedPoints(list["PeriodicOrbit"]):
         One line per scan point whose integration failed (its status and theta), and per
         bracket whose refinement failed: orbits may be missing there. Empty when the whole
         range was searched.
+    order : int or None
+        The period k searched (None when unknown, e.g. a list built by hand).
+    theta_range : tuple of float or None
+        The theta range searched.
+    method : str or None
+        "symmetric" or "grid".
+
+    Its repr names the search and lists each orbit (theta, P_theta, stability), so an
+    empty result reads as "none found in this range", not as a bare ``[]``.
     """
 
     failures: list[str]
 
-    def __init__(self, orbits: Any = (), failures: Any = ()) -> None:
+    def __init__(self, orbits: Any = (), failures: Any = (), *, order: int | None = None,
+                 theta_range: tuple[float, float] | None = None,
+                 method: str | None = None) -> None:
         super().__init__(orbits)
         self.failures = list(failures)
+        self.order = order
+        self.theta_range = theta_range
+        self.method = method
+
+    def __repr__(self) -> str:
+        what = [f"period {self.order}" if self.order is not None else "",
+                (f"theta in [{self.theta_range[0]:.6g}, {self.theta_range[1]:.6g}]"
+                 if self.theta_range is not None else ""),
+                f"{self.method} search" if self.method else ""]
+        head = ", ".join(w for w in what if w)
+        orbits = "; ".join(f"theta = {float(po.theta):.6g}, P_theta = {float(po.p_theta):.3g}"
+                           f" {po.stability}" + ("" if po.converged else " (not converged)")
+                           for po in self[:8])
+        if len(self) > 8:
+            orbits += f"; and {len(self) - 8} more"
+        found = f"{len(self)} found" + (f": {orbits}" if orbits else "")
+        fails = (f"; {len(self.failures)} failure(s): " + "; ".join(self.failures[:3])
+                 + ("; ..." if len(self.failures) > 3 else "")) if self.failures else (
+            "; the whole range was searched")
+        return f"FixedPoints({head + '; ' if head else ''}{found}{fails})"
 
     @property
     def complete(self) -> bool:
@@ -858,7 +889,8 @@ def find_fixed_points(
                 continue
             found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
                                          parabolic_tol=parabolic_tol, method="symmetric"))
-    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures, order=k,
+                               theta_range=(lo, hi), method="symmetric"))
 
 
 def _report(fps: FixedPoints) -> FixedPoints:
@@ -894,4 +926,5 @@ def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
                      ftol=None, trust_radius=0.25)
         if nr.converged:
             found.append(_orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="grid"))
-    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures, order=k,
+                               theta_range=(float(th[0]), float(th[1])), method="grid"))

@@ -26,7 +26,8 @@ import numpy as np
 from .io.atomic import write_with
 
 __all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE",
-           "default_radius", "figure", "plot_branches", "plot_chart", "plot_indicator_map",
+           "default_radius", "figure", "plot_branches", "plot_chart", "plot_convergence",
+           "plot_indicator_grid", "plot_indicator_map",
            "plot_rod", "plot_rod_figure", "plot_strobe", "save", "save_rod_figure", "tube_mesh"]
 
 #: Marker, colour and line style of a periodic orbit by its stability.
@@ -150,6 +151,67 @@ def plot_indicator_map(ax: Any, imap: Any, *, indicator: str = "fli",
     if title:
         ax.set_title(title)
     return mesh
+
+
+def plot_indicator_grid(ax: Any, theta_edges: Any, p_theta_edges: Any, values: Any, *,
+                        vmin: float, vmax: float, label: str,
+                        marks: dict[str, float] | None = None,
+                        fixed_points: Sequence[Any] = (), title: str = "") -> Any:
+    """An indicator on a grid of cells (arrays only: edges (nt + 1,), (np + 1,), values
+    (np, nt)) with a colour bar on the fixed scale ``[vmin, vmax]`` (values beyond it
+    saturate, NaN cells grey) and ``marks`` (name -> value) drawn as lines on the bar.
+    Returns the axes (a new figure when ``ax`` is None)."""
+    import matplotlib as mpl
+
+    if ax is None:
+        ax = figure(figsize=(7.5, 5)).add_subplot(111)
+    cmap = mpl.colormaps["magma"].with_extremes(bad="0.6")
+    vals = np.ma.masked_invalid(np.asarray(values, dtype=float))
+    mesh = ax.pcolormesh(np.asarray(theta_edges, float), np.asarray(p_theta_edges, float),
+                         vals, cmap=cmap, vmin=vmin, vmax=vmax, shading="flat",
+                         rasterized=True)
+    bar = ax.figure.colorbar(mesh, ax=ax, pad=0.02, extend="max", label=label)
+    for i, (name, v) in enumerate((marks or {}).items()):
+        if vmin <= v <= vmax:
+            bar.ax.axhline(v, color=("c", "w", "lime")[i % 3], lw=1.5)
+            bar.ax.text(-0.3, v, name, transform=bar.ax.get_yaxis_transform(), ha="right",
+                        va="center", fontsize=7, color="k",
+                        bbox={"fc": "w", "ec": "none", "alpha": 0.7, "pad": 1})
+    mark_fixed_points(ax, fixed_points, ms=7, on_dark=True)
+    ax.set_xlabel(r"$\theta$ (rad)")
+    ax.set_ylabel(r"$P_\theta$ (scaled units)")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def plot_convergence(ax: Any, periods: Any, running: Any, final: Any, error: Any = None, *,
+                     period: float, ylabel: str, labels: Sequence[str] | None = None) -> Any:
+    """Running estimates of an exponent (arrays: periods (m,), running (n, m), final (n,),
+    error (n,) or None) against the period count on log axes, each ending in its error bar,
+    with the regular orbit's ``log(k) / (k T)`` (grey) for reference. Returns the axes (a
+    new figure when ``ax`` is None)."""
+    if ax is None:
+        ax = figure(figsize=(7.5, 4.5)).add_subplot(111)
+    k = np.asarray(periods, dtype=float)
+    run = np.atleast_2d(np.asarray(running, dtype=float))
+    fin = np.atleast_1d(np.asarray(final, dtype=float))
+    colours = _colours(run.shape[0])
+    for i in range(run.shape[0]):
+        lab = labels[i] if labels is not None else (f"orbit {i}" if run.shape[0] <= 8 else None)
+        ax.plot(k, np.abs(run[i]), color=colours[i], lw=1.0, label=lab)
+        if error is not None and np.isfinite(error[i]):
+            ax.errorbar([k[-1]], [abs(fin[i])], yerr=[[min(error[i], 0.99 * abs(fin[i]))],
+                                                      [error[i]]],
+                        fmt="o", ms=3, color=colours[i], capsize=3)
+    ref = np.log(np.maximum(k, 2.0)) / (k * period)
+    ax.plot(k, ref, color="0.5", ls="--", lw=1.0, label=r"$\log(k)/(kT)$ (regular)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("periods k")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7, loc="lower left")
+    return ax
 
 
 def plot_branches(ax: Any, branches: Sequence[Any], theta0: float,

@@ -1,0 +1,2 @@
+"""Chaos studies of the strobe map (the Lyapunov spectrum; the indicators move here with the
+tree's reorganisation)."""
