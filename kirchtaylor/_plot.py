@@ -170,13 +170,14 @@ def plot_indicator_grid(ax: Any, theta_edges: Any, p_theta_edges: Any, values: A
     mesh = ax.pcolormesh(np.asarray(theta_edges, float), np.asarray(p_theta_edges, float),
                          vals, cmap=cmap, vmin=vmin, vmax=vmax, shading="flat",
                          rasterized=True)
+    shown = {name: v for name, v in (marks or {}).items() if vmin <= v <= vmax}
+    colours = ("cyan", "lime", "white")
+    if shown:
+        label += "\nlines: " + ", ".join(f"{name} {colours[i % 3]}"
+                                          for i, name in enumerate(shown))
     bar = ax.figure.colorbar(mesh, ax=ax, pad=0.02, extend="max", label=label)
-    for i, (name, v) in enumerate((marks or {}).items()):
-        if vmin <= v <= vmax:
-            bar.ax.axhline(v, color=("c", "w", "lime")[i % 3], lw=1.5)
-            bar.ax.text(-0.3, v, name, transform=bar.ax.get_yaxis_transform(), ha="right",
-                        va="center", fontsize=7, color="k",
-                        bbox={"fc": "w", "ec": "none", "alpha": 0.7, "pad": 1})
+    for i, v in enumerate(shown.values()):
+        bar.ax.axhline(v, color=colours[i % 3], lw=2)
     mark_fixed_points(ax, fixed_points, ms=7, on_dark=True)
     ax.set_xlabel(r"$\theta$ (rad)")
     ax.set_ylabel(r"$P_\theta$ (scaled units)")

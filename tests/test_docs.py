@@ -36,6 +36,7 @@ DOCTEST_MODULES = (
     "kirchtaylor._continuation",
     "kirchtaylor._loci",
     "kirchtaylor._chaos",
+    "kirchtaylor.chaos.spectrum",
     "kirchtaylor._runs",
     "kirchtaylor._sweep",
 )
