@@ -70,7 +70,9 @@ def main(quick: bool = False) -> int:
     ax_map, ax_conv, ax_block, ax_sum = axes.ravel()
     theta = np.linspace(0.1, 3.0, grid[0])
     p_theta = np.linspace(-0.5, 0.5, grid[1])
-    rows, blocks, spec_rows, shadow_rows = [], [], [], []
+    rows, blocks, spec_rows, shadow_rows, cover_rows = [], [], [], [], []
+    raw: dict[str, np.ndarray] = {}
+    cover_lengths = [n_long // 100, n_long // 10, n_long] if n_long >= 10_000 else [n_long]
     colours = ["tab:blue", "tab:orange", "tab:green"]
     all_ok = True
     limit = math.sqrt(chi2.ppf(0.95, runs - 1) / (runs - 1))
@@ -78,7 +80,8 @@ def main(quick: bool = False) -> int:
         rod = kt.Rod.paper(ratio, alpha)
         t0 = time.perf_counter()
         m = kt.indicator_map(rod, theta, p_theta, n_map)
-        picks = kt.pick_orbits(m, "chaotic", 1)
+        # (a quick run's coarse grid has few cells with eight chaotic neighbours)
+        picks = kt.pick_orbits(m, "chaotic", 1, interior=not quick)
         t_map = time.perf_counter() - t0
         if picks.shape[0] == 0:
             rep.check(f"a chaotic cell at omega/omega0 = {ratio}", False, m.message)
@@ -139,14 +142,45 @@ def main(quick: bool = False) -> int:
         s_sh, log_sh = _shadow(rod, x, n_shadow, every_sh)
         t_sh = time.perf_counter() - t0
         est_sh = kt.estimate_exponent(s_sh, log_sh, rod.period)
-        ref, ref_err = float(lam.mean()), spread / math.sqrt(runs)
+        # before rounding separates the trajectories the two methods must agree closely
+        # (the same orbit, the same initial direction, renormalised every period)
+        _, lg_short = _shadow(rod, x, 60, 1)
+        tg = kt.lyapunov(rod, [x], 60, v0=(1.0, 1.0), renorm=1, every=1, batch=False)
+        # while the growth stays below e^18, rounding (1e-16 e^18 ~ 7e-9) has not yet
+        # separated the two integrations' trajectories
+        young = tg.log_norm[0] <= 18.0
+        early = float(np.max(np.abs(lg_short[0] - tg.log_norm[0])[young]))
+        all_ok &= rep.check(f"two-orbit and tangent log growth agree while |v| < e^18"
+                            f" ({label})", early < 1e-3 and young.sum() >= 5,
+                            f"max difference {early:.1e} over the first {int(young.sum())}"
+                            " periods")
+        # the same finite arc length from the tangent runs: their spread at N = n_shadow
+        # is the distribution one more independent run of that length is drawn from
+        j_sh = int(np.searchsorted(ci.periods_history, n_shadow))
+        at = ci.history[:, j_sh]
+        ref, ref_sd = float(at.mean()), float(at.std(ddof=1))
         gap = float(est_sh.exponent[0] - ref)
-        comb = math.hypot(float(est_sh.error[0]), ref_err)
+        comb = ref_sd * math.sqrt(1 + 1 / runs)
         shadow_rows.append((label, n_shadow, est_sh.exponent[0], est_sh.error[0], ref,
-                            ref_err, gap / comb, t_sh))
+                            ref_sd, gap / comb, float(lam.mean()), t_sh))
         all_ok &= rep.check(f"two-orbit exponent agrees with the tangent system's ({label})",
                             abs(gap) <= 3 * comb,
-                            f"difference {gap:.2e} = {gap / comb:.2f} combined sigma")
+                            f"difference {gap:.2e} = {gap / comb:.2f} sigma of the runs'"
+                            f" spread at {n_shadow} periods")
+        # coverage of the error bars at shorter lengths, from the same runs' histories
+        for n_cut in cover_lengths:
+            if n_cut > n_long:
+                continue
+            jc = int(np.searchsorted(ci.periods_history, n_cut)) + 1
+            cut = kt.estimate_exponent(ci.s_history[:jc], ci.log_norm[:, :jc], ci.period)
+            sd = float(np.std(cut.exponent, ddof=1))
+            rms = float(np.sqrt(np.mean(cut.error ** 2)))
+            rms_nv = float(np.sqrt(np.mean(cut.naive_error ** 2)))
+            cover_rows.append((label, n_cut, float(cut.exponent.mean()), sd, rms, rms_nv,
+                               sd / rms, "yes" if sd <= limit * rms else "no"))
+        raw[f"log_norm_{j}"] = ci.log_norm
+        raw[f"s_history_{j}"] = ci.s_history
+        raw[f"initial_{j}"] = inits
 
     rep.para(
         f"Each orbit is the cell with the largest MEGNO after {n_map} periods on a"
@@ -171,12 +205,19 @@ def main(quick: bool = False) -> int:
                   f"Standard error against block length, {label}: it rises with the block"
                   " length while blocks are shorter than the orbit's correlations, then"
                   " levels off (the rise is what naive block errors miss).")
-    rep.table(["setting", "periods", "two-orbit lambda",
-               "its error", f"tangent-system mean of {runs} runs", "its error",
-               "difference / combined sigma", "time (s)"], shadow_rows,
+    rep.table(["setting", "N", "mean of runs", "std of runs", "rms error", "rms naive",
+               "std / rms error", f"covered (<= {limit:.2f})"], cover_rows,
+              "The same runs cut at shorter lengths (error bars from the history up to N):"
+              " how well the error bars cover the spread as N grows.")
+    rep.table(["setting", "periods", "two-orbit lambda", "its batch error",
+               f"tangent runs at {n_shadow}: mean", "their std",
+               "difference / (std sqrt(1 + 1/runs))", f"tangent mean at {n_long}",
+               "time (s)"], shadow_rows,
               f"The largest exponent by two nearby orbits of `kt.strobe` (distance 1e-8,"
-              f" put back every 10 periods) over {n_shadow} periods against the mean of the"
-              f" tangent-system runs over {n_long} (error: their std / sqrt({runs})).")
+              f" put back every 10 periods; no variational equations) over {n_shadow}"
+              f" periods, against the {runs} tangent-system runs at the same length (over"
+              " the first 60 periods, before rounding separates the trajectories, the two"
+              " methods' log growths must agree: see the checks).")
     rep.table(["setting", "periods", "lambda_1", "lambda_2", "lambda_1 + lambda_2",
                "sum x N T (log det drift)", "time (s)"], spec_rows,
               "Both exponents of the strobe map (`kt.lyapunov_spectrum`, Gram-Schmidt every"
@@ -212,6 +253,9 @@ def main(quick: bool = False) -> int:
                      fontsize=10)
     ax_sum.legend(fontsize=8)
     fig.tight_layout()
+    if not quick:
+        # the raw histories, so that a reader can redo the statistics without the runs
+        np.savez_compressed(rep.directory / f"{NAME}_runs.npz", **raw)
     rc = rep.write(fig)
     return rc if all_ok else 1
 
