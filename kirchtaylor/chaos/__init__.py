@@ -1,2 +1,1 @@
-"""Chaos studies of the strobe map (the Lyapunov spectrum; the indicators move here with the
-tree's reorganisation)."""
+"""Chaos indicators, sweeps and long streamed runs, and the Lyapunov spectrum of the map."""

@@ -14,7 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from .._chaos import (
+from .._checks import check_count, check_initial, check_theta_inside
+from ..engine.compiled import integrator
+from ..engine.runner import Ledger, Segment, progress_bar, propagate
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr, orbit_summary
+from .indicators import (
     DEFAULT_MIN_BLOCKS,
     LyapunovEstimate,
     TangentSetup,
@@ -24,11 +29,6 @@ from .._chaos import (
     make_setup,
     record_periods,
 )
-from .._checks import check_count, check_initial, check_theta_inside
-from ..engine.compiled import integrator
-from ..engine.runner import Ledger, Segment, progress_bar, propagate
-from ..model.rod import Rod
-from ..results import Provenance, ResultRepr, orbit_summary
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum"]
 

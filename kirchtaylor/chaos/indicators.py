@@ -20,12 +20,11 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from ._checks import check_count, check_finite, check_initial, check_theta_inside
-from ._strobe import check_rod, period_in, strobe_period
-from .engine.compiled import Spec, integrator, pack_pars, spec_for
-from .engine.fp import FloatType
-from .engine.options import Options
-from .engine.runner import (
+from .._checks import check_count, check_finite, check_initial, check_theta_inside
+from ..engine.compiled import Spec, integrator, pack_pars, spec_for
+from ..engine.fp import FloatType
+from ..engine.options import Options
+from ..engine.runner import (
     Ledger,
     Segment,
     choose_batch,
@@ -34,9 +33,10 @@ from .engine.runner import (
     split_orbits,
     thread_pool,
 )
-from .model.equations import Kind
-from .model.rod import Rod
-from .results import Provenance, ResultRepr, count_summary, orbit_summary
+from ..maps.strobe import check_rod, period_in, strobe_period
+from ..model.equations import Kind
+from ..model.rod import Rod
+from ..results import Provenance, ResultRepr, count_summary, orbit_summary
 
 __all__ = [
     "ChaosIndicators",
@@ -162,7 +162,7 @@ class ChaosIndicators(ResultRepr):
         """The indicators as an ``xarray.Dataset``: per-orbit variables on dimension
         ``orbit``, histories on ``(orbit, period)``, the provenance in ``attrs`` (needs the
         optional ``xarray`` extra)."""
-        from ._export import indicators_dataset
+        from ..io.export import indicators_dataset
 
         return indicators_dataset(self)
 
@@ -170,7 +170,7 @@ class ChaosIndicators(ResultRepr):
         """Write the indicators and their histories to ``.npz`` or ``.h5``/``.hdf5``
         (``.csv``: the per-orbit table only), with units and provenance, under a temporary
         name renamed into place; returns the path."""
-        from ._export import save_indicators
+        from ..io.export import save_indicators
 
         return save_indicators(self, path)
 
@@ -178,7 +178,7 @@ class ChaosIndicators(ResultRepr):
         """The convergence of each orbit's exponent: the running estimate ``L_k / (k T)``
         against k, its final error bar (`lyapunov_estimate`) and the regular orbit's
         ``log(k) / (k T)`` for reference. Returns the axes (a new figure when None)."""
-        from ._plot import plot_convergence
+        from ..present.figures import plot_convergence
 
         periods = self.periods_history
         try:
@@ -335,7 +335,7 @@ class TangentRun(Ledger):
     orbits' `Ledger` plus their tangent vectors and running sums.
 
     Everything a later block depends on is here, so a run continued from a stored copy of
-    this state (see `_runs`) is bit-identical to one that never stopped.
+    this state (see `kirchtaylor.chaos.runs`) is bit-identical to one that never stopped.
     """
 
     _ARRAYS: ClassVar[tuple[str, ...]] = (
@@ -826,7 +826,8 @@ def run_block(setup: TangentSetup, run: TangentRun, k_end: int, ks: np.ndarray
 def result_from(setup: TangentSetup, run: TangentRun, ks: np.ndarray, log_norm: np.ndarray,
                 fli_h: np.ndarray, megno_h: np.ndarray, *, settings: dict[str, Any]
                 ) -> ChaosIndicators:
-    """Package a finished run (also used by `_runs` to rebuild a result from a file)."""
+    """Package a finished run (also used by `kirchtaylor.chaos.runs` to rebuild a result
+    from a file)."""
     n_periods = run.k
     t = setup.period
     lyap = run.log_norm / (n_periods * t)
@@ -961,7 +962,7 @@ class IndicatorMap(ResultRepr):
     def to_xarray(self) -> Any:
         """The map as an ``xarray.Dataset`` on dimensions ``(p_theta, theta)``, with units
         and the provenance in ``attrs`` (needs the optional ``xarray`` extra)."""
-        from ._export import indicator_map_dataset
+        from ..io.export import indicator_map_dataset
 
         return indicator_map_dataset(self)
 
@@ -969,7 +970,7 @@ class IndicatorMap(ResultRepr):
         """Write the map to ``.csv`` (one row per cell), ``.npz`` or ``.h5``/``.hdf5`` by
         suffix, with units and provenance, under a temporary name renamed into place;
         returns the path."""
-        from ._export import save_indicator_map
+        from ..io.export import save_indicator_map
 
         return save_indicator_map(self, path)
 
@@ -981,7 +982,7 @@ class IndicatorMap(ResultRepr):
         marked); the exponent from 0 to 5 times its threshold. ``fixed_points`` (objects
         with ``.theta``, ``.p_theta``, ``.stability``) are marked. Returns the axes.
         """
-        from ._plot import plot_indicator_grid
+        from ..present.figures import plot_indicator_grid
 
         vals = self.values(indicator)
         marks: dict[str, float] = {}
