@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import numpy as np
 
@@ -46,15 +47,19 @@ def _shadow(rod: kt.Rod, x: np.ndarray, n_periods: int, every: int, d0: float = 
     return np.array(s), np.array([logs])
 
 
-def main(quick: bool = False) -> int:
+def main(quick: bool = False, _config: tuple[Any, ...] | None = None) -> int:
     from scipy.stats import chi2
 
-    if quick:
+    # NOTE: 4 runs per orbit fill one SIMD batch of 4 lanes (6 cost as much as 8)
+    if _config is not None:  # a smoke test of the full path at small sizes
+        grid, n_map, n_long, runs, n_spec, n_shadow, settings = _config
+    elif quick:
         grid, n_map, n_long, runs, n_spec, n_shadow = (10, 8), 60, 400, 3, 400, 200
         settings = SETTINGS[:1]
     else:
-        grid, n_map, n_long, runs, n_spec, n_shadow = (20, 12), 200, 100_000, 6, 10_000, 10_000
+        grid, n_map, n_long, runs, n_spec, n_shadow = (20, 12), 200, 100_000, 4, 10_000, 10_000
         settings = SETTINGS
+    every = max(1, n_long // 10_000)
     delta = 1e-6
     rep = Report(
         NAME, "Lyapunov exponents with error bars, and the spectrum of the map",
@@ -72,7 +77,7 @@ def main(quick: bool = False) -> int:
     p_theta = np.linspace(-0.5, 0.5, grid[1])
     rows, blocks, spec_rows, shadow_rows, cover_rows = [], [], [], [], []
     raw: dict[str, np.ndarray] = {}
-    cover_lengths = [n_long // 100, n_long // 10, n_long] if n_long >= 10_000 else [n_long]
+    cover_lengths = sorted({n_long // 100, n_long // 10, n_long})
     colours = ["tab:blue", "tab:orange", "tab:green"]
     all_ok = True
     limit = math.sqrt(chi2.ppf(0.95, runs - 1) / (runs - 1))
@@ -94,7 +99,7 @@ def main(quick: bool = False) -> int:
             ax_map.legend(loc="upper right", fontsize=8)
         inits = x + np.c_[np.arange(runs) * delta, np.zeros(runs)]
         t0 = time.perf_counter()
-        ci = kt.lyapunov(rod, inits, n_long)
+        ci = kt.lyapunov(rod, inits, n_long, every=every)
         t_run = time.perf_counter() - t0
         est = ci.lyapunov_estimate()
         lam = est.exponent
@@ -169,10 +174,13 @@ def main(quick: bool = False) -> int:
                             f" spread at {n_shadow} periods")
         # coverage of the error bars at shorter lengths, from the same runs' histories
         for n_cut in cover_lengths:
-            if n_cut > n_long:
-                continue
             jc = int(np.searchsorted(ci.periods_history, n_cut)) + 1
-            cut = kt.estimate_exponent(ci.s_history[:jc], ci.log_norm[:, :jc], ci.period)
+            try:
+                cut = kt.estimate_exponent(ci.s_history[:jc], ci.log_norm[:, :jc],
+                                           ci.period)
+            except ValueError as exc:  # too few records for blocks at this length
+                rep.notice(f"no coverage row at N = {n_cut}: {exc}")
+                continue
             sd = float(np.std(cut.exponent, ddof=1))
             rms = float(np.sqrt(np.mean(cut.error ** 2)))
             rms_nv = float(np.sqrt(np.mean(cut.naive_error ** 2)))
@@ -181,6 +189,8 @@ def main(quick: bool = False) -> int:
         raw[f"log_norm_{j}"] = ci.log_norm
         raw[f"s_history_{j}"] = ci.s_history
         raw[f"initial_{j}"] = inits
+        if not quick:  # kept after every setting: a long run cut short keeps its data
+            np.savez_compressed(rep.directory / f"{NAME}_runs.npz", **raw)
 
     rep.para(
         f"Each orbit is the cell with the largest MEGNO after {n_map} periods on a"
@@ -253,9 +263,6 @@ def main(quick: bool = False) -> int:
                      fontsize=10)
     ax_sum.legend(fontsize=8)
     fig.tight_layout()
-    if not quick:
-        # the raw histories, so that a reader can redo the statistics without the runs
-        np.savez_compressed(rep.directory / f"{NAME}_runs.npz", **raw)
     rc = rep.write(fig)
     return rc if all_ok else 1
 
