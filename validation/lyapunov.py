@@ -213,8 +213,9 @@ def main(quick: bool = False, _config: tuple[Any, ...] | None = None) -> int:
         rep.table(["block (periods)"] + [str(int(b)) for b in est.block_periods],
                   [["s.e. of run 0"] + [float(v) for v in est.block_error[0]]],
                   f"Standard error against block length, {label}: it rises with the block"
-                  " length while blocks are shorter than the orbit's correlations, then"
-                  " levels off (the rise is what naive block errors miss).")
+                  " length while blocks are shorter than the orbit's correlations (the rise"
+                  " is what naive block errors miss); where it has not levelled off at the"
+                  " longest blocks, the error bar is a lower bound.")
     rep.table(["setting", "N", "mean of runs", "std of runs", "rms error", "rms naive",
                "std / rms error", f"covered (<= {limit:.2f})"], cover_rows,
               "The same runs cut at shorter lengths (error bars from the history up to N):"
