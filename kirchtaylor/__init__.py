@@ -23,12 +23,16 @@ from ._version import __version__ as __version__
 from .chaos.indicators import (
     ChaosIndicators,
     IndicatorMap,
+    LyapunovEstimate,
     chaotic_fraction,
     default_threshold,
+    estimate_exponent,
     fli,
     indicator_map,
     indicators,
     lyapunov,
+    pick_orbits,
+    regular_threshold,
 )
 from .chaos.runs import (
     RunSummary,
@@ -40,6 +44,7 @@ from .chaos.runs import (
     run_indicators,
     run_strobe,
 )
+from .chaos.spectrum import LyapunovSpectrum, lyapunov_spectrum
 from .chaos.sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
 from .engine.options import Options
 from .interval.certify import (
@@ -161,6 +166,12 @@ __all__ = [
     "load_map",
     "load_strobe",
     "lyapunov",
+    "LyapunovEstimate",
+    "estimate_exponent",
+    "LyapunovSpectrum",
+    "lyapunov_spectrum",
+    "pick_orbits",
+    "regular_threshold",
     "map_jacobian",
     "orbit",
     "period_doubling_branch",

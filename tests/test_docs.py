@@ -37,6 +37,7 @@ DOCTEST_MODULES = (
     "kirchtaylor.periodic.branches",
     "kirchtaylor.periodic.loci",
     "kirchtaylor.chaos.indicators",
+    "kirchtaylor.chaos.spectrum",
     "kirchtaylor.chaos.runs",
     "kirchtaylor.chaos.sweep",
 )

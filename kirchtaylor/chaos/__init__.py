@@ -1,1 +1,1 @@
-"""Chaos indicators, sweeps and long streamed runs."""
+"""Chaos indicators, sweeps and long streamed runs, and the Lyapunov spectrum of the map."""
