@@ -182,3 +182,23 @@ def test_null_vector() -> None:
 def test_settings_refuse_bad_values(kw: dict[str, float], match: str) -> None:
     with pytest.raises(ValueError, match=match):
         Settings(**kw)  # type: ignore[arg-type]
+
+
+class StopAtY(Circle):
+    """The circle with the problem's own hooks: stop beyond y = 0.5 and a looser
+    corrector rule (converged when the update is below 1e-9)."""
+
+    def stop(self, z: np.ndarray, ev: Evaluation) -> str | None:
+        return "y > 0.5" if z[1] > 0.5 else None
+
+    def converged(self, z: np.ndarray, dz: np.ndarray, ev: Evaluation) -> str | None:
+        return "updated" if np.abs(dz).max() <= 1e-9 else "continue"
+
+
+def test_stop_and_converged_hooks() -> None:
+    c = follow(StopAtY(), [1.0, 0.0], direction=[0.0, 1.0], settings=Settings(max_step=0.1),
+               on_curve=True)
+    assert c.status == "stopped" and c.message == "y > 0.5"
+    assert c.z[-1, 1] > 0.5 and np.all(c.z[:-1, 1] <= 0.5)
+    assert c.points[0].z.tolist() == [1.0, 0.0]  # on_curve: the start kept as given
+    assert np.abs(np.hypot(*c.z.T) - 1).max() < 1e-12

@@ -20,6 +20,9 @@ The protocol (what `follow` calls)::
         def tangent(self, z, ev):         # a vector spanning the null space of ev.jacobian
         def test_functions(self, z, ev):  # {} ; {name: float}, located where they change sign
         def events(self, z, ev):          # {} ; {name: float}, located; the curve ends there
+        def stop(self, z, ev):            # None ; a message: the curve ends at this point
+        def converged(self, z, dz, ev):   # None ; "continue" / "updated" / "current":
+                                          # the problem's own stopping rule for Newton
 
 Only `Problem.evaluate` is required; the unknowns should be scaled so that a step of
 ``max_step`` means about the same in every coordinate.
@@ -102,10 +105,10 @@ __all__ = [
 ]
 
 #: How a curve ends: "event" (an event function reached zero: `Curve.end` says which),
-#: "closed" (it came back to its start), "max-points" (the budget), "failed" (no step down
-#: to ``min_step`` was accepted; `Curve.message` says why) or "start" (the start could not be
-#: evaluated).
-CURVE_STATUSES = ("event", "closed", "max-points", "failed", "start")
+#: "stopped" (`Problem.stop` asked for it at the last point), "closed" (it came back to its
+#: start), "max-points" (the budget), "failed" (no step down to ``min_step`` was accepted;
+#: `Curve.message` says why) or "start" (the start could not be evaluated).
+CURVE_STATUSES = ("event", "stopped", "closed", "max-points", "failed", "start")
 
 
 # --------------------------------------------------------------------------- the protocol
@@ -149,6 +152,18 @@ class Problem:
     def events(self, z: np.ndarray, ev: Evaluation) -> Mapping[str, float]:
         """Named scalars whose sign change is located and ends the curve there."""
         return {}
+
+    def stop(self, z: np.ndarray, ev: Evaluation) -> str | None:
+        """A message when the curve is to end at this accepted point (status "stopped"),
+        without locating anything; None to go on."""
+        return None
+
+    def converged(self, z: np.ndarray, dz: np.ndarray, ev: Evaluation) -> str | None:
+        """The problem's own stopping rule for the corrector, after the Newton update
+        ``dz`` computed at ``z`` (where ``ev`` was evaluated): "updated" (converged at ``z
+        + dz``, which is evaluated once more), "current" (converged at ``z`` itself),
+        "continue"; None (the default) uses ``Settings.newton_tol``."""
+        return None
 
 
 def null_vector(jac: np.ndarray) -> np.ndarray:
@@ -359,7 +374,8 @@ class Solution:
 
 
 def _newton(fun: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, Any] | None],
-            z0: np.ndarray, *, max_iter: int, tol: float, max_contraction: float | None
+            z0: np.ndarray, *, max_iter: int, tol: float, max_contraction: float | None,
+            rule: Callable[[np.ndarray, np.ndarray, Any], str | None] | None = None
             ) -> tuple[np.ndarray, Any, bool, int, float, str]:
     z = np.array(z0, dtype=float)
     last = math.inf
@@ -375,6 +391,15 @@ def _newton(fun: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, Any] | Non
             return z, payload, False, it, worst, "singular"
         if not np.all(np.isfinite(dz)):
             return z, payload, False, it, worst, "singular"
+        verdict = rule(z, dz, payload) if rule is not None else None
+        if verdict == "current":
+            return z, payload, True, it, worst, "converged"
+        if verdict == "updated":
+            z = z + dz
+            final = fun(z)
+            if final is None:
+                return z, None, False, it, worst, "evaluation"
+            return z, final[2], True, it, worst, "converged"
         size = float(np.abs(dz).max())
         if it >= 2 and last > 0:
             ratio = size / last
@@ -386,7 +411,7 @@ def _newton(fun: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, Any] | Non
                     return z + dz, payload, False, it, worst, "contraction"
         z = z + dz
         last = size
-        if size <= tol * max(1.0, float(np.abs(z).max())):
+        if verdict is None and size <= tol * max(1.0, float(np.abs(z).max())):
             final = fun(z)
             if final is None:
                 return z, None, False, it, worst, "evaluation"
@@ -415,8 +440,9 @@ def correct(problem: Problem, z_pred: Any, normal: Any, *, max_iter: int = 10,
             return None
         return f, jac, ev
 
+    own = getattr(problem, "converged", None)
     z, ev, ok, it, worst, reason = _newton(fun, zp, max_iter=max_iter, tol=tol,
-                                           max_contraction=max_contraction)
+                                           max_contraction=max_contraction, rule=own)
     return Solution(z, ev, ok, it, worst, reason)
 
 
@@ -527,7 +553,7 @@ def _point(problem: Problem, z: np.ndarray, ev: Evaluation, orient: np.ndarray |
 
 
 def follow(problem: Problem, z0: Any, *, direction: Any = None,
-           settings: Settings | None = None) -> Curve:
+           settings: Settings | None = None, on_curve: bool = False) -> Curve:
     """Trace the curve ``F(z) = 0`` of ``problem`` from (near) ``z0``.
 
     Parameters
@@ -541,6 +567,9 @@ def follow(problem: Problem, z0: Any, *, direction: Any = None,
         problem gives it.
     settings : Settings, optional
         Step control.
+    on_curve : bool
+        ``z0`` is already a point of the curve (e.g. refined on an extended system): it is
+        kept as it is, not corrected.
 
     Returns
     -------
@@ -557,7 +586,10 @@ def follow(problem: Problem, z0: Any, *, direction: Any = None,
     orient = None if direction is None else np.asarray(direction, dtype=float).ravel()
     t_start = np.asarray(problem.tangent(start, ev0), dtype=float)
     normal = orient if orient is not None else t_start
-    sol = correct(counter, start, normal, max_iter=s.max_iter, tol=s.newton_tol)
+    if on_curve:
+        sol = Solution(start, ev0, True, 0, 0.0, "converged")
+    else:
+        sol = correct(counter, start, normal, max_iter=s.max_iter, tol=s.newton_tol)
     first = (_point(problem, sol.z, sol.evaluation, orient if orient is not None else t_start)
              if sol.converged and sol.evaluation is not None else None)
     if first is None:
@@ -639,6 +671,10 @@ def follow(problem: Problem, z0: Any, *, direction: Any = None,
             h = min(s.grow * h, s.max_step)
         elif sol.iterations >= 5:
             h = max(s.shrink * h, s.min_step)
+        why = problem.stop(new.z, new.evaluation)
+        if why is not None:
+            status, message = "stopped", why
+            break
         if len(pts) > s.closed_after and float(np.linalg.norm(new.z - first.z)) < 0.5 * h \
                 and float(new.tangent @ first.tangent) > 0:
             status, message = "closed", "the curve came back to its start"
@@ -674,3 +710,9 @@ class _Counter(Problem):
 
     def events(self, z: np.ndarray, ev: Evaluation) -> Mapping[str, float]:
         return self.problem.events(z, ev)
+
+    def stop(self, z: np.ndarray, ev: Evaluation) -> str | None:
+        return self.problem.stop(z, ev)
+
+    def converged(self, z: np.ndarray, dz: np.ndarray, ev: Evaluation) -> str | None:
+        return self.problem.converged(z, dz, ev)
