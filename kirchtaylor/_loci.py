@@ -35,10 +35,12 @@ from .engine.options import check_tol
 from .engine.runner import outcome_status
 from .model.profiles import CosineModulus
 from .model.rod import Rod
+from .periodic.core import Evaluation, Problem, Settings, Special, correct, follow, solve
 from .results import Provenance
 
-__all__ = ["LOCUS_KINDS", "PARAMETERS", "Codim2", "Locus", "ParameterBranch", "locus",
-           "parameter_continuation", "resonance_points"]
+__all__ = ["CODIM2_KINDS", "CONDITIONS", "LOCUS_KINDS", "PARAMETERS", "Codim2", "Locus",
+           "LocusProblem", "ParameterBranch", "locus", "parameter_continuation",
+           "resonance_points"]
 
 PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi")
 """The rod parameters a branch or a locus can be continued in."""
@@ -450,26 +452,52 @@ def _wrap(br: Branch, eq: _ParamEquation, parameter: str, rod: Rod) -> Parameter
 
 # --------------------------------------------------------------------------- loci
 
+#: The defining condition of a locus, besides ``G = 0``, in the half-orbit Jacobian ``J =
+#: [[a, b], [c, d]]`` (``det J = 1``, ``tr M = 2 + 4 b c = 4 a d - 2``): "c" (a fold, ``dG/
+#: dtheta = 0``), "b" (a pitchfork), "a" and "d" (the two edges of a period-doubling tongue,
+#: each a simple zero of its own factor of ``a d = (tr M + 2)/4``), "trace" (``b c = (tr* -
+#: 2)/4``: the 1:3 and 1:4 resonances, and the period doubling on the product).
+CONDITIONS = ("c", "b", "a", "d", "trace")
+#: The conditions a kind may be followed on ("auto" picks the first, or for a period
+#: doubling the factor that vanishes at the seed).
+KIND_CONDITIONS = {"fold": ("c",), "pitchfork": ("b",), "period-doubling": ("a", "d", "trace"),
+                   "1:3": ("trace",), "1:4": ("trace",)}
+#: Special points of a locus (`Codim2.kind`).
+CODIM2_KINDS = ("root", "cusp", "turn-omega", "turn-parameter", "M=-I", "M=+I")
+
 
 @dataclass(frozen=True)
 class Codim2:
-    """A special point of a locus.
+    """A special point of a locus, refined on its own system.
 
     Attributes
     ----------
-    kind : {"turn-omega", "turn-parameter", "cusp", "root"}
-        "turn-omega" / "turn-parameter": the locus turns back in omega/omega0 / in the
-        parameter (an extremum of the curve in the plane, placed by linear interpolation
-        of the tangent between two points); "cusp": both at once (two branches of the
-        locus meet in a cusp of the plane curve, e.g. two fold loci meeting); "root": the
-        locus reaches the lower end of the parameter range (for alpha from 0, the tongue's
-        root on the alpha = 0 axis), solved on the bordered system at that value.
+    kind : str
+        One of `CODIM2_KINDS`. "turn-omega" / "turn-parameter": the locus turns back in
+        omega/omega0 / in the parameter (a component of its tangent vanishes: located on
+        the locus as the zero of that cofactor of the bordered Jacobian). "cusp": a fold
+        locus whose orbit has ``G = dG/dtheta = d^2G/dtheta^2 = 0`` (the locus's tangent
+        is along theta, so its projection on the plane has a cusp: two fold curves meet).
+        "root": the locus reaches the lower end of the parameter (alpha = 0): either
+        located on the locus there, or, where the locus ends on the helix (whose family
+        solves ``G = 0`` for every omega at alpha = 0, so the bordered system degenerates),
+        the root of the trace condition on the helix, solved exactly (``2 cos(2 pi k
+        omega0/omega) = tr*``) and its residual checked on the locus's system. "M=-I": the
+        two edges of a period-doubling tongue cross (``a = d = 0``), solved by Newton's
+        method on ``(G, a, d) = 0``; "M=+I": a fold and a pitchfork locus cross (``b = c =
+        0``), on ``(G, b, c) = 0``.
     omega_ratio, value : float
         Where it is: omega/omega0 and the locus's second parameter.
     theta : float
         theta of the orbit on its symmetry line there.
     index : int
         The locus point it follows.
+    residual : float
+        Max norm of its own system there (``(G, condition, extra)``).
+    status : str
+        "refined" (the system solved to its tolerance), "analytic" (a root from the exact
+        condition on the helix) or "failed" (``message`` says why).
+    message : str
     """
 
     kind: str
@@ -477,6 +505,9 @@ class Codim2:
     value: float
     theta: float
     index: int
+    residual: float = math.nan
+    status: str = "refined"
+    message: str = ""
 
 
 @dataclass(frozen=True)
@@ -497,10 +528,10 @@ class Locus:
     residual : ndarray, shape (n, 2)
         ``(G, condition)`` at each point.
     codim2 : tuple of Codim2
-        Turning points, cusps and roots met along the locus.
+        Turning points, cusps, roots and crossings met along the locus.
     status : str
-        "ok" (both ends left the ranges) or the first end's failure: "pole", "failed",
-        "max-points", "closed" (the locus is a closed curve).
+        "ok" (both ends left the ranges or reached a root) or the first end's failure:
+        "pole", "failed", "max-points", "closed" (the locus is a closed curve).
     message : str
         How both ends ended.
     parameter : str
@@ -513,6 +544,10 @@ class Locus:
         Integrations spent.
     provenance : Provenance
         Rod, precision, settings (``omega_ref`` among them).
+    condition : str
+        One of `CONDITIONS`: the factor the locus was followed on.
+    ends : (str, str)
+        How each end ended: "left" (the window's edge), "root", or the failure.
     """
 
     kind: str
@@ -530,6 +565,8 @@ class Locus:
     rod: Rod = field(repr=False)
     evaluations: int = 0
     provenance: Provenance | None = field(default=None, repr=False)
+    condition: str = "trace"
+    ends: tuple[str, str] = ("", "")
 
     @property
     def ok(self) -> bool:
@@ -561,7 +598,8 @@ class Locus:
         tol = self.provenance.tol_requested if self.provenance is not None else None
         flow = _VFlow(self.rod, resolve_fp(float), tol, ("omega_ratio", self.parameter), 2,
                       self._omega_ref)
-        eq = _Bordered(flow, self.kind, self.order, _line_h0(self.line), 1.0)
+        prob = LocusProblem(flow, self.kind, self.order, _line_h0(self.line), 1.0,
+                            condition=self.condition)
         out = []
         for i in np.nonzero((v[:-1] < 0) != (v[1:] < 0))[0]:
             s = v[i] / (v[i] - v[i + 1])
@@ -569,9 +607,10 @@ class Locus:
             if omega_ratio is not None and abs(w - omega_ratio) > 1e-3:
                 continue
             t = self.theta[i] + s * (self.theta[i + 1] - self.theta[i])
-            got = _newton3(eq, np.array([t, w, float(value)]), np.array([0.0, 0.0, 1.0]))
-            if got is not None:
-                out.append((float(got[0][1]), float(got[0][0]), float(got[2])))
+            sol = correct(prob, np.array([t, w, float(value)]), np.array([0.0, 0.0, 1.0]))
+            if sol.converged and sol.evaluation is not None:
+                out.append((float(sol.z[1]), float(sol.z[0]),
+                            float(sol.evaluation.data["trace"])))
         return sorted(out)
 
     def rod_at(self, i: int) -> Rod:
@@ -581,15 +620,28 @@ class Locus:
         return _rod_with(r, self.parameter, float(self.values[i]), 1.0)
 
 
-class _Bordered:
-    """``F(z) = (G, condition)`` of ``z = (theta, w, v/scale)`` with its exact Jacobian
-    (order-2 variational equations)."""
+class LocusProblem(Problem):
+    """The bordered system ``F(z) = (G, C)`` of ``z = (theta, w, v/scale)`` (see `locus`),
+    with its exact Jacobian from order-2 variational equations, as a problem for the
+    continuation core: test functions for its turns, cusps and crossings, events at the
+    window's edges.
 
-    def __init__(self, flow: _VFlow, kind: str, k: int, h0: int, scale: float) -> None:
+    ``condition`` is one of `CONDITIONS` (default: the kind's first); ``bounds`` is
+    ``(w_lo, w_hi, v_lo, v_hi)`` in the scaled unknowns (no events when None).
+    """
+
+    def __init__(self, flow: _VFlow, kind: str, k: int, h0: int, scale: float, *,
+                 condition: str | None = None,
+                 bounds: tuple[float, float, float, float] | None = None) -> None:
         self.flow, self.kind, self.k, self.h0, self.scale = flow, kind, k, h0, scale
+        self.condition = KIND_CONDITIONS[kind][0] if condition is None else condition
+        if self.condition not in KIND_CONDITIONS[kind]:
+            raise ValueError(f"condition must be one of {KIND_CONDITIONS[kind]} for a {kind}"
+                             f" locus, but it is {condition!r}")
         self.beta = (LOCUS_TRACE[kind] - 2.0) / 4.0  # b c on the locus
+        self.bounds = bounds
 
-    def __call__(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float] | None:
+    def evaluate(self, z: np.ndarray) -> Evaluation | None:
         f = self.flow
         if not _THETA_MARGIN < z[0] < math.pi - _THETA_MARGIN:
             return None
@@ -597,57 +649,99 @@ class _Bordered:
         st, status = f.integrate((z[0], 0.0), self.h0, self.k)
         if status != "ok":
             return None
-        b, c = f.first(st, 0, 1), f.first(st, 1, 0)
         # derivatives along z: theta0 is variable 0, the parameters 2 and 3 (P0 is 1)
         zs = (0, 2, 3)
-        dg = np.array([f.first(st, 1, j) for j in zs])
-        db = np.array([f.second(st, 0, 1, j) for j in zs])
-        dc = np.array([f.second(st, 1, 0, j) for j in zs])
-        dg[2] *= self.scale
-        db[2] *= self.scale
-        dc[2] *= self.scale
-        if self.kind == "fold":
-            cond, dcond = c, dc
-        elif self.kind == "pitchfork":
-            cond, dcond = b, db
+        sc = np.array([1.0, 1.0, self.scale])
+        ent = {"a": (0, 0), "b": (0, 1), "c": (1, 0), "d": (1, 1)}
+        val = {n: f.first(st, i, j) for n, (i, j) in ent.items()}
+        grad = {n: np.array([f.second(st, i, j, q) for q in zs]) * sc
+                for n, (i, j) in ent.items()}
+        dg = np.array([f.first(st, 1, q) for q in zs]) * sc
+        if self.condition == "trace":
+            cond = val["b"] * val["c"] - self.beta
+            dcond = val["c"] * grad["b"] + val["b"] * grad["c"]
         else:
-            cond, dcond = b * c - self.beta, c * db + b * dc
-        return (np.array([float(st[1]), cond]), np.vstack([dg, dcond]), 2.0 + 4.0 * b * c)
+            cond, dcond = val[self.condition], grad[self.condition]
+        jac = np.vstack([dg, dcond])
+        data = {"trace": 2.0 + 4.0 * val["b"] * val["c"], "G": float(st[1]), **val,
+                **{f"d{n}": g for n, g in grad.items()}, "dG": dg}
+        return Evaluation(np.array([float(st[1]), cond]), jac, data)
 
+    def test_functions(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
+        t = np.cross(ev.jacobian[0], ev.jacobian[1])
+        out = {"turn-omega": float(t[1]), "turn-parameter": float(t[2])}
+        d = ev.data
+        if self.condition == "c":
+            out["cusp"] = float(d["dc"][0])  # d^2 G/dtheta^2
+            out["M=+I"] = float(d["b"])
+        elif self.condition == "b":
+            out["M=+I"] = float(d["c"])
+        elif self.condition in ("a", "d"):
+            out["M=-I"] = float(d["d" if self.condition == "a" else "a"])
+        return out
 
-def _tangent(jac: np.ndarray) -> np.ndarray:
-    t = np.cross(jac[0], jac[1])
-    return t / np.linalg.norm(t)
+    def events(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
+        if self.bounds is None:
+            return {}
+        w_lo, w_hi, v_lo, v_hi = self.bounds
+        return {"omega-low": z[1] - w_lo, "omega-high": w_hi - z[1], "root": z[2] - v_lo,
+                "parameter-high": v_hi - z[2],
+                "pole": min(z[0] - 2 * _THETA_MARGIN, math.pi - 2 * _THETA_MARGIN - z[0])}
 
+    def extended(self, kind: str) -> Any:
+        """The square system of a crossing (``M=-I``: ``(G, a, d)``; ``M=+I``: ``(G, b,
+        c)``) for `kirchtaylor.periodic.core.solve`."""
+        names = ("a", "d") if kind == "M=-I" else ("b", "c")
 
-def _newton3(eq: Any, z_pred: np.ndarray, normal: np.ndarray, *, max_iter: int = 10
-             ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray] | None:
-    """Newton's method on ``F(z) = 0, normal . (z - z_pred) = 0``."""
-    z = z_pred.copy()
-    for _ in range(max_iter):
-        out = eq(z)
-        if out is None:
-            return None
-        fz, jac, tr = out
-        a = np.vstack([jac, normal])
-        rhs = -np.array([fz[0], fz[1], float(normal @ (z - z_pred))])
-        try:
-            dz = np.linalg.solve(a, rhs)
-        except np.linalg.LinAlgError:
-            return None
-        z = z + dz
-        if np.abs(dz).max() <= 1e-12 * max(1.0, float(np.abs(z).max())):
-            out = eq(z)
-            if out is None:
+        def fun(z: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+            ev = self.evaluate(z)
+            if ev is None:
                 return None
-            return z, out[1], out[2], out[0]
-    return None
+            d = ev.data
+            return (np.array([d["G"], d[names[0]], d[names[1]]]),
+                    np.vstack([d["dG"], d["d" + names[0]], d["d" + names[1]]]))
+
+        return fun
+
+
+def _trace_roots(kind: str, k: int, w_near: float) -> float:
+    """omega/omega0 nearest ``w_near`` where the helix's k-th iterate has the kind's trace:
+    ``2 cos(2 pi k/w) = tr*`` (alpha = 0, the homogeneous rod's monodromy is a rotation by
+    ``2 pi k omega0/omega``)."""
+    phi = math.acos(max(-1.0, min(1.0, LOCUS_TRACE[kind] / 2))) / (2 * math.pi)
+    best = math.nan
+    j0 = int(k / w_near)
+    for j in range(max(0, j0 - 2), j0 + 3):
+        for x in (j + phi, j + 1 - phi):
+            if x > 0:
+                w = k / x
+                if not math.isfinite(best) or abs(w - w_near) < abs(best - w_near):
+                    best = w
+    return best
+
+
+def _codim2(prob: LocusProblem, sp: Special, scale: float) -> Codim2 | None:
+    """A located special point as a Codim2, crossings polished on their extended system."""
+    z, ev = sp.z, sp.evaluation
+    if sp.kind in ("M=-I", "M=+I"):
+        sol = solve(prob.extended(sp.kind), z)
+        if sol.converged:
+            return Codim2(sp.kind, float(sol.z[1]), float(sol.z[2]) * scale, float(sol.z[0]),
+                          sp.index, sol.residual, "refined", "Newton on its extended system")
+        return Codim2(sp.kind, float(z[1]), float(z[2]) * scale, float(z[0]), sp.index,
+                      math.nan, "failed", f"Newton on the extended system: {sol.reason}")
+    if ev is None or not sp.converged:
+        return Codim2(sp.kind, float(z[1]), float(z[2]) * scale, float(z[0]), sp.index,
+                      math.nan, "failed", sp.message)
+    res = max(float(np.abs(ev.residual).max()), abs(sp.value))
+    return Codim2(sp.kind, float(z[1]), float(z[2]) * scale, float(z[0]), sp.index, res,
+                  "refined", "located on the locus")
 
 
 def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0, 0.66), *,
           omega_range: tuple[float, float] = (0.05, 10.0), tol: float | None = None,
-          max_step: float = 0.02, min_step: float = 1e-6, max_points: int = 2000
-          ) -> Locus:
+          max_step: float = 0.02, min_step: float = 1e-7, max_points: int = 2000,
+          condition: str = "auto") -> Locus:
     """Follow a fold, period doubling, pitchfork or 1:3 / 1:4 resonance of a branch in
     omega/omega0 and a second rod parameter.
 
@@ -670,6 +764,12 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         Pseudo-arclength step bounds in ``(theta, omega/omega0, parameter/range)``.
     max_points : int
         Budget of points per direction.
+    condition : str
+        What the locus is followed on (`CONDITIONS`): "auto" (default) takes "c" for a
+        fold, "b" for a pitchfork, "trace" for 1:3 and 1:4, and for a period doubling the
+        factor ("a" or "d") of the half-orbit Jacobian that vanishes at the seed: each edge
+        of a tongue on its own factor. "trace" follows a period doubling on the product
+        ``a d = 0`` (ill-conditioned where the two edges are close; kept for comparison).
 
     Returns
     -------
@@ -680,8 +780,8 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     Raises
     ------
     ValueError
-        For an unknown parameter or kind, values outside the parameter's domain, or a
-        bifurcation without a rod.
+        For an unknown parameter, kind or condition, values outside the parameter's
+        domain, or a bifurcation without a rod.
 
     Notes
     -----
@@ -689,14 +789,15 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     half-orbit Jacobian ``J = [[a, b], [c, d]]`` the bordered system is::
 
         G(z) = P_theta(s1 + k T/2) = 0,   C(z) = 0,
-        C = c (fold), b (pitchfork), b c - (tr* - 2)/4 (tr* = -2, -1, 0),
+        C = c (fold), b (pitchfork), a or d (period doubling), b c - (tr* - 2)/4 (1:3, 1:4),
 
-    since ``tr M = 2 + 4 b c``. Its Jacobian needs ``dG/dz`` and the derivatives of b and
-    c: second-order variational equations in (theta, P, omega, v), exact to the Taylor
-    tolerance, so the corrector converges quadratically. A step from ``z`` with unit
-    tangent ``t`` (the cross product of the rows of ``DF``) predicts ``z + h t`` and
-    corrects on ``F = 0, t . (Z - z - h t) = 0``. A sign change of the tangent's w or v
-    component between two points is a turn; of both together, a cusp of the plane curve.
+    since ``tr M = 2 + 4 b c = 4 a d - 2`` (``det J = 1``). Its Jacobian needs ``dG/dz``
+    and the derivatives of a, b, c, d: second-order variational equations in (theta, P,
+    omega, v), exact to the Taylor tolerance, so the corrector converges quadratically. The
+    curve is traced by `kirchtaylor.periodic.core.follow`, whose step control rejects a
+    corrector that lands on a neighbouring curve; turns, cusps and crossings are zeros of
+    test functions located on the locus, the crossings then solved on their own extended
+    systems (see `Codim2`).
 
     Examples
     --------
@@ -714,6 +815,14 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     rod = bifurcation.rod
     if rod is None:
         raise ValueError("bifurcation carries no rod; take it from a Branch's bifurcations")
+    if condition == "auto":
+        condition = KIND_CONDITIONS[kind][0]
+        if kind == "period-doubling":
+            j = np.asarray(bifurcation.half_jacobian, dtype=float)
+            condition = "a" if abs(j[0, 0]) <= abs(j[1, 1]) else "d"
+    elif condition not in KIND_CONDITIONS[kind]:
+        raise ValueError(f"condition must be 'auto' or one of {KIND_CONDITIONS[kind]} for a"
+                         f" {kind}, but it is {condition!r}")
     theta, w = float(bifurcation.theta_line), float(bifurcation.omega_ratio)
     parameter = _check_parameter("parameter", parameter, rod)
     if parameter == "omega_ratio":
@@ -729,140 +838,135 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     max_step = check_positive("max_step", max_step)
     min_step = check_positive("min_step", min_step)
     max_points = check_count("max_points", max_points, 2)
+    settings = Settings(max_step=max_step, min_step=min(min_step, max_step),
+                        max_points=max_points)
     lo, hi = float(vs.min()), float(vs.max())
     scale = max(hi - lo, 1e-300)
     omega_ref = bifurcation.omega_ref if math.isfinite(bifurcation.omega_ref) else rod.omega0
     k, h0 = bifurcation.order, _line_h0(bifurcation.line)
     fp = resolve_fp(float)
     flow = _VFlow(rod, fp, tol_, ("omega_ratio", parameter), 2, omega_ref)
-    eq = _Bordered(flow, kind, k, h0, scale)
-    v0 = flow.value_of(parameter)
-    z0 = np.array([theta, w, v0 / scale])
-    first = _newton3(eq, z0, np.array([0.0, 0.0, 1.0]))
-
-    def result(pts: list[Any], cod: list[Codim2], status: str, msg: str) -> Locus:
-        z = np.array([p[0] for p in pts]).reshape(-1, 3)
-        prov = Provenance.of(rod, fp, flow.actual_tol, tol_, order=k, line=LINES[h0], kind=kind,
-                             parameter=parameter, omega_ref=omega_ref,
-                             method="pseudo-arclength, bordered")
-        return Locus(kind, parameter, z[:, 1], z[:, 2] * scale, z[:, 0],
-                     np.array([p[2] for p in pts]),
-                     np.array([p[3] for p in pts]).reshape(-1, 2), tuple(cod), k,
-                     LINES[h0], status, msg, rod, flow.evaluations, prov)
-
-    if first is None:
-        return result([], [], "failed", f"the {kind} at omega/omega0 = {w:.10g}, theta ="
-                      f" {theta:.10g} could not be refined on the bordered system")
-    halves = []
-    t0 = _tangent(first[1])
     bounds = (w_lo, w_hi, lo / scale, hi / scale)
-    for sign in (1.0, -1.0):
-        halves.append(_follow_locus(eq, first, sign * t0, bounds, max_step=max_step,
-                                    min_step=min_step, max_points=max_points))
-    (p1, c1, s1, m1), (p2, c2, s2, m2) = halves
-    pts = p2[::-1] + p1[1:]
-    n2 = len(p2)
-    cod = [replace(c, index=n2 - 1 - c.index) for c in c2] + \
-        [replace(c, index=c.index + n2 - 1) for c in c1]
-    cod = [replace(c, value=c.value * scale) for c in cod]
-    cod.sort(key=lambda c: c.index)
-    status = s1 if s1 != "ok" else s2
+    prob = LocusProblem(flow, kind, k, h0, scale, condition=condition, bounds=bounds)
+    v0 = flow.value_of(parameter)
+    start = correct(prob, np.array([theta, w, v0 / scale]), np.array([0.0, 0.0, 1.0]))
+
+    def result(z: np.ndarray, tr: np.ndarray, res: np.ndarray, cod: list[Codim2],
+               status: str, msg: str, ends: tuple[str, str]) -> Locus:
+        prov = Provenance.of(rod, fp, flow.actual_tol, tol_, order=k, line=LINES[h0],
+                             kind=kind, parameter=parameter, omega_ref=omega_ref,
+                             condition=condition, method="pseudo-arclength, bordered")
+        return Locus(kind, parameter, z[:, 1], z[:, 2] * scale, z[:, 0], tr, res,
+                     tuple(cod), k, LINES[h0], status, msg, rod, flow.evaluations, prov,
+                     condition, ends)
+
+    if not start.converged or start.evaluation is None:
+        empty = np.zeros((0, 3))
+        return result(empty, np.zeros(0), np.zeros((0, 2)), [], "failed",
+                      f"the {kind} at omega/omega0 = {w:.10g}, theta = {theta:.10g} could"
+                      f" not be refined on the bordered system ({start.reason})",
+                      ("failed", "failed"))
+    t0 = prob.tangent(start.z, start.evaluation)
+    halves = [_half_locus(prob, start.z, sign * t0, settings, scale) for sign in (1.0, -1.0)]
+    (c1, cod1, s1, m1), (c2, cod2, s2, m2) = halves
     if s1 == "closed":
-        pts, cod, status = p1, [replace(c, value=c.value * scale) for c in c1], "closed"
-    return result(pts, cod, status, f"one end: {m1}; the other: {m2}")
+        pts, cod, status = list(c1.points), cod1, "closed"
+        ends = ("closed", "closed")
+    else:
+        pts = list(c2.points[::-1]) + list(c1.points[1:])
+        n2 = len(c2.points)
+        cod = [replace(c, index=n2 - 1 - c.index) for c in cod2] + \
+            [replace(c, index=c.index + n2 - 1) for c in cod1]
+        status = "ok" if s1 in ("left", "root") and s2 in ("left", "root") else (
+            s1 if s1 not in ("left", "root") else s2)
+        ends = (s2, s1)
+    cod = _unique(sorted(cod, key=lambda c: c.index))
+    z = np.array([p.z for p in pts])
+    tr = np.array([p.evaluation.data["trace"] for p in pts])
+    res = np.array([p.evaluation.residual for p in pts]).reshape(-1, 2)
+    return result(z, tr, res, cod, status, f"one end: {m1}; the other: {m2}", ends)
 
 
-def _follow_locus(eq: Any, first: tuple[Any, ...], t: np.ndarray,
-                  bounds: tuple[float, float, float, float], *, max_step: float,
-                  min_step: float, max_points: int
-                  ) -> tuple[list[Any], list[Codim2], str, str]:
-    w_lo, w_hi, v_lo, v_hi = bounds
-    pts = [first]
-    cod: list[Codim2] = []
-    h = max_step
-    status, message = "max-points", f"the budget of max_points = {max_points} was spent"
-    while len(pts) < max_points:
-        z = pts[-1][0]
-        new = _newton3(eq, z + h * t, t)
-        good = False
-        if new is not None:
-            t_new = _tangent(new[1])
-            if t_new @ t < 0:
-                t_new = -t_new
-            good = bool(t_new @ t > 0.9 and np.linalg.norm(new[0] - z - h * t) < 0.3 * h)
-        if not good:
-            h /= 2
-            if h < min_step:
-                status = "failed"
-                message = (f"the corrector failed at omega/omega0 = {z[1]:.10g}, theta ="
-                           f" {z[0]:.10g} with the step down to {h:.3g} < min_step")
-                if z[2] - v_lo < _AXIS * (v_hi - v_lo):
-                    # NOTE: seen on the tongues of order n >= 2 (omega0/n, 2 omega0/n): the
-                    # orbit approaches the helix, where G vanishes for every omega at
-                    # alpha = 0, so the bordered system degenerates just above the axis;
-                    # the end is within 1e-6 of the root in omega (measured on the chart)
-                    status = "ok"
-                    message = (f"reached the axis: the corrector stops at {eq.flow.names[-1]}"
-                               f" = {z[2] * eq.scale:.3g}, omega/omega0 = {z[1]:.10g}, where"
-                               " the bordered system degenerates")
-                    cod.append(Codim2("root", float(z[1]), float(z[2]), float(z[0]),
-                                      len(pts) - 1))
-                break
+def _unique(cod: list[Codim2]) -> list[Codim2]:
+    """Drop a turn that is a cusp (both tangent components vanish there) and repeats."""
+    out: list[Codim2] = []
+    for c in cod:
+        near = [q for q in out if abs(q.omega_ratio - c.omega_ratio) < 1e-7
+                and abs(q.value - c.value) < 1e-7 and abs(q.theta - c.theta) < 1e-7]
+        if any(q.kind == c.kind for q in near):
             continue
-        if new is None:  # pragma: no cover - good implies a point
-            break
-        zn = new[0]
-        inside = v_lo <= zn[2] <= v_hi and w_lo <= zn[1] <= w_hi
-        turn_w = (t[1] > 0) != (t_new[1] > 0)
-        turn_v = (t[2] > 0) != (t_new[2] > 0)
-        # NOTE: no turn is reported on the step that leaves the range: at alpha = 0 every
-        # locus turns in omega by symmetry (alpha -> -alpha is the forcing shifted by half
-        # a period, so omega is even in alpha along the locus)
-        if (turn_w or turn_v) and inside:
-            # the turning point by linear interpolation of the tangent component: to
-            # O(h^2), enough to place it on the chart
-            j = 1 if turn_w else 2
-            s = t[j] / (t[j] - t_new[j])
-            zz = z + s * (zn - z)
-            kind = "cusp" if turn_w and turn_v else ("turn-omega" if turn_w else
-                                                     "turn-parameter")
-            cod.append(Codim2(kind, float(zz[1]), float(zz[2]), float(zz[0]), len(pts) - 1))
-        pts.append(new)
-        t = t_new
-        h = min(1.3 * h, max_step)
-        if not inside:
-            # the last point is put on the edge it crossed: the bordered system with that
-            # coordinate fixed at the edge, from the chord's crossing
-            j, edge = ((2, v_lo) if zn[2] < v_lo else (2, v_hi) if zn[2] > v_hi else
-                       (1, w_lo) if zn[1] < w_lo else (1, w_hi))
-            s = (edge - z[j]) / (zn[j] - z[j])
-            z_edge = z + s * (zn - z)
-            z_edge[j] = edge
-            on = _newton3(eq, z_edge, np.eye(3)[j])
-            if on is not None:
-                pts[-1] = on
-                zn = on[0]
-            else:
-                # NOTE: a tongue rooted on the helix (omega0/n, 2 omega0/n, ...) meets alpha
-                # = 0 where the helix and the family born from it cross: G's gradient
-                # vanishes and the bordered system is singular. The point beyond the edge is
-                # dropped and the root placed on the chord.
-                pts.pop()
-                zn = z_edge
-            status = "ok"
-            message = (f"left the range at omega/omega0 = {zn[1]:.8g},"
-                       f" {eq.flow.names[-1]} = {zn[2] * eq.scale:.6g}")
-            if j == 2 and edge == v_lo:
-                cod.append(Codim2("root", float(zn[1]), float(zn[2]), float(zn[0]),
-                                  len(pts) - 1))
-            break
-        if not 2 * _THETA_MARGIN < zn[0] < math.pi - 2 * _THETA_MARGIN:
-            status, message = "pole", f"the locus reached theta = {zn[0]:.6g}"
-            break
-        if len(pts) > 10 and np.linalg.norm(zn - first[0]) < 0.5 * h:
-            status, message = "closed", "the locus came back to its start (a closed curve)"
-            break
-    return pts, cod, status, message
+        if c.kind.startswith("turn") and any(q.kind == "cusp" for q in near):
+            continue
+        if c.kind == "cusp":
+            out = [q for q in out if not (q in near and q.kind.startswith("turn"))]
+        out.append(c)
+    return out
+
+
+def _half_locus(prob: LocusProblem, z0: np.ndarray, direction: np.ndarray, settings: Settings,
+                scale: float) -> tuple[Any, list[Codim2], str, str]:
+    """One direction of a locus: the core's curve, its special points as Codim2 objects,
+    how it ended ("left", "root", "closed" or a failure status) and a message."""
+    curve = follow(prob, z0, direction=direction, settings=settings, on_curve=True)
+    cod = [c for sp in curve.specials if (c := _codim2(prob, sp, scale)) is not None]
+    names = prob.flow.names
+    last = curve.points[-1].z if curve.points else z0
+    v_lo = prob.bounds[2] if prob.bounds is not None else 0.0
+    v_hi = prob.bounds[3] if prob.bounds is not None else 1.0
+    if curve.status == "event" and curve.end is not None:
+        end = curve.end
+        if end.kind == "pole":
+            return curve, cod, "pole", f"the locus reached theta = {end.z[0]:.6g}"
+        if end.kind == "root" and end.converged and end.evaluation is not None:
+            res = float(np.abs(end.evaluation.residual).max())
+            cod.append(Codim2("root", float(end.z[1]), float(end.z[2]) * scale,
+                              float(end.z[0]), len(curve.points) - 1, res, "refined",
+                              "the locus located on the lower end of the parameter"))
+            return curve, cod, "root", (f"reached {names[-1]} = {end.z[2] * scale:.6g} at"
+                                        f" omega/omega0 = {end.z[1]:.10g}")
+        if end.converged:
+            return curve, cod, "left", (f"left the range at omega/omega0 = {end.z[1]:.8g},"
+                                        f" {names[-1]} = {end.z[2] * scale:.6g}")
+        if end.kind != "root":
+            return curve, cod, "failed", f"the {end.kind} edge was not located: {end.message}"
+    if curve.status == "closed":
+        return curve, cod, "closed", "the locus came back to its start (a closed curve)"
+    near_axis = last[2] - v_lo < _AXIS * (v_hi - v_lo)
+    if (curve.status == "failed" or curve.status == "event") and near_axis:
+        # NOTE: a tongue rooted on the helix (omega0/n, 2 omega0/n, ...) reaches alpha = 0
+        # where the helix's family solves G = 0 for every omega: G's gradient and the
+        # bordered system degenerate there. The root is the exact one on the helix, and its
+        # residual on the locus's own system is checked.
+        root = _helix_root(prob, last, scale)
+        if root is not None:
+            root = replace(root, index=len(curve.points) - 1)
+            cod.append(root)
+            return curve, cod, "root", (
+                f"reached the axis: the helix root at omega/omega0 = {root.omega_ratio:.12g}"
+                f" (residual {root.residual:.2g}; the locus stops {last[2] * scale:.2g}"
+                f" above it, at omega/omega0 = {last[1]:.10g})")
+    status = curve.status if curve.status != "event" else "failed"
+    return curve, cod, status, curve.message.replace("z = ", "(theta, omega/omega0, v) = ")
+
+
+def _helix_root(prob: LocusProblem, last: np.ndarray, scale: float) -> Codim2 | None:
+    """The root on alpha = 0 of a locus that ends on the helix: exact, checked on the
+    locus's system (None when the locus is not near the helix or the parameter is not
+    alpha)."""
+    if prob.flow.names[-1] != "alpha":
+        return None
+    th0 = prob.flow.rod.theta0
+    if abs(last[0] - th0) > 0.05:
+        return None
+    w = _trace_roots(prob.kind, prob.k, float(last[1]))
+    if not math.isfinite(w) or abs(w - last[1]) > 0.02 * w:
+        return None
+    ev = prob.evaluate(np.array([th0, w, 0.0]))
+    res = float(np.abs(ev.residual).max()) if ev is not None else math.nan
+    ok = math.isfinite(res) and res < 1e-9
+    return Codim2("root", w, 0.0, th0, 0, res, "analytic" if ok else "failed",
+                  "2 cos(2 pi k/w) = tr* on the helix" + ("" if ok else
+                                                          ": the residual is not small"))
 
 
 # --------------------------------------------------------------------------- resonances
@@ -893,12 +997,12 @@ def resonance_points(branch: Branch, kinds: tuple[str, ...] = ("1:3", "1:4")
             tol = branch.provenance.tol_requested if branch.provenance is not None else None
             flow = _VFlow(rod, resolve_fp(float), tol,
                           ("omega_ratio", param), 2, branch.omega_ref)
-            eq = _Bordered(flow, kind, branch.order, h0, 1.0)
-            got = _newton3(eq, np.array([th, w, flow.value_of(param)]),
-                           np.array([0.0, 0.0, 1.0]))
-            if got is None:
+            prob = LocusProblem(flow, kind, branch.order, h0, 1.0)
+            sol = correct(prob, np.array([th, w, flow.value_of(param)]),
+                          np.array([0.0, 0.0, 1.0]))
+            if not sol.converged or sol.evaluation is None:
                 continue
-            z, jac, trace, _ = got
+            z, trace = sol.z, float(sol.evaluation.data["trace"])
             flow.set_values((z[1], z[2]))
             y, j, _st = flow((z[0], 0.0), h0, branch.order)
             x = (z[0], 0.0) if h0 == 0 else flow((z[0], 0.0), 1, -1)[0]
@@ -914,7 +1018,7 @@ def resonance_points(branch: Branch, kinds: tuple[str, ...] = ("1:3", "1:4")
 # --------------------------------------------------------------------------- not even
 
 
-class _Full:
+class _Full(Problem):
     """``F(z) = P^k(x) - x`` of ``z = (theta, P, u)`` (``u`` the parameter in units of the
     range) with its exact Jacobian ``[M - I, dP^k/du]``: the fixed-point equation of a
     profile without the reversing symmetry."""
@@ -925,7 +1029,7 @@ class _Full:
     def value(self, u: float) -> float:
         return self.lo + (u - 1.0) * self.scale
 
-    def __call__(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float] | None:
+    def evaluate(self, z: np.ndarray) -> Evaluation | None:
         f = self.flow
         if f.pole == 0 and not _THETA_MARGIN < z[0] < math.pi - _THETA_MARGIN:
             return None
@@ -936,7 +1040,14 @@ class _Full:
         m = np.array([[f.first(st, i, j) for j in (0, 1)] for i in (0, 1)])
         du = np.array([f.first(st, i, 2) for i in (0, 1)]) * self.scale
         jac = np.c_[m - np.eye(2), du]
-        return st[:2] - z[:2], jac, float(m[0, 0] + m[1, 1])
+        return Evaluation(st[:2] - z[:2], jac, {"trace": float(m[0, 0] + m[1, 1]), "m": m})
+
+    def test_functions(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
+        tr = float(ev.data["trace"])
+        return {"fold": tr - 2.0, "period-doubling": tr + 2.0}
+
+    def events(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
+        return {"low": float(z[2] - 1.0), "high": float(2.0 - z[2])}
 
 
 def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: int, *,
@@ -945,7 +1056,6 @@ def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: 
                        ) -> ParameterBranch:
     """Pseudo-arclength continuation of ``P^k(x) = x`` in ``(theta, P_theta, u)`` for a
     profile that is not even (see `kirchtaylor.continuation`)."""
-    from ._continuation import _illinois
     from ._periodic import classify
 
     if isinstance(start, PeriodicOrbit):
@@ -975,52 +1085,47 @@ def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: 
     flow = _VFlow(rod0, fp, tol, (parameter,), 1, omega_ref)
     eq = _Full(flow, k, lo, scale)
     u0 = 1.0 + (float(vs[0]) - lo) / scale
-    first = _newton3(eq, np.array([*x0, u0]), np.array([0.0, 0.0, 1.0]), max_iter=30)
-    if first is None:
+    first = correct(eq, np.array([*x0, u0]), np.array([0.0, 0.0, 1.0]), max_iter=30)
+    if not first.converged or first.evaluation is None:
         raise ValueError(f"start is not a periodic orbit: Newton's method on P^{k}(x) = x"
                          f" from {x0} at {parameter} = {vs[0]:.10g} failed")
-    t = _tangent(first[1])
+    t = eq.tangent(first.z, first.evaluation)
     if t[2] * (vs[-1] - vs[0]) < 0:
         t = -t
-    pts, _, status, message = _follow_locus(
-        eq, first, t, (-math.inf, math.inf, 1.0, 2.0), max_step=step,
-        min_step=min_step, max_points=max_points)
-    z = np.array([p[0] for p in pts])
-    tr = np.array([p[2] for p in pts])
+    curve = follow(eq, first.z, direction=t, on_curve=True,
+                   settings=Settings(max_step=step, min_step=min(min_step, step),
+                                     max_points=max_points))
+    pts = curve.points
+    z = np.array([p.z for p in pts])
+    tr = np.array([p.evaluation.data["trace"] for p in pts])
     vals = np.array([eq.value(u) for u in z[:, 2]])
+    status = {"event": "ok", "stopped": "ok"}.get(curve.status, curve.status)
+    message = curve.message
+    if status == "failed":
+        message = (f"the corrector failed at {parameter} = {vals[-1]:.10g}, theta ="
+                   f" {z[-1, 0]:.10g}, P_theta = {z[-1, 1]:.10g} with the step below"
+                   " min_step")
     bifs = []
-    for i in range(len(pts) - 1):
-        for kind, target in (("fold", 2.0), ("period-doubling", -2.0)):
-            fa, fb = tr[i] - target, tr[i + 1] - target
-            if (fa > 0) == (fb > 0):
-                continue
-            d = z[i + 1] - z[i]
-
-            def f(tau: float, i: int = i, d: np.ndarray = d, target: float = target
-                  ) -> tuple[float, Any]:
-                got = _newton3(eq, z[i] + tau * d, d)
-                return (got[2] - target, got) if got is not None else (math.nan, None)
-
-            _, got, ok = _illinois(f, fa, fb, xtol=1e-9)
-            if got is None:
-                continue
-            zz = got[0]
-            v = eq.value(zz[2])
-            m = got[1][:, :2] + np.eye(2)
-            bifs.append(Bifurcation(
-                cast(Any, kind), _omega_ratio_of(rod0, parameter, v, omega_ref),
-                float(zz[0]), float(zz[1]), float(zz[0]), float(got[2]), i, k, "0", m, ok,
-                "refined" if ok else "the refinement did not meet its tolerance", v,
-                parameter, _rod_with(rod0, parameter, v, omega_ref), omega_ref))
-    msg = message.replace("omega/omega0", "P_theta").replace(f"{parameter} = ", f"{parameter}"
-                                                               " (scaled) = ")
+    for sp in curve.specials:
+        ev = sp.evaluation
+        zz = sp.z
+        v = eq.value(zz[2])
+        m = ev.data["m"] if ev is not None else np.full((2, 2), math.nan)
+        trace = float(ev.data["trace"]) if ev is not None else math.nan
+        bifs.append(Bifurcation(
+            cast(Any, sp.kind), _omega_ratio_of(rod0, parameter, v, omega_ref),
+            float(zz[0]), float(zz[1]), float(zz[0]), trace, sp.index, k, "0", m,
+            sp.converged, "refined" if sp.converged else
+            f"the refinement did not meet its tolerance: {sp.message}", v,
+            parameter, _rod_with(rod0, parameter, v, omega_ref), omega_ref))
+    msg = message
     if status == "ok":
         msg = f"the branch left the range [{lo:.6g}, {hi:.6g}] at {parameter} = {vals[-1]:.10g}"
     prov = Provenance.of(rod0, fp, flow.actual_tol, tol, order=k, parameter=parameter,
                          reading=reading, equation="full 2-D", method="pseudo-arclength")
     ratios = np.array([_omega_ratio_of(rod0, parameter, v, omega_ref) for v in vals])
     stab = np.array([classify(x, parabolic_tol=parabolic_tol) for x in tr], dtype=object)
-    res = np.array([float(np.hypot(*p[3])) for p in pts])
+    res = np.array([float(np.hypot(*p.evaluation.residual)) for p in pts])
     return ParameterBranch(ratios, z[:, 0], z[:, 1], z[:, 0], tr, stab, res, tuple(bifs), k,
                            "0", status, msg, rod0, reading, omega_ref, flow.evaluations, prov,
                            param_name=parameter, param_values=vals)
