@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -30,6 +30,7 @@ from ._periodic import (
 )
 from .engine.options import Options
 from .model.rod import READINGS, Rod
+from .periodic.core import Evaluation, Point, Problem, Settings, Special, correct, follow, locate
 from .results import Provenance
 
 __all__ = ["BIFURCATIONS", "Bifurcation", "Branch", "continuation", "period_doubling_branch"]
@@ -316,30 +317,47 @@ def _g_tol(eq: _Equation, pt: _Point) -> float:
     return 16 * eq.eps * max(1.0, float(np.abs(pt.jac).sum(1).max()))
 
 
-def _correct(eq: _Equation, y_pred: np.ndarray, normal: np.ndarray, *,
-             max_iter: int = 12) -> tuple[_Point | None, int]:
-    """Newton's method on ``G(y) = 0``, ``normal . (y - y_pred) = 0``."""
-    y = y_pred.copy()
-    for it in range(1, max_iter + 1):
-        if not (_THETA_MARGIN < y[0] < math.pi - _THETA_MARGIN and y[1] > 0):
-            return None, it
-        pt = _evaluate(eq, float(y[0]), float(y[1]))
+class BranchProblem(Problem):
+    """``G(theta, w) = 0`` of a symmetric period-k orbit as a problem for the continuation
+    core (``z = (theta, w)``, ``w`` omega/omega0 or a parameter in units of its range): the
+    fold, period-doubling and pitchfork indicators as test functions, the range and the
+    poles as stop conditions, and the corrector's own stopping rule (``|G|`` at rounding
+    with an update below 1e-9, or an update at rounding)."""
+
+    def __init__(self, eq: _Equation, w_range: tuple[float, float]) -> None:
+        self.eq, self.w_range = eq, w_range
+
+    def evaluate(self, z: np.ndarray) -> Evaluation | None:
+        if not (_THETA_MARGIN < z[0] < math.pi - _THETA_MARGIN and z[1] > 0):
+            return None
+        pt = _evaluate(self.eq, float(z[0]), float(z[1]))
         if pt is None:
-            return None, it
-        a = np.array([[pt.g_theta, pt.g_w], [normal[0], normal[1]]])
-        rhs = -np.array([pt.g, float(normal @ (y - y_pred))])
-        try:
-            dy = np.linalg.solve(a, rhs)
-        except np.linalg.LinAlgError:
-            return None, it
-        y = y + dy
-        if abs(pt.g) <= _g_tol(eq, pt) and np.abs(dy).max() <= 1e-9:
-            # one more evaluation so the stored derivatives belong to the final point
-            final = _evaluate(eq, float(y[0]), float(y[1]))
-            return final, it
-        if np.abs(dy).max() <= 4 * eq.eps * max(1.0, float(np.abs(y).max())):
-            return pt, it
-    return None, max_iter
+            return None
+        return Evaluation(np.array([pt.g]), np.array([[pt.g_theta, pt.g_w]]), pt)
+
+    def tangent(self, z: np.ndarray, ev: Evaluation) -> np.ndarray:
+        return cast(_Point, ev.data).tangent()
+
+    def test_functions(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
+        return {k: _indicator(k, cast(_Point, ev.data)) for k in _KINDS}
+
+    def converged(self, z: np.ndarray, dz: np.ndarray, ev: Evaluation) -> str | None:
+        pt = cast(_Point, ev.data)
+        step = float(np.abs(dz).max())
+        if abs(pt.g) <= _g_tol(self.eq, pt) and step <= 1e-9:
+            return "updated"
+        if step <= 4 * self.eq.eps * max(1.0, float(np.abs(z + dz).max())):
+            return "current"
+        return "continue"
+
+    def stop(self, z: np.ndarray, ev: Evaluation) -> str | None:
+        w_lo, w_hi = self.w_range
+        if not w_lo <= z[1] <= w_hi:
+            return (f"the branch left the range [{w_lo:.6g}, {w_hi:.6g}] at omega/omega0 ="
+                    f" {z[1]:.10g}")
+        if not 2 * _THETA_MARGIN < z[0] < math.pi - 2 * _THETA_MARGIN:
+            return f"the branch reached theta = {z[0]:.6g}"
+        return None
 
 
 def _solve_theta(flow: _Flow, theta: float, h0: int, k: int, *,
@@ -363,51 +381,12 @@ def _solve_theta(flow: _Flow, theta: float, h0: int, k: int, *,
     return t, False
 
 
-def _illinois(f: Any, fa: float, fb: float, *, xtol: float, max_iter: int = 80
-              ) -> tuple[float, Any, bool]:
-    """A root of ``f`` on ``[0, 1]`` (``f(0) = fa``, ``f(1) = fb`` of opposite signs) by the
-    Illinois variant of regula falsi; ``f`` returns ``(value, payload)``."""
-    a, b = 0.0, 1.0
-    side = 0
-    payload = None
-    for _ in range(max_iter):
-        c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        if not a < c < b:
-            c = 0.5 * (a + b)
-        fc, pay = f(c)
-        if pay is None:  # the corrector failed here: fall back to bisection
-            return c, payload, False
-        payload = pay
-        if fc == 0 or b - a <= xtol:
-            return c, payload, True
-        if (fc > 0) == (fb > 0):
-            b, fb = c, fc
-            if side == -1:
-                fa /= 2
-            side = -1
-        else:
-            a, fa = c, fc
-            if side == 1:
-                fb /= 2
-            side = 1
-        if b - a <= xtol:
-            return c, payload, True
-    return c, payload, False
-
-
 def _indicator(kind: BifurcationKind, pt: _Point) -> float:
     if kind == "fold":
         return pt.g_theta
     if kind == "period-doubling":
         return 1.0 + float(pt.jac[0, 1] * pt.jac[1, 0])  # (tr + 2)/4
     return float(pt.jac[0, 1])  # pitchfork: b = 0 puts the trace at +2
-
-
-def _on_chord(eq: _Equation, p0: _Point, p1: _Point, tau: float) -> _Point | None:
-    """The branch point on the plane normal to the chord ``p0 -> p1`` through ``p0 + tau
-    (p1 - p0)``."""
-    d = p1.y - p0.y
-    return _correct(eq, p0.y + tau * d, d)[0]
 
 
 def _fold_or_crossing(p0: _Point, p1: _Point, kind: BifurcationKind) -> BifurcationKind:
@@ -418,36 +397,25 @@ def _fold_or_crossing(p0: _Point, p1: _Point, kind: BifurcationKind) -> Bifurcat
     return kind
 
 
-def _refine(eq: _Equation, kind: BifurcationKind, p0: _Point, p1: _Point, index: int,
-            bif_tol: float) -> Bifurcation:
-    """Locate the zero of the kind's indicator between two branch points, on the branch:
-    points ``p0 + tau (p1 - p0)`` corrected back onto ``G = 0`` along the normal plane of
-    the chord."""
-    d = p1.y - p0.y
-
-    def f(tau: float) -> tuple[float, _Point | None]:
-        pt = _on_chord(eq, p0, p1, tau)
-        return (_indicator(kind, pt), pt) if pt is not None else (math.nan, None)
-
-    # tau to bif_tol relative in omega: w changes by about |d_w| per unit tau, and near a
-    # fold w is quadratic in tau, so this is conservative
-    xtol = bif_tol * max(p0.w, p1.w) / max(abs(d[1]), abs(d[0]), 1e-300)
-    tau, pt, ok = _illinois(f, _indicator(kind, p0), _indicator(kind, p1),
-                            xtol=min(xtol, 1e-6))
+def _bifurcation(eq: _Equation, kind: BifurcationKind, sp: Special, p0: _Point, p1: _Point
+                 ) -> Bifurcation:
+    """A located indicator zero as a Bifurcation (the nearer end point if it failed)."""
+    pt = cast(_Point, sp.evaluation.data) if sp.evaluation is not None else None
+    ok = sp.converged and pt is not None
     if pt is None:
-        pt = p0 if tau < 0.5 else p1
-        ok = False
+        pt = p0 if float(np.linalg.norm(sp.z - p0.y)) <= float(np.linalg.norm(sp.z - p1.y)) \
+            else p1
     th, pth = eq.strobe_point(pt.theta, pt.w)
-    msg = "refined" if ok else "the refinement did not meet its tolerance"
+    msg = "refined" if ok else f"the refinement did not meet its tolerance: {sp.message}"
     kind = _fold_or_crossing(p0, p1, kind)
-    return Bifurcation(kind, pt.w, th, pth, pt.theta, pt.trace, index, eq.k, LINES[eq.h0],
-                       pt.jac.copy(), ok, msg, pt.w, rod=getattr(eq.flow, "rod", None),
-                       omega_ref=eq.omega_ref)
+    return Bifurcation(kind, pt.w, th, pth, pt.theta, pt.trace, sp.index, eq.k,
+                       LINES[eq.h0], pt.jac.copy(), ok, msg, pt.w,
+                       rod=getattr(eq.flow, "rod", None), omega_ref=eq.omega_ref)
 
 
-def _hidden_pair(eq: _Equation, kind: BifurcationKind, p: list[_Point], index: int, bif_tol: float
-                 ) -> list[Bifurcation]:
-    """Two zeros of the indicator between the last three points, which all have the same
+def _hidden_pair(prob: BranchProblem, kind: BifurcationKind, p: list[Point], index: int,
+                 settings: Settings) -> list[Bifurcation]:
+    """Two zeros of the indicator between three consecutive points, which all have the same
     sign (e.g. a narrow period-doubling window: the trace dips below -2 and comes back
     within one step).
 
@@ -457,27 +425,34 @@ def _hidden_pair(eq: _Equation, kind: BifurcationKind, p: list[_Point], index: i
     # narrower than the parabola can resolve is still missed: a smaller max_step is the
     # remedy.
     """
-    f = np.array([_indicator(kind, q) for q in p])
+    eq = prob.eq
+    pts = [cast(_Point, q.evaluation.data) for q in p]
+    f = np.array([_indicator(kind, q) for q in pts])
     sgn = 1.0 if f[1] > 0 else -1.0
     g = sgn * f
     if not (np.all(g > 0) and g[1] < g[0] and g[1] < g[2]):
         return []
-    sig = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff([q.y for q in p],
+    sig = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff([q.z for q in p],
                                                                    axis=0), axis=1))])
     a, b, c = np.polyfit(sig, g, 2)
     if a <= 0 or c - b * b / (4 * a) > 0.5 * g[1]:
         return []
 
-    def at(u: float) -> tuple[float, _Point | None]:  # u in [0, 2]: along both chords
+    def at(u: float) -> tuple[float, Point | None]:  # u in [0, 2]: along both chords
         j = 0 if u < 1 else 1
-        q = _on_chord(eq, p[j], p[j + 1], u - j)
-        return (sgn * _indicator(kind, q), q) if q is not None else (math.inf, None)
+        d = p[j + 1].z - p[j].z
+        sol = correct(prob, p[j].z + (u - j) * d, d, max_iter=12)
+        if not sol.converged or sol.evaluation is None:
+            return math.inf, None
+        q = Point(sol.z, prob.tangent(sol.z, sol.evaluation), sol.evaluation,
+                  prob.test_functions(sol.z, sol.evaluation))
+        return sgn * _indicator(kind, cast(_Point, sol.evaluation.data)), q
 
     lo, hi = 0.0, 2.0
     r = (math.sqrt(5) - 1) / 2
     u1, u2 = hi - r * (hi - lo), lo + r * (hi - lo)
     (g1, q1), (g2, q2) = at(u1), at(u2)
-    found: tuple[float, _Point] | None = None
+    found: tuple[float, Point] | None = None
     for _ in range(40):
         for u, gv, q in ((u1, g1, q1), (u2, g2, q2)):
             if gv < 0 and q is not None:
@@ -497,8 +472,16 @@ def _hidden_pair(eq: _Equation, kind: BifurcationKind, p: list[_Point], index: i
         return []
     u, mid = found
     j = 0 if u < 1 else 1
-    return [_refine(eq, kind, p[j], mid, index + j, bif_tol),
-            _refine(eq, kind, mid, p[j + 1], index + j, bif_tol)]
+
+    def fn(z: np.ndarray, ev: Evaluation) -> float:
+        return _indicator(kind, cast(_Point, ev.data))
+
+    out = []
+    for q0, q1_ in ((p[j], mid), (mid, p[j + 1])):
+        sp = locate(prob, q0, q1_, fn, name=kind, index=index + j, settings=settings)
+        out.append(_bifurcation(eq, kind, sp, cast(_Point, q0.evaluation.data),
+                                cast(_Point, q1_.evaluation.data)))
+    return out
 
 
 def _check_ratios(omega_ratios: Any) -> np.ndarray:
@@ -740,67 +723,52 @@ def _follow(eq: _Equation, first: _Point, direction: float, w_range: tuple[float
             max_step: float, min_step: float, max_points: int, bif_tol: float, rod: Rod,
             reading: str, parabolic_tol: float, tol: float | None, fp: Any,
             t_first: np.ndarray | None = None) -> Branch:
-    """The pseudo-arclength loop from ``first``; ``direction`` orients the first tangent by
-    its omega component, or ``t_first`` gives the first tangent's orientation."""
-    w_lo, w_hi = w_range
-    pts = [first]
-    t = first.tangent()
-    if t_first is not None:
-        t = t if t @ t_first >= 0 else -t
-    elif t[1] * direction < 0:
-        t = -t
-    h = max_step
+    """The pseudo-arclength branch from ``first`` traced by the continuation core;
+    ``direction`` orients the first tangent by its omega component, or ``t_first`` gives
+    the first tangent's orientation."""
+    prob = BranchProblem(eq, w_range)
+    # NOTE: the step control of the branches predates the core and is kept (growth 1.5, a
+    # tangent turn below 30 degrees, a corrector within h/2 of the prediction; 12 Newton
+    # iterations) so that the branches, and the regression arrays made from them, are the
+    # same bit for bit; the core's chord and contraction bounds are on as well (measured:
+    # no step of the regression branch is rejected by them)
+    settings = Settings(max_step=max_step, min_step=min(min_step, max_step), max_points=max_points,
+                        max_iter=12, grow=1.5, shrink=0.7, max_distance=0.5,
+                        max_angle=math.acos(0.866),
+                        locate_tol=bif_tol * max(abs(w_range[1]), 1.0))
+    orient = t_first if t_first is not None else np.array([0.0, direction])
+    curve = follow(prob, first.y, direction=orient, settings=settings, on_curve=True)
+    pts = list(curve.points)
     bifs: list[Bifurcation] = []
-    status, message = "max-points", f"the budget of max_points = {max_points} was spent"
-    while len(pts) < max_points:
-        cur = pts[-1]
-        new, iters = _correct(eq, cur.y + h * t, t)
-        t_new = new.tangent() if new is not None else None
-        if new is not None and t_new is not None:
-            if t_new @ t < 0:
-                t_new = -t_new
-            # NOTE: reject a step whose tangent turned by more than ~30 degrees or whose
-            # corrector moved far from the prediction: a sign that it jumped to another
-            # branch or cut a sharp turn
-            good = t_new @ t > 0.866 and np.linalg.norm(new.y - cur.y - h * t) < 0.5 * h
-        else:
-            good = False
-        if not good or new is None or t_new is None:
-            h /= 2
-            if h < min_step:
-                status = "failed"
-                message = (f"the corrector failed at omega/omega0 = {cur.w:.10g}, theta ="
-                           f" {cur.theta:.10g} with the step down to {h:.3g} < min_step")
-                break
-            continue
-        for k_ in _KINDS:
-            i0, i1 = _indicator(k_, cur), _indicator(k_, new)
+    for sp in curve.specials:
+        kind = cast(BifurcationKind, sp.kind)
+        p0 = cast(_Point, pts[sp.index].evaluation.data)
+        p1 = cast(_Point, pts[sp.index + 1].evaluation.data)
+        if kind == "pitchfork" and (p0.g_theta > 0) != (p1.g_theta > 0):
+            continue  # b and c both changed sign: the trace need not pass 2
+        bifs.append(_bifurcation(eq, kind, sp, p0, p1))
+    for i in range(1, len(pts) - 1):
+        for kind in ("fold", "period-doubling"):
+            q = [cast(_Point, x.evaluation.data) for x in pts[i - 1:i + 2]]
+            i0, i1 = _indicator(kind, q[1]), _indicator(kind, q[2])
             if (i0 > 0) != (i1 > 0) and i0 != 0:
-                if k_ == "pitchfork" and (cur.g_theta > 0) != (new.g_theta > 0):
-                    continue  # b and c both changed sign: the trace need not pass 2
-                bifs.append(_refine(eq, k_, cur, new, len(pts) - 1, bif_tol))
-            elif len(pts) >= 2 and k_ != "pitchfork":
-                bifs += _hidden_pair(eq, k_, [pts[-2], cur, new], len(pts) - 2, bif_tol)
-        pts.append(new)
-        t = t_new
-        if iters <= 2:
-            h = min(1.5 * h, max_step)
-        elif iters >= 5:
-            h *= 0.7
-        if not w_lo <= new.w <= w_hi:
-            status, message = "ok", (f"the branch left the range [{w_lo:.6g}, {w_hi:.6g}] at"
-                                     f" omega/omega0 = {new.w:.10g}")
-            break
-        if not 2 * _THETA_MARGIN < new.theta < math.pi - 2 * _THETA_MARGIN:
-            status, message = "pole", f"the branch reached theta = {new.theta:.6g}"
-            break
-        if len(pts) > 10 and np.linalg.norm(new.y - first.y) < 0.5 * h:
-            status, message = "closed", "the branch came back to its start (a closed loop)"
-            break
+                continue  # a sign change on the last chord: located by the core
+            bifs += _hidden_pair(prob, kind, pts[i - 1:i + 2], i - 1, settings)
+    status = {"stopped": "ok", "max-points": "max-points", "closed": "closed"}.get(
+        curve.status, "failed")
+    message = curve.message
+    if curve.status == "stopped" and message.startswith("the branch reached theta"):
+        status = "pole"
+    elif status == "failed" and pts:
+        cur = cast(_Point, pts[-1].evaluation.data)
+        message = (f"the corrector failed at omega/omega0 = {cur.w:.10g}, theta ="
+                   f" {cur.theta:.10g} with the step down below min_step")
+    elif curve.status == "closed":
+        message = "the branch came back to its start (a closed loop)"
     order = {id(b): j for j, b in enumerate(bifs)}
     bifs.sort(key=lambda b: (b.index, order[id(b)]))
-    return _make_branch(eq, pts, bifs, status, message, rod, reading, eq.omega_ref,
-                        parabolic_tol, tol, fp)
+    return _make_branch(eq, [cast(_Point, p.evaluation.data) for p in pts], bifs, status,
+                        message, rod, reading, eq.omega_ref, parabolic_tol, tol, fp)
 
 
 def _make_branch(eq: _Equation, pts: list[_Point], bifs: list[Bifurcation], status: str,

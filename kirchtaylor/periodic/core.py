@@ -108,6 +108,7 @@ __all__ = [
 #: "stopped" (`Problem.stop` asked for it at the last point), "closed" (it came back to its
 #: start), "max-points" (the budget), "failed" (no step down to ``min_step`` was accepted;
 #: `Curve.message` says why) or "start" (the start could not be evaluated).
+_EPS = float(np.finfo(float).eps)
 CURVE_STATUSES = ("event", "stopped", "closed", "max-points", "failed", "start")
 
 
@@ -546,7 +547,8 @@ def _point(problem: Problem, z: np.ndarray, ev: Evaluation, orient: np.ndarray |
     norm = float(np.linalg.norm(t))
     if not (norm > 0 and math.isfinite(norm)):
         return None
-    t = t / norm
+    if abs(norm - 1.0) > 4 * _EPS:  # a unit tangent from the problem is used as given
+        t = t / norm
     if orient is not None and float(t @ orient) < 0:
         t = -t
     return Point(z, t, ev, dict(problem.test_functions(z, ev)), dict(problem.events(z, ev)))
