@@ -30,13 +30,20 @@ from ._chaos import (
 )
 from ._chart import Chart, axis_roots, chart
 from ._checks import BadTypeError
-from ._continuation import Bifurcation, Branch, continuation, period_doubling_branch
-from ._loci import (
-    LOCUS_KINDS,
+from ._continuation import (
     PARAMETERS,
+    Bifurcation,
+    Branch,
+    ParameterBranch,
+    continuation,
+    period_doubling_branch,
+)
+from ._loci import (
+    CODIM2_KINDS,
+    CONDITIONS,
+    LOCUS_KINDS,
     Codim2,
     Locus,
-    ParameterBranch,
     locus,
     resonance_points,
 )
@@ -66,6 +73,8 @@ __version__ = "0.2.0"
 __all__ = [
     "FixedPoints",
     "BRANCH_STATUSES",
+    "CODIM2_KINDS",
+    "CONDITIONS",
     "LOCUS_KINDS",
     "PARAMETERS",
     "PAPER_COEFFICIENTS",

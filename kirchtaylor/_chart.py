@@ -178,7 +178,7 @@ def _on_branches(branches: list[Branch], w: float, theta: float) -> bool:
     return False
 
 
-def _seed_branches(rod: Rod, seed_ratios: list[float], omega_range: tuple[float, float],
+def seed_branches(rod: Rod, seed_ratios: list[float], omega_range: tuple[float, float],
                    max_step: float) -> list[Branch]:
     branches: list[Branch] = []
     for w in seed_ratios:
@@ -336,7 +336,7 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
     seeds_w = [w for w in ((0.6, 0.85, 1.6) if quick else
                            (0.3, 0.45, 0.6, 0.82, 0.9, 1.2, 1.6, 2.5, 4.0))
                if w_lo < w < w_hi] or [math.sqrt(w_lo * w_hi)]
-    branches = _seed_branches(rod, seeds_w, (w_lo, w_hi), 0.05 if quick else 0.02)
+    branches = seed_branches(rod, seeds_w, (w_lo, w_hi), 0.05 if quick else 0.02)
     bifs = [b for br in branches for b in br.bifurcations if b.kind in kinds]
     if period2 if period2 is not None else not quick:
         bifs += _period2_seeds(branches, kinds, (w_lo, w_hi), 0.05 if quick else 0.02)

@@ -17,453 +17,53 @@ from typing import Any, cast
 
 import numpy as np
 
-from . import homogeneous
 from ._checks import check_count, check_positive
 from ._continuation import (
     Bifurcation,
     Branch,
-    _Equation,
-    _evaluate,
-    _follow,
-    _solve_theta,
-    _start_from,
+    ParameterBranch,
+    VariationalFlow,
+    check_domain,
+    check_parameter,
+    check_values,
+    rod_with,
 )
-from ._periodic import LINES, Line, PeriodicOrbit, _Flow, _line_h0, check_order, symmetric_orbit
-from .engine.compiled import Spec, checkout, integrator, pack_pars
-from .engine.fp import FloatType, resolve_fp
+from ._periodic import LINES, Line, line_h0
+from .engine.fp import resolve_fp
 from .engine.options import check_tol
-from .engine.runner import outcome_status
 from .model.profiles import CosineModulus
 from .model.rod import Rod
 from .periodic.core import Evaluation, Problem, Settings, Special, correct, follow, solve
 from .results import Provenance
 
-__all__ = ["CODIM2_KINDS", "CONDITIONS", "LOCUS_KINDS", "PARAMETERS", "Codim2", "Locus",
-           "LocusProblem", "ParameterBranch", "locus", "parameter_continuation",
-           "resonance_points"]
+__all__ = ["CODIM2_KINDS", "CONDITIONS", "LOCUS_KINDS", "LOCUS_TRACE", "Codim2", "Locus",
+           "LocusProblem", "locus", "resonance_points"]
 
-PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi")
-"""The rod parameters a branch or a locus can be continued in."""
 LOCUS_KINDS = ("fold", "period-doubling", "pitchfork", "1:3", "1:4")
 """What a locus follows: the trace condition on the monodromy of the orbit (trace 2, -2,
 2, -1 and 0)."""
 #: The trace of the monodromy on each kind of locus.
 LOCUS_TRACE = {"fold": 2.0, "pitchfork": 2.0, "period-doubling": -2.0, "1:3": -1.0, "1:4": 0.0}
 
-_PAR_INDEX = {"p_psi": 0, "p_phi": 1, "force": 2, "omega_ratio": 3, "alpha": 5}
-_MAX_STEPS = 200_000
 _THETA_MARGIN = 1e-3
 _EPS = float(np.finfo(float).eps)
 _AXIS = 0.01  # a locus that stops this close (relative to the range) to its lower end: a root
 
 
-def _check_parameter(name: str, parameter: Any, rod: Rod) -> str:
-    if parameter not in PARAMETERS:
-        raise ValueError(f"{name} must be one of {PARAMETERS}, but it is {parameter!r}"
-                         " instead")
-    if parameter == "alpha" and not isinstance(rod.modulus, CosineModulus):
-        raise ValueError(f"{name} = 'alpha' needs a CosineModulus profile, but the rod's is"
-                         f" {rod.modulus!r}")
-    if parameter in ("p_psi", "p_phi") and rod.params.pole != 0:
-        raise ValueError(f"{name} = {parameter!r}: the rod has p_psi = +-p_phi (a regular"
-                         " pole), and moving one momentum changes the equations' form")
-    return str(parameter)
-
-
-def _check_domain(parameter: str, values: np.ndarray, rod: Rod) -> None:
-    """ValueError when ``values`` leave the parameter's domain."""
-    bad = None
-    if parameter == "alpha" and not np.all((values >= 0) & (values < 1)):
-        bad = "0 <= alpha < 1 (E(s) = 1 + alpha cos(omega s) must stay positive)"
-    elif parameter == "omega_ratio" and not np.all(values > 0):
-        bad = "omega_ratio > 0"
-    elif parameter in ("force", "p_psi", "p_phi"):
-        for v in (values.min(), values.max()):
-            try:
-                rod.params.replace(**{parameter: float(v)})
-            except ValueError as exc:
-                bad = f"a helix to exist ({exc})"
-                break
-    if bad is not None:
-        raise ValueError(f"values must satisfy {bad}, but they span [{values.min():.6g},"
-                         f" {values.max():.6g}]")
-
-
-def _check_values(values: Any, *, at_least: int = 2) -> np.ndarray:
-    try:
-        v = np.asarray(values, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise ValueError(f"values must be an array of numbers, but it is {values!r}") from None
-    if v.size < at_least or not np.all(np.isfinite(v)):
-        raise ValueError(f"values must hold at least {at_least} finite numbers, but it is"
-                         f" {values!r}")
-    if v[0] == v[-1]:
-        raise ValueError(f"values must span a range (first != last), but it is {values!r}")
-    return v
-
-
-# --------------------------------------------------------------------------- the flow
-
-class _VFlow:
-    """The half orbit from ``(theta, 0)`` with its derivatives in theta, P_theta and the
-    moving parameters ``names`` (order 1 or 2), the parameters set by `set_values`.
-
-    Duck-types the parts of `_Flow` the continuation loop uses (call, ``fp``,
-    ``evaluations``, ``actual_tol``, ``rod``).
-    """
-
-    def __init__(self, rod: Rod, fp: FloatType, tol: float | None, names: tuple[str, ...],
-                 order: int, omega_ref: float) -> None:
-        self.rod, self.fp, self.tol, self.names = rod, fp, tol, names
-        self.order, self.omega_ref = order, omega_ref
-        self.idx = tuple(_PAR_INDEX[n] for n in names)
-        if rod.modulus is None:
-            raise ValueError("a homogeneous rod has no frequency")
-        self.spec = Spec(rod.modulus.structure, rod.params.pole, "param-var", fp, tol,
-                         var_pars=self.idx, var_order=order)
-        self.ta = integrator(self.spec)  # this thread's: for the layout of the state
-        self.pole = rod.params.pole
-        self.evaluations = 0
-        self._m = 2 + len(names)
-        self._where = {tuple(self.ta.get_mindex(i)): i for i in range(len(self.ta.state))}
-        init = np.zeros(len(self.ta.state))
-        init[self._at(0, 0)] = init[self._at(1, 1)] = 1.0
-        self._init = fp.array(init)
-        self.base = pack_pars(rod, rod.omega)
-        self.values: tuple[float, ...] = tuple(self.value_of(n) for n in names)
-        self.set_values(self.values)
-
-    @property
-    def actual_tol(self) -> float:
-        return float(self.ta.tol)
-
-    def value_of(self, name: str) -> float:
-        if name == "omega_ratio":
-            return float(self.base[3]) / self.omega_ref
-        return float(self.base[_PAR_INDEX[name]])
-
-    def _at(self, comp: int, *wrt: int) -> int:
-        """State index of d(x_comp)/d(z_wrt...) (z = theta, P, parameters...)."""
-        mi = [0] * self._m
-        for j in wrt:
-            mi[j] += 1
-        return int(self._where[(comp, *mi)])
-
-    def set_values(self, values: Any) -> None:
-        pars = list(self.base)
-        self.values = tuple(float(v) for v in values)
-        for name, v in zip(self.names, self.values, strict=True):
-            if name == "omega_ratio":
-                pars[3] = pars[4] = v * self.omega_ref
-            else:
-                pars[_PAR_INDEX[name]] = v
-        self.pars = self.fp.array(pars)
-        # outside these the equations are singular (E <= 0, no period): a failed point
-        self.valid = pars[3] > 0 and (not isinstance(self.rod.modulus, CosineModulus)
-                                      or -1 < pars[5] < 1)
-
-    def integrate(self, x: Any, h0: int, nh: int) -> tuple[np.ndarray, str]:
-        """The whole variational state from ``x`` at ``sigma = h0 pi`` to ``(h0 + nh) pi``."""
-        fp = self.fp
-        if not self.valid:
-            return np.full(len(self._init), np.nan), "domain"
-        st0 = self._init.copy()
-        st0[0], st0[1] = fp.scalar(x[0]), fp.scalar(x[1])
-        with checkout(self.spec, h0 * fp.pi(), st0, self.pars) as ta:
-            res = ta.propagate_until((h0 + nh) * fp.pi(),
-                                     max_steps=_MAX_STEPS * max(1, abs(nh)))
-            st = np.array(ta.state).astype(float)
-        self.evaluations += 1
-        status = outcome_status(res[0])
-        if status == "ok":
-            if not np.isfinite(st).all():
-                status = "non-finite"
-            elif self.pole == 0 and not 0 < st[0] < math.pi:
-                status = "pole"
-        return st, status
-
-    def __call__(self, x: Any, h0: int, nh: int) -> tuple[np.ndarray, np.ndarray, str]:
-        st, status = self.integrate(x, h0, nh)
-        jac = np.array([[st[self._at(0, 0)], st[self._at(0, 1)]],
-                        [st[self._at(1, 0)], st[self._at(1, 1)]]])
-        return st[:2], jac, status
-
-    def _factor(self, j: int) -> float:
-        # the variational argument is omega itself: d/d(omega/omega0) = omega_ref d/domega
-        return self.omega_ref if j >= 2 and self.names[j - 2] == "omega_ratio" else 1.0
-
-    def first(self, st: np.ndarray, comp: int, j: int) -> float:
-        """d(x_comp)/dz_j (z = theta0, P0, the parameters in ``names``)."""
-        return float(st[self._at(comp, j)]) * self._factor(j)
-
-    def second(self, st: np.ndarray, comp: int, i: int, j: int) -> float:
-        """d^2(x_comp)/dz_i dz_j."""
-        return float(st[self._at(comp, i, j)]) * self._factor(i) * self._factor(j)
-
-
-# --------------------------------------------------------------------------- one parameter
-
-
-class _ParamEquation(_Equation):
-    """`_Equation` with the second unknown a rod parameter in units of the range: ``u = 1 +
-    (v - lo)/scale``, so the pseudo-arclength steps in (theta, u) are balanced whatever the
-    parameter's size (the force is ~0.01, omega/omega0 ~1)."""
-
-    def __init__(self, flow: _VFlow, k: int, h0: int, lo: float, scale: float) -> None:
-        self.flow = flow  # type: ignore[assignment]
-        self.k, self.h0, self.omega_ref = k, h0, flow.omega_ref
-        self.eps = max(flow.fp.eps, float(np.finfo(float).eps))
-        self.lo, self.scale = lo, scale
-        self._last: tuple[float, float, np.ndarray, str] | None = None
-
-    def value(self, u: float) -> float:
-        return self.lo + (u - 1.0) * self.scale
-
-    def _run(self, theta: float, u: float) -> tuple[np.ndarray, str]:
-        if self._last is not None and self._last[:2] == (theta, u):
-            return self._last[2], self._last[3]
-        self.flow.set_values((self.value(u),))  # type: ignore[attr-defined]
-        st, status = self.flow.integrate((theta, 0.0), self.h0, self.k)  # type: ignore[attr-defined]
-        self._last = (theta, u, st, status)
-        return st, status
-
-    def half(self, theta: float, w: float) -> tuple[np.ndarray, np.ndarray, str]:
-        # one integration serves G, dG/dtheta (here) and dG/du (g_w, from the same state)
-        st, status = self._run(theta, w)
-        f = self.flow
-        jac = np.array([[f.first(st, i, j) for j in (0, 1)] for i in (0, 1)])  # type: ignore[attr-defined]
-        return st[:2], jac, status
-
-    def g_w(self, theta: float, w: float) -> tuple[float, str]:
-        st, status = self._run(theta, w)
-        if status != "ok":
-            return math.nan, status
-        return self.flow.first(st, 1, 2) * self.scale, "ok"  # type: ignore[attr-defined]
-
-    def strobe_point(self, theta: float, w: float) -> tuple[float, float]:
-        if self.h0 == 0:
-            return theta, 0.0
-        self.flow.set_values((self.value(w),))  # type: ignore[attr-defined]
-        x, _, st = self.flow((theta, 0), 1, -1)
-        return (float(x[0]), float(x[1])) if st == "ok" else (math.nan, math.nan)
-
-
-def _rod_with(rod: Rod, parameter: str, value: float, omega_ref: float) -> Rod:
-    if rod.modulus is None:
-        raise ValueError("a homogeneous rod has no frequency")
-    if parameter == "omega_ratio":
-        return replace(rod, modulus=replace(rod.modulus, omega=value * omega_ref))
-    if parameter == "alpha":
-        # a locus ends on alpha = 0 up to rounding
-        return rod.with_alpha(0.0 if -1e-12 < value < 0 else value)
-    return replace(rod, params=rod.params.replace(**{parameter: value}))
-
-
-@dataclass(frozen=True)
-class ParameterBranch(Branch):
-    """A branch of symmetric period-k orbits followed in one rod parameter.
-
-    As `Branch`, plus:
-
-    Attributes
-    ----------
-    parameter : str
-        One of `PARAMETERS`.
-    values : ndarray, shape (n,)
-        The parameter along the branch (``omega_ratio`` holds ``omega/omega0`` of each
-        point: constant for ``alpha``, and for the force and the momenta the fixed omega
-        over each point's own omega0).
-    param_name, param_values
-        The stored form of ``parameter`` and ``values``.
-    omega_ratio, theta, p_theta, theta_line, trace, stability, residual, bifurcations,
-    order, line, status, message, rod, reading, omega_ref, evaluations, provenance
-        As for `Branch`.
-
-    Each bifurcation's ``value`` is the parameter there and its ``rod`` the rod there.
-    """
-
-    param_name: str = "omega_ratio"
-    param_values: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-
-    @property
-    def parameter(self) -> str:
-        """The parameter the branch was continued in."""
-        return self.param_name
-
-    @property
-    def values(self) -> np.ndarray:
-        """The parameter along the branch, shape (n,)."""
-        return self.param_values
-
-    def rod_at(self, value: float) -> Rod:
-        """The branch's rod with the parameter set to ``value``."""
-        return _rod_with(self.rod, self.parameter, float(value), self.omega_ref)
-
-    def at(self, value: float, **options: Any) -> list[PeriodicOrbit]:  # type: ignore[override]
-        """Every orbit of the branch at exactly ``parameter = value``, sorted by theta
-        (``options``: ``tol``, as for the continuation)."""
-        v = float(value)
-        _check_domain(self.parameter, np.array([v]), self.rod)
-        tol = check_tol(options.pop("tol", self.provenance.tol_requested
-                                    if self.provenance is not None else None))
-        if options:
-            raise ValueError(f"unknown options {sorted(options)}")
-        flow = _Flow(self.rod_at(v), resolve_fp(float), tol)
-        h0 = _line_h0(self.line)
-        vs, ths = self.values, self.theta_line
-        out = []
-        for i in range(len(vs) - 1):
-            if (vs[i] - v) * (vs[i + 1] - v) > 0 or vs[i] == vs[i + 1]:
-                continue
-            if vs[i + 1] == v and i + 2 < len(vs):
-                continue
-            t0 = ths[i] + (ths[i + 1] - ths[i]) * (v - vs[i]) / (vs[i + 1] - vs[i])
-            t, ok = _solve_on_line(flow, t0, h0, self.order)
-            if ok:
-                out.append(symmetric_orbit(flow, t, h0, self.order, method="continuation"))
-        return sorted(out, key=lambda q: float(q.theta))
-
-
-def _solve_on_line(flow: Any, theta: float, h0: int, k: int) -> tuple[float, bool]:
-    """`_solve_theta`, accepting a G at rounding level.
-
-    # NOTE: near a resonance dG/dtheta is small and the Newton step cannot drop below the
-    # rounding of G over dG/dtheta (~1e-14 at omega = omega0, alpha = 1e-4; 1e-10 at alpha =
-    # 1e-6, where the trace is 2 - 4e-8), so the strict step test fails there.
-    """
-    t, ok = _solve_theta(flow, theta, h0, k)
-    if not ok and math.isfinite(t):
-        y, jac, st = flow((t, 0), h0, k)
-        ok = st == "ok" and abs(float(y[1])) <= 16 * _EPS * max(
-            1.0, float(np.abs(np.asarray(jac, dtype=float)).sum(1).max()))
-    return t, ok
-
-
-def _omega_ratio_of(rod: Rod, parameter: str, value: float, omega_ref: float) -> float:
-    """omega/omega0 of the rod with the parameter at ``value`` (omega itself fixed; for the
-    force and the momenta omega0 is that point's own small-oscillation frequency)."""
-    if rod.omega is None:
-        raise ValueError("a homogeneous rod has no frequency")
-    if parameter in ("force", "p_psi", "p_phi"):
-        p = rod.params.replace(**{parameter: value})
-        return rod.omega / float(homogeneous.omega0(p))
-    return value if parameter == "omega_ratio" else rod.omega / omega_ref
-
-
-def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
-                           order: int = 1, period: int | None = None,
-                           line: Line | None = None,
-                           reading: str = "frequency", tol: float | None = None,
-                           fp_type: Any = float, prec: int | None = None,
-                           max_step: float | None = None, min_step: float = 1e-7,
-                           max_points: int = 5000, bif_tol: float = 1e-10,
-                           parabolic_tol: float = 1e-9) -> ParameterBranch:
-    """`kirchtaylor.continuation` in ``alpha``, the force, ``p_psi`` or ``p_phi`` (what
-    ``continuation(..., parameter=...)`` calls; see there).
-
-    The pseudo-arclength steps are taken in ``(theta, u)`` with ``u = (v - v_lo)/(v_hi -
-    v_lo)`` the parameter in units of the range: ``max_step`` and ``min_step`` are in those
-    units (default ``max_step``: the largest spacing of ``values``, at most 1/100).
-    Omega itself stays fixed when the force or a momentum moves.
-    """
-    from .model.rod import READINGS
-
-    if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
-    if rod.modulus is None:
-        raise ValueError("a homogeneous rod has no periodic orbits to continue; give the rod"
-                         " a modulus profile")
-    parameter = _check_parameter("parameter", parameter, rod)
-    if reading not in READINGS:
-        raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
-    k = check_order(order, period, "continuation")
-    if isinstance(start, PeriodicOrbit) and start.order != k:
-        raise ValueError(f"start is an orbit of order {start.order} but order = {k}; pass"
-                         f" order={start.order}")
-    vs = _check_values(values)
-    _check_domain(parameter, vs, rod)
-    if not rod.is_even:
-        return _full_continuation(
-            rod, start, vs, parameter, k, tol=check_tol(tol), max_step=max_step,
-            min_step=check_positive("min_step", min_step),
-            max_points=check_count("max_points", max_points, 2),
-            parabolic_tol=check_positive("parabolic_tol", parabolic_tol), reading=reading)
-    if isinstance(start, PeriodicOrbit) and not start.converged:
-        raise ValueError(f"start is not a periodic orbit: its Newton iteration did not"
-                         f" converge ({start.message})")
-    theta0, ln = _start_from(start, line)
-    h0 = _line_h0(ln)
-    fp = resolve_fp(fp_type, prec)
-    tol_ = check_tol(tol)
-    max_points = check_count("max_points", max_points, 2)
-    min_step = check_positive("min_step", min_step)
-    bif_tol = check_positive("bif_tol", bif_tol)
-    parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
-    lo, hi = float(vs.min()), float(vs.max())
-    scale = hi - lo
-    if max_step is None:
-        max_step = min(float(np.abs(np.diff(vs)).max()) / scale, 0.01)
-    max_step = check_positive("max_step", max_step)
-    omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
-    if omega_ref is None:
-        raise ValueError("a homogeneous rod has no frequency")
-    rod0 = _rod_with(rod, parameter, float(vs[0]), omega_ref)
-    flow = _VFlow(rod0, fp, tol_, (parameter,), 1, omega_ref)
-    eq = _ParamEquation(flow, k, h0, lo, scale)
-    u0 = 1.0 + (float(vs[0]) - lo) / scale
-    flow.set_values((float(vs[0]),))
-    t_start, ok = _solve_on_line(flow, theta0, h0, k)
-    first = _evaluate(eq, t_start, u0) if ok else None
-    if first is None:
-        raise ValueError(f"start is not a periodic orbit: no symmetric period-{k} orbit near"
-                         f" theta = {theta0:.10g} on the line s = {ln} at {parameter} ="
-                         f" {vs[0]:.10g} (Newton's method in theta failed)")
-    direction = 1.0 if vs[-1] > vs[0] else -1.0
-    br = _follow(eq, first, direction, (1.0, 2.0), max_step=max_step, min_step=min_step,
-                 max_points=max_points, bif_tol=bif_tol, rod=rod0, reading=reading,
-                 parabolic_tol=parabolic_tol, tol=tol_, fp=fp)
-    return _wrap(br, eq, parameter, rod0)
-
-
-def _wrap(br: Branch, eq: _ParamEquation, parameter: str, rod: Rod) -> ParameterBranch:
-    vals = np.array([eq.value(u) for u in br.omega_ratio])
-    ratios = np.array([_omega_ratio_of(rod, parameter, v, eq.omega_ref) for v in vals])
-    bifs = []
-    for b in br.bifurcations:
-        v = eq.value(b.omega_ratio)
-        try:
-            r: Rod | None = _rod_with(rod, parameter, v, eq.omega_ref)
-        except ValueError:  # a step beyond the domain's edge (alpha a rounding below 0)
-            r = None
-        bifs.append(replace(b, omega_ratio=_omega_ratio_of(rod, parameter, v, eq.omega_ref),
-                            value=v, parameter=parameter, rod=r))
-    msg = br.message
-    if br.status == "ok":
-        msg = (f"the branch left the range [{eq.value(1.0):.6g}, {eq.value(2.0):.6g}] at"
-               f" {parameter} = {vals[-1]:.10g}")
-    elif br.status == "failed" and len(vals):
-        msg = (f"the corrector failed at {parameter} = {vals[-1]:.10g}, theta ="
-               f" {br.theta_line[-1]:.10g} with the step below min_step")
-    prov = br.provenance.with_settings(parameter=parameter) if br.provenance else None
-    fields = {f: getattr(br, f) for f in Branch.__dataclass_fields__}
-    fields.update(omega_ratio=ratios, bifurcations=tuple(bifs), provenance=prov, message=msg)
-    return ParameterBranch(**fields, param_name=parameter, param_values=vals)
-
-
 # --------------------------------------------------------------------------- loci
 
-#: The defining condition of a locus, besides ``G = 0``, in the half-orbit Jacobian ``J =
-#: [[a, b], [c, d]]`` (``det J = 1``, ``tr M = 2 + 4 b c = 4 a d - 2``): "c" (a fold, ``dG/
-#: dtheta = 0``), "b" (a pitchfork), "a" and "d" (the two edges of a period-doubling tongue,
-#: each a simple zero of its own factor of ``a d = (tr M + 2)/4``), "trace" (``b c = (tr* -
-#: 2)/4``: the 1:3 and 1:4 resonances, and the period doubling on the product).
 CONDITIONS = ("c", "b", "a", "d", "trace")
+"""The defining condition of a locus besides ``G = 0``, in the half-orbit Jacobian ``J =
+[[a, b], [c, d]]`` (``det J = 1``, ``tr M = 2 + 4 b c = 4 a d - 2``): "c" (a fold, ``dG/
+dtheta = 0``), "b" (a pitchfork), "a" and "d" (the two edges of a period-doubling tongue,
+each a simple zero of its own factor of ``a d = (tr M + 2)/4``), "trace" (``b c = (tr* -
+2)/4``: the 1:3 and 1:4 resonances, and a period doubling on the product ``a d``)."""
 #: The conditions a kind may be followed on ("auto" picks the first, or for a period
 #: doubling the factor that vanishes at the seed).
 KIND_CONDITIONS = {"fold": ("c",), "pitchfork": ("b",), "period-doubling": ("a", "d", "trace"),
                    "1:3": ("trace",), "1:4": ("trace",)}
-#: Special points of a locus (`Codim2.kind`).
 CODIM2_KINDS = ("root", "cusp", "turn-omega", "turn-parameter", "M=-I", "M=+I")
+"""The special points of a locus (`Codim2.kind`)."""
 
 
 @dataclass(frozen=True)
@@ -596,9 +196,9 @@ class Locus:
         it."""
         v = self.values - float(value)
         tol = self.provenance.tol_requested if self.provenance is not None else None
-        flow = _VFlow(self.rod, resolve_fp(float), tol, ("omega_ratio", self.parameter), 2,
+        flow = VariationalFlow(self.rod, resolve_fp(float), tol, ("omega_ratio", self.parameter), 2,
                       self._omega_ref)
-        prob = LocusProblem(flow, self.kind, self.order, _line_h0(self.line), 1.0,
+        prob = LocusProblem(flow, self.kind, self.order, line_h0(self.line), 1.0,
                             condition=self.condition)
         out = []
         for i in np.nonzero((v[:-1] < 0) != (v[1:] < 0))[0]:
@@ -615,9 +215,9 @@ class Locus:
 
     def rod_at(self, i: int) -> Rod:
         """The rod at point ``i`` of the locus."""
-        r = _rod_with(self.rod, "omega_ratio", float(self.omega_ratio[i]),
+        r = rod_with(self.rod, "omega_ratio", float(self.omega_ratio[i]),
                       self._omega_ref)
-        return _rod_with(r, self.parameter, float(self.values[i]), 1.0)
+        return rod_with(r, self.parameter, float(self.values[i]), 1.0)
 
 
 class LocusProblem(Problem):
@@ -630,7 +230,7 @@ class LocusProblem(Problem):
     ``(w_lo, w_hi, v_lo, v_hi)`` in the scaled unknowns (no events when None).
     """
 
-    def __init__(self, flow: _VFlow, kind: str, k: int, h0: int, scale: float, *,
+    def __init__(self, flow: VariationalFlow, kind: str, k: int, h0: int, scale: float, *,
                  condition: str | None = None,
                  bounds: tuple[float, float, float, float] | None = None) -> None:
         self.flow, self.kind, self.k, self.h0, self.scale = flow, kind, k, h0, scale
@@ -824,12 +424,12 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         raise ValueError(f"condition must be 'auto' or one of {KIND_CONDITIONS[kind]} for a"
                          f" {kind}, but it is {condition!r}")
     theta, w = float(bifurcation.theta_line), float(bifurcation.omega_ratio)
-    parameter = _check_parameter("parameter", parameter, rod)
+    parameter = check_parameter("parameter", parameter, rod)
     if parameter == "omega_ratio":
         raise ValueError("parameter must differ from omega_ratio (the locus moves in"
                          " omega_ratio and parameter)")
-    vs = _check_values(values)
-    _check_domain(parameter, vs, rod)
+    vs = check_values(values)
+    check_domain(parameter, vs, rod)
     w_lo, w_hi = (float(x) for x in omega_range)
     if not 0 < w_lo < w_hi:
         raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
@@ -843,9 +443,9 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     lo, hi = float(vs.min()), float(vs.max())
     scale = max(hi - lo, 1e-300)
     omega_ref = bifurcation.omega_ref if math.isfinite(bifurcation.omega_ref) else rod.omega0
-    k, h0 = bifurcation.order, _line_h0(bifurcation.line)
+    k, h0 = bifurcation.order, line_h0(bifurcation.line)
     fp = resolve_fp(float)
-    flow = _VFlow(rod, fp, tol_, ("omega_ratio", parameter), 2, omega_ref)
+    flow = VariationalFlow(rod, fp, tol_, ("omega_ratio", parameter), 2, omega_ref)
     bounds = (w_lo, w_hi, lo / scale, hi / scale)
     prob = LocusProblem(flow, kind, k, h0, scale, condition=condition, bounds=bounds)
     v0 = flow.value_of(parameter)
@@ -880,11 +480,32 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         status = "ok" if s1 in ("left", "root") and s2 in ("left", "root") else (
             s1 if s1 not in ("left", "root") else s2)
         ends = (s2, s1)
-    cod = _unique(sorted(cod, key=lambda c: c.index))
+    cod = _unique(_merge_roots(sorted(cod, key=lambda c: c.index), scale))
     z = np.array([p.z for p in pts])
     tr = np.array([p.evaluation.data["trace"] for p in pts])
     res = np.array([p.evaluation.residual for p in pts]).reshape(-1, 2)
     return result(z, tr, res, cod, status, f"one end: {m1}; the other: {m2}", ends)
+
+
+def _merge_roots(cod: list[Codim2], scale: float) -> list[Codim2]:
+    """Special points that coincide with a root on the helix are the root itself: there
+    the monodromy is +-I (the helix's rotation by a multiple of pi), every locus turns in
+    omega by the symmetry alpha -> -alpha, and two tongue edges or a fold and a pitchfork
+    meet. They are dropped and named in the root's message."""
+    roots = [c for c in cod if c.kind == "root"]
+    if not roots:
+        return cod
+    out: list[Codim2] = []
+    merged: dict[int, list[str]] = {id(r): [] for r in roots}
+    for c in cod:
+        r = min(roots, key=lambda q: abs(q.omega_ratio - c.omega_ratio))
+        if c.kind != "root" and abs(c.value - r.value) <= _AXIS * scale and \
+                abs(c.omega_ratio - r.omega_ratio) <= 1e-4 * r.omega_ratio:
+            merged[id(r)].append(c.kind)
+            continue
+        out.append(c)
+    return [replace(c, message=f"{c.message} (with {', '.join(sorted(set(merged[id(c)])))}"
+                    " there)") if c.kind == "root" and merged.get(id(c)) else c for c in out]
 
 
 def _unique(cod: list[Codim2]) -> list[Codim2]:
@@ -988,14 +609,14 @@ def resonance_points(branch: Branch, kinds: tuple[str, ...] = ("1:3", "1:4")
         if kind not in ("1:3", "1:4"):
             raise ValueError(f"kinds must be among ('1:3', '1:4'), but it holds {kind!r}")
         tr = branch.trace - LOCUS_TRACE[kind]
-        h0 = _line_h0(branch.line)
+        h0 = line_h0(branch.line)
         for i in np.nonzero(np.sign(tr[:-1]) * np.sign(tr[1:]) < 0)[0]:
             s = tr[i] / (tr[i] - tr[i + 1])
             th = branch.theta_line[i] + s * (branch.theta_line[i + 1] - branch.theta_line[i])
             w = branch.omega_ratio[i] + s * (branch.omega_ratio[i + 1] - branch.omega_ratio[i])
             param = "alpha" if isinstance(rod.modulus, CosineModulus) else "force"
             tol = branch.provenance.tol_requested if branch.provenance is not None else None
-            flow = _VFlow(rod, resolve_fp(float), tol,
+            flow = VariationalFlow(rod, resolve_fp(float), tol,
                           ("omega_ratio", param), 2, branch.omega_ref)
             prob = LocusProblem(flow, kind, branch.order, h0, 1.0)
             sol = correct(prob, np.array([th, w, flow.value_of(param)]),
@@ -1013,119 +634,3 @@ def resonance_points(branch: Branch, kinds: tuple[str, ...] = ("1:3", "1:4")
                 omega_ref=branch.omega_ref)))
     out.sort(key=lambda p: p[0])
     return tuple(b for _, b in out)
-
-
-# --------------------------------------------------------------------------- not even
-
-
-class _Full(Problem):
-    """``F(z) = P^k(x) - x`` of ``z = (theta, P, u)`` (``u`` the parameter in units of the
-    range) with its exact Jacobian ``[M - I, dP^k/du]``: the fixed-point equation of a
-    profile without the reversing symmetry."""
-
-    def __init__(self, flow: _VFlow, k: int, lo: float, scale: float) -> None:
-        self.flow, self.k, self.lo, self.scale = flow, k, lo, scale
-
-    def value(self, u: float) -> float:
-        return self.lo + (u - 1.0) * self.scale
-
-    def evaluate(self, z: np.ndarray) -> Evaluation | None:
-        f = self.flow
-        if f.pole == 0 and not _THETA_MARGIN < z[0] < math.pi - _THETA_MARGIN:
-            return None
-        f.set_values((self.value(z[2]),))
-        st, status = f.integrate((z[0], z[1]), 0, 2 * self.k)
-        if status != "ok":
-            return None
-        m = np.array([[f.first(st, i, j) for j in (0, 1)] for i in (0, 1)])
-        du = np.array([f.first(st, i, 2) for i in (0, 1)]) * self.scale
-        jac = np.c_[m - np.eye(2), du]
-        return Evaluation(st[:2] - z[:2], jac, {"trace": float(m[0, 0] + m[1, 1]), "m": m})
-
-    def test_functions(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
-        tr = float(ev.data["trace"])
-        return {"fold": tr - 2.0, "period-doubling": tr + 2.0}
-
-    def events(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
-        return {"low": float(z[2] - 1.0), "high": float(2.0 - z[2])}
-
-
-def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: int, *,
-                       tol: float | None, max_step: float | None, min_step: float,
-                       max_points: int, parabolic_tol: float, reading: str
-                       ) -> ParameterBranch:
-    """Pseudo-arclength continuation of ``P^k(x) = x`` in ``(theta, P_theta, u)`` for a
-    profile that is not even (see `kirchtaylor.continuation`)."""
-    from ._periodic import classify
-
-    if isinstance(start, PeriodicOrbit):
-        if not start.converged:
-            raise ValueError(f"start is not a periodic orbit: its Newton iteration did not"
-                             f" converge ({start.message})")
-        x0 = (float(start.theta), float(start.p_theta))
-    else:
-        arr = np.asarray(start, dtype=float).ravel()
-        if arr.size != 2 or not np.all(np.isfinite(arr)):
-            if rod.modulus is None:
-                raise ValueError("a homogeneous rod has no frequency")
-            raise ValueError(
-                f"the profile {rod.modulus.describe()} is not even in s, so there are no"
-                " symmetric orbits on a line; pass start as a (theta, p_theta) point or a"
-                f" PeriodicOrbit to follow the full 2-D fixed-point equation, not {start!r}")
-        x0 = (float(arr[0]), float(arr[1]))
-    fp = resolve_fp(float)
-    lo, hi = float(vs.min()), float(vs.max())
-    scale = hi - lo
-    step = min(float(np.abs(np.diff(vs)).max()) / scale, 0.01) if max_step is None \
-        else check_positive("max_step", max_step)
-    omega_ref = rod.with_omega_ratio(1.0, reading=reading).omega  # type: ignore[arg-type]
-    if omega_ref is None:
-        raise ValueError("a homogeneous rod has no frequency")
-    rod0 = _rod_with(rod, parameter, float(vs[0]), omega_ref)
-    flow = _VFlow(rod0, fp, tol, (parameter,), 1, omega_ref)
-    eq = _Full(flow, k, lo, scale)
-    u0 = 1.0 + (float(vs[0]) - lo) / scale
-    first = correct(eq, np.array([*x0, u0]), np.array([0.0, 0.0, 1.0]), max_iter=30)
-    if not first.converged or first.evaluation is None:
-        raise ValueError(f"start is not a periodic orbit: Newton's method on P^{k}(x) = x"
-                         f" from {x0} at {parameter} = {vs[0]:.10g} failed")
-    t = eq.tangent(first.z, first.evaluation)
-    if t[2] * (vs[-1] - vs[0]) < 0:
-        t = -t
-    curve = follow(eq, first.z, direction=t, on_curve=True,
-                   settings=Settings(max_step=step, min_step=min(min_step, step),
-                                     max_points=max_points))
-    pts = curve.points
-    z = np.array([p.z for p in pts])
-    tr = np.array([p.evaluation.data["trace"] for p in pts])
-    vals = np.array([eq.value(u) for u in z[:, 2]])
-    status = {"event": "ok", "stopped": "ok"}.get(curve.status, curve.status)
-    message = curve.message
-    if status == "failed":
-        message = (f"the corrector failed at {parameter} = {vals[-1]:.10g}, theta ="
-                   f" {z[-1, 0]:.10g}, P_theta = {z[-1, 1]:.10g} with the step below"
-                   " min_step")
-    bifs = []
-    for sp in curve.specials:
-        ev = sp.evaluation
-        zz = sp.z
-        v = eq.value(zz[2])
-        m = ev.data["m"] if ev is not None else np.full((2, 2), math.nan)
-        trace = float(ev.data["trace"]) if ev is not None else math.nan
-        bifs.append(Bifurcation(
-            cast(Any, sp.kind), _omega_ratio_of(rod0, parameter, v, omega_ref),
-            float(zz[0]), float(zz[1]), float(zz[0]), trace, sp.index, k, "0", m,
-            sp.converged, "refined" if sp.converged else
-            f"the refinement did not meet its tolerance: {sp.message}", v,
-            parameter, _rod_with(rod0, parameter, v, omega_ref), omega_ref))
-    msg = message
-    if status == "ok":
-        msg = f"the branch left the range [{lo:.6g}, {hi:.6g}] at {parameter} = {vals[-1]:.10g}"
-    prov = Provenance.of(rod0, fp, flow.actual_tol, tol, order=k, parameter=parameter,
-                         reading=reading, equation="full 2-D", method="pseudo-arclength")
-    ratios = np.array([_omega_ratio_of(rod0, parameter, v, omega_ref) for v in vals])
-    stab = np.array([classify(x, parabolic_tol=parabolic_tol) for x in tr], dtype=object)
-    res = np.array([float(np.hypot(*p.evaluation.residual)) for p in pts])
-    return ParameterBranch(ratios, z[:, 0], z[:, 1], z[:, 0], tr, stab, res, tuple(bifs), k,
-                           "0", status, msg, rod0, reading, omega_ref, flow.evaluations, prov,
-                           param_name=parameter, param_values=vals)

@@ -215,7 +215,7 @@ class PeriodicOrbit(ResultRepr):
 # --------------------------------------------------------------------------- the flow
 
 
-class _Flow:
+class Flow:
     """The flow of (theta, P_theta) with its Jacobian between multiples of half a period.
 
     One thread-local variational integrator; the profile's frequency can be changed
@@ -323,7 +323,7 @@ class _NewtonResult:
     status: str = "converged"
 
 
-def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | None,
+def _newton(flow: Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | None,
             trust_radius: float) -> _NewtonResult:
     """Damped Newton's method on ``F(x) = P^k(x) - x`` with Jacobian ``M - I``.
 
@@ -409,7 +409,7 @@ def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float |
                          f" {r:.3g}", "converged" if ok else "max-iterations")
 
 
-def _orbit_from(flow: _Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
+def _orbit_from(flow: Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
                 symmetry: Line | None = None, theta_line: float | None = None,
                 **extra: Any) -> PeriodicOrbit:
     fp = flow.fp
@@ -548,7 +548,7 @@ def fixed_point(
     if ftol is not None:
         ftol = check_positive("ftol", ftol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
-    flow = _Flow(rod, fp, opts.tol)
+    flow = Flow(rod, fp, opts.tol)
     x0 = check_initial(guess, fp, name="guess", pairs=False)
     check_theta_inside("guess", x0, rod.params.pole)
     nr = _newton(flow, x0[0], k, max_iter=max_iter, ftol=ftol, trust_radius=radius)
@@ -558,13 +558,13 @@ def fixed_point(
 # --------------------------------------------------------------------------- symmetric search
 
 
-def _line_h0(line: Any) -> int:
+def line_h0(line: Any) -> int:
     if line not in LINES:
         raise ValueError(f"line must be one of {LINES}, but it is {line!r} instead")
     return LINES.index(line)
 
 
-def half_orbit(flow: _Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np.ndarray, str]:
+def half_orbit(flow: Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np.ndarray, str]:
     """From ``(theta, 0)`` at ``s = h0 T/2`` over ``k T/2``: the end state and its Jacobian.
 
     A zero of the end state's P_theta is a symmetric period-k orbit (see `find_fixed_points`).
@@ -572,7 +572,7 @@ def half_orbit(flow: _Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np
     return flow((theta, 0), h0, k)
 
 
-def _root_on_line(flow: _Flow, h0: int, k: int, lo: float, hi: float, g_lo: float,
+def _root_on_line(flow: Flow, h0: int, k: int, lo: float, hi: float, g_lo: float,
                   g_hi: float, max_iter: int = 60) -> tuple[float, bool]:
     """Zero of ``G(theta) = P_theta(h0 T/2 + k T/2; theta, 0)`` inside the bracket [lo, hi]
     by Newton's method (exact dG/dtheta) safeguarded by bisection."""
@@ -671,7 +671,7 @@ def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, floa
     return a, b
 
 
-def _lowest_period(po: PeriodicOrbit, flow: _Flow, same_tol: float) -> int:
+def _lowest_period(po: PeriodicOrbit, flow: Flow, same_tol: float) -> int:
     """The smallest divisor j of k with ``P^j(x) = x`` (to ``same_tol``)."""
     k = po.order
     for j in range(1, k):
@@ -686,7 +686,7 @@ def _same_orbit(a: PeriodicOrbit, b: PeriodicOrbit, same_tol: float) -> bool:
     return bool(np.min(np.hypot(pa[:, 0] - xb[0], pa[:, 1] - xb[1])) <= same_tol)
 
 
-def _dedupe(orbits: list[PeriodicOrbit], flow: _Flow, same_tol: float) -> list[PeriodicOrbit]:
+def _dedupe(orbits: list[PeriodicOrbit], flow: Flow, same_tol: float) -> list[PeriodicOrbit]:
     kept: list[PeriodicOrbit] = []
     for po in orbits:
         if po.converged and _lowest_period(po, flow, same_tol) < po.order:
@@ -697,7 +697,7 @@ def _dedupe(orbits: list[PeriodicOrbit], flow: _Flow, same_tol: float) -> list[P
     return sorted(kept, key=lambda q: float(q.theta))
 
 
-def symmetric_orbit(flow: _Flow, theta_line: float, h0: int, k: int, *, max_iter: int = 50,
+def symmetric_orbit(flow: Flow, theta_line: float, h0: int, k: int, *, max_iter: int = 50,
                     ftol: float | None = None, parabolic_tol: float = 1e-9,
                     **extra: Any) -> PeriodicOrbit:
     """The PeriodicOrbit through ``(theta_line, 0)`` at ``s = h0 T/2``: its strobe point at
@@ -834,7 +834,7 @@ def find_fixed_points(
     max_iter = check_count("max_iter", max_iter, 1)
     same_tol = check_positive("same_tol", same_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
-    flow = _Flow(rod, fp, tol_)
+    flow = Flow(rod, fp, tol_)
     if method == "grid":
         p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
         n_p = check_count("n_p", n_p, 2)
@@ -868,7 +868,7 @@ def _report(fps: FixedPoints) -> FixedPoints:
     return fps
 
 
-def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
+def _grid_search(rod: Rod, flow: Flow, k: int, th: tuple[float, float, int],
                  pr: tuple[float, float, int], *, max_iter: int, same_tol: float,
                  parabolic_tol: float) -> FixedPoints:
     from ._strobe import strobe

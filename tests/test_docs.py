@@ -35,6 +35,7 @@ DOCTEST_MODULES = (
     "kirchtaylor._periodic",
     "kirchtaylor._continuation",
     "kirchtaylor._loci",
+    "kirchtaylor.periodic.core",
     "kirchtaylor._chaos",
     "kirchtaylor._runs",
     "kirchtaylor._sweep",

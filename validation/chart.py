@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor._chart import _seed_branches, max_deviation
-from kirchtaylor._periodic import _Flow
+from kirchtaylor._chart import max_deviation, seed_branches
+from kirchtaylor._periodic import Flow
 from kirchtaylor.engine.fp import resolve_fp
 
 from ._common import Report, figure
@@ -55,7 +55,7 @@ def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
         br = kt.continuation(r, po, ws, max_step=0.005)
         one += [b for b in br.bifurcations if b.kind in ("fold", "period-doubling")]
     rod05 = kt.Rod.paper(0.85, 0.05)
-    branches = _seed_branches(rod05, [0.85, 1.9] if quick else [0.85, 1.2, 1.9], (0.7, 2.2),
+    branches = seed_branches(rod05, [0.85, 1.9] if quick else [0.85, 1.2, 1.9], (0.7, 2.2),
                               0.02 if quick else 0.01)
     seeds = [b for br in branches for b in br.bifurcations
              if b.kind in ("fold", "period-doubling")]
@@ -99,7 +99,7 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
         res, own, solved = [], [], []
         for j in rng.choice(len(loc.values), size=min(10, len(loc.values)), replace=False):
             rod = loc.rod_at(int(j))
-            flow = _Flow(rod, fp, None)
+            flow = Flow(rod, fp, None)
             x0 = np.array([float(loc.theta[j]), 0.0])
             if loc.line != "0":
                 # back from s = T/2 to the strobe point at s = 0 with the package's own

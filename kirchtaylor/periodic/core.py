@@ -38,7 +38,8 @@ rejected (and h halved) unless
 2. the corrected point lies within ``max_distance * h`` of the prediction;
 3. the tangent turned by at most ``max_angle``;
 4. the chord ``z1 - z0`` points along the mean of the two tangents, to within
-   ``chord_ratio`` of the angle they make (plus ``chord_floor``): on a smooth curve the
+   ``chord_ratio`` of the angle they make (plus ``chord_floor``, plus the tilt the
+   corrector's tolerance allows, ``10 newton_tol |z| / |z1 - z0|``): on a smooth curve the
    chord's deviation from the bisector is O(h^2), while a corrector that lands on a
    neighbouring curve a distance delta away tilts the chord by delta/h.
 
@@ -629,7 +630,11 @@ def follow(problem: Problem, z0: Any, *, direction: Any = None,
                 mid = mid / float(np.linalg.norm(mid))
                 if turn > s.max_angle:
                     reason = "angle"
-                elif clen == 0 or _angle(chord / clen, mid) > s.chord_ratio * turn + s.chord_floor:
+                elif clen == 0 or _angle(chord / clen, mid) > (
+                        s.chord_ratio * turn + s.chord_floor
+                        + 10 * s.newton_tol * max(1.0, float(np.abs(new.z).max())) / clen):
+                    # (the last term: the points are only known to the corrector's
+                    # tolerance, which tilts a chord of length clen by up to tol/clen)
                     reason = "chord"
         if reason is not None or new is None:
             rejected[reason or "newton"] += 1
