@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -135,6 +135,10 @@ class PeriodicOrbit(ResultRepr):
         (``P_theta = 0`` at ``s = 0`` or at ``s = T/2``); None when not known.
     theta_line : float or None
         Where the orbit crosses that line (theta at ``s = 0`` or ``s = T/2``).
+    distance : float
+        How far the returned point lies from the guess Newton's method started from
+        (Euclidean, in the (theta, P_theta) plane); `fixed_point` says it in ``message``
+        and warns when it exceeds the trust radius (see there).
     rod : Rod
         The rod the orbit belongs to.
     provenance : dict
@@ -161,6 +165,7 @@ class PeriodicOrbit(ResultRepr):
     theta_line: float | None = None
     provenance: Provenance | None = field(default=None, repr=False)
     status: str = "converged"
+    distance: float = math.nan
 
     @property
     def ok(self) -> bool:
@@ -411,8 +416,11 @@ def _newton(flow: Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | 
 
 def _orbit_from(flow: Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
                 symmetry: Line | None = None, theta_line: float | None = None,
-                **extra: Any) -> PeriodicOrbit:
+                guess: Any = None, **extra: Any) -> PeriodicOrbit:
     fp = flow.fp
+    dist = math.nan
+    if guess is not None:
+        dist = math.hypot(float(nr.x[0]) - float(guess[0]), float(nr.x[1]) - float(guess[1]))
     m = nr.monodromy
     mf = m.astype(float)
     tr = float(m[0, 0] + m[1, 1])
@@ -430,7 +438,8 @@ def _orbit_from(flow: Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
         residue=(2.0 - tr) / 4.0, stability=stab, det_error=det_err,
         residual=nr.history[-1], residual_history=np.array(nr.history),
         iterations=nr.iterations, converged=nr.converged, message=nr.message, rod=flow.rod,
-        symmetry=symmetry, theta_line=theta_line, provenance=prov, status=nr.status)
+        symmetry=symmetry, theta_line=theta_line, provenance=prov, status=nr.status,
+        distance=dist)
 
 
 def _nan2(fp: FloatType) -> np.ndarray:
@@ -504,7 +513,16 @@ def fixed_point(
     PeriodicOrbit
         ``status``, ``converged`` and ``message`` say how the iteration ended; a failure
         (no fixed point near the guess, a pole reached, the iteration budget spent) is
-        reported there, not raised.
+        reported there, not raised. ``distance`` is how far the point lies from the guess,
+        also given in ``message``.
+
+    Warns
+    -----
+    RuntimeWarning
+        When the point is farther from the guess than ``trust_radius``: farther than one
+        Newton step may go, so the iteration walked, and from a poor guess it can land on
+        another orbit (1.05 rad away at 0.6 omega0 from theta = 1.0, ``converged=True``).
+        The orbit is returned all the same; compare it with the one meant.
 
     Raises
     ------
@@ -552,7 +570,14 @@ def fixed_point(
     x0 = check_initial(guess, fp, name="guess", pairs=False)
     check_theta_inside("guess", x0, rod.params.pole)
     nr = _newton(flow, x0[0], k, max_iter=max_iter, ftol=ftol, trust_radius=radius)
-    return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="newton")
+    po = _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="newton", guess=x0[0])
+    far = po.distance > radius
+    note = (f"; the point is {po.distance:.3g} from the guess" + (
+        f", more than the trust radius {radius:g}: Newton's method walked there and may"
+        " have found another orbit than the one meant" if far else ""))
+    if far:
+        warnings.warn(f"fixed_point: {po.message}{note}", RuntimeWarning, stacklevel=2)
+    return replace(po, message=po.message + note)
 
 
 # --------------------------------------------------------------------------- symmetric search
@@ -621,6 +646,71 @@ def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | No
     for i in range(len(thetas) - 1):
         if ok[i] and ok[i + 1] and (g[i] == 0 or (g[i] > 0) != (g[i + 1] > 0)):
             out.append((float(thetas[i]), float(thetas[i + 1]), float(g[i]), float(g[i + 1])))
+        elif 0 < i and ok[i - 1] and ok[i] and ok[i + 1] and (g[i - 1] > 0) == (g[i] > 0) \
+                == (g[i + 1] > 0) and abs(g[i]) <= abs(g[i - 1]) and abs(g[i]) <= abs(g[i + 1]):
+            # |G| dips at a grid point: a pair of zeros may hide within the two cells
+            out.append((float(thetas[i - 1]), float(thetas[i + 1]), float(g[i - 1]),
+                        float(g[i + 1])))
+    return out
+
+
+def _extremum(flow: Flow, h0: int, k: int, a: float, b: float, ca: float, cb: float,
+              max_iter: int = 60) -> tuple[float, float] | None:
+    """The zero of ``dG/dtheta`` between a and b (of opposite signs ``ca``, ``cb`` there),
+    by the Illinois variant of regula falsi on the exact derivative: ``(theta, G)`` at the
+    extremum of G, or None if an integration failed."""
+    side = 0
+    t, g = a, math.nan
+    for _ in range(max_iter):
+        t = b - cb * (b - a) / (cb - ca) if cb != ca else 0.5 * (a + b)
+        if not a < t < b:
+            t = 0.5 * (a + b)
+        y, jac, status = half_orbit(flow, t, h0, k)
+        if status != "ok":
+            return None
+        g, c = float(y[1]), float(jac[1, 0])
+        if c == 0 or b - a <= 4 * flow.fp.eps * max(1.0, abs(t)):
+            break
+        if (c > 0) == (cb > 0):
+            b, cb = t, c
+            if side == -1:
+                ca /= 2
+            side = -1
+        else:
+            a, ca = t, c
+            if side == 1:
+                cb /= 2
+            side = 1
+    return t, g
+
+
+def _brackets(flow: Flow, h0: int, k: int, a: float, b: float, ga: float, gb: float
+              ) -> list[tuple[float, float, float, float]]:
+    """The sign-change brackets of G inside a scan interval, refined adaptively.
+
+    # NOTE: G is sampled on a grid, so two zeros closer than the grid spacing (the pair an
+    # elliptic and a hyperbolic orbit form just before they meet at a fold, 9e-6 apart
+    # 4e-11 below it) show no sign change, and three zeros in one cell show one. Where
+    # dG/dtheta (exact, variational) changes sign over the interval, the extremum of G in
+    # it is found and the interval split there, so each part is monotone (assuming at
+    # most one extremum per interval, i.e. a grid that resolves the oscillation of G).
+    """
+    ya, ja, sa = half_orbit(flow, a, h0, k)
+    yb, jb, sb = half_orbit(flow, b, h0, k)
+    change = (ga == 0 or (ga > 0) != (gb > 0))
+    if sa != "ok" or sb != "ok":
+        return [(a, b, ga, gb)] if change else []
+    ca, cb = float(ja[1, 0]), float(jb[1, 0])
+    if (ca > 0) == (cb > 0) or ca == 0 or cb == 0:
+        return [(a, b, ga, gb)] if change else []
+    ext = _extremum(flow, h0, k, a, b, ca, cb)
+    if ext is None:
+        return [(a, b, ga, gb)] if change else []
+    t, g = ext
+    out = []
+    for lo, hi, g_lo, g_hi in ((a, t, ga, g), (t, b, g, gb)):
+        if g_lo == 0 or (g_lo > 0) != (g_hi > 0):
+            out.append((lo, hi, g_lo, g_hi))
     return out
 
 
@@ -804,9 +894,13 @@ def find_fixed_points(
     ``R = diag(1, -1)``, so ``tr M = 2 + 4 b c``: ``c = dG/dtheta = 0`` (a fold of the
     family) puts ``tr M = 2``, and ``a d = 0`` puts ``tr M = -2``.
 
-    Zeros closer together than the grid spacing can be missed: near the poles, where the
-    orbits swing through many oscillations per period, G oscillates fast; refine
-    ``n_grid`` or narrow ``theta_range`` there.
+    Each interval of the scan where G changes sign, and each pair of cells around a grid
+    point where ``|G|`` dips, is refined: where the exact ``dG/dtheta`` changes sign
+    across it, the extremum of G is located and the interval split there, so a pair of
+    zeros closer than the grid (two orbits about to meet at a fold) is found. Zeros can
+    still be missed where G has several extrema per cell: near the poles, where the orbits
+    swing through many oscillations per period; refine ``n_grid`` or narrow
+    ``theta_range`` there.
 
     References
     ----------
@@ -850,14 +944,16 @@ def find_fixed_points(
     failures: list[str] = []
     for h0 in (0, 1) if k % 2 == 0 else (0,):
         scan_tol = tol_ if fp.name == "double" else None
-        for a, b, ga, gb in _scan_line(rod, k, h0, thetas, tol=scan_tol, failures=failures):
-            t, ok = (a, True) if ga == 0 else _root_on_line(flow, h0, k, a, b, ga, gb)
-            if not ok:
-                failures.append(f"the refinement of the sign change between theta = {a:.6g}"
-                                f" and {b:.6g} on the line {LINES[h0]} failed")
-                continue
-            found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
-                                         parabolic_tol=parabolic_tol, method="symmetric"))
+        for a0, b0, ga0, gb0 in _scan_line(rod, k, h0, thetas, tol=scan_tol,
+                                           failures=failures):
+            for a, b, ga, gb in _brackets(flow, h0, k, a0, b0, ga0, gb0):
+                t, ok = (a, True) if ga == 0 else _root_on_line(flow, h0, k, a, b, ga, gb)
+                if not ok:
+                    failures.append(f"the refinement of the sign change between theta ="
+                                    f" {a:.6g} and {b:.6g} on the line {LINES[h0]} failed")
+                    continue
+                found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
+                                             parabolic_tol=parabolic_tol, method="symmetric"))
     return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
 
 

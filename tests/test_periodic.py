@@ -226,3 +226,35 @@ def test_bad_inputs(rod06: kt.Rod) -> None:
         find_fixed_points(rod06, method="newton")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="n_grid must be >= 2"):
         find_fixed_points(rod06, n_grid=1)
+
+
+def test_pair_of_orbits_closer_than_the_grid_below_a_fold() -> None:
+    """Issue 22: 1e-10 below the fold at omega/omega0 = 0.92224604795 (alpha = 0.1; the
+    fold from the omega continuation is at 0.9222460479395) the elliptic orbit and its
+    hyperbolic twin are ~1.5e-5 apart, 200 times closer than the default grid: both are
+    found, and above the fold neither is."""
+    w_fold = 0.92224604795
+    below = kt.find_fixed_points(kt.Rod.paper(w_fold - 1e-10, 0.1), theta_range=(2.0, 2.6))
+    near = [po for po in below if abs(float(po.theta_line) - 2.29385) < 1e-3]
+    assert sorted(po.stability for po in near) == ["elliptic", "hyperbolic"]
+    assert all(po.converged and po.residual < 1e-13 for po in near)
+    gap = abs(float(near[0].theta_line) - float(near[1].theta_line))
+    assert 5e-6 < gap < 5e-5
+    # the traces straddle 2 by O(gap) (1.3e-5 measured): the fold is a double root of G
+    assert sorted(np.sign([po.trace - 2 for po in near])) == [-1, 1]
+    assert all(abs(po.trace - 2) < 1e-4 for po in near)
+    above = kt.find_fixed_points(kt.Rod.paper(w_fold + 1e-9, 0.1), theta_range=(2.0, 2.6))
+    assert not [po for po in above if abs(float(po.theta_line) - 2.29385) < 1e-2]
+
+
+def test_fixed_point_reports_how_far_it_went(rod06: kt.Rod) -> None:
+    near = fixed_point(rod06, (2.08, 0.0))
+    assert near.converged and near.distance < 0.01
+    assert f"{near.distance:.3g} from the guess" in near.message
+    # from theta = 1.0 the damped Newton iteration walks 1.05 rad to the main island's
+    # centre: converged, but not the orbit near the guess
+    with pytest.warns(RuntimeWarning, match="more than the trust radius"):
+        far = fixed_point(rod06, (1.0, 0.0))
+    assert far.converged
+    assert far.distance == pytest.approx(math.hypot(far.theta - 1.0, far.p_theta), abs=1e-15)
+    assert far.distance > 1.0 and "from the guess" in far.message
