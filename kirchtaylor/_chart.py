@@ -150,11 +150,12 @@ class Chart:
                                        strict=True)]
         out.append(_csv(p.with_name(p.stem + "_loci.csv"),
                         ("locus", "kind", "omega_ratio", "alpha", "theta_line", "trace"), rows))
-        rows = [(i, loc.kind, c.kind, f"{c.omega_ratio:.10g}", f"{c.value:.10g}",
-                 f"{c.theta:.10g}") for i, loc in enumerate(self.loci) for c in loc.codim2]
+        rows2 = [(i, loc.kind, c.kind, f"{c.omega_ratio:.12g}", f"{c.value:.12g}",
+                  f"{c.theta:.12g}", f"{c.residual:.3g}", c.status)
+                for i, loc in enumerate(self.loci) for c in loc.codim2]
         out.append(_csv(p.with_name(p.stem + "_codim2.csv"),
-                        ("locus", "locus_kind", "kind", "omega_ratio", "alpha", "theta_line"),
-                        rows))
+                        ("locus", "locus_kind", "kind", "omega_ratio", "alpha", "theta_line",
+                         "residual", "status"), rows2))
         return out
 
 
@@ -373,5 +374,10 @@ def _passes(loc: Locus, b: Bifurcation, alpha: float) -> bool:
     crossing refined on the bordered system."""
     if loc.kind != b.kind or loc.line != b.line or loc.order != b.order:
         return False
+    if b.kind == "period-doubling":
+        # each edge of a tongue is its own locus: the seed's vanishing factor says which
+        j = np.asarray(b.half_jacobian, dtype=float)
+        if loc.condition != ("a" if abs(j[0, 0]) <= abs(j[1, 1]) else "d"):
+            return False
     return any(abs(w - b.omega_ratio) < 1e-7 and abs(t - b.theta_line) < 1e-6
                for w, t, _ in loc.at(alpha, omega_ratio=b.omega_ratio))

@@ -147,7 +147,10 @@ class Locus:
     condition : str
         One of `CONDITIONS`: the factor the locus was followed on.
     ends : (str, str)
-        How each end ended: "left" (the window's edge), "root", or the failure.
+        How each end ended (first point, last point): "left" (the window's edge), "root",
+        or the failure.
+    rejected : dict
+        Steps the continuation core rejected, by reason (both directions together).
     """
 
     kind: str
@@ -167,6 +170,7 @@ class Locus:
     provenance: Provenance | None = field(default=None, repr=False)
     condition: str = "trace"
     ends: tuple[str, str] = ("", "")
+    rejected: dict[str, int] = field(default_factory=dict, repr=False)
 
     @property
     def ok(self) -> bool:
@@ -341,7 +345,7 @@ def _codim2(prob: LocusProblem, sp: Special, scale: float) -> Codim2 | None:
 def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0, 0.66), *,
           omega_range: tuple[float, float] = (0.05, 10.0), tol: float | None = None,
           max_step: float = 0.02, min_step: float = 1e-7, max_points: int = 2000,
-          condition: str = "auto") -> Locus:
+          condition: str = "auto", settings: Settings | None = None) -> Locus:
     """Follow a fold, period doubling, pitchfork or 1:3 / 1:4 resonance of a branch in
     omega/omega0 and a second rod parameter.
 
@@ -370,6 +374,9 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         factor ("a" or "d") of the half-orbit Jacobian that vanishes at the seed: each edge
         of a tongue on its own factor. "trace" follows a period doubling on the product
         ``a d = 0`` (ill-conditioned where the two edges are close; kept for comparison).
+    settings : kirchtaylor.periodic.core.Settings, optional
+        The core's whole step control (then ``max_step``, ``min_step`` and ``max_points``
+        are ignored): e.g. to switch its bounds off and see what they guard against.
 
     Returns
     -------
@@ -438,8 +445,12 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     max_step = check_positive("max_step", max_step)
     min_step = check_positive("min_step", min_step)
     max_points = check_count("max_points", max_points, 2)
-    settings = Settings(max_step=max_step, min_step=min(min_step, max_step),
-                        max_points=max_points)
+    if settings is None:
+        settings = Settings(max_step=max_step, min_step=min(min_step, max_step),
+                            max_points=max_points)
+    elif not isinstance(settings, Settings):
+        raise TypeError(f"settings must be a kirchtaylor.periodic.core.Settings, but it is"
+                        f" {settings!r}")
     lo, hi = float(vs.min()), float(vs.max())
     scale = max(hi - lo, 1e-300)
     omega_ref = bifurcation.omega_ref if math.isfinite(bifurcation.omega_ref) else rod.omega0
@@ -452,13 +463,14 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     start = correct(prob, np.array([theta, w, v0 / scale]), np.array([0.0, 0.0, 1.0]))
 
     def result(z: np.ndarray, tr: np.ndarray, res: np.ndarray, cod: list[Codim2],
-               status: str, msg: str, ends: tuple[str, str]) -> Locus:
+               status: str, msg: str, ends: tuple[str, str],
+               rejected: dict[str, int] | None = None) -> Locus:
         prov = Provenance.of(rod, fp, flow.actual_tol, tol_, order=k, line=LINES[h0],
                              kind=kind, parameter=parameter, omega_ref=omega_ref,
                              condition=condition, method="pseudo-arclength, bordered")
         return Locus(kind, parameter, z[:, 1], z[:, 2] * scale, z[:, 0], tr, res,
                      tuple(cod), k, LINES[h0], status, msg, rod, flow.evaluations, prov,
-                     condition, ends)
+                     condition, ends, dict(rejected or {}))
 
     if not start.converged or start.evaluation is None:
         empty = np.zeros((0, 3))
@@ -484,7 +496,9 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     z = np.array([p.z for p in pts])
     tr = np.array([p.evaluation.data["trace"] for p in pts])
     res = np.array([p.evaluation.residual for p in pts]).reshape(-1, 2)
-    return result(z, tr, res, cod, status, f"one end: {m1}; the other: {m2}", ends)
+    rejected = {r: c1.rejected.get(r, 0) + c2.rejected.get(r, 0)
+                for r in set(c1.rejected) | set(c2.rejected)}
+    return result(z, tr, res, cod, status, f"one end: {m1}; the other: {m2}", ends, rejected)
 
 
 def _merge_roots(cod: list[Codim2], scale: float) -> list[Codim2]:

@@ -196,6 +196,7 @@ LOCUS_STYLE: dict[str, tuple[str, Any]] = {
 #: Marker and size of a codim-2 point of a locus by its kind.
 CODIM2_MARK: dict[str, tuple[str, float]] = {
     "cusp": ("*", 11), "turn-omega": ("<", 6), "turn-parameter": ("v", 6), "root": ("o", 6),
+    "M=-I": ("D", 7), "M=+I": ("s", 7),
 }
 
 
@@ -225,11 +226,25 @@ def plot_chart(chart: Any, ax: Any = None) -> Any:
     marked: set[str] = set()
     for loc in chart.loci:
         for c in loc.codim2:
-            m, ms = CODIM2_MARK[c.kind]
-            lab = None if c.kind in marked else c.kind
-            marked.add(c.kind)
-            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="tab:red", mec="k",
-                    mew=0.5, label=lab, zorder=5)
+            m, ms = CODIM2_MARK.get(c.kind, ("P", 7))
+            failed = getattr(c, "status", "refined") == "failed"
+            name = c.kind + (" (not refined)" if failed else "")
+            lab = None if name in marked else name
+            marked.add(name)
+            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="white" if failed else "tab:red",
+                    mec="k", mew=0.5, label=lab, zorder=5)
+    stopped = 0
+    for loc in chart.loci:
+        ends = getattr(loc, "ends", ("", ""))
+        for j, how in zip((0, -1), ends, strict=False):
+            if how in ("", "left", "root", "closed") or not len(loc.omega_ratio):
+                continue
+            stopped += 1
+            w, v = loc.omega_ratio[j], loc.values[j]
+            ax.plot(w, v, "X", ms=10, color="red", mec="k", mew=0.7, zorder=7,
+                    label=None if stopped > 1 else "a locus stopped here")
+            ax.annotate(f"{loc.kind} locus stopped ({how})", (w, v), xytext=(6, 6),
+                        textcoords="offset points", fontsize=7, color="red")
     ax.axhline(chart.alpha_line, color="0.4", lw=0.8, ls=(0, (2, 2)))
     r = [w for w in PAPER_RATIOS if chart.omega_range[0] <= w <= chart.omega_range[1]]
     ax.plot(r, [chart.alpha_line] * len(r), "|", color="k", ms=10, mew=1.5,
@@ -247,9 +262,12 @@ def plot_chart(chart: Any, ax: Any = None) -> Any:
     ax.minorticks_off()
     ax.set_xlabel(r"$\omega/\omega_0$")
     ax.set_ylabel(r"$\alpha$")
+    status = getattr(chart, "status", "ok")
     ax.set_title("Loci of the symmetric period-1 (and period-2) orbits; triangles on the"
                  " axis: where the"
-                 r" helix's trace at $\alpha = 0$ meets each condition", fontsize=10)
+                 r" helix's trace at $\alpha = 0$ meets each condition"
+                 + ("" if status == "ok" else f"\nchart {status}: {stopped} locus end(s)"
+                    " stopped before leaving the window (red X)"), fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=5, fontsize=8,
               frameon=False)
     return ax

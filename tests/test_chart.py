@@ -8,6 +8,8 @@ the homogeneous rod (the trace of the helix at alpha = 0).
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -174,3 +176,63 @@ def test_profile_that_is_not_even_uses_the_full_equation() -> None:
         assert abs(q.trace - br.trace[i]) < 1e-9
     with pytest.raises(ValueError, match="not even"):
         kt.continuation(rod, 2.2, [0.88, 0.95])
+
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+@pytest.fixture(scope="module")
+def tongue_23() -> tuple[kt.Locus, kt.Locus]:
+    """Both edges of the period-doubling tongue rooted at omega = 2/3 omega0 (~alpha^3
+    wide: 7e-7 at alpha = 0.05), each from its seed at alpha = 0.1, default settings."""
+    rod = kt.Rod.paper(0.6665, 0.1)
+    br = kt.continuation(rod, 2.094, [0.6665, 0.6670], max_step=2e-4)
+    pds = br.period_doublings
+    assert len(pds) == 2
+    loci = [kt.locus(b, "alpha", (0.0, 0.66), omega_range=(0.2, 5.0)) for b in pds]
+    return loci[0], loci[1]
+
+
+def test_tongue_edges_each_on_its_own_factor(tongue_23: tuple[kt.Locus, kt.Locus]) -> None:
+    """Issue 22: with default settings, each edge agrees with an independent solve of its
+    own factor (fixed_point + map_jacobian + brentq, no locus code) to 1e-9 at every alpha;
+    on the product a d = 0 the locus hopped between the edges (errors up to 2.7e-3)."""
+    from validation.chart import edge_by_fixed_points
+
+    assert sorted(loc.condition for loc in tongue_23) == ["a", "d"]
+    for loc in tongue_23:
+        assert loc.status == "ok", loc.message
+        assert loc.ends == ("root", "left") or loc.ends == ("left", "root")
+        for alpha in (0.05, 0.1, 0.2, 0.3, 0.5, 0.66):
+            (w, theta, trace), = loc.at(alpha)
+            w_ind, th_ind = edge_by_fixed_points(loc.condition, alpha, w, theta)
+            assert abs(w - w_ind) < 1e-9, (loc.condition, alpha, w, w_ind)
+            assert abs(theta - th_ind) < 1e-7
+            assert trace == pytest.approx(-2.0, abs=1e-9)
+    a_edge, d_edge = sorted(tongue_23, key=lambda q: q.condition)
+    # the two edges are distinct curves: 7e-7 apart at alpha = 0.05, 2.2e-3 at 0.66
+    gap = abs(a_edge.at(0.05)[0][0] - d_edge.at(0.05)[0][0])
+    assert 1e-7 < gap < 1e-5
+
+
+def test_tongue_roots_and_the_minus_identity_crossing(
+        tongue_23: tuple[kt.Locus, kt.Locus]) -> None:
+    crossings = []
+    for loc in tongue_23:
+        roots = [c for c in loc.codim2 if c.kind == "root"]
+        assert len(roots) == 1 and roots[0].status == "refined"
+        # exact: the helix's monodromy is a rotation by 2 pi omega0/omega, -I at 2/3
+        assert abs(roots[0].omega_ratio - 2 / 3) < 1e-9 and abs(roots[0].value) < 1e-9
+        assert roots[0].residual < 1e-12
+        crossings += [c for c in loc.codim2 if c.kind == "M=-I"]
+    # both edges find the crossing where the monodromy is -I, solved on (G, a, d) = 0
+    assert len(crossings) == 2 and all(c.status == "refined" for c in crossings)
+    assert all(c.residual < 1e-12 for c in crossings)
+    c0, c1 = crossings
+    assert abs(c0.omega_ratio - c1.omega_ratio) < 1e-11 and abs(c0.value - c1.value) < 1e-9
+    # independently: the orbit there has M = -I (fixed_point's monodromy, integrated in s)
+    rod = kt.Rod.paper(omega_ratio=c0.omega_ratio, alpha=c0.value)
+    po = kt.fixed_point(rod, (c0.theta, 0.0))
+    assert po.converged and np.abs(po.monodromy + np.eye(2)).max() < 1e-8

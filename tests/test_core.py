@@ -121,12 +121,14 @@ def test_corrector_landing_on_a_neighbouring_curve_is_rejected(delta: float) -> 
     assert np.abs(u).max() < 1e-3 * delta, c.rejected
     assert c.z[-1, 0] > 0.01
     assert c.rejected["contraction"] + c.rejected["chord"] > 0
-    # the factor u alone is well conditioned: no corrector trouble (only the curvature of
-    # sin(3x), 9 at its crests, turns the tangent by more than max_angle in a full step)
+    # the factor u alone is well conditioned: no corrector trouble (the curvature of
+    # sin(3x), 9 at its crests, turns the tangent by more than max_angle in a full step,
+    # and at its inflections the chord bound asks for a shorter step a few times)
     c = follow(TwoCurves(delta, factor=True), [0.0, 0.0], direction=[1.0, 0.0],
                settings=Settings(max_step=0.05))
     assert c.status == "event" and abs(c.z[-1, 0] - 2.0) < 1e-11
-    assert c.rejected["contraction"] == c.rejected["chord"] == c.rejected["newton"] == 0
+    assert c.rejected["contraction"] == c.rejected["newton"] == 0
+    assert c.rejected["chord"] <= 0.05 * len(c.points)
     assert np.abs(c.z[:, 1] - np.sin(3 * c.z[:, 0])).max() < 1e-13
 
 

@@ -43,6 +43,31 @@ WINDOW = (0.35, 2.7)  # theta window of the grid comparison (inside the chart's 
 INNER = (0.4, 2.65)  # an orbit crossing a window's edge changes one count, not both
 
 
+def edge_by_fixed_points(factor: str, alpha: float, w_guess: float, theta_guess: float, *,
+                         half_width: float = 2e-5) -> tuple[float, float]:
+    """omega/omega0 of a period-doubling edge at ``alpha``, independently of the loci: the
+    zero in omega of the half-orbit factor ``a`` or ``d`` of the symmetric orbit, each
+    orbit found by `kt.fixed_point` (2-D Newton on the strobe map, integrated in s) and its
+    half-period Jacobian by `kt.map_jacobian`, the zero by scipy's brentq over ``w_guess
+    +- half_width``. Returns ``(omega_ratio, theta)`` of the orbit there."""
+    from scipy.optimize import brentq
+
+    state = {"x": (theta_guess, 0.0)}
+
+    def f(w: float) -> float:
+        rod = kt.Rod.paper(omega_ratio=w, alpha=alpha)
+        po = kt.fixed_point(rod, state["x"])
+        if not po.converged or abs(float(po.p_theta)) > 1e-9:
+            raise RuntimeError(f"no symmetric orbit at omega/omega0 = {w!r}: {po.message}")
+        state["x"] = (float(po.theta), 0.0)
+        jac = np.asarray(kt.map_jacobian(rod, po.x, 0.5).jacobian, dtype=float)
+        return float(jac[0, 0] if factor == "a" else jac[1, 1])
+
+    w = float(brentq(f, w_guess - half_width, w_guess + half_width, xtol=1e-15, rtol=1e-15))
+    f(w)
+    return w, state["x"][0]
+
+
 def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
     rep.heading("1. Loci seeded at alpha = 0.05 crossing alpha = 0.1")
     rod10 = kt.Rod.paper(0.85, 0.1)

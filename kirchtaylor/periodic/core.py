@@ -314,8 +314,8 @@ class Settings:
     max_contraction: float = 0.3
     max_distance: float = 0.3
     max_angle: float = 0.35
-    chord_ratio: float = 0.25
-    chord_floor: float = 1e-6
+    chord_ratio: float = 0.05
+    chord_floor: float = 1e-5
     grow: float = 1.3
     shrink: float = 0.7
     locate_tol: float = 1e-11
