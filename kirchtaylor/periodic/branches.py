@@ -17,9 +17,17 @@ from typing import Any, Literal, cast
 
 import numpy as np
 
-from . import homogeneous
-from ._checks import check_count, check_positive
-from ._periodic import (
+from .. import homogeneous
+from .._checks import check_count, check_positive
+from ..engine.compiled import Spec, checkout, integrator, pack_pars
+from ..engine.fp import FloatType, resolve_fp
+from ..engine.options import Options, check_tol
+from ..engine.runner import outcome_status
+from ..model.profiles import CosineModulus
+from ..model.rod import READINGS, Rod
+from ..results import Provenance
+from .core import Evaluation, Point, Problem, Settings, Special, correct, follow, locate
+from .fixed_points import (
     LINES,
     Flow,
     Line,
@@ -29,14 +37,6 @@ from ._periodic import (
     line_h0,
     symmetric_orbit,
 )
-from .engine.compiled import Spec, checkout, integrator, pack_pars
-from .engine.fp import FloatType, resolve_fp
-from .engine.options import Options, check_tol
-from .engine.runner import outcome_status
-from .model.profiles import CosineModulus
-from .model.rod import READINGS, Rod
-from .periodic.core import Evaluation, Point, Problem, Settings, Special, correct, follow, locate
-from .results import Provenance
 
 __all__ = ["BIFURCATIONS", "PARAMETERS", "Bifurcation", "Branch", "BranchProblem",
            "ParameterBranch", "VariationalFlow", "check_domain", "check_parameter",

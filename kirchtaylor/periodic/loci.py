@@ -17,8 +17,13 @@ from typing import Any, cast
 
 import numpy as np
 
-from ._checks import check_count, check_positive
-from ._continuation import (
+from .._checks import check_count, check_positive
+from ..engine.fp import resolve_fp
+from ..engine.options import check_tol
+from ..model.profiles import CosineModulus
+from ..model.rod import Rod
+from ..results import Provenance
+from .branches import (
     Bifurcation,
     Branch,
     ParameterBranch,
@@ -28,13 +33,8 @@ from ._continuation import (
     check_values,
     rod_with,
 )
-from ._periodic import LINES, Line, line_h0
-from .engine.fp import resolve_fp
-from .engine.options import check_tol
-from .model.profiles import CosineModulus
-from .model.rod import Rod
-from .periodic.core import Evaluation, Problem, Settings, Special, correct, follow, solve
-from .results import Provenance
+from .core import Evaluation, Problem, Settings, Special, correct, follow, solve
+from .fixed_points import LINES, Line, line_h0
 
 __all__ = ["CODIM2_KINDS", "CONDITIONS", "LOCUS_KINDS", "LOCUS_TRACE", "Codim2", "Locus",
            "LocusProblem", "locus", "resonance_points"]
