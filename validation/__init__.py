@@ -8,5 +8,5 @@ Each module has ``main(quick: bool = False) -> int``, writes ``results/<name>.md
 
 #: The scripts, in the order ``python -m validation`` runs them.
 SCRIPTS = ("homogeneous_limit", "work_precision", "extreme_cases", "omega0_reading",
-           "fli_maps", "rod_geometry", "chart", "certify",
+           "fli_maps", "rod_geometry", "chart", "loci", "certify",
            "fault_injection")
