@@ -236,3 +236,27 @@ def test_tongue_roots_and_the_minus_identity_crossing(
     rod = kt.Rod.paper(omega_ratio=c0.omega_ratio, alpha=c0.value)
     po = kt.fixed_point(rod, (c0.theta, 0.0))
     assert po.converged and np.abs(po.monodromy + np.eye(2)).max() < 1e-8
+
+
+def test_cusp_and_roots_of_the_primary_fold_locus() -> None:
+    """The fold locus of the primary resonance (0.922246 omega0 at alpha = 0.1) runs from
+    its root at omega0 up to the cusp near (0.774, 0.568), where it turns into the fold
+    curve of the left island's partner, and down to that one's root at 0.8022 omega0 (the
+    extremal frequency of the homogeneous rod)."""
+    br = kt.continuation(kt.Rod.paper(0.90, 0.1), 2.2, [0.90, 0.93], max_step=0.005)
+    loc = kt.locus(br.folds[0], "alpha", (0.0, 0.66), omega_range=(0.2, 5.0))
+    assert loc.status == "ok" and loc.ends == ("root", "root"), loc.message
+    cusps = [c for c in loc.codim2 if c.kind == "cusp"]
+    assert len(cusps) == 1
+    cusp = cusps[0]
+    assert cusp.status == "refined" and cusp.residual < 1e-9
+    assert abs(cusp.omega_ratio - 0.774) < 1e-3 and abs(cusp.value - 0.568) < 1e-3
+    # independently of the location: the cusp is the locus's highest alpha and a turn in
+    # omega at once, so the sampled points straddle it in omega and none lies above it
+    i = int(np.argmax(loc.values))
+    assert 0 <= cusp.value - loc.values[i] < 1e-3
+    assert (loc.omega_ratio[i - 3] - cusp.omega_ratio) * (
+        loc.omega_ratio[i + 3] - cusp.omega_ratio) > 0
+    roots = sorted(c.omega_ratio for c in loc.codim2 if c.kind == "root")
+    assert len(roots) == 2 and abs(roots[1] - 1.0) < 1e-9  # the primary resonance
+    assert abs(roots[0] - 0.8022487) < 1e-6
