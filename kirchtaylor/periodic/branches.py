@@ -234,21 +234,26 @@ class Branch:
         fp, tol = opts.fp, opts.tol
         if options:
             raise ValueError(f"unknown options {sorted(options)}")
-        rod = self.rod_at(w)
-        flow = Flow(rod, fp, tol)
-        h0 = line_h0(self.line)
-        ws, ths = self.omega_ratio, self.theta_line
-        out = []
-        for i in range(len(ws) - 1):
-            if (ws[i] - w) * (ws[i + 1] - w) > 0 or ws[i] == ws[i + 1]:
-                continue
-            if ws[i + 1] == w and i + 2 < len(ws):
-                continue  # counted in the next segment
-            t0 = ths[i] + (ths[i + 1] - ths[i]) * (w - ws[i]) / (ws[i + 1] - ws[i])
-            t, ok = _solve_theta(flow, t0, h0, self.order)
-            if ok:
-                out.append(symmetric_orbit(flow, t, h0, self.order, method="continuation"))
-        return sorted(out, key=lambda q: float(q.theta))
+        flow = Flow(self.rod_at(w), fp, tol)
+        return _orbits_at(flow, self, self.omega_ratio, w, _solve_theta)
+
+
+def _orbits_at(flow: Flow, br: Branch, vs: np.ndarray, v: float, solver: Any
+               ) -> list[PeriodicOrbit]:
+    """The orbits of ``br`` where its parameter ``vs`` crosses ``v`` (one per crossing
+    between two points), each solved on its line by ``solver`` and polished in 2-D."""
+    h0, ths = line_h0(br.line), br.theta_line
+    out = []
+    for i in range(len(vs) - 1):
+        if (vs[i] - v) * (vs[i + 1] - v) > 0 or vs[i] == vs[i + 1]:
+            continue
+        if vs[i + 1] == v and i + 2 < len(vs):
+            continue  # counted in the next segment
+        t0 = ths[i] + (ths[i + 1] - ths[i]) * (v - vs[i]) / (vs[i + 1] - vs[i])
+        t, ok = solver(flow, t0, h0, br.order)
+        if ok:
+            out.append(symmetric_orbit(flow, t, h0, br.order, method="continuation"))
+    return sorted(out, key=lambda q: float(q.theta))
 
 
 # --------------------------------------------------------------------------- the equation
@@ -1169,19 +1174,7 @@ class ParameterBranch(Branch):
         if options:
             raise ValueError(f"unknown options {sorted(options)}")
         flow = Flow(self.rod_at(v), resolve_fp(float), tol)
-        h0 = line_h0(self.line)
-        vs, ths = self.values, self.theta_line
-        out = []
-        for i in range(len(vs) - 1):
-            if (vs[i] - v) * (vs[i + 1] - v) > 0 or vs[i] == vs[i + 1]:
-                continue
-            if vs[i + 1] == v and i + 2 < len(vs):
-                continue
-            t0 = ths[i] + (ths[i + 1] - ths[i]) * (v - vs[i]) / (vs[i + 1] - vs[i])
-            t, ok = _solve_on_line(flow, t0, h0, self.order)
-            if ok:
-                out.append(symmetric_orbit(flow, t, h0, self.order, method="continuation"))
-        return sorted(out, key=lambda q: float(q.theta))
+        return _orbits_at(flow, self, self.values, v, _solve_on_line)
 
 
 def _solve_on_line(flow: Any, theta: float, h0: int, k: int) -> tuple[float, bool]:

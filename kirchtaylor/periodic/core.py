@@ -100,6 +100,7 @@ __all__ = [
     "Special",
     "correct",
     "follow",
+    "illinois",
     "locate",
     "null_vector",
     "solve",
@@ -471,11 +472,12 @@ def solve(fun: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray] | None], z0:
 # --------------------------------------------------------------------------- location
 
 
-def _illinois(f: Callable[[float], tuple[float, Any]], fa: float, fb: float, *, xtol: float,
-              max_iter: int = 100) -> tuple[float, Any, bool, str]:
+def illinois(f: Callable[[float], tuple[float, Any]], fa: float, fb: float, *, xtol: float,
+             max_iter: int = 100) -> tuple[float, Any, bool, str]:
     """A zero of ``f`` on ``[0, 1]`` (``fa = f(0)``, ``fb = f(1)`` of opposite signs) by
     the Illinois variant of regula falsi; ``f`` returns ``(value, payload)``, payload None
-    when it could not be evaluated."""
+    when it could not be evaluated. Returns ``(x, payload at x, converged, message)``:
+    converged when the bracket is below ``xtol`` (or f vanished exactly)."""
     a, b = 0.0, 1.0
     side = 0
     best: tuple[float, Any] = (0.0, None)
@@ -527,7 +529,7 @@ def locate(problem: Problem, p0: Point, p1: Point, fn: Callable[[np.ndarray, Eva
         return fn(sol.z, sol.evaluation), sol
 
     xtol = s.locate_tol / max(length, 1e-300)
-    tau, sol, ok, msg = _illinois(at, f0, f1, xtol=xtol)
+    tau, sol, ok, msg = illinois(at, f0, f1, xtol=xtol)
     if sol is None:
         z = p0.z + tau * d
         return Special(name, z, index, math.nan, False, msg, None)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from ..maps.strobe import check_rod
 from ..model.equations import N_FIXED_PARS
 from ..model.rod import Rod
 from ..results import Provenance, ResultRepr
+from .core import illinois
 
 if TYPE_CHECKING:
     from ..maps.orbit import Orbit
@@ -654,34 +655,22 @@ def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | No
     return out
 
 
-def _extremum(flow: Flow, h0: int, k: int, a: float, b: float, ca: float, cb: float,
-              max_iter: int = 60) -> tuple[float, float] | None:
+def _extremum(flow: Flow, h0: int, k: int, a: float, b: float, ca: float, cb: float
+              ) -> tuple[float, float] | None:
     """The zero of ``dG/dtheta`` between a and b (of opposite signs ``ca``, ``cb`` there),
-    by the Illinois variant of regula falsi on the exact derivative: ``(theta, G)`` at the
-    extremum of G, or None if an integration failed."""
-    side = 0
-    t, g = a, math.nan
-    for _ in range(max_iter):
-        t = b - cb * (b - a) / (cb - ca) if cb != ca else 0.5 * (a + b)
-        if not a < t < b:
-            t = 0.5 * (a + b)
+    by regula falsi on the exact derivative: ``(theta, G)`` at the extremum of G, or None
+    if an integration failed."""
+
+    def f(tau: float) -> tuple[float, Any]:
+        t = a + tau * (b - a)
         y, jac, status = half_orbit(flow, t, h0, k)
         if status != "ok":
-            return None
-        g, c = float(y[1]), float(jac[1, 0])
-        if c == 0 or b - a <= 4 * flow.fp.eps * max(1.0, abs(t)):
-            break
-        if (c > 0) == (cb > 0):
-            b, cb = t, c
-            if side == -1:
-                ca /= 2
-            side = -1
-        else:
-            a, ca = t, c
-            if side == 1:
-                cb /= 2
-            side = 1
-    return t, g
+            return math.nan, None
+        return float(jac[1, 0]), (t, float(y[1]))
+
+    xtol = 4 * flow.fp.eps * max(1.0, abs(a)) / (b - a)
+    _, found, _, _ = illinois(f, ca, cb, xtol=xtol)
+    return cast("tuple[float, float] | None", found)
 
 
 def _brackets(flow: Flow, h0: int, k: int, a: float, b: float, ga: float, gb: float
