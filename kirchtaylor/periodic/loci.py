@@ -48,6 +48,11 @@ LOCUS_TRACE = {"fold": 2.0, "pitchfork": 2.0, "period-doubling": -2.0, "1:3": -1
 _THETA_MARGIN = 1e-3
 _EPS = float(np.finfo(float).eps)
 _AXIS = 0.01  # a locus that stops this close (relative to the range) to its lower end: a root
+# NOTE: a locus that stops within this fraction of the range above alpha = 0, within 0.05
+# rad of the helix and 2 % of an exact helix root, ends at that root (measured: the fold
+# locus of the superharmonic resonance at omega0/3 stalls at alpha = 0.012, where the
+# bordered system is nearly singular because the helix's family solves G = 0 at alpha = 0)
+_HELIX_AXIS = 0.05
 
 
 # --------------------------------------------------------------------------- loci
@@ -566,7 +571,7 @@ def _half_locus(prob: LocusProblem, z0: np.ndarray, direction: np.ndarray, setti
             return curve, cod, "failed", f"the {end.kind} edge was not located: {end.message}"
     if curve.status == "closed":
         return curve, cod, "closed", "the locus came back to its start (a closed curve)"
-    near_axis = last[2] - v_lo < _AXIS * (v_hi - v_lo)
+    near_axis = last[2] - v_lo < _HELIX_AXIS * (v_hi - v_lo)
     if (curve.status == "failed" or curve.status == "event") and near_axis:
         # NOTE: a tongue rooted on the helix (omega0/n, 2 omega0/n, ...) reaches alpha = 0
         # where the helix's family solves G = 0 for every omega: G's gradient and the
