@@ -131,13 +131,15 @@ class Orbit(ResultRepr):
         """The material frame ``(d1, d2, d3)`` at each sample, shape (m, 3, 3)."""
         return _geometry.material_frame(self.theta, self.psi, self.phi)
 
-    def save(self, path: Any) -> Any:
+    def save(self, path: Any, *, units: Any = None) -> Any:
         """Write this orbit to ``path``: ``.csv``, ``.npz``, ``.h5``/``.hdf5`` or ``.vtp``
         (ParaView) by suffix: every column with its units and the attributes (CSV ``# key:
-        value`` lines, NPZ/HDF5 metadata, VTK field data). Returns the path."""
+        value`` lines, NPZ/HDF5 metadata, VTK field data). With ``units`` (a
+        `kirchtaylor.Units`) also the rod in nm and the units themselves. Returns the
+        path."""
         from ..io.export import save_orbit
 
-        return save_orbit(self, path)
+        return save_orbit(self, path, units=units)
 
     @property
     def k_drift(self) -> float:
@@ -291,10 +293,10 @@ def _modulus_fp(rod: Rod, fp: Any, s: np.ndarray) -> Any:
     w = fp.scalar(m.omega)
     if isinstance(m, CosineModulus):
         return 1 + fp.scalar(m.alpha) * np.cos(w * s)
-    e = fp.scalar(1.0)
+    e = fp.scalar(0.0)
     for k, (ck, dk) in enumerate(zip(m.cos_coeffs, m.sin_coeffs, strict=True), 1):
         e = e + fp.scalar(ck) * np.cos(k * w * s) + fp.scalar(dk) * np.sin(k * w * s)
-    return e
+    return 1 + fp.scalar(m.amplitude) * e
 
 
 def _h_scale(rod: Rod, theta: float, p: float) -> float:

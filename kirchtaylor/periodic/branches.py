@@ -23,7 +23,7 @@ from ..engine.compiled import Spec, checkout, integrator, pack_pars
 from ..engine.fp import FloatType, resolve_fp
 from ..engine.options import Options, check_tol
 from ..engine.runner import outcome_status
-from ..model.profiles import CosineModulus
+from ..model.profiles import CosineModulus, FourierModulus
 from ..model.rod import READINGS, Rod
 from ..results import Provenance
 from .core import Evaluation, Point, Problem, Settings, Special, correct, follow, locate
@@ -51,9 +51,19 @@ _KINDS: tuple[BifurcationKind, ...] = ("fold", "period-doubling", "pitchfork")
 _EPS = float(np.finfo(float).eps)
 _THETA_MARGIN = 1e-3  # a branch that gets this close to a pole is stopped
 
-PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi")
-"""The rod parameters a branch or a locus can be continued in."""
+PARAMETERS = ("omega_ratio", "alpha", "force", "p_psi", "p_phi", "amplitude")
+"""The rod parameters a branch or a locus can be continued in ("amplitude": the overall
+factor of a `FourierModulus` profile, 0 the helix's E = 1, 1 the profile as given)."""
 _PAR_INDEX = {"p_psi": 0, "p_phi": 1, "force": 2, "omega_ratio": 3, "alpha": 5}
+
+
+def _par_index(name: str, rod: Rod) -> int:
+    """The runtime parameter a continuation moves (a Fourier profile's amplitude is its last
+    value, after the 2 n coefficients)."""
+    if name == "amplitude":
+        return 4 + len(rod.modulus.values) - 1  # type: ignore[union-attr]
+    return _PAR_INDEX[name]
+
 _MAX_STEPS = 200_000
 
 
@@ -595,8 +605,10 @@ def continuation(
         Relative accuracy in omega of the bifurcation points (at most 1e-7 is promised).
     parabolic_tol : float
         As for `classify`.
-    parameter : {"omega_ratio", "alpha", "force", "p_psi", "p_phi"}
-        What moves: ``omega_ratios`` then holds that parameter's values (it must be named:
+    parameter : {"omega_ratio", "alpha", "force", "p_psi", "p_phi", "amplitude"}
+        What moves ("amplitude": a `FourierModulus` profile's overall factor, 0 the
+        helix's E = 1; `kirchtaylor.helix_born` follows the helix along it for any
+        profile): ``omega_ratios`` then holds that parameter's values (it must be named:
         alpha-like values never give an omega branch by accident). For a parameter other
         than omega_ratio the result is a `kirchtaylor.ParameterBranch` (``.values`` the
         parameter, ``.omega_ratio`` each point's omega/omega0; omega stays fixed), its
@@ -929,6 +941,9 @@ def check_parameter(name: str, parameter: Any, rod: Rod) -> str:
     if parameter == "alpha" and not isinstance(rod.modulus, CosineModulus):
         raise ValueError(f"{name} = 'alpha' needs a CosineModulus profile, but the rod's is"
                          f" {rod.modulus!r}")
+    if parameter == "amplitude" and not isinstance(rod.modulus, FourierModulus):
+        raise ValueError(f"{name} = 'amplitude' needs a FourierModulus profile (for a cosine"
+                         " profile continue in 'alpha')")
     if parameter in ("p_psi", "p_phi") and rod.params.pole != 0:
         raise ValueError(f"{name} = {parameter!r}: the rod has p_psi = +-p_phi (a regular"
                          " pole), and moving one momentum changes the equations' form")
@@ -942,6 +957,13 @@ def check_domain(parameter: str, values: np.ndarray, rod: Rod) -> None:
         bad = "0 <= alpha < 1 (E(s) = 1 + alpha cos(omega s) must stay positive)"
     elif parameter == "omega_ratio" and not np.all(values > 0):
         bad = "omega_ratio > 0"
+    elif parameter == "amplitude":
+        m = rod.modulus
+        assert isinstance(m, FourierModulus)
+        top = float(values.max()) / m.amplitude if m.amplitude else math.inf
+        if values.min() < 0 or not (m.amplitude and 1 + top * (m.min_modulus - 1) > 0):
+            bad = ("0 <= amplitude and E(s) > 0 (the profile's E reaches"
+                   f" {m.min_modulus:.4g} at amplitude {m.amplitude:g})")
     elif parameter in ("force", "p_psi", "p_phi"):
         for v in (values.min(), values.max()):
             try:
@@ -981,7 +1003,7 @@ class VariationalFlow:
                  order: int, omega_ref: float) -> None:
         self.rod, self.fp, self.tol, self.names = rod, fp, tol, names
         self.order, self.omega_ref = order, omega_ref
-        self.idx = tuple(_PAR_INDEX[n] for n in names)
+        self.idx = tuple(_par_index(n, rod) for n in names)
         if rod.modulus is None:
             raise ValueError("a homogeneous rod has no frequency")
         self.spec = Spec(rod.modulus.structure, rod.params.pole, "param-var", fp, tol,
@@ -1005,7 +1027,7 @@ class VariationalFlow:
     def value_of(self, name: str) -> float:
         if name == "omega_ratio":
             return float(self.base[3]) / self.omega_ref
-        return float(self.base[_PAR_INDEX[name]])
+        return float(self.base[_par_index(name, self.rod)])
 
     def _at(self, comp: int, *wrt: int) -> int:
         """State index of d(x_comp)/d(z_wrt...) (z = theta, P, parameters...)."""
@@ -1021,7 +1043,7 @@ class VariationalFlow:
             if name == "omega_ratio":
                 pars[3] = pars[4] = v * self.omega_ref
             else:
-                pars[_PAR_INDEX[name]] = v
+                pars[_par_index(name, self.rod)] = v
         self.pars = self.fp.array(pars)
         # outside these the equations are singular (E <= 0, no period): a failed point
         self.valid = pars[3] > 0 and (not isinstance(self.rod.modulus, CosineModulus)
@@ -1121,6 +1143,9 @@ def rod_with(rod: Rod, parameter: str, value: float, omega_ref: float) -> Rod:
     if parameter == "alpha":
         # a locus ends on alpha = 0 up to rounding
         return rod.with_alpha(0.0 if -1e-12 < value < 0 else value)
+    if parameter == "amplitude":
+        assert isinstance(rod.modulus, FourierModulus)
+        return replace(rod, modulus=replace(rod.modulus, amplitude=max(value, 0.0)))
     return replace(rod, params=rod.params.replace(**{parameter: value}))
 
 

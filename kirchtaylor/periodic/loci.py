@@ -360,7 +360,8 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         From ``Branch.bifurcations`` (kinds "fold", "period-doubling", "pitchfork") or
         from `resonance_points` ("1:3", "1:4"). It carries its rod and symmetry line.
     parameter : str
-        The second parameter: "alpha" (default), "force", "p_psi" or "p_phi".
+        The second parameter: "alpha" (default), "force", "p_psi", "p_phi" or (a Fourier
+        profile) "amplitude".
     values : array_like
         The range of the parameter to cover (its min and max are used); the locus is
         followed both ways from the bifurcation until it leaves this range or
