@@ -758,11 +758,12 @@ def _follow(eq: _Equation, first: _Point, direction: float, w_range: tuple[float
     # NOTE: the step control of the branches predates the core and is kept (growth 1.5, a
     # tangent turn below 30 degrees, a corrector within h/2 of the prediction; 12 Newton
     # iterations) so that the branches, and the regression arrays made from them, are the
-    # same bit for bit; the core's chord and contraction bounds are on as well (measured:
-    # no step of the regression branch is rejected by them)
+    # same bit for bit. The core's hop guards (chord, contraction) are off here: G = 0 has
+    # no close twin curve on one defining function, and with them on the chart's seed
+    # branches cost 15 % more integrations (67580 against 58726)
     settings = Settings(max_step=max_step, min_step=min(min_step, max_step), max_points=max_points,
                         max_iter=12, grow=1.5, shrink=0.7, max_distance=0.5,
-                        max_angle=math.acos(0.866),
+                        max_angle=math.acos(0.866), max_contraction=1e300, chord_ratio=1e300,
                         locate_tol=bif_tol * max(abs(w_range[1]), 1.0))
     orient = t_first if t_first is not None else np.array([0.0, direction])
     curve = follow(prob, first.y, direction=orient, settings=settings, on_curve=True)

@@ -277,6 +277,13 @@ class LocusProblem(Problem):
         return Evaluation(np.array([float(st[1]), cond]), jac, data)
 
     def test_functions(self, z: np.ndarray, ev: Evaluation) -> dict[str, float]:
+        if self.bounds is not None and z[2] - self.bounds[2] < _AXIS * (
+                self.bounds[3] - self.bounds[2]):
+            # NOTE: at alpha = 0 every locus turns in omega (alpha -> -alpha is a shift by
+            # half a period) and a root on the helix has M = +-I: the turns and crossings met
+            # this close to the axis are the root's own, so they are not located (each cost
+            # ~10 corrections of the order-2 flow, and was then merged into the root)
+            return {}
         t = np.cross(ev.jacobian[0], ev.jacobian[1])
         out = {"turn-omega": float(t[1]), "turn-parameter": float(t[2])}
         d = ev.data
