@@ -56,6 +56,9 @@ nav:
 hooks:
   - docs/hooks.py
 
+extra_css:
+  - stylesheets/extra.css
+
 markdown_extensions:
   - admonition
   - attr_list
