@@ -30,9 +30,11 @@ from .chart import edge_by_fixed_points
 
 NAME = "loci"
 ALPHAS = (0.05, 0.1, 0.2, 0.3, 0.5, 0.66)
-#: kt.chart() on main before issue 22 (commit 426e685), measured by the same session on
-#: this machine at a load average of 10-13: CPU 41.1 s (wall 177 s), status "partial".
-BASELINE_CPU = 41.1
+#: kt.chart() on main before issue 22 (commit 426e685), status "partial", CPU time on this
+#: machine: 41.1 s at a load average of 10-13, 64.2 and 64.0 s at 15-25 (the CPU time of one
+#: process grows with the load of the shared cores). The last, 64.0 s, was measured side by
+#: side with this branch's chart at 1733074 (67.6 s, +6 %; wall 607 s against 616 s).
+BASELINE_CPU = 64.0
 
 
 def _tongue(rep: Report, quick: bool) -> tuple[list[kt.Locus], list[kt.Codim2]]:
