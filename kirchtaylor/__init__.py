@@ -68,7 +68,14 @@ from .model.sequence import (
     sequence_steps,
 )
 from .model.units import Units
-from .periodic.branches import Bifurcation, Branch, continuation, period_doubling_branch
+from .periodic.branches import (
+    PARAMETERS,
+    Bifurcation,
+    Branch,
+    ParameterBranch,
+    continuation,
+    period_doubling_branch,
+)
 from .periodic.chart import Chart, HarmonicResonance, axis_roots, chart, resonance_table
 from .periodic.fixed_points import (
     FixedPoints,
@@ -81,11 +88,11 @@ from .periodic.fixed_points import (
     with_amplitude,
 )
 from .periodic.loci import (
+    CODIM2_KINDS,
+    CONDITIONS,
     LOCUS_KINDS,
-    PARAMETERS,
     Codim2,
     Locus,
-    ParameterBranch,
     locus,
     resonance_points,
 )
@@ -96,6 +103,8 @@ from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenanc
 __all__ = [
     "FixedPoints",
     "BRANCH_STATUSES",
+    "CODIM2_KINDS",
+    "CONDITIONS",
     "LOCUS_KINDS",
     "PARAMETERS",
     "PAPER_COEFFICIENTS",

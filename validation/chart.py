@@ -30,8 +30,8 @@ import numpy as np
 
 import kirchtaylor as kt
 from kirchtaylor.engine.fp import resolve_fp
-from kirchtaylor.periodic.chart import _seed_branches, max_deviation
-from kirchtaylor.periodic.fixed_points import _Flow
+from kirchtaylor.periodic.chart import max_deviation, seed_branches
+from kirchtaylor.periodic.fixed_points import Flow
 from kirchtaylor.periodic.loci import LOCUS_TRACE
 
 from ._common import Report, figure
@@ -42,6 +42,31 @@ LINE_BIFURCATIONS = (("fold", 0.922246), ("fold", 0.817411), ("period-doubling",
                      ("period-doubling", 2.013283))
 WINDOW = (0.35, 2.7)  # theta window of the grid comparison (inside the chart's seed window)
 INNER = (0.4, 2.65)  # an orbit crossing a window's edge changes one count, not both
+
+
+def edge_by_fixed_points(factor: str, alpha: float, w_guess: float, theta_guess: float, *,
+                         half_width: float = 2e-5) -> tuple[float, float]:
+    """omega/omega0 of a period-doubling edge at ``alpha``, independently of the loci: the
+    zero in omega of the half-orbit factor ``a`` or ``d`` of the symmetric orbit, each
+    orbit found by `kt.fixed_point` (2-D Newton on the strobe map, integrated in s) and its
+    half-period Jacobian by `kt.map_jacobian`, the zero by scipy's brentq over ``w_guess
+    +- half_width``. Returns ``(omega_ratio, theta)`` of the orbit there."""
+    from scipy.optimize import brentq
+
+    state = {"x": (theta_guess, 0.0)}
+
+    def f(w: float) -> float:
+        rod = kt.Rod.paper(omega_ratio=w, alpha=alpha)
+        po = kt.fixed_point(rod, state["x"])
+        if not po.converged or abs(float(po.p_theta)) > 1e-9:
+            raise RuntimeError(f"no symmetric orbit at omega/omega0 = {w!r}: {po.message}")
+        state["x"] = (float(po.theta), 0.0)
+        jac = np.asarray(kt.map_jacobian(rod, po.x, 0.5).jacobian, dtype=float)
+        return float(jac[0, 0] if factor == "a" else jac[1, 1])
+
+    w = float(brentq(f, w_guess - half_width, w_guess + half_width, xtol=1e-15, rtol=1e-15))
+    f(w)
+    return w, state["x"][0]
 
 
 def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
@@ -56,7 +81,7 @@ def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
         br = kt.continuation(r, po, ws, max_step=0.005)
         one += [b for b in br.bifurcations if b.kind in ("fold", "period-doubling")]
     rod05 = kt.Rod.paper(0.85, 0.05)
-    branches = _seed_branches(rod05, [0.85, 1.9] if quick else [0.85, 1.2, 1.9], (0.7, 2.2),
+    branches = seed_branches(rod05, [0.85, 1.9] if quick else [0.85, 1.2, 1.9], (0.7, 2.2),
                               0.02 if quick else 0.01)
     seeds = [b for br in branches for b in br.bifurcations
              if b.kind in ("fold", "period-doubling")]
@@ -100,7 +125,7 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
         res, own, solved = [], [], []
         for j in rng.choice(len(loc.values), size=min(10, len(loc.values)), replace=False):
             rod = loc.rod_at(int(j))
-            flow = _Flow(rod, fp, None)
+            flow = Flow(rod, fp, None)
             x0 = np.array([float(loc.theta[j]), 0.0])
             if loc.line != "0":
                 # back from s = T/2 to the strobe point at s = 0 with the package's own

@@ -219,11 +219,12 @@ class Chart:
                                        strict=True)]
         out.append(_csv(p.with_name(p.stem + "_loci.csv"),
                         ("locus", "kind", "omega_ratio", "alpha", "theta_line", "trace"), rows))
-        rows = [(i, loc.kind, c.kind, f"{c.omega_ratio:.10g}", f"{c.value:.10g}",
-                 f"{c.theta:.10g}") for i, loc in enumerate(self.loci) for c in loc.codim2]
+        rows2 = [(i, loc.kind, c.kind, f"{c.omega_ratio:.12g}", f"{c.value:.12g}",
+                  f"{c.theta:.12g}", f"{c.residual:.3g}", c.status)
+                for i, loc in enumerate(self.loci) for c in loc.codim2]
         out.append(_csv(p.with_name(p.stem + "_codim2.csv"),
-                        ("locus", "locus_kind", "kind", "omega_ratio", "alpha", "theta_line"),
-                        rows))
+                        ("locus", "locus_kind", "kind", "omega_ratio", "alpha", "theta_line",
+                         "residual", "status"), rows2))
         return out
 
 
@@ -247,7 +248,7 @@ def _on_branches(branches: list[Branch], w: float, theta: float) -> bool:
     return False
 
 
-def _seed_branches(rod: Rod, seed_ratios: list[float], omega_range: tuple[float, float],
+def seed_branches(rod: Rod, seed_ratios: list[float], omega_range: tuple[float, float],
                    max_step: float) -> list[Branch]:
     branches: list[Branch] = []
     for w in seed_ratios:
@@ -405,7 +406,7 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
     seeds_w = [w for w in ((0.6, 0.85, 1.6) if quick else
                            (0.3, 0.45, 0.6, 0.82, 0.9, 1.2, 1.6, 2.5, 4.0))
                if w_lo < w < w_hi] or [math.sqrt(w_lo * w_hi)]
-    branches = _seed_branches(rod, seeds_w, (w_lo, w_hi), 0.05 if quick else 0.02)
+    branches = seed_branches(rod, seeds_w, (w_lo, w_hi), 0.05 if quick else 0.02)
     bifs = [b for br in branches for b in br.bifurcations if b.kind in kinds]
     if period2 if period2 is not None else not quick:
         bifs += _period2_seeds(branches, kinds, (w_lo, w_hi), 0.05 if quick else 0.02)
@@ -442,5 +443,10 @@ def _passes(loc: Locus, b: Bifurcation, alpha: float) -> bool:
     crossing refined on the bordered system."""
     if loc.kind != b.kind or loc.line != b.line or loc.order != b.order:
         return False
+    if b.kind == "period-doubling":
+        # each edge of a tongue is its own locus: the seed's vanishing factor says which
+        j = np.asarray(b.half_jacobian, dtype=float)
+        if loc.condition != ("a" if abs(j[0, 0]) <= abs(j[1, 1]) else "d"):
+            return False
     return any(abs(w - b.omega_ratio) < 1e-7 and abs(t - b.theta_line) < 1e-6
                for w, t, _ in loc.at(alpha, omega_ratio=b.omega_ratio))
