@@ -36,7 +36,9 @@ DOCTEST_MODULES = (
     "kirchtaylor.periodic.fixed_points",
     "kirchtaylor.periodic.branches",
     "kirchtaylor.periodic.loci",
+    "kirchtaylor.periodic.core",
     "kirchtaylor.chaos.indicators",
+    "kirchtaylor.chaos.spectrum",
     "kirchtaylor.chaos.runs",
     "kirchtaylor.chaos.sweep",
 )

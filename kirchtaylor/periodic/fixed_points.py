@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
@@ -32,11 +32,12 @@ from .._checks import (
 from ..engine.compiled import checkout, integrator, pack_pars, spec_for
 from ..engine.fp import FloatType
 from ..engine.options import Options
-from ..engine.runner import outcome_status
+from ..engine.runner import outcome_status, step_callback
 from ..maps.strobe import check_rod
 from ..model.equations import N_FIXED_PARS
 from ..model.rod import Rod
 from ..results import Provenance, ResultRepr
+from .core import illinois
 
 if TYPE_CHECKING:
     from ..maps.orbit import Orbit
@@ -150,6 +151,10 @@ class PeriodicOrbit(ResultRepr):
         (``P_theta = 0`` at ``s = 0`` or at ``s = T/2``); None when not known.
     theta_line : float or None
         Where the orbit crosses that line (theta at ``s = 0`` or ``s = T/2``).
+    distance : float
+        How far the returned point lies from the guess Newton's method started from
+        (Euclidean, in the (theta, P_theta) plane); `fixed_point` says it in ``message``
+        and warns when it exceeds the trust radius (see there).
     rod : Rod
         The rod the orbit belongs to.
     provenance : dict
@@ -176,6 +181,7 @@ class PeriodicOrbit(ResultRepr):
     theta_line: float | None = None
     provenance: Provenance | None = field(default=None, repr=False)
     status: str = "converged"
+    distance: float = math.nan
 
     @property
     def ok(self) -> bool:
@@ -229,7 +235,7 @@ class PeriodicOrbit(ResultRepr):
 # --------------------------------------------------------------------------- the flow
 
 
-class _Flow:
+class Flow:
     """The flow of (theta, P_theta) with its Jacobian between multiples of half a period.
 
     One thread-local variational integrator; the profile's frequency can be changed
@@ -277,7 +283,8 @@ class _Flow:
         with checkout(self.spec, h0 * self.half, fp.array([x[0], x[1], 1, 0, 0, 1]),
                       self.pars) as ta:
             res = ta.propagate_until((h0 + nh) * self.half,
-                                     max_steps=_MAX_STEPS * max(1, abs(nh)))
+                                     max_steps=_MAX_STEPS * max(1, abs(nh)),
+                                     **step_callback())
             st = np.array(ta.state)
         self.evaluations += 1
         status = outcome_status(res[0])
@@ -337,7 +344,7 @@ class _NewtonResult:
     status: str = "converged"
 
 
-def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | None,
+def _newton(flow: Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float | None,
             trust_radius: float) -> _NewtonResult:
     """Damped Newton's method on ``F(x) = P^k(x) - x`` with Jacobian ``M - I``.
 
@@ -423,10 +430,13 @@ def _newton(flow: _Flow, x0: np.ndarray, k: int, *, max_iter: int, ftol: float |
                          f" {r:.3g}", "converged" if ok else "max-iterations")
 
 
-def _orbit_from(flow: _Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
+def _orbit_from(flow: Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
                 symmetry: Line | None = None, theta_line: float | None = None,
-                **extra: Any) -> PeriodicOrbit:
+                guess: Any = None, **extra: Any) -> PeriodicOrbit:
     fp = flow.fp
+    dist = math.nan
+    if guess is not None:
+        dist = math.hypot(float(nr.x[0]) - float(guess[0]), float(nr.x[1]) - float(guess[1]))
     m = nr.monodromy
     mf = m.astype(float)
     tr = float(m[0, 0] + m[1, 1])
@@ -444,7 +454,8 @@ def _orbit_from(flow: _Flow, nr: _NewtonResult, k: int, *, parabolic_tol: float,
         residue=(2.0 - tr) / 4.0, stability=stab, det_error=det_err,
         residual=nr.history[-1], residual_history=np.array(nr.history),
         iterations=nr.iterations, converged=nr.converged, message=nr.message, rod=flow.rod,
-        symmetry=symmetry, theta_line=theta_line, provenance=prov, status=nr.status)
+        symmetry=symmetry, theta_line=theta_line, provenance=prov, status=nr.status,
+        distance=dist)
 
 
 def _nan2(fp: FloatType) -> np.ndarray:
@@ -518,7 +529,16 @@ def fixed_point(
     PeriodicOrbit
         ``status``, ``converged`` and ``message`` say how the iteration ended; a failure
         (no fixed point near the guess, a pole reached, the iteration budget spent) is
-        reported there, not raised.
+        reported there, not raised. ``distance`` is how far the point lies from the guess,
+        also given in ``message``.
+
+    Warns
+    -----
+    RuntimeWarning
+        When the point is farther from the guess than ``trust_radius``: farther than one
+        Newton step may go, so the iteration walked, and from a poor guess it can land on
+        another orbit (1.05 rad away at 0.6 omega0 from theta = 1.0, ``converged=True``).
+        The orbit is returned all the same; compare it with the one meant.
 
     Raises
     ------
@@ -562,22 +582,30 @@ def fixed_point(
     if ftol is not None:
         ftol = check_positive("ftol", ftol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
-    flow = _Flow(rod, fp, opts.tol)
+    flow = Flow(rod, fp, opts.tol)
     x0 = check_initial(guess, fp, name="guess", pairs=False)
     check_theta_inside("guess", x0, rod.params.pole)
     nr = _newton(flow, x0[0], k, max_iter=max_iter, ftol=ftol, trust_radius=radius)
-    return _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="newton")
+    po = _orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="newton", guess=x0[0])
+    far = po.distance > radius
+    note = (f"; the point is {po.distance:.3g} from the guess" + (
+        f", more than the trust radius {radius:g}: Newton's method walked there and may"
+        " have found another orbit than the one meant" if far else ""))
+    if far:
+        warnings.warn(f"fixed_point: {po.message}{note}", RuntimeWarning, stacklevel=2)
+    return replace(po, message=po.message + note)
 
 
 # --------------------------------------------------------------------------- symmetric search
 
 
-def _line_h0(line: Any) -> int:
-    check_choice("line", line, LINES)
+def line_h0(line: Any) -> int:
+    if line not in LINES:
+        raise ValueError(f"line must be one of {LINES}, but it is {line!r} instead")
     return LINES.index(line)
 
 
-def half_orbit(flow: _Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np.ndarray, str]:
+def half_orbit(flow: Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np.ndarray, str]:
     """From ``(theta, 0)`` at ``s = h0 T/2`` over ``k T/2``: the end state and its Jacobian.
 
     A zero of the end state's P_theta is a symmetric period-k orbit (see `find_fixed_points`).
@@ -585,7 +613,7 @@ def half_orbit(flow: _Flow, theta: Any, h0: int, k: int) -> tuple[np.ndarray, np
     return flow((theta, 0), h0, k)
 
 
-def _root_on_line(flow: _Flow, h0: int, k: int, lo: float, hi: float, g_lo: float,
+def _root_on_line(flow: Flow, h0: int, k: int, lo: float, hi: float, g_lo: float,
                   g_hi: float, max_iter: int = 60) -> tuple[float, bool]:
     """Zero of ``G(theta) = P_theta(h0 T/2 + k T/2; theta, 0)`` inside the bracket [lo, hi]
     by Newton's method (exact dG/dtheta) safeguarded by bisection."""
@@ -634,6 +662,59 @@ def _scan_line(rod: Rod, k: int, h0: int, thetas: np.ndarray, *, tol: float | No
     for i in range(len(thetas) - 1):
         if ok[i] and ok[i + 1] and (g[i] == 0 or (g[i] > 0) != (g[i + 1] > 0)):
             out.append((float(thetas[i]), float(thetas[i + 1]), float(g[i]), float(g[i + 1])))
+        elif 0 < i and ok[i - 1] and ok[i] and ok[i + 1] and (g[i - 1] > 0) == (g[i] > 0) \
+                == (g[i + 1] > 0) and abs(g[i]) <= abs(g[i - 1]) and abs(g[i]) <= abs(g[i + 1]):
+            # |G| dips at a grid point: a pair of zeros may hide within the two cells
+            out.append((float(thetas[i - 1]), float(thetas[i + 1]), float(g[i - 1]),
+                        float(g[i + 1])))
+    return out
+
+
+def _extremum(flow: Flow, h0: int, k: int, a: float, b: float, ca: float, cb: float
+              ) -> tuple[float, float] | None:
+    """The zero of ``dG/dtheta`` between a and b (of opposite signs ``ca``, ``cb`` there),
+    by regula falsi on the exact derivative: ``(theta, G)`` at the extremum of G, or None
+    if an integration failed."""
+
+    def f(tau: float) -> tuple[float, Any]:
+        t = a + tau * (b - a)
+        y, jac, status = half_orbit(flow, t, h0, k)
+        if status != "ok":
+            return math.nan, None
+        return float(jac[1, 0]), (t, float(y[1]))
+
+    xtol = 4 * flow.fp.eps * max(1.0, abs(a)) / (b - a)
+    _, found, _, _ = illinois(f, ca, cb, xtol=xtol)
+    return cast("tuple[float, float] | None", found)
+
+
+def _brackets(flow: Flow, h0: int, k: int, a: float, b: float, ga: float, gb: float
+              ) -> list[tuple[float, float, float, float]]:
+    """The sign-change brackets of G inside a scan interval, refined adaptively.
+
+    # NOTE: G is sampled on a grid, so two zeros closer than the grid spacing (the pair an
+    # elliptic and a hyperbolic orbit form just before they meet at a fold, 9e-6 apart
+    # 4e-11 below it) show no sign change, and three zeros in one cell show one. Where
+    # dG/dtheta (exact, variational) changes sign over the interval, the extremum of G in
+    # it is found and the interval split there, so each part is monotone (assuming at
+    # most one extremum per interval, i.e. a grid that resolves the oscillation of G).
+    """
+    ya, ja, sa = half_orbit(flow, a, h0, k)
+    yb, jb, sb = half_orbit(flow, b, h0, k)
+    change = (ga == 0 or (ga > 0) != (gb > 0))
+    if sa != "ok" or sb != "ok":
+        return [(a, b, ga, gb)] if change else []
+    ca, cb = float(ja[1, 0]), float(jb[1, 0])
+    if (ca > 0) == (cb > 0) or ca == 0 or cb == 0:
+        return [(a, b, ga, gb)] if change else []
+    ext = _extremum(flow, h0, k, a, b, ca, cb)
+    if ext is None:
+        return [(a, b, ga, gb)] if change else []
+    t, g = ext
+    out = []
+    for lo, hi, g_lo, g_hi in ((a, t, ga, g), (t, b, g, gb)):
+        if g_lo == 0 or (g_lo > 0) != (g_hi > 0):
+            out.append((lo, hi, g_lo, g_hi))
     return out
 
 
@@ -646,15 +727,46 @@ class FixedPoints(list["PeriodicOrbit"]):
         One line per scan point whose integration failed (its status and theta), and per
         bracket whose refinement failed: orbits may be missing there. Empty when the whole
         range was searched.
+    order : int or None
+        The period k searched (None when unknown, e.g. a list built by hand).
+    theta_range : tuple of float or None
+        The theta range searched.
+    method : str or None
+        "symmetric" or "grid".
+
+    Its repr names the search and lists each orbit (theta, P_theta, stability), so an
+    empty result reads as "none found in this range", not as a bare ``[]``.
     """
 
     failures: list[str]
 
-    def __init__(self, orbits: Any = (), failures: Any = ()) -> None:
+    def __init__(self, orbits: Any = (), failures: Any = (), *, order: int | None = None,
+                 theta_range: tuple[float, float] | None = None,
+                 method: str | None = None) -> None:
         super().__init__(orbits)
         self.failures = list(failures)
+        self.order = order
+        self.theta_range = theta_range
+        self.method = method
         self._search: tuple[Rod, float | None, float] | None = None
         self._born: HelixBorn | None = None
+
+    def __repr__(self) -> str:
+        what = [f"period {self.order}" if self.order is not None else "",
+                (f"theta in [{self.theta_range[0]:.6g}, {self.theta_range[1]:.6g}]"
+                 if self.theta_range is not None else ""),
+                f"{self.method} search" if self.method else ""]
+        head = ", ".join(w for w in what if w)
+        orbits = "; ".join(f"theta = {float(po.theta):.6g}, P_theta = {float(po.p_theta):.3g}"
+                           f" {po.stability}" + ("" if po.converged else " (not converged)")
+                           for po in self[:8])
+        if len(self) > 8:
+            orbits += f"; and {len(self) - 8} more"
+        found = f"{len(self)} found" + (f": {orbits}" if orbits else "")
+        fails = (f"; {len(self.failures)} failure(s): " + "; ".join(self.failures[:3])
+                 + ("; ..." if len(self.failures) > 3 else "")) if self.failures else (
+            "; the whole range was searched")
+        return f"FixedPoints({head + '; ' if head else ''}{found}{fails})"
 
     def helix_born(self) -> PeriodicOrbit | None:
         """The orbit of this list that is born from the helix: the one `helix_born`
@@ -714,7 +826,7 @@ def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, floa
     return a, b
 
 
-def _lowest_period(po: PeriodicOrbit, flow: _Flow, same_tol: float) -> int:
+def _lowest_period(po: PeriodicOrbit, flow: Flow, same_tol: float) -> int:
     """The smallest divisor j of k with ``P^j(x) = x`` (to ``same_tol``)."""
     k = po.order
     for j in range(1, k):
@@ -729,7 +841,7 @@ def _same_orbit(a: PeriodicOrbit, b: PeriodicOrbit, same_tol: float) -> bool:
     return bool(np.min(np.hypot(pa[:, 0] - xb[0], pa[:, 1] - xb[1])) <= same_tol)
 
 
-def _dedupe(orbits: list[PeriodicOrbit], flow: _Flow, same_tol: float) -> list[PeriodicOrbit]:
+def _dedupe(orbits: list[PeriodicOrbit], flow: Flow, same_tol: float) -> list[PeriodicOrbit]:
     kept: list[PeriodicOrbit] = []
     for po in orbits:
         if po.converged and _lowest_period(po, flow, same_tol) < po.order:
@@ -740,7 +852,7 @@ def _dedupe(orbits: list[PeriodicOrbit], flow: _Flow, same_tol: float) -> list[P
     return sorted(kept, key=lambda q: float(q.theta))
 
 
-def symmetric_orbit(flow: _Flow, theta_line: float, h0: int, k: int, *, max_iter: int = 50,
+def symmetric_orbit(flow: Flow, theta_line: float, h0: int, k: int, *, max_iter: int = 50,
                     ftol: float | None = None, parabolic_tol: float = 1e-9,
                     **extra: Any) -> PeriodicOrbit:
     """The PeriodicOrbit through ``(theta_line, 0)`` at ``s = h0 T/2``: its strobe point at
@@ -847,9 +959,13 @@ def find_fixed_points(
     ``R = diag(1, -1)``, so ``tr M = 2 + 4 b c``: ``c = dG/dtheta = 0`` (a fold of the
     family) puts ``tr M = 2``, and ``a d = 0`` puts ``tr M = -2``.
 
-    Zeros closer together than the grid spacing can be missed: near the poles, where the
-    orbits swing through many oscillations per period, G oscillates fast; refine
-    ``n_grid`` or narrow ``theta_range`` there.
+    Each interval of the scan where G changes sign, and each pair of cells around a grid
+    point where ``|G|`` dips, is refined: where the exact ``dG/dtheta`` changes sign
+    across it, the extremum of G is located and the interval split there, so a pair of
+    zeros closer than the grid (two orbits about to meet at a fold) is found. Zeros can
+    still be missed where G has several extrema per cell: near the poles, where the orbits
+    swing through many oscillations per period; refine ``n_grid`` or narrow
+    ``theta_range`` there.
 
     References
     ----------
@@ -880,7 +996,7 @@ def find_fixed_points(
     # checked whatever the method (they were ignored by the symmetric search)
     p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
     n_p = check_count("n_p", n_p, 2, MAX_GRID)
-    flow = _Flow(rod, fp, tol_)
+    flow = Flow(rod, fp, tol_)
     if method == "grid":
         fps = _grid_search(rod, flow, k, (lo, hi, n_grid), (p_lo, p_hi, n_p),
                            max_iter=max_iter, same_tol=same_tol, parabolic_tol=parabolic_tol)
@@ -897,15 +1013,18 @@ def find_fixed_points(
     failures: list[str] = []
     for h0 in (0, 1) if k % 2 == 0 else (0,):
         scan_tol = tol_ if fp.name == "double" else None
-        for a, b, ga, gb in _scan_line(rod, k, h0, thetas, tol=scan_tol, failures=failures):
-            t, ok = (a, True) if ga == 0 else _root_on_line(flow, h0, k, a, b, ga, gb)
-            if not ok:
-                failures.append(f"the refinement of the sign change between theta = {a:.6g}"
-                                f" and {b:.6g} on the line {LINES[h0]} failed")
-                continue
-            found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
-                                         parabolic_tol=parabolic_tol, method="symmetric"))
-    fps = _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+        for a0, b0, ga0, gb0 in _scan_line(rod, k, h0, thetas, tol=scan_tol,
+                                           failures=failures):
+            for a, b, ga, gb in _brackets(flow, h0, k, a0, b0, ga0, gb0):
+                t, ok = (a, True) if ga == 0 else _root_on_line(flow, h0, k, a, b, ga, gb)
+                if not ok:
+                    failures.append(f"the refinement of the sign change between theta ="
+                                    f" {a:.6g} and {b:.6g} on the line {LINES[h0]} failed")
+                    continue
+                found.append(symmetric_orbit(flow, t, h0, k, max_iter=max_iter,
+                                             parabolic_tol=parabolic_tol, method="symmetric"))
+    fps = _report(FixedPoints(_dedupe(found, flow, same_tol), failures, order=k,
+                              theta_range=(lo, hi), method="symmetric"))
     if k == 1 and fp.name == "double":
         fps._search = (rod, tol, same_tol)
     return fps
@@ -918,7 +1037,7 @@ def _report(fps: FixedPoints) -> FixedPoints:
     return fps
 
 
-def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
+def _grid_search(rod: Rod, flow: Flow, k: int, th: tuple[float, float, int],
                  pr: tuple[float, float, int], *, max_iter: int, same_tol: float,
                  parabolic_tol: float) -> FixedPoints:
     from ..maps.strobe import strobe
@@ -944,7 +1063,8 @@ def _grid_search(rod: Rod, flow: _Flow, k: int, th: tuple[float, float, int],
                      ftol=None, trust_radius=0.25)
         if nr.converged:
             found.append(_orbit_from(flow, nr, k, parabolic_tol=parabolic_tol, method="grid"))
-    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures))
+    return _report(FixedPoints(_dedupe(found, flow, same_tol), failures, order=k,
+                               theta_range=(float(th[0]), float(th[1])), method="grid"))
 
 
 # --------------------------------------------------------------------------- from the helix

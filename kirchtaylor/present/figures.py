@@ -35,7 +35,8 @@ from ..io.atomic import write_with
 from ..io.export import default_radius
 
 __all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE",
-           "default_radius", "figure", "plot_branches", "plot_chart", "plot_indicator_map",
+           "default_radius", "figure", "plot_branches", "plot_chart", "plot_convergence",
+           "plot_indicator_grid", "plot_indicator_map",
            "plot_rod", "plot_rod_figure", "plot_strobe", "save", "save_rod_figure", "tube_mesh"]
 
 #: Marker, colour and line style of a periodic orbit by its stability.
@@ -161,6 +162,68 @@ def plot_indicator_map(ax: Any, imap: Any, *, indicator: str = "fli",
     return mesh
 
 
+def plot_indicator_grid(ax: Any, theta_edges: Any, p_theta_edges: Any, values: Any, *,
+                        vmin: float, vmax: float, label: str,
+                        marks: dict[str, float] | None = None,
+                        fixed_points: Sequence[Any] = (), title: str = "") -> Any:
+    """An indicator on a grid of cells (arrays only: edges (nt + 1,), (np + 1,), values
+    (np, nt)) with a colour bar on the fixed scale ``[vmin, vmax]`` (values beyond it
+    saturate, NaN cells grey) and ``marks`` (name -> value) drawn as lines on the bar.
+    Returns the axes (a new figure when ``ax`` is None)."""
+    import matplotlib as mpl
+
+    if ax is None:
+        ax = figure(figsize=(7.5, 5)).add_subplot(111)
+    cmap = mpl.colormaps["magma"].with_extremes(bad="0.6")
+    vals = np.ma.masked_invalid(np.asarray(values, dtype=float))
+    mesh = ax.pcolormesh(np.asarray(theta_edges, float), np.asarray(p_theta_edges, float),
+                         vals, cmap=cmap, vmin=vmin, vmax=vmax, shading="flat",
+                         rasterized=True)
+    shown = {name: v for name, v in (marks or {}).items() if vmin <= v <= vmax}
+    colours = ("cyan", "lime", "white")
+    if shown:
+        label += "\nlines: " + ", ".join(f"{name} {colours[i % 3]}"
+                                          for i, name in enumerate(shown))
+    bar = ax.figure.colorbar(mesh, ax=ax, pad=0.02, extend="max", label=label)
+    for i, v in enumerate(shown.values()):
+        bar.ax.axhline(v, color=colours[i % 3], lw=2)
+    mark_fixed_points(ax, fixed_points, ms=7, on_dark=True)
+    ax.set_xlabel(r"$\theta$ (rad)")
+    ax.set_ylabel(r"$P_\theta$ (scaled units)")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def plot_convergence(ax: Any, periods: Any, running: Any, final: Any, error: Any = None, *,
+                     period: float, ylabel: str, labels: Sequence[str] | None = None) -> Any:
+    """Running estimates of an exponent (arrays: periods (m,), running (n, m), final (n,),
+    error (n,) or None) against the period count on log axes, each ending in its error bar,
+    with the regular orbit's ``log(k) / (k T)`` (grey) for reference. Returns the axes (a
+    new figure when ``ax`` is None)."""
+    if ax is None:
+        ax = figure(figsize=(7.5, 4.5)).add_subplot(111)
+    k = np.asarray(periods, dtype=float)
+    run = np.atleast_2d(np.asarray(running, dtype=float))
+    fin = np.atleast_1d(np.asarray(final, dtype=float))
+    colours = _colours(run.shape[0])
+    for i in range(run.shape[0]):
+        lab = labels[i] if labels is not None else (f"orbit {i}" if run.shape[0] <= 8 else None)
+        ax.plot(k, np.abs(run[i]), color=colours[i], lw=1.0, label=lab)
+        if error is not None and np.isfinite(error[i]):
+            ax.errorbar([k[-1]], [abs(fin[i])], yerr=[[min(error[i], 0.99 * abs(fin[i]))],
+                                                      [error[i]]],
+                        fmt="o", ms=3, color=colours[i], capsize=3)
+    ref = np.log(np.maximum(k, 2.0)) / (k * period)
+    ax.plot(k, ref, color="0.5", ls="--", lw=1.0, label=r"$\log(k)/(kT)$ (regular)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("periods k")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7, loc="lower left")
+    return ax
+
+
 def plot_branches(ax: Any, branches: Sequence[Any], theta0: float,
                   window: tuple[float, float]) -> None:
     """Continuation branches: theta of the orbit against omega/omega0, the line style by
@@ -205,6 +268,7 @@ LOCUS_STYLE: dict[str, tuple[str, Any]] = {
 #: Marker and size of a codim-2 point of a locus by its kind.
 CODIM2_MARK: dict[str, tuple[str, float]] = {
     "cusp": ("*", 11), "turn-omega": ("<", 6), "turn-parameter": ("v", 6), "root": ("o", 6),
+    "M=-I": ("D", 7), "M=+I": ("s", 7),
 }
 
 
@@ -234,11 +298,25 @@ def plot_chart(chart: Any, ax: Any = None, *, marks: Sequence[float] = (),
     marked: set[str] = set()
     for loc in chart.loci:
         for c in loc.codim2:
-            m, ms = CODIM2_MARK[c.kind]
-            lab = None if c.kind in marked else c.kind
-            marked.add(c.kind)
-            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="tab:red", mec="k",
-                    mew=0.5, label=lab, zorder=5)
+            m, ms = CODIM2_MARK.get(c.kind, ("P", 7))
+            failed = getattr(c, "status", "refined") == "failed"
+            name = c.kind + (" (not refined)" if failed else "")
+            lab = None if name in marked else name
+            marked.add(name)
+            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="white" if failed else "tab:red",
+                    mec="k", mew=0.5, label=lab, zorder=5)
+    stopped = 0
+    for loc in chart.loci:
+        ends = getattr(loc, "ends", ("", ""))
+        for j, how in zip((0, -1), ends, strict=False):
+            if how in ("", "left", "root", "closed") or not len(loc.omega_ratio):
+                continue
+            stopped += 1
+            w, v = loc.omega_ratio[j], loc.values[j]
+            ax.plot(w, v, "X", ms=10, color="red", mec="k", mew=0.7, zorder=7,
+                    label=None if stopped > 1 else "a locus stopped here")
+            ax.annotate(f"{loc.kind} locus stopped ({how})", (w, v), xytext=(6, 6),
+                        textcoords="offset points", fontsize=7, color="red")
     ax.axhline(chart.alpha_line, color="0.4", lw=0.8, ls=(0, (2, 2)))
     r = [w for w in marks if chart.omega_range[0] <= w <= chart.omega_range[1]]
     ax.plot(r, [chart.alpha_line] * len(r), "|", color="k", ms=10, mew=1.5,
@@ -256,9 +334,12 @@ def plot_chart(chart: Any, ax: Any = None, *, marks: Sequence[float] = (),
     ax.minorticks_off()
     ax.set_xlabel(r"$\omega/\omega_0$")
     ax.set_ylabel(r"$\alpha$")
+    status = getattr(chart, "status", "ok")
     ax.set_title("Loci of the symmetric period-1 (and period-2) orbits; triangles on the"
                  " axis: where the"
-                 r" helix's trace at $\alpha = 0$ meets each condition", fontsize=10)
+                 r" helix's trace at $\alpha = 0$ meets each condition"
+                 + ("" if status == "ok" else f"\nchart {status}: {stopped} locus end(s)"
+                    " stopped before leaving the window (red X)"), fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=5, fontsize=8,
               frameon=False)
     return ax
