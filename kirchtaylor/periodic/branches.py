@@ -684,9 +684,7 @@ def continuation(
     if parameter != "omega_ratio" or full:
         # other parameters, and profiles that are not even (the full 2-D fixed-point
         # equation from a (theta, p_theta) start)
-        if parameter not in PARAMETERS:
-            raise ValueError(f"parameter must be one of {PARAMETERS}, but it is"
-                             f" {parameter!r} instead")
+        check_choice("parameter", parameter, PARAMETERS)
         return parameter_continuation(
             rod, start, omega_ratios, parameter=parameter, order=order, period=period, line=line,
             reading=reading, tol=tol, fp_type=fp_type, prec=prec, max_step=max_step,
@@ -941,9 +939,7 @@ def period_doubling_branch(
 
 
 def check_parameter(name: str, parameter: Any, rod: Rod) -> str:
-    if parameter not in PARAMETERS:
-        raise ValueError(f"{name} must be one of {PARAMETERS}, but it is {parameter!r}"
-                         " instead")
+    check_choice(name, parameter, PARAMETERS)
     if parameter == "alpha" and not isinstance(rod.modulus, CosineModulus):
         raise ValueError(f"{name} = 'alpha' needs a CosineModulus profile, but the rod's is"
                          f" {rod.modulus!r}")
@@ -1268,7 +1264,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
         return _full_continuation(
             rod, start, vs, parameter, k, tol=check_tol(tol), max_step=max_step,
             min_step=check_positive("min_step", min_step),
-            max_points=check_count("max_points", max_points, 2),
+            max_points=check_count("max_points", max_points, 2, MAX_POINTS),
             parabolic_tol=check_positive("parabolic_tol", parabolic_tol), reading=reading)
     if isinstance(start, PeriodicOrbit) and not start.converged:
         raise ValueError(f"start is not a periodic orbit: its Newton iteration did not"
@@ -1277,7 +1273,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
     h0 = line_h0(ln)
     fp = resolve_fp(fp_type, prec)
     tol_ = check_tol(tol)
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     min_step = check_positive("min_step", min_step)
     bif_tol = check_positive("bif_tol", bif_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)

@@ -600,8 +600,7 @@ def fixed_point(
 
 
 def line_h0(line: Any) -> int:
-    if line not in LINES:
-        raise ValueError(f"line must be one of {LINES}, but it is {line!r} instead")
+    check_choice("line", line, LINES)
     return LINES.index(line)
 
 

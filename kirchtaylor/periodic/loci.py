@@ -18,10 +18,12 @@ from typing import Any, cast
 import numpy as np
 
 from .._checks import (
+    MAX_POINTS,
     BadTypeError,
     check_choice,
     check_count,
     check_positive,
+    check_range,
     short_repr,
 )
 from ..engine.fp import resolve_fp
@@ -455,14 +457,14 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
                          " omega_ratio and parameter)")
     vs = check_values(values)
     check_domain(parameter, vs, rod)
-    w_lo, w_hi = (float(x) for x in omega_range)
+    w_lo, w_hi = check_range("omega_range", omega_range)
     if not 0 < w_lo < w_hi:
         raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
                          f" {omega_range!r}")
     tol_ = check_tol(tol)
     max_step = check_positive("max_step", max_step)
     min_step = check_positive("min_step", min_step)
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     if settings is None:
         settings = Settings(max_step=max_step, min_step=min(min_step, max_step),
                             max_points=max_points)
