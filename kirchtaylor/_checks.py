@@ -14,8 +14,11 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BadTypeError", "check_count", "check_finite", "check_initial", "check_positive",
-           "check_fits",
+__all__ = ["MAX_DPS", "MAX_ORBIT_ORDER", "MAX_PERIODS", "MAX_POINTS", "MAX_PREC", "MAX_STEPS",
+           "BadTypeError", "check_choice",
+           "check_count", "check_digits", "check_finite", "check_fits", "check_flag",
+           "check_initial", "check_instance", "check_positive", "check_range", "check_real_array",
+           "check_reals", "check_parallel", "check_path", "check_callback",
            "check_theta_inside", "short_repr"]
 
 
@@ -27,6 +30,8 @@ def short_repr(value: Any, limit: int = 120) -> str:
     """``repr(value)`` cut to ``limit`` characters (a bad 10^5-row array is not quoted
     whole)."""
     text = repr(value)
+    if "\n" in text:  # numpy arrays print on many lines: one line, runs of blanks as one
+        text = " ".join(text.split())
     return text if len(text) <= limit else f"{text[: limit - 20]}... ({len(text)} characters)"
 
 
@@ -34,9 +39,13 @@ def check_finite(name: str, value: Any) -> float:
     """``value`` as a finite float; `BadTypeError` for a non-number (strings and booleans
     included), ValueError for NaN or infinity, both naming ``name``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise BadTypeError(f"{name} must be a real number, but it is {short_repr(value)}"
+        raise BadTypeError(f"{name} must be a real number, but it is {short_repr(value, 60)}"
                            " instead")
-    v = float(value)
+    try:
+        v = float(value)
+    except (OverflowError, TypeError, ValueError):  # an int beyond a double's range
+        raise ValueError(f"{name} must be finite, but it is {short_repr(value, 60)}"
+                         " instead") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, but it is {value!r} instead")
     return v
@@ -47,15 +56,165 @@ def check_finite(name: str, value: Any) -> float:
 MAX_COUNT = 2**62
 
 
+# NOTE: caps on the work one argument can ask for. Each bounds a call that would otherwise run
+# for hours or exhaust memory before any result (issue 21: certify(steps=10**6), dps=10**6,
+# prec=3000 compiled for minutes); they are far above what any computation here needs.
+#: Most mpmath digits (``dps``) any function takes: 10^4 digits is the CLI's Appendix limit.
+MAX_DPS = 10_000
+#: Most bits of mantissa (``prec``) for ``fp_type=heyoka.real``: the Taylor order grows
+#: with the precision (~0.35 per bit) and so does the compile time (order 90 at 256 bits).
+MAX_PREC = 512
+#: Most strobe periods one call integrates (10^9 periods: ~10^12 Taylor steps).
+MAX_PERIODS = 10**9
+#: Most Taylor steps per orbit a step budget may allow.
+MAX_STEPS = 10**12
+#: Most points along one branch or locus (each costs Newton iterations over whole orbits).
+MAX_POINTS = 10**6
+#: The longest period k (in strobe periods) of a periodic orbit: each Newton iteration
+#: integrates k periods with the variational equations.
+MAX_ORBIT_ORDER = 1000
+
+
+def _plain(value: Any) -> str:
+    """``value`` for a one-line message (a long array is cut)."""
+    return short_repr(value, 60)
+
+
 def check_count(name: str, value: Any, minimum: int, maximum: int = MAX_COUNT) -> int:
     """``value`` as an int in ``[minimum, maximum]`` (`BadTypeError` for a non-integer)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise BadTypeError(f"{name} must be an integer, but it is {short_repr(value)} instead")
+        raise BadTypeError(f"{name} must be an integer, but it is {_plain(value)} instead")
     if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, but it is {value!r} instead")
+        raise ValueError(f"{name} must be >= {minimum}, but it is {_plain(value)} instead")
     if value > maximum:
-        raise ValueError(f"{name} must be <= {maximum:.3g}, but it is {value!r} instead")
+        raise ValueError(f"{name} must be <= {maximum:.3g}, but it is {_plain(value)} instead")
     return int(value)
+
+
+def check_digits(name: str, value: Any, maximum: int = MAX_DPS) -> int:
+    """Decimal digits ``value`` as an int in ``[1, maximum]``."""
+    return check_count(name, value, 1, maximum)
+
+
+def check_choice(name: str, value: Any, choices: Any) -> str:
+    """``value`` as one of the strings ``choices`` (`BadTypeError` for a non-string)."""
+    if not isinstance(value, str):
+        raise BadTypeError(f"{name} must be one of {tuple(choices)}, but it is {_plain(value)}"
+                           " instead")
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {tuple(choices)}, but it is {value!r}"
+                         " instead")
+    return value
+
+
+def check_flag(name: str, value: Any) -> bool:
+    """``value`` as a bool (True or False only: ``progress=object()`` is an error)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise BadTypeError(f"{name} must be True or False, but it is {_plain(value)} instead")
+    return bool(value)
+
+
+def check_instance(name: str, value: Any, types: Any, what: str) -> Any:
+    """``value`` unchanged if it is an instance of ``types``; `BadTypeError` naming ``what``
+    (e.g. "a Rod") otherwise."""
+    if not isinstance(value, types):
+        raise BadTypeError(f"{name} must be {what}, but it is {_plain(value)} instead")
+    return value
+
+
+def check_range(name: str, value: Any, *, lo: float | None = None, hi: float | None = None,
+                ) -> tuple[float, float]:
+    """``value`` as a pair ``(a, b)`` of finite floats with ``a < b`` (within ``[lo, hi]``
+    when given)."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+        raise BadTypeError(f"{name} must be a pair (min, max), but it is {_plain(value)}"
+                           " instead")
+    if len(value) != 2:
+        raise ValueError(f"{name} must be a pair (min, max), but it has {len(value)}"
+                         f" items: {_plain(value)}")
+    a, b = (check_finite(name, v) for v in value)
+    if not a < b:
+        raise ValueError(f"{name} must have min < max, but it is {_plain(value)}")
+    if (lo is not None and a < lo) or (hi is not None and b > hi):
+        raise ValueError(f"{name} must lie within [{lo}, {hi}], but it is {_plain(value)}")
+    return a, b
+
+
+def _holds_bool(value: Any) -> bool:
+    """Whether a nested list holds a boolean (numpy reads [True, 0.5] as [1.0, 0.5])."""
+    return any(isinstance(v, (bool, np.bool_)) for v in np.asarray(value, dtype=object).ravel())
+
+
+def check_real_array(name: str, value: Any) -> np.ndarray:
+    """``value`` (a number or an array of any shape) as a float array of finite numbers;
+    `BadTypeError` for strings, bytes, booleans, complex numbers or objects."""
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise BadTypeError(f"{name} must be real numbers, but it is {_plain(value)} instead")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of real numbers, but it is"
+                         f" {_plain(value)}") from None
+    if arr.dtype.kind not in "iuf" or (arr.size <= 10_000 and isinstance(value, (list, tuple))
+                                        and _holds_bool(value)):
+        raise BadTypeError(f"{name} must be real numbers, but it is {_plain(value)} instead")
+    out = arr.astype(float)
+    if not np.isfinite(out).all():
+        raise ValueError(f"{name} must be finite, but it holds {out[~np.isfinite(out)][0]!r}")
+    return out
+
+
+def check_parallel(executor: Any, block: Any) -> int | None:
+    """An ``executor`` (anything with ``submit``, or None) and a ``block`` size (orbits per
+    task, None or an int >= 1); ``block`` is checked even without an executor."""
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise BadTypeError(f"executor must be a concurrent.futures.Executor (with .submit) or"
+                           f" None, but it is {_plain(executor)} instead")
+    return None if block is None else check_count("block", block, 1)
+
+
+def check_path(name: str, value: Any) -> Any:
+    """A file path: a str or an os.PathLike (`BadTypeError` otherwise)."""
+    if not isinstance(value, (str, os.PathLike)):
+        raise BadTypeError(f"{name} must be a file path (str or os.PathLike), but it is"
+                           f" {_plain(value)} instead")
+    return value
+
+
+def check_callback(name: str, value: Any) -> Any:
+    """None or a callable."""
+    if value is not None and not callable(value):
+        raise BadTypeError(f"{name} must be callable or None, but it is {_plain(value)}"
+                           " instead")
+    return value
+
+
+def check_reals(name: str, value: Any, *, min_size: int = 0) -> np.ndarray:
+    """``value`` as a 1-D float array of finite numbers (`BadTypeError` for strings, bytes,
+    booleans, complex numbers or objects)."""
+    if isinstance(value, (str, bytes)):
+        raise BadTypeError(f"{name} must be a sequence of real numbers, but it is"
+                           f" {_plain(value)} instead")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of real numbers, but it is"
+                         f" {_plain(value)}") from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.dtype.kind not in "iuf":
+        raise BadTypeError(f"{name} must be a sequence of real numbers, but it is"
+                           f" {_plain(value)} instead")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, but its shape is {arr.shape}")
+    if arr.size < min_size:
+        what = "a non-empty sequence" if min_size == 1 else f"at least {min_size} values"
+        raise ValueError(f"{name} must be {what} of real numbers, but it has {arr.size}")
+    out = arr.astype(float)
+    if not np.isfinite(out).all():
+        i = int(np.argmin(np.isfinite(out)))
+        raise ValueError(f"{name} must be finite, but item {i} is {out[i]!r}")
+    return out
 
 
 def check_positive(name: str, value: Any) -> float:
@@ -73,6 +232,9 @@ def check_initial(initial: Any, fp: Any, *, name: str = "initial", pairs: bool =
     One pair ``(theta, p_theta)`` is taken as n = 1. With ``pairs=False`` exactly one pair
     is expected (and the message says so).
     """
+    if isinstance(initial, (str, bytes)):
+        raise BadTypeError(f"{name} must be an array of (theta, p_theta) pairs, but it is"
+                           f" {short_repr(initial, 60)}")
     try:
         arr = np.asarray(initial, dtype=object)
     except (TypeError, ValueError) as exc:  # ragged input
@@ -86,8 +248,9 @@ def check_initial(initial: Any, fp: Any, *, name: str = "initial", pairs: bool =
         raise ValueError(f"{name} must have {want}, but its shape is {np.shape(initial)}"
                          " instead")
     for v in arr.ravel():
-        if isinstance(v, (bool, np.bool_, str, bytes)):
-            raise BadTypeError(f"{name} must contain real numbers, but it contains {v!r}")
+        if isinstance(v, (bool, np.bool_, str, bytes, complex)):
+            raise BadTypeError(f"{name} must contain real numbers, but it contains"
+                               f" {short_repr(v, 40)}")
     try:
         out = fp.array(arr).reshape(arr.shape)
         finite = np.isfinite(out.astype(float))

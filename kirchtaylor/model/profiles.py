@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .._checks import check_finite
+from .._checks import BadTypeError, check_finite, check_real_array, short_repr
 
 __all__ = ["CosineModulus", "FourierModulus", "Modulus", "SampleFit"]
 
@@ -23,6 +23,22 @@ def _positive_omega(omega: Any) -> float:
     if w <= 0:
         raise ValueError(f"omega must be positive, but it is {omega!r} instead")
     return w
+
+
+#: Most harmonics a FourierModulus may have (its right-hand side is compiled term by term).
+MAX_HARMONICS = 10_000
+
+
+def _coefficients(name: str, values: Any) -> tuple[float, ...]:
+    """A sequence of finite reals (bytes and strings are not: b"x" was read as [120])."""
+    if isinstance(values, (str, bytes, bytearray)) or not isinstance(
+            values, (Sequence, np.ndarray)):
+        raise BadTypeError(f"{name} must be a sequence of real numbers, but it is"
+                           f" {short_repr(values, 60)} instead")
+    if len(values) > MAX_HARMONICS:
+        raise ValueError(f"{name} may have at most {MAX_HARMONICS} harmonics, but it has"
+                         f" {len(values)}")
+    return tuple(check_finite(f"{name}[{i}]", c) for i, c in enumerate(values))
 
 
 @dataclass(frozen=True)
@@ -95,11 +111,11 @@ class CosineModulus:
         return 1.0 + alpha * hy.cos(omega * s), -alpha * omega * hy.sin(omega * s)
 
     def __call__(self, s: Any) -> np.ndarray:
-        return 1.0 + self.alpha * np.cos(self.omega * np.asarray(s, dtype=float))
+        return 1.0 + self.alpha * np.cos(self.omega * check_real_array("s", s))
 
     def derivative(self, s: Any) -> np.ndarray:
         """``dE/ds`` at the arc lengths ``s`` (array_like), as a float array of their shape."""
-        return -self.alpha * self.omega * np.sin(self.omega * np.asarray(s, dtype=float))
+        return -self.alpha * self.omega * np.sin(self.omega * check_real_array("s", s))
 
     def describe(self) -> str:
         """The profile as one line of text, e.g. ``E(s) = 1 + 0.1 cos(0.12 s)``."""
@@ -148,8 +164,8 @@ class FourierModulus:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "omega", _positive_omega(self.omega))
-        cs = tuple(check_finite(f"cos_coeffs[{i}]", c) for i, c in enumerate(self.cos_coeffs))
-        ds = tuple(check_finite(f"sin_coeffs[{i}]", d) for i, d in enumerate(self.sin_coeffs))
+        cs = _coefficients("cos_coeffs", self.cos_coeffs)
+        ds = _coefficients("sin_coeffs", self.sin_coeffs)
         n = max(len(cs), len(ds))
         if n == 0:
             raise ValueError("FourierModulus needs at least one harmonic, but both coefficient"
@@ -164,8 +180,8 @@ class FourierModulus:
         object.__setattr__(self, "amplitude", amp)
         emin = 1.0 + amp * (self._minimum() - 1.0)  # min of 1 + a X is 1 + a min X, a >= 0
         if not emin > 0:
-            raise ValueError(f"the coefficients let E(s) reach {emin:.6g} <= 0; the modulus must"
-                             " stay positive")
+            raise ValueError(f"the coefficients (times amplitude = {amp:g}) let E(s) reach"
+                             f" {emin:.6g} <= 0; the modulus must stay positive")
         object.__setattr__(self, "_min", emin)
 
     def _minimum(self) -> float:
@@ -376,7 +392,7 @@ class FourierModulus:
         return 1.0 + amp * e, (amp * omega) * de
 
     def _harmonics(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         k = np.arange(1, self.n_harmonics + 1).reshape((-1,) + (1,) * s.ndim)
         arg = k * self.omega * s
         c = np.asarray(self.cos_coeffs).reshape(k.shape)

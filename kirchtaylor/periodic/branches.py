@@ -18,7 +18,16 @@ from typing import Any, Literal, cast
 import numpy as np
 
 from .. import homogeneous
-from .._checks import check_count, check_positive
+from .._checks import (
+    MAX_POINTS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_positive,
+    check_real_array,
+    check_reals,
+    short_repr,
+)
 from ..engine.compiled import Spec, checkout, integrator, pack_pars
 from ..engine.fp import FloatType, resolve_fp
 from ..engine.options import Options, check_tol
@@ -513,12 +522,8 @@ def _hidden_pair(prob: BranchProblem, kind: BifurcationKind, p: list[Point], ind
 
 
 def _check_ratios(omega_ratios: Any) -> np.ndarray:
-    try:
-        w = np.asarray(omega_ratios, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise ValueError("omega_ratios must be an array of positive numbers, but it is"
-                         f" {omega_ratios!r}") from None
-    if w.size < 2 or not np.all(np.isfinite(w)) or not np.all(w > 0):
+    w = check_reals("omega_ratios", omega_ratios)
+    if w.size < 2 or not np.all(w > 0):
         raise ValueError("omega_ratios must hold at least two positive finite values, but it"
                          f" is {omega_ratios!r}")
     if w[0] == w[-1]:
@@ -535,16 +540,17 @@ def _start_from(start: Any, line: Line | None) -> tuple[float, Line]:
             return float(start.theta), "0"
         raise ValueError("start is a PeriodicOrbit off P_theta = 0 without a known symmetry"
                          " line; take it from find_fixed_points or pass its theta")
-    arr = np.asarray(start, dtype=float).ravel()
+    arr = check_real_array("start", start).ravel()
     if arr.size == 2:
         if arr[1] != 0:
             raise ValueError("start must lie on a symmetry line (p_theta = 0), but it is"
-                             f" {start!r}; pass a PeriodicOrbit from find_fixed_points for an"
-                             " orbit that crosses P_theta = 0 at s = T/2 only")
+                             f" {short_repr(start, 60)}; pass a PeriodicOrbit from"
+                             " find_fixed_points for an orbit that crosses P_theta = 0 at"
+                             " s = T/2 only")
         arr = arr[:1]
     if arr.size != 1 or not math.isfinite(arr[0]) or not 0 < arr[0] < math.pi:
         raise ValueError("start must be a theta in (0, pi), a (theta, 0) pair or a"
-                         f" PeriodicOrbit, but it is {start!r}")
+                         f" PeriodicOrbit, but it is {short_repr(start, 60)}")
     ln: Line = "0" if line is None else line
     line_h0(ln)
     return float(arr[0]), ln
@@ -678,24 +684,21 @@ def continuation(
     if parameter != "omega_ratio" or full:
         # other parameters, and profiles that are not even (the full 2-D fixed-point
         # equation from a (theta, p_theta) start)
-        if parameter not in PARAMETERS:
-            raise ValueError(f"parameter must be one of {PARAMETERS}, but it is"
-                             f" {parameter!r} instead")
+        check_choice("parameter", parameter, PARAMETERS)
         return parameter_continuation(
             rod, start, omega_ratios, parameter=parameter, order=order, period=period, line=line,
             reading=reading, tol=tol, fp_type=fp_type, prec=prec, max_step=max_step,
             min_step=min_step, max_points=max_points, bif_tol=bif_tol,
             parabolic_tol=parabolic_tol)
     if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
+        raise BadTypeError(f"rod must be a Rod, but it is {rod!r} instead")
     if rod.modulus is None:
         raise ValueError("a homogeneous rod has no frequency to continue in; give the rod a"
                          " modulus profile")
     if not rod.is_even:
         raise ValueError(f"the profile {rod.modulus.describe()} is not even in s, so there"
                          " are no symmetric orbits to continue")
-    if reading not in READINGS:
-        raise ValueError(f"reading must be one of {READINGS}, but it is {reading!r} instead")
+    check_choice("reading", reading, READINGS)
     k = check_order(order, period, "continuation")
     if isinstance(start, PeriodicOrbit) and start.order != k:
         raise ValueError(f"start is an orbit of order {start.order} but order = {k}; pass"
@@ -705,7 +708,7 @@ def continuation(
     h0 = line_h0(ln)
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp, tol_ = opts.fp, opts.tol
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     min_step = check_positive("min_step", min_step)
     bif_tol = check_positive("bif_tol", bif_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
@@ -865,9 +868,9 @@ def period_doubling_branch(
     omega solved from ``G_2k = 0``.
     """
     if not isinstance(branch, Branch):
-        raise ValueError(f"branch must be a Branch, but it is {branch!r} instead")
+        raise BadTypeError(f"branch must be a Branch, but it is {branch!r} instead")
     if not isinstance(bifurcation, Bifurcation) or bifurcation.kind != "period-doubling":
-        raise ValueError(f"bifurcation must be a period-doubling Bifurcation, but it is"
+        raise BadTypeError(f"bifurcation must be a period-doubling Bifurcation, but it is"
                          f" {bifurcation!r}")
     if bifurcation.order != branch.order:
         raise ValueError(f"the bifurcation (order {bifurcation.order}) does not belong to a"
@@ -880,7 +883,7 @@ def period_doubling_branch(
     fp, tol = opts.fp, opts.tol
     max_step = options.pop("max_step", None)
     min_step = check_positive("min_step", options.pop("min_step", 1e-7))
-    max_points = check_count("max_points", options.pop("max_points", 5000), 2)
+    max_points = check_count("max_points", options.pop("max_points", 5000), 2, MAX_POINTS)
     bif_tol = check_positive("bif_tol", options.pop("bif_tol", 1e-10))
     parabolic_tol = check_positive("parabolic_tol", options.pop("parabolic_tol", 1e-9))
     if options:
@@ -936,9 +939,7 @@ def period_doubling_branch(
 
 
 def check_parameter(name: str, parameter: Any, rod: Rod) -> str:
-    if parameter not in PARAMETERS:
-        raise ValueError(f"{name} must be one of {PARAMETERS}, but it is {parameter!r}"
-                         " instead")
+    check_choice(name, parameter, PARAMETERS)
     if parameter == "alpha" and not isinstance(rod.modulus, CosineModulus):
         raise ValueError(f"{name} = 'alpha' needs a CosineModulus profile, but the rod's is"
                          f" {rod.modulus!r}")
@@ -1263,7 +1264,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
         return _full_continuation(
             rod, start, vs, parameter, k, tol=check_tol(tol), max_step=max_step,
             min_step=check_positive("min_step", min_step),
-            max_points=check_count("max_points", max_points, 2),
+            max_points=check_count("max_points", max_points, 2, MAX_POINTS),
             parabolic_tol=check_positive("parabolic_tol", parabolic_tol), reading=reading)
     if isinstance(start, PeriodicOrbit) and not start.converged:
         raise ValueError(f"start is not a periodic orbit: its Newton iteration did not"
@@ -1272,7 +1273,7 @@ def parameter_continuation(rod: Rod, start: Any, values: Any, *, parameter: str,
     h0 = line_h0(ln)
     fp = resolve_fp(fp_type, prec)
     tol_ = check_tol(tol)
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     min_step = check_positive("min_step", min_step)
     bif_tol = check_positive("bif_tol", bif_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)

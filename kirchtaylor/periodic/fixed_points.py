@@ -17,7 +17,18 @@ from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
-from .._checks import check_count, check_initial, check_positive, check_theta_inside
+from .._checks import (
+    MAX_ORBIT_ORDER,
+    MAX_PERIODS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_finite,
+    check_initial,
+    check_positive,
+    check_theta_inside,
+    short_repr,
+)
 from ..engine.compiled import checkout, integrator, pack_pars, spec_for
 from ..engine.fp import FloatType
 from ..engine.options import Options
@@ -81,10 +92,11 @@ def classify(trace: float, *, parabolic_tol: float = 1e-9) -> Stability:
     >>> classify(2 - 9e-11), classify(2 - 9e-11, parabolic_tol=1e-14)
     ('parabolic', 'elliptic')
     """
-    t = float(trace)
-    if not math.isfinite(t):
-        raise ValueError(f"trace must be finite, but it is {trace!r} instead")
-    if abs(abs(t) - 2.0) <= parabolic_tol:
+    t = check_finite("trace", trace)
+    tol = check_finite("parabolic_tol", parabolic_tol)
+    if tol < 0:
+        raise ValueError(f"parabolic_tol must be >= 0, but it is {parabolic_tol!r}")
+    if abs(abs(t) - 2.0) <= tol:
         return "parabolic"
     if abs(t) < 2.0:
         return "elliptic"
@@ -205,10 +217,9 @@ class PeriodicOrbit(ResultRepr):
         """
         from ..maps.orbit import orbit
 
-        n = float(self.order if n_periods is None else n_periods)
-        if not (math.isfinite(n) and n > 0):
-            raise ValueError(f"n_periods must be positive and finite, but it is {n_periods!r}"
-                             " instead")
+        n = float(self.order if n_periods is None else check_positive("n_periods", n_periods))
+        if n > MAX_PERIODS:
+            raise ValueError(f"n_periods must be <= {MAX_PERIODS:.3g}, but it is {n_periods!r}")
         period = self.rod.period
         if period is None:  # pragma: no cover - periodic orbits need a profile
             raise ValueError("the orbit's rod has no period")
@@ -457,8 +468,8 @@ def check_order(order: Any, period: Any, owner: str) -> int:
         warnings.warn(f"{owner}(period=k) is now order=k (the strobe period T is"
                       " rod.period)", DeprecationWarning, stacklevel=3)
         order = period
-        return check_count("period", order, 1)
-    return check_count("order", order, 1)
+        return check_count("period", order, 1, MAX_ORBIT_ORDER)
+    return check_count("order", order, 1, MAX_ORBIT_ORDER)
 
 
 def _trust_radius(trust_radius: Any, max_step: Any) -> float:
@@ -566,7 +577,7 @@ def fixed_point(
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp = opts.fp
     k = check_order(order, period, "fixed_point")
-    max_iter = check_count("max_iter", max_iter, 1)
+    max_iter = check_count("max_iter", max_iter, 1, MAX_NEWTON)
     radius = _trust_radius(trust_radius, max_step)
     if ftol is not None:
         ftol = check_positive("ftol", ftol)
@@ -589,8 +600,7 @@ def fixed_point(
 
 
 def line_h0(line: Any) -> int:
-    if line not in LINES:
-        raise ValueError(f"line must be one of {LINES}, but it is {line!r} instead")
+    check_choice("line", line, LINES)
     return LINES.index(line)
 
 
@@ -799,12 +809,17 @@ def _scan_failures(thetas: np.ndarray, status: np.ndarray, g: np.ndarray, what: 
             " are not searched"]
 
 
+#: Most points of a search grid (each an orbit over k periods), and most Newton iterations.
+MAX_GRID = 10**6
+MAX_NEWTON = 10_000
+
+
 def _check_range(name: str, rng: Any, lo: float, hi: float) -> tuple[float, float]:
-    try:
-        a, b = (float(v) for v in rng)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high), but it is {rng!r}") from None
-    if not (math.isfinite(a) and math.isfinite(b) and lo <= a < b <= hi):
+    if isinstance(rng, (str, bytes)) or not hasattr(rng, "__len__") or len(rng) != 2:
+        raise BadTypeError(f"{name} must be a pair (low, high), but it is"
+                           f" {short_repr(rng, 60)}")
+    a, b = check_finite(name, rng[0]), check_finite(name, rng[1])
+    if not lo <= a < b <= hi:
         raise ValueError(f"{name} must satisfy {lo:g} <= low < high <= {hi:g}, but it is"
                          f" {rng!r}")
     return a, b
@@ -966,21 +981,22 @@ def find_fixed_points(
     [(0.604, 'hyperbolic'), (0.721, 'elliptic'), (2.13, 'elliptic')]
     """
     check_rod(rod)
-    if method not in ("symmetric", "grid"):
-        raise ValueError(f"method must be 'symmetric' or 'grid', but it is {method!r} instead")
+    check_choice("method", method, ("symmetric", "grid"))
     k = check_order(order, period, "find_fixed_points")
     opts = Options(tol=tol, fp_type=fp_type, prec=prec)
     fp, tol_ = opts.fp, opts.tol
     lo, hi = _check_range("theta_range", theta_range, 0.0, math.pi)
-    n_grid = check_count("n_grid", n_grid, 2) if n_grid is not None else (
+    # NOTE: a grid point costs an orbit over k periods (and Newton from every minimum)
+    n_grid = check_count("n_grid", n_grid, 2, MAX_GRID) if n_grid is not None else (
         1000 if method == "symmetric" else 60)
-    max_iter = check_count("max_iter", max_iter, 1)
+    max_iter = check_count("max_iter", max_iter, 1, MAX_NEWTON)
     same_tol = check_positive("same_tol", same_tol)
     parabolic_tol = check_positive("parabolic_tol", parabolic_tol)
+    # checked whatever the method (they were ignored by the symmetric search)
+    p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
+    n_p = check_count("n_p", n_p, 2, MAX_GRID)
     flow = Flow(rod, fp, tol_)
     if method == "grid":
-        p_lo, p_hi = _check_range("p_range", p_range, -math.inf, math.inf)
-        n_p = check_count("n_p", n_p, 2)
         fps = _grid_search(rod, flow, k, (lo, hi, n_grid), (p_lo, p_hi, n_p),
                            max_iter=max_iter, same_tol=same_tol, parabolic_tol=parabolic_tol)
         if k == 1 and fp.name == "double":
@@ -1060,12 +1076,17 @@ def with_amplitude(rod: Rod, amplitude: float) -> Rod:
 
     from ..model.profiles import CosineModulus
 
+    check_rod(rod)
+    amplitude = check_finite("amplitude", amplitude)
     m = rod.modulus
     if m is None:
         raise ValueError("a homogeneous rod has no profile amplitude")
-    if isinstance(m, CosineModulus):
-        return replace(rod, modulus=replace(m, alpha=m.alpha * float(amplitude)))
-    return replace(rod, modulus=m.scaled(amplitude))
+    try:
+        if isinstance(m, CosineModulus):
+            return replace(rod, modulus=replace(m, alpha=m.alpha * amplitude))
+        return replace(rod, modulus=m.scaled(amplitude))
+    except ValueError as exc:
+        raise ValueError(f"amplitude = {amplitude!r} gives no valid profile: {exc}") from None
 
 
 @dataclass(frozen=True, repr=False)

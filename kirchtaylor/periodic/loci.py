@@ -17,7 +17,15 @@ from typing import Any, cast
 
 import numpy as np
 
-from .._checks import check_count, check_positive
+from .._checks import (
+    MAX_POINTS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_positive,
+    check_range,
+    short_repr,
+)
 from ..engine.fp import resolve_fp
 from ..engine.options import check_tol
 from ..model.profiles import CosineModulus
@@ -428,10 +436,9 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     ('ok', True)
     """
     if not isinstance(bifurcation, Bifurcation):
-        raise ValueError(f"bifurcation must be a Bifurcation, but it is {bifurcation!r}")
+        raise BadTypeError(f"bifurcation must be a Bifurcation, but it is {bifurcation!r}")
     kind = str(bifurcation.kind)
-    if kind not in LOCUS_KINDS:
-        raise ValueError(f"bifurcation.kind must be one of {LOCUS_KINDS}, but it is {kind!r}")
+    check_choice("bifurcation.kind", kind, LOCUS_KINDS)
     rod = bifurcation.rod
     if rod is None:
         raise ValueError("bifurcation carries no rod; take it from a Branch's bifurcations")
@@ -450,14 +457,14 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
                          " omega_ratio and parameter)")
     vs = check_values(values)
     check_domain(parameter, vs, rod)
-    w_lo, w_hi = (float(x) for x in omega_range)
+    w_lo, w_hi = check_range("omega_range", omega_range)
     if not 0 < w_lo < w_hi:
         raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
                          f" {omega_range!r}")
     tol_ = check_tol(tol)
     max_step = check_positive("max_step", max_step)
     min_step = check_positive("min_step", min_step)
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     if settings is None:
         settings = Settings(max_step=max_step, min_step=min(min_step, max_step),
                             max_points=max_points)
@@ -629,12 +636,14 @@ def resonance_points(branch: Branch, kinds: tuple[str, ...] = ("1:3", "1:4")
     met along the branch.
     """
     if not isinstance(branch, Branch) or isinstance(branch, ParameterBranch):
-        raise ValueError(f"branch must be a Branch in omega_ratio, but it is {branch!r}")
+        raise BadTypeError(f"branch must be a Branch in omega_ratio, but it is {branch!r}")
     out = []
     rod = branch.rod
+    if isinstance(kinds, (str, bytes)) or not hasattr(kinds, "__iter__"):
+        raise BadTypeError(f"kinds must be a tuple of names among ('1:3', '1:4'), but it is"
+                           f" {short_repr(kinds, 60)}")
     for kind in kinds:
-        if kind not in ("1:3", "1:4"):
-            raise ValueError(f"kinds must be among ('1:3', '1:4'), but it holds {kind!r}")
+        check_choice("kinds", kind, ("1:3", "1:4"))
         tr = branch.trace - LOCUS_TRACE[kind]
         h0 = line_h0(branch.line)
         for i in np.nonzero(np.sign(tr[:-1]) * np.sign(tr[1:]) < 0)[0]:

@@ -23,6 +23,14 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import (
+    BadTypeError,
+    check_count,
+    check_finite,
+    check_flag,
+    check_positive,
+    short_repr,
+)
 from ..io.atomic import write_with
 from ..io.export import default_radius
 
@@ -413,11 +421,26 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
     """
     from matplotlib.collections import PolyCollection
 
+    if not all(hasattr(orbit, k) for k in ("xyz", "frame")):
+        raise BadTypeError(f"orbit must be an Orbit (with .xyz and .frame), but it is"
+                           f" {short_repr(orbit, 60)} instead")
+    if ax is not None and not hasattr(ax, "add_collection"):
+        raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is"
+                           f" {short_repr(ax, 60)} instead")
+    azimuth, elevation = check_finite("azimuth", azimuth), check_finite("elevation", elevation)
+    check_flag("stripe", stripe)
+    n_around = check_count("n_around", n_around, -(2**62), 1024)
+    if n_around < 4:
+        raise ValueError(f"n_around must be at least 4, but it is {n_around!r} instead")
+    max_rings = check_count("max_rings", max_rings, 2, 100_000)
+    if radius is not None:
+        radius = check_positive("radius", radius)
+    for name, c in (("colour", colour), ("stripe_colour", stripe_colour)):
+        if c is not None:
+            _colour(name, c)
     xyz = np.asarray(orbit.xyz, dtype=float)
     if xyz.ndim != 2 or xyz.shape[0] < 2:
         raise ValueError(f"orbit must have at least two samples, but it has {xyz.shape[0]}")
-    if int(n_around) < 4:
-        raise ValueError(f"n_around must be at least 4, but it is {n_around!r} instead")
     keep = np.unique(np.linspace(0, xyz.shape[0] - 1, min(int(max_rings), xyz.shape[0]))
                      .round().astype(int))
     xyz = xyz[keep]
@@ -434,6 +457,12 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
         radius = default_radius(orbit)
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"radius must be positive, but it is {radius!r} instead")
+    # NOTE: a tube far thicker than the rod's extent (or thinner than rounding) draws
+    # nothing readable, and radius = 1e300 overflowed inside matplotlib
+    extent = float(np.ptp(xyz, axis=0).max()) or 1.0
+    if not 1e-9 * extent <= radius <= extent:
+        raise ValueError(f"radius must lie between 1e-9 and 1 times the rod's extent"
+                         f" ({extent:.3g}), but it is {radius!r}")
     pts, nrm = tube_mesh(xyz, frame, float(radius), int(n_around))
     # quads between ring i and i+1, faces j and j+1 (mod n_around)
     j0 = np.arange(n_around)
@@ -488,6 +517,21 @@ def _axis_name(azimuth: float) -> str:
     a = azimuth % 360
     names = {270.0: "x", 90.0: "-x", 0.0: "y", 180.0: "-y"}
     return names.get(round(a, 9), f"across (view azimuth {azimuth:g} deg)")
+
+
+def _colour(name: str, colour: Any) -> None:
+    """Refuse what matplotlib cannot read as a colour, naming the argument."""
+    from matplotlib.colors import to_rgb
+
+    if not isinstance(colour, (str, tuple, list, np.ndarray)):
+        raise BadTypeError(f"{name} must be a matplotlib colour (a name or an RGB tuple), but"
+                           f" it is {short_repr(colour, 60)}")
+    value: Any = colour  # matplotlib's stubs list tuples only; lists and arrays work too
+    try:
+        to_rgb(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a matplotlib colour, but it is"
+                         f" {short_repr(colour, 60)}") from None
 
 
 def _rgb(colour: Any, default: np.ndarray) -> np.ndarray:
