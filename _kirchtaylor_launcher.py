@@ -1,31 +1,146 @@
 """The ``kirchtaylor`` console script: the command line, with Ctrl-C handled from the first
-instant.
+instant to the last.
 
-# NOTE: importing the package takes ~1.3 s (heyoka, numpy, mpmath); a Ctrl-C in that time
-# used to end in a traceback, because the command line's own handler is not there yet. This
-# module imports nothing of the package until it is inside the handler.
+A Ctrl-C at any moment ends the command with exit status 130 and one line on stderr:
+
+* while the package is imported (~1.3 s: heyoka, numpy, mpmath), before the command line's
+  own handler exists: this module imports nothing of the package until it is inside the
+  handler;
+* during the work: the command line turns the KeyboardInterrupt into its one line;
+* where Python cannot raise it: a KeyboardInterrupt that lands in a ``__del__`` method, a
+  weakref callback or a Cython ``__dealloc__`` (h5py's) is "ignored" by Python: it printed
+  a traceback and the command carried on and exited 0. The interrupt is delivered again
+  instead (`_unraisable`), at the next point where Python can raise it;
+* after the work, while the interpreter shuts down (joining threads, atexit functions):
+  an interrupt there printed "Exception ignored in: <module 'threading'>" and exited 0, or,
+  after Python had restored the default handler, killed the process without a word. The
+  shutdown is therefore done here, under a handler that exits 130 at once, and the process
+  ends with ``os._exit`` once the Python-level clean-up is done (`_finish`).
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
+from typing import Any
+
+#: Set by the first SIGINT; the command line reads it (a library may turn the interrupt
+#: into an error of its own, or swallow it).
+INTERRUPTED = False
+_LINE = "kirchtaylor: interrupted"
+
+
+def _on_sigint(signum: int, frame: Any) -> None:
+    global INTERRUPTED
+    INTERRUPTED = True
+    raise KeyboardInterrupt
+
+
+def _exit_interrupted(*_: Any) -> None:
+    """Write the one line and end the process now (nothing is left to clean up)."""
+    try:
+        sys.stdout.flush()
+    except Exception:  # noqa: BLE001 - a closed pipe must not stop the exit
+        pass
+    os.write(2, (_LINE + "\n").encode())
+    os._exit(130)
+
+
+def _unraisable(hook: Any, again: Any) -> Any:
+    def handle(unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt) or (
+                unraisable.exc_type is not None
+                and issubclass(unraisable.exc_type, KeyboardInterrupt)):
+            # Python could not raise it where it landed: have it raised again, once this
+            # hook has returned (a signal raised from here would land in the hook itself)
+            global INTERRUPTED
+            INTERRUPTED = True
+            again.set()
+            return
+        hook(unraisable)
+
+    return handle
+
+
+def _redeliver(again: Any) -> None:
+    """A daemon thread's loop: SIGINT the main thread again whenever `_unraisable` asks."""
+    import threading
+    import time
+
+    main = threading.main_thread().ident
+    while True:
+        again.wait()
+        again.clear()
+        time.sleep(0.005)  # let the hook and the finaliser that called it return
+        if main is not None:
+            signal.pthread_kill(main, signal.SIGINT)
+
+
+def install() -> None:
+    """The interrupt handling of the console script (idempotent)."""
+    if getattr(sys.unraisablehook, "_kirchtaylor", False):
+        return
+    # the handler first: an interrupt during the imports below is already ours
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # a background job keeps it
+        signal.signal(signal.SIGINT, _on_sigint)
+    import threading
+
+    again = threading.Event()
+    threading.Thread(target=_redeliver, args=(again,), name="kirchtaylor-interrupts",
+                     daemon=True).start()
+    hook = _unraisable(sys.unraisablehook, again)
+    hook._kirchtaylor = True
+    sys.unraisablehook = hook
 
 
 def main() -> int:
     """Run ``kirchtaylor.cli.main``; an interrupt at any moment is one line and exit 130."""
     try:
+        install()
         from kirchtaylor.cli import main as cli_main
     except BaseException as exc:
         # a library's import may wrap the interrupt in an error of its own (heyoka does)
-        if _interrupted(exc):
-            print("kirchtaylor: interrupted", file=sys.stderr)
-            return 130
+        if INTERRUPTED or _interrupted(exc):
+            _exit_interrupted()
         raise
     try:
-        return cli_main()
+        rc = cli_main()
     except KeyboardInterrupt:
-        print("kirchtaylor: interrupted", file=sys.stderr)
-        return 130
+        _exit_interrupted()
+    except SystemExit as exc:  # argparse's --help / usage errors
+        rc = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+        if exc.code is not None and not isinstance(exc.code, int):
+            print(exc.code, file=sys.stderr)
+    # NOTE: a command may take Ctrl-C as its normal end (`explore` stops serving and exits
+    # 0); an interrupt that Python could not raise was delivered again (`_unraisable`), so
+    # the status the command returned stands.
+    _finish(int(rc))
+    return int(rc)  # pragma: no cover - _finish does not return
+
+
+def _finish(rc: int) -> None:
+    """Shut down under a handler that turns a Ctrl-C into the one line and exit 130."""
+    import atexit
+    import threading
+
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, _exit_interrupted)
+    # what Py_FinalizeEx does first: join the non-daemon threads, then the atexit functions
+    shutdown = getattr(threading, "_shutdown", None)
+    if shutdown is not None:
+        shutdown()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001 - e.g. a closed pipe: nothing more can be said
+            pass
+    # from here no Python code runs: an interrupt now waits, and is seen
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    if signal.SIGINT in signal.sigpending():
+        _exit_interrupted()
+    os._exit(rc)
 
 
 def _interrupted(exc: BaseException | None) -> bool:

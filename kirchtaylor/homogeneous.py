@@ -39,7 +39,7 @@ from typing import Any, TypeAlias
 import mpmath
 import numpy as np
 
-from ._checks import BadTypeError
+from ._checks import BadTypeError, check_count, check_digits, check_real_array, short_repr
 from .model.params import RodParameters
 
 __all__ = [
@@ -76,11 +76,14 @@ _GUARD = 10  # extra digits carried internally, dropped when rounding the result
 def _check_dps(dps: Any) -> int:
     if dps is None:
         return _DEFAULT_DPS
-    if isinstance(dps, bool) or not isinstance(dps, numbers.Integral) or dps < 1:
-        raise (ValueError if isinstance(dps, numbers.Integral) and not isinstance(dps, bool)
-               else BadTypeError)(f"dps must be None or a positive integer, but it is"
-                                  f" {dps!r} instead")
-    return int(dps)
+    if isinstance(dps, bool) or not isinstance(dps, numbers.Integral):
+        raise BadTypeError(f"dps must be None or a positive integer, but it is"
+                           f" {short_repr(dps, 40)} instead")
+    # NOTE: capped (MAX_DPS = 10^4 digits): dps=10**6 ran for hours and dps=10**30 raised
+    # an OverflowError from inside mpmath (issue 21)
+    if dps < 1:
+        raise ValueError(f"dps must be None or a positive integer, but it is {dps!r} instead")
+    return check_digits("dps", int(dps))
 
 
 @contextmanager
@@ -113,10 +116,18 @@ def _real(name: str, value: Any) -> Any:
     return v
 
 
+#: The highest Taylor order (or derivative) the series take: the recursion costs ~order^2
+#: mpmath operations (500 is the Appendix command's limit too).
+MAX_SERIES_ORDER = 500
+
+
 def _check_order(name: str, order: Any) -> int:
-    if isinstance(order, bool) or not isinstance(order, numbers.Integral) or order < 0:
+    if isinstance(order, bool) or not isinstance(order, numbers.Integral):
+        raise BadTypeError(f"{name} must be an integer >= 0, but it is {short_repr(order, 40)}"
+                           " instead")
+    if order < 0:
         raise ValueError(f"{name} must be an integer >= 0, but it is {order!r} instead")
-    return int(order)
+    return check_count(name, int(order), 0, MAX_SERIES_ORDER)
 
 
 def _exact(name: str, value: Any) -> Any:
@@ -459,7 +470,13 @@ def potential_taylor(
     with _working(dps):
         a, b, f = _abf(params)
         t0 = _theta0(a, b, f) if about is None else _real("about", about)
-        return [_out(c, dps) for c in _series(a, b, f, t0, order)]
+        try:
+            series = _series(a, b, f, t0, order)
+        except ValueError as exc:
+            if about is None:
+                raise
+            raise ValueError(f"about = {short_repr(about, 40)}: {exc}") from None
+        return [_out(c, dps) for c in series]
 
 
 # -------------------------------------------------------------------------- minima
@@ -838,7 +855,7 @@ class Helix:
 
     def centreline(self, s: Any) -> np.ndarray:
         """``x(s)`` with ``x(0) = 0`` and ``psi(0) = 0``, shape ``s.shape + (3,)``."""
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         st, ct, w = math.sin(float(self.theta0)), float(self.axial_rate), float(self.psi_rate)
         if w == 0:
             xy = (st * s, np.zeros_like(s))
@@ -993,7 +1010,7 @@ class EllipticOrbit:
         return -float(self.u2), -float(self.u1), -float(self.u3)
 
     def _reduced(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         lam, m = float(self.rate), float(self.modulus)
         k = float(_ellipk_cached(self.modulus))
         tau = lam * (s - float(self.phase))
@@ -1039,7 +1056,7 @@ class EllipticOrbit:
 
     def _integral(self, s: Any, which: str) -> np.ndarray:
         """``psi(s)`` or ``z(s)`` (zero at ``s = 0``) in mpmath, one point at a time."""
-        s_arr = np.asarray(s, dtype=float)
+        s_arr = check_real_array("s", s)
         # NOTE: the results are floats, so 20 digits leave ample margin for the quasi-periodic
         # reduction tau = 2 K j + r at large s.
         with mpmath.workdps(20):
@@ -1134,6 +1151,25 @@ def _cubic_roots(a: Any, bm: Any, fm: Any, h: Any, known: list[Any]) -> list[Any
     return sorted([r, q / qa, qc / q])
 
 
+def _degenerate_as_value_error(fn: Any) -> Any:
+    """A ZeroDivisionError inside the closed form means the cubic's roots coincide at the
+    working precision (e.g. theta = 1e-300, where cos theta rounds to 1): a bad argument."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(params: Any, theta: Any, p_theta: Any = 0.0, **kw: Any) -> Any:
+        try:
+            return fn(params, theta, p_theta, **kw)
+        except ZeroDivisionError:
+            raise ValueError(f"theta = {short_repr(theta, 40)}, p_theta ="
+                             f" {short_repr(p_theta, 40)} is too close to a pole for the closed"
+                             " form at this precision (its roots coincide): raise dps or move"
+                             " theta away from 0 and pi") from None
+
+    return wrapper
+
+
+@_degenerate_as_value_error
 def elliptic_orbit(
     params: Params, theta: float, p_theta: float = 0.0, *, dps: int | None = None
 ) -> EllipticOrbit:
@@ -1308,7 +1344,7 @@ class LocalisedOrbit:
     W: Real
 
     def _t(self, s: Any) -> tuple[np.ndarray, np.ndarray]:
-        x = float(self.W) * np.asarray(s, dtype=float) / 2
+        x = float(self.W) * check_real_array("s", s) / 2
         return np.tanh(x), 1 / np.cosh(x)
 
     def theta_at(self, s: Any) -> np.ndarray:
@@ -1335,13 +1371,13 @@ class LocalisedOrbit:
 
     def psi_at(self, s: Any) -> np.ndarray:
         """``psi(s) = M s/2 + sign(M) atan((W/|M|) tanh(W s/2))``, ``psi(0) = 0``."""
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         m, w = self.p_psi, float(self.W)
         return m * s / 2 + math.copysign(1.0, m) * np.arctan(w / abs(m) * np.tanh(w * s / 2))
 
     def z_at(self, s: Any) -> np.ndarray:
         """``z(s) = pole * (s - 2 (1 - u0) tanh(W s/2) / W)``, ``z(0) = 0``."""
-        s = np.asarray(s, dtype=float)
+        s = check_real_array("s", s)
         w = float(self.W)
         return self.pole * (s - 2 * (1 - float(self.u0)) * np.tanh(w * s / 2) / w)
 

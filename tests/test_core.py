@@ -121,12 +121,14 @@ def test_corrector_landing_on_a_neighbouring_curve_is_rejected(delta: float) -> 
     assert np.abs(u).max() < 1e-3 * delta, c.rejected
     assert c.z[-1, 0] > 0.01
     assert c.rejected["contraction"] + c.rejected["chord"] > 0
-    # the factor u alone is well conditioned: no corrector trouble (only the curvature of
-    # sin(3x), 9 at its crests, turns the tangent by more than max_angle in a full step)
+    # the factor u alone is well conditioned: no corrector trouble (the curvature of
+    # sin(3x), 9 at its crests, turns the tangent by more than max_angle in a full step,
+    # and at its inflections the chord bound asks for a shorter step a few times)
     c = follow(TwoCurves(delta, factor=True), [0.0, 0.0], direction=[1.0, 0.0],
                settings=Settings(max_step=0.05))
     assert c.status == "event" and abs(c.z[-1, 0] - 2.0) < 1e-11
-    assert c.rejected["contraction"] == c.rejected["chord"] == c.rejected["newton"] == 0
+    assert c.rejected["contraction"] == c.rejected["newton"] == 0
+    assert c.rejected["chord"] <= 0.05 * len(c.points)
     assert np.abs(c.z[:, 1] - np.sin(3 * c.z[:, 0])).max() < 1e-13
 
 
@@ -182,3 +184,23 @@ def test_null_vector() -> None:
 def test_settings_refuse_bad_values(kw: dict[str, float], match: str) -> None:
     with pytest.raises(ValueError, match=match):
         Settings(**kw)  # type: ignore[arg-type]
+
+
+class StopAtY(Circle):
+    """The circle with the problem's own hooks: stop beyond y = 0.5 and a looser
+    corrector rule (converged when the update is below 1e-9)."""
+
+    def stop(self, z: np.ndarray, ev: Evaluation) -> str | None:
+        return "y > 0.5" if z[1] > 0.5 else None
+
+    def converged(self, z: np.ndarray, dz: np.ndarray, ev: Evaluation) -> str | None:
+        return "updated" if np.abs(dz).max() <= 1e-9 else "continue"
+
+
+def test_stop_and_converged_hooks() -> None:
+    c = follow(StopAtY(), [1.0, 0.0], direction=[0.0, 1.0], settings=Settings(max_step=0.1),
+               on_curve=True)
+    assert c.status == "stopped" and c.message == "y > 0.5"
+    assert c.z[-1, 1] > 0.5 and np.all(c.z[:-1, 1] <= 0.5)
+    assert c.points[0].z.tolist() == [1.0, 0.0]  # on_curve: the start kept as given
+    assert np.abs(np.hypot(*c.z.T) - 1).max() < 1e-12

@@ -22,7 +22,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._checks import BadTypeError, check_count, check_positive
+from .._checks import BadTypeError, check_choice, check_count, check_positive
 from .profiles import FourierModulus
 from .units import Units
 
@@ -149,8 +149,7 @@ def load_table(table: str | Path = "olson1998", *, bending: BendingRule = "margi
     >>> t.order, len(t.stiffness), t.unit
     (2, 16, 'nm')
     """
-    if bending not in BENDING_RULES:
-        raise ValueError(f"bending must be one of {BENDING_RULES}, but it is {bending!r}")
+    check_choice("bending", bending, BENDING_RULES)
     if isinstance(table, str) and table in TABLES:
         text = resources.files("kirchtaylor.model").joinpath(f"data/{table}.csv").read_text()
         name, where = table, f"{table!r}"

@@ -14,6 +14,15 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import (
+    BadTypeError,
+    check_choice,
+    check_finite,
+    check_flag,
+    check_instance,
+    check_range,
+    short_repr,
+)
 from ..engine.compiled import checkout, pack_pars, spec_for
 from ..engine.fp import resolve_fp
 from ..model.rod import Rod
@@ -39,7 +48,10 @@ def axis_roots(omega_range: tuple[float, float] = (0.2, 5.0)) -> dict[str, list[
     ones), -2 at ``2/(2n + 1)`` (parametric resonances, 2 omega0/n for odd n), -1 at
     ``3/(3n + 1)`` and ``3/(3n + 2)``, and 0 at ``4/(2n + 1)``.
     """
-    lo, hi = omega_range
+    lo, hi = check_range("omega_range", omega_range)
+    if not lo > 0:
+        raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
+                         f" {omega_range!r}")
     out: dict[str, list[float]] = {k: [] for k in ("fold", "period-doubling", "1:3", "1:4")}
     for n in range(0, 200):
         for kind, ws in (("fold", [1 / n] if n else []),
@@ -219,11 +231,12 @@ class Chart:
                                        strict=True)]
         out.append(_csv(p.with_name(p.stem + "_loci.csv"),
                         ("locus", "kind", "omega_ratio", "alpha", "theta_line", "trace"), rows))
-        rows = [(i, loc.kind, c.kind, f"{c.omega_ratio:.10g}", f"{c.value:.10g}",
-                 f"{c.theta:.10g}") for i, loc in enumerate(self.loci) for c in loc.codim2]
+        rows2 = [(i, loc.kind, c.kind, f"{c.omega_ratio:.12g}", f"{c.value:.12g}",
+                  f"{c.theta:.12g}", f"{c.residual:.3g}", c.status)
+                for i, loc in enumerate(self.loci) for c in loc.codim2]
         out.append(_csv(p.with_name(p.stem + "_codim2.csv"),
-                        ("locus", "locus_kind", "kind", "omega_ratio", "alpha", "theta_line"),
-                        rows))
+                        ("locus", "locus_kind", "kind", "omega_ratio", "alpha", "theta_line",
+                         "residual", "status"), rows2))
         return out
 
 
@@ -247,7 +260,7 @@ def _on_branches(branches: list[Branch], w: float, theta: float) -> bool:
     return False
 
 
-def _seed_branches(rod: Rod, seed_ratios: list[float], omega_range: tuple[float, float],
+def seed_branches(rod: Rod, seed_ratios: list[float], omega_range: tuple[float, float],
                    max_step: float) -> list[Branch]:
     branches: list[Branch] = []
     for w in seed_ratios:
@@ -366,11 +379,19 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
     ...            shade_grid=(2, 2))                                    # doctest: +SKIP
     """
     if rod is None:
-        rod = Rod.paper(alpha=alpha_line)
-    if not isinstance(rod, Rod):
-        raise ValueError(f"rod must be a Rod, but it is {rod!r} instead")
-    w_lo, w_hi = (float(x) for x in omega_range)
-    a_lo, a_hi = (float(x) for x in alpha_range)
+        rod = Rod.paper(alpha=check_finite("alpha_line", alpha_line))
+    check_instance("rod", rod, Rod, "a Rod or None")
+    w_lo, w_hi = check_range("omega_range", omega_range)
+    a_lo, a_hi = check_range("alpha_range", alpha_range)
+    alpha_line = check_finite("alpha_line", alpha_line)
+    quick, progress = check_flag("quick", quick), check_flag("progress", progress)
+    if period2 is not None:
+        period2 = check_flag("period2", period2)
+    if isinstance(kinds, (str, bytes)) or not hasattr(kinds, "__iter__"):
+        raise BadTypeError(f"kinds must be a tuple of names among {LOCUS_KINDS}, but it is"
+                           f" {short_repr(kinds, 60)}")
+    for k in kinds:
+        check_choice("kinds", k, LOCUS_KINDS)
     if not 0 < w_lo < w_hi:
         raise ValueError(f"omega_range must be (low, high) with 0 < low < high, but it is"
                          f" {omega_range!r}")
@@ -405,7 +426,7 @@ def chart(rod: Rod | None = None, *, omega_range: tuple[float, float] = (0.2, 5.
     seeds_w = [w for w in ((0.6, 0.85, 1.6) if quick else
                            (0.3, 0.45, 0.6, 0.82, 0.9, 1.2, 1.6, 2.5, 4.0))
                if w_lo < w < w_hi] or [math.sqrt(w_lo * w_hi)]
-    branches = _seed_branches(rod, seeds_w, (w_lo, w_hi), 0.05 if quick else 0.02)
+    branches = seed_branches(rod, seeds_w, (w_lo, w_hi), 0.05 if quick else 0.02)
     bifs = [b for br in branches for b in br.bifurcations if b.kind in kinds]
     if period2 if period2 is not None else not quick:
         bifs += _period2_seeds(branches, kinds, (w_lo, w_hi), 0.05 if quick else 0.02)
@@ -442,5 +463,10 @@ def _passes(loc: Locus, b: Bifurcation, alpha: float) -> bool:
     crossing refined on the bordered system."""
     if loc.kind != b.kind or loc.line != b.line or loc.order != b.order:
         return False
+    if b.kind == "period-doubling":
+        # each edge of a tongue is its own locus: the seed's vanishing factor says which
+        j = np.asarray(b.half_jacobian, dtype=float)
+        if loc.condition != ("a" if abs(j[0, 0]) <= abs(j[1, 1]) else "d"):
+            return False
     return any(abs(w - b.omega_ratio) < 1e-7 and abs(t - b.theta_line) < 1e-6
                for w, t, _ in loc.at(alpha, omega_ratio=b.omega_ratio))

@@ -23,11 +23,20 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import (
+    BadTypeError,
+    check_count,
+    check_finite,
+    check_flag,
+    check_positive,
+    short_repr,
+)
 from ..io.atomic import write_with
 from ..io.export import default_radius
 
 __all__ = ["BIFURCATION_STYLE", "CODIM2_MARK", "LOCUS_STYLE", "STABILITY_STYLE",
-           "default_radius", "figure", "plot_branches", "plot_chart", "plot_indicator_map",
+           "default_radius", "figure", "plot_branches", "plot_chart", "plot_convergence",
+           "plot_indicator_grid", "plot_indicator_map",
            "plot_rod", "plot_rod_figure", "plot_strobe", "save", "save_rod_figure", "tube_mesh"]
 
 #: Marker, colour and line style of a periodic orbit by its stability.
@@ -153,6 +162,68 @@ def plot_indicator_map(ax: Any, imap: Any, *, indicator: str = "fli",
     return mesh
 
 
+def plot_indicator_grid(ax: Any, theta_edges: Any, p_theta_edges: Any, values: Any, *,
+                        vmin: float, vmax: float, label: str,
+                        marks: dict[str, float] | None = None,
+                        fixed_points: Sequence[Any] = (), title: str = "") -> Any:
+    """An indicator on a grid of cells (arrays only: edges (nt + 1,), (np + 1,), values
+    (np, nt)) with a colour bar on the fixed scale ``[vmin, vmax]`` (values beyond it
+    saturate, NaN cells grey) and ``marks`` (name -> value) drawn as lines on the bar.
+    Returns the axes (a new figure when ``ax`` is None)."""
+    import matplotlib as mpl
+
+    if ax is None:
+        ax = figure(figsize=(7.5, 5)).add_subplot(111)
+    cmap = mpl.colormaps["magma"].with_extremes(bad="0.6")
+    vals = np.ma.masked_invalid(np.asarray(values, dtype=float))
+    mesh = ax.pcolormesh(np.asarray(theta_edges, float), np.asarray(p_theta_edges, float),
+                         vals, cmap=cmap, vmin=vmin, vmax=vmax, shading="flat",
+                         rasterized=True)
+    shown = {name: v for name, v in (marks or {}).items() if vmin <= v <= vmax}
+    colours = ("cyan", "lime", "white")
+    if shown:
+        label += "\nlines: " + ", ".join(f"{name} {colours[i % 3]}"
+                                          for i, name in enumerate(shown))
+    bar = ax.figure.colorbar(mesh, ax=ax, pad=0.02, extend="max", label=label)
+    for i, v in enumerate(shown.values()):
+        bar.ax.axhline(v, color=colours[i % 3], lw=2)
+    mark_fixed_points(ax, fixed_points, ms=7, on_dark=True)
+    ax.set_xlabel(r"$\theta$ (rad)")
+    ax.set_ylabel(r"$P_\theta$ (scaled units)")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def plot_convergence(ax: Any, periods: Any, running: Any, final: Any, error: Any = None, *,
+                     period: float, ylabel: str, labels: Sequence[str] | None = None) -> Any:
+    """Running estimates of an exponent (arrays: periods (m,), running (n, m), final (n,),
+    error (n,) or None) against the period count on log axes, each ending in its error bar,
+    with the regular orbit's ``log(k) / (k T)`` (grey) for reference. Returns the axes (a
+    new figure when ``ax`` is None)."""
+    if ax is None:
+        ax = figure(figsize=(7.5, 4.5)).add_subplot(111)
+    k = np.asarray(periods, dtype=float)
+    run = np.atleast_2d(np.asarray(running, dtype=float))
+    fin = np.atleast_1d(np.asarray(final, dtype=float))
+    colours = _colours(run.shape[0])
+    for i in range(run.shape[0]):
+        lab = labels[i] if labels is not None else (f"orbit {i}" if run.shape[0] <= 8 else None)
+        ax.plot(k, np.abs(run[i]), color=colours[i], lw=1.0, label=lab)
+        if error is not None and np.isfinite(error[i]):
+            ax.errorbar([k[-1]], [abs(fin[i])], yerr=[[min(error[i], 0.99 * abs(fin[i]))],
+                                                      [error[i]]],
+                        fmt="o", ms=3, color=colours[i], capsize=3)
+    ref = np.log(np.maximum(k, 2.0)) / (k * period)
+    ax.plot(k, ref, color="0.5", ls="--", lw=1.0, label=r"$\log(k)/(kT)$ (regular)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("periods k")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7, loc="lower left")
+    return ax
+
+
 def plot_branches(ax: Any, branches: Sequence[Any], theta0: float,
                   window: tuple[float, float]) -> None:
     """Continuation branches: theta of the orbit against omega/omega0, the line style by
@@ -197,6 +268,7 @@ LOCUS_STYLE: dict[str, tuple[str, Any]] = {
 #: Marker and size of a codim-2 point of a locus by its kind.
 CODIM2_MARK: dict[str, tuple[str, float]] = {
     "cusp": ("*", 11), "turn-omega": ("<", 6), "turn-parameter": ("v", 6), "root": ("o", 6),
+    "M=-I": ("D", 7), "M=+I": ("s", 7),
 }
 
 
@@ -226,11 +298,25 @@ def plot_chart(chart: Any, ax: Any = None, *, marks: Sequence[float] = (),
     marked: set[str] = set()
     for loc in chart.loci:
         for c in loc.codim2:
-            m, ms = CODIM2_MARK[c.kind]
-            lab = None if c.kind in marked else c.kind
-            marked.add(c.kind)
-            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="tab:red", mec="k",
-                    mew=0.5, label=lab, zorder=5)
+            m, ms = CODIM2_MARK.get(c.kind, ("P", 7))
+            failed = getattr(c, "status", "refined") == "failed"
+            name = c.kind + (" (not refined)" if failed else "")
+            lab = None if name in marked else name
+            marked.add(name)
+            ax.plot(c.omega_ratio, c.value, m, ms=ms, color="white" if failed else "tab:red",
+                    mec="k", mew=0.5, label=lab, zorder=5)
+    stopped = 0
+    for loc in chart.loci:
+        ends = getattr(loc, "ends", ("", ""))
+        for j, how in zip((0, -1), ends, strict=False):
+            if how in ("", "left", "root", "closed") or not len(loc.omega_ratio):
+                continue
+            stopped += 1
+            w, v = loc.omega_ratio[j], loc.values[j]
+            ax.plot(w, v, "X", ms=10, color="red", mec="k", mew=0.7, zorder=7,
+                    label=None if stopped > 1 else "a locus stopped here")
+            ax.annotate(f"{loc.kind} locus stopped ({how})", (w, v), xytext=(6, 6),
+                        textcoords="offset points", fontsize=7, color="red")
     ax.axhline(chart.alpha_line, color="0.4", lw=0.8, ls=(0, (2, 2)))
     r = [w for w in marks if chart.omega_range[0] <= w <= chart.omega_range[1]]
     ax.plot(r, [chart.alpha_line] * len(r), "|", color="k", ms=10, mew=1.5,
@@ -248,9 +334,12 @@ def plot_chart(chart: Any, ax: Any = None, *, marks: Sequence[float] = (),
     ax.minorticks_off()
     ax.set_xlabel(r"$\omega/\omega_0$")
     ax.set_ylabel(r"$\alpha$")
+    status = getattr(chart, "status", "ok")
     ax.set_title("Loci of the symmetric period-1 (and period-2) orbits; triangles on the"
                  " axis: where the"
-                 r" helix's trace at $\alpha = 0$ meets each condition", fontsize=10)
+                 r" helix's trace at $\alpha = 0$ meets each condition"
+                 + ("" if status == "ok" else f"\nchart {status}: {stopped} locus end(s)"
+                    " stopped before leaving the window (red X)"), fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=5, fontsize=8,
               frameon=False)
     return ax
@@ -332,11 +421,26 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
     """
     from matplotlib.collections import PolyCollection
 
+    if not all(hasattr(orbit, k) for k in ("xyz", "frame")):
+        raise BadTypeError(f"orbit must be an Orbit (with .xyz and .frame), but it is"
+                           f" {short_repr(orbit, 60)} instead")
+    if ax is not None and not hasattr(ax, "add_collection"):
+        raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is"
+                           f" {short_repr(ax, 60)} instead")
+    azimuth, elevation = check_finite("azimuth", azimuth), check_finite("elevation", elevation)
+    check_flag("stripe", stripe)
+    n_around = check_count("n_around", n_around, -(2**62), 1024)
+    if n_around < 4:
+        raise ValueError(f"n_around must be at least 4, but it is {n_around!r} instead")
+    max_rings = check_count("max_rings", max_rings, 2, 100_000)
+    if radius is not None:
+        radius = check_positive("radius", radius)
+    for name, c in (("colour", colour), ("stripe_colour", stripe_colour)):
+        if c is not None:
+            _colour(name, c)
     xyz = np.asarray(orbit.xyz, dtype=float)
     if xyz.ndim != 2 or xyz.shape[0] < 2:
         raise ValueError(f"orbit must have at least two samples, but it has {xyz.shape[0]}")
-    if int(n_around) < 4:
-        raise ValueError(f"n_around must be at least 4, but it is {n_around!r} instead")
     keep = np.unique(np.linspace(0, xyz.shape[0] - 1, min(int(max_rings), xyz.shape[0]))
                      .round().astype(int))
     xyz = xyz[keep]
@@ -353,6 +457,12 @@ def plot_rod(orbit: Any, ax: Any = None, *, radius: float | None = None, azimuth
         radius = default_radius(orbit)
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"radius must be positive, but it is {radius!r} instead")
+    # NOTE: a tube far thicker than the rod's extent (or thinner than rounding) draws
+    # nothing readable, and radius = 1e300 overflowed inside matplotlib
+    extent = float(np.ptp(xyz, axis=0).max()) or 1.0
+    if not 1e-9 * extent <= radius <= extent:
+        raise ValueError(f"radius must lie between 1e-9 and 1 times the rod's extent"
+                         f" ({extent:.3g}), but it is {radius!r}")
     pts, nrm = tube_mesh(xyz, frame, float(radius), int(n_around))
     # quads between ring i and i+1, faces j and j+1 (mod n_around)
     j0 = np.arange(n_around)
@@ -407,6 +517,21 @@ def _axis_name(azimuth: float) -> str:
     a = azimuth % 360
     names = {270.0: "x", 90.0: "-x", 0.0: "y", 180.0: "-y"}
     return names.get(round(a, 9), f"across (view azimuth {azimuth:g} deg)")
+
+
+def _colour(name: str, colour: Any) -> None:
+    """Refuse what matplotlib cannot read as a colour, naming the argument."""
+    from matplotlib.colors import to_rgb
+
+    if not isinstance(colour, (str, tuple, list, np.ndarray)):
+        raise BadTypeError(f"{name} must be a matplotlib colour (a name or an RGB tuple), but"
+                           f" it is {short_repr(colour, 60)}")
+    value: Any = colour  # matplotlib's stubs list tuples only; lists and arrays work too
+    try:
+        to_rgb(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a matplotlib colour, but it is"
+                         f" {short_repr(colour, 60)}") from None
 
 
 def _rgb(colour: Any, default: np.ndarray) -> np.ndarray:
