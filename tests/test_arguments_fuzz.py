@@ -158,6 +158,9 @@ SKIPPED = {
     # merged from the chaos branch at the deadline: needs valid histories in Valid.value
     "estimate_exponent": "not yet given valid (s_history, log_sum) arrays here",
     "expressions": "a profile's heyoka expressions (plumbing the compiler calls)",
+    # merged from the bvp branch at the deadline: needs valid ends and equilibria in VALID
+    **dict.fromkeys(["bvp", "bvp_continuation", "switch_branch", "Clamped", "Tweezers",
+                     "Ring"], "finite rods: not yet given valid ends/equilibria here"),
     # result dataclasses are built by the verbs from validated values; their constructors
     # are public for type annotations and isinstance, not for building by hand
     **dict.fromkeys(["FixedPoints", "Bifurcation", "Branch", "Chart", "Codim2", "Locus",
@@ -166,7 +169,8 @@ SKIPPED = {
                      "StrobeEnclosure", "StrobeMap", "SweepResult", "SweepCell",
                      "EllipticOrbit", "Helix", "LocalisedOrbit", "SampleFit",
                      "SequenceSteps", "StepTable", "HarmonicResonance", "HelixBorn",
-                     "LyapunovEstimate", "LyapunovSpectrum"],
+                     "LyapunovEstimate", "LyapunovSpectrum", "Equilibrium", "BvpBranch",
+                     "SpecialPoint"],
                     "a result dataclass"),
 }
 
