@@ -44,7 +44,9 @@ from ._orbit import Orbit, orbit
 from ._periodic import FixedPoints, PeriodicOrbit, classify, find_fixed_points, fixed_point
 from ._plot import plot_rod
 from ._runs import (
+    CorruptRunFile,
     RunSummary,
+    RunWriteError,
     load_indicators,
     load_map,
     load_strobe,
@@ -103,7 +105,9 @@ __all__ = [
     "Provenance",
     "Rod",
     "RodParameters",
+    "CorruptRunFile",
     "RunSummary",
+    "RunWriteError",
     "StrobeEnclosure",
     "StrobeMap",
     "SweepResult",

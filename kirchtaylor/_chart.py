@@ -6,6 +6,7 @@ helix-born orbit departs from the helix.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import time
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ from ._loci import LOCUS_KINDS, Locus, locus, resonance_points
 from ._periodic import find_fixed_points
 from .engine.compiled import checkout, pack_pars, spec_for
 from .engine.fp import resolve_fp
+from .io.atomic import write_text, write_with
 from .model.rod import Rod
 
 __all__ = ["Chart", "axis_roots", "chart", "max_deviation"]
@@ -142,7 +144,7 @@ class Chart:
         for i, loc in enumerate(self.loci):
             arrays[f"locus{i}_{loc.kind}"] = np.c_[loc.omega_ratio, loc.values, loc.theta,
                                                    loc.trace]
-        np.savez_compressed(p.with_suffix(".npz"), **arrays)
+        write_with(p.with_suffix(".npz"), lambda tmp: np.savez_compressed(tmp, **arrays))
         out.append(p.with_suffix(".npz"))
         rows = [(i, loc.kind, f"{w:.10g}", f"{a:.10g}", f"{t:.10g}", f"{tr:.12g}")
                 for i, loc in enumerate(self.loci)
@@ -159,11 +161,11 @@ class Chart:
 
 
 def _csv(path: Path, header: tuple[str, ...], rows: list[Any]) -> Path:
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        w.writerows(rows)
-    return path
+    fh = io.StringIO(newline="")
+    w = csv.writer(fh)
+    w.writerow(header)
+    w.writerows(rows)
+    return write_text(path, fh.getvalue())  # under a temporary name, then renamed
 
 
 def _on_branches(branches: list[Branch], w: float, theta: float) -> bool:

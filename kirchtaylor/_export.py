@@ -11,6 +11,9 @@ xarray (with a netCDF backend) would add dependencies for labelling that per-dat
 ``units`` and ``axes`` attributes already carry. A ``.vtp`` is VTK's XML polydata, written
 here directly: it is a few lines of XML, while the ``vtk`` wheel installs over 500 MB, so
 only the tests use it (to read the files back with VTK's own reader).
+
+Every file is written under a temporary name and renamed (`kirchtaylor.io.atomic`): a full
+disk or a kill leaves the previous file, never a truncated one.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from typing import Any
 from xml.sax.saxutils import escape
 
 import numpy as np
+
+from .io.atomic import write_h5, write_text, write_with
 
 __all__ = ["ORBIT_UNITS", "check_path", "orbit_arrays", "orbit_attributes", "save_orbit",
            "save_strobe"]
@@ -106,8 +111,9 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
     if suffix == ".csv":
         _write_csv(p, cols, attrs, ORBIT_UNITS)
     elif suffix == ".npz":
-        np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
-                            units=json.dumps({k: ORBIT_UNITS[k] for k in cols}))
+        write_with(p, lambda tmp: np.savez_compressed(
+            tmp, **cols, attributes=json.dumps(attrs),
+            units=json.dumps({k: ORBIT_UNITS[k] for k in cols})))
     elif suffix == ".vtp":
         from ._plot import default_radius
 
@@ -146,7 +152,8 @@ def save_strobe(sm: Any, path: Any) -> Path:
               "s": np.asarray(sm.s, dtype=float), "status": np.asarray(sm.status, dtype=str),
               "steps": np.asarray(sm.steps)}
     if p.suffix.lower() == ".npz":
-        np.savez_compressed(p, **arrays, attributes=json.dumps(attrs))
+        write_with(p, lambda tmp: np.savez_compressed(tmp, **arrays,
+                                                      attributes=json.dumps(attrs)))
     else:
         per = "(orbit, strobe point k: s = k T)"
         _write_h5(p, arrays, attrs, {"theta": ("rad", per), "p_theta": ("scaled momentum", per),
@@ -162,14 +169,14 @@ def _write_csv(p: Path, cols: dict[str, Any], attrs: dict[str, Any],
     lines.append(",".join(cols))
     data = np.column_stack(list(cols.values())) if cols else np.zeros((0, 0))
     body = "\n".join(",".join(f"{v:.17g}" for v in row) for row in data)
-    p.write_text("\n".join(lines) + "\n" + body + ("\n" if body else ""))
+    write_text(p, "\n".join(lines) + "\n" + body + ("\n" if body else ""))
 
 
 def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
               meta: dict[str, tuple[str, str]]) -> None:
     import h5py
 
-    with h5py.File(p, "w") as f:
+    def build(f: Any) -> None:
         for k, v in attrs.items():
             f.attrs[k] = v
         for k, v in arrays.items():
@@ -178,6 +185,8 @@ def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
             else:
                 d = f.create_dataset(k, data=v, compression="gzip", shuffle=True)
             d.attrs["units"], d.attrs["axes"] = meta[k]
+
+    write_h5(p, build)
 
 
 def _vtk_array(name: str, values: np.ndarray, components: int = 1) -> str:
@@ -220,4 +229,4 @@ def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, 
 </PolyData>
 </VTKFile>
 """
-    p.write_text(xml)
+    write_text(p, xml)

@@ -30,21 +30,28 @@ from .engine.options import Options
 from .engine.runner import choose_batch, progress_bar
 from .io.runfile import (
     STATUS_LEN,
+    CorruptRunFile,
     RunFile,
-    check_kind,
+    RunWriteError,
+    _text,
     fp_dtype,
+    info_from,
+    lock_holder,
+    open_run,
     pack_messages,
+    read_progress,
     read_state,
     slot,
     unpack_messages,
-    verify,
     vlen_str,
 )
 from .model.rod import Rod
 from .results import Provenance, ResultRepr
 
 __all__ = [
+    "CorruptRunFile",
     "RunSummary",
+    "RunWriteError",
     "load_indicators",
     "load_map",
     "load_strobe",
@@ -278,8 +285,6 @@ def run_strobe(
             state={"status": ((n,), f"S{STATUS_LEN}"), "messages": ((), vlen_str()),
                    "steps": ((n,), np.int64), "min_step": ((n,), np.float64),
                    "max_step": ((n,), np.float64)})
-        rf.f["points"][:, 0] = x0.astype(dtype)
-        rf.f.flush()
     try:
         done0 = rf.completed
         rf.log_session(done0, n_periods)
@@ -293,7 +298,8 @@ def run_strobe(
             status = np.array([s.decode() for s in st["status"]], dtype=object)
             messages = unpack_messages(st["messages"], n)
             steps, min_h, max_h = st["steps"], st["min_step"], st["max_step"]
-        current = np.asarray(rf.f["points"][:, done0], dtype=dtype)
+        current = x0.astype(dtype) if done0 == 0 else np.asarray(rf.f["points"][:, done0],
+                                                                 dtype=dtype)
         bar = progress_bar(progress, n * (n_periods - done0), "strobe")
         k0 = done0
         try:
@@ -323,7 +329,8 @@ def run_strobe(
                 rf.commit(k1, slot(k1, chunk), {"points": first},
                           {"status": np.array([s.encode() for s in status]),
                            "messages": pack_messages(messages),
-                           "steps": steps, "min_step": min_h, "max_step": max_h})
+                           "steps": steps, "min_step": min_h, "max_step": max_h},
+                          progress={"n_periods": n_periods})
                 bar.update(alive.size * (k1 - k0))
                 k0 = k1
                 if callback is not None:
@@ -342,14 +349,10 @@ def run_strobe(
 def load_strobe(path: str | os.PathLike[str]) -> StrobeMap:
     """The committed part of a streamed strobe run as a `StrobeMap` (points up to
     ``completed``)."""
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        check_kind(f, "strobe", path)
-        verify(f, path)
+    with open_run(path, "strobe") as f:
         done = int(f.attrs["completed"])
-        settings = json.loads(f.attrs["settings"])
-        prov = json.loads(f.attrs["provenance"])
+        settings = json.loads(_text(f.attrs["settings"]))
+        prov = json.loads(_text(f.attrs["provenance"]))
         pts = f["points"][:, : done + 1]
         if done:
             st = read_state(f, slot(done, settings["chunk"]))
@@ -361,9 +364,9 @@ def load_strobe(path: str | os.PathLike[str]) -> StrobeMap:
             status = np.array(["ok"] * n, dtype=object)
             messages = ("",) * n
             steps, min_h, max_h = np.zeros(n, np.int64), np.full(n, np.inf), np.zeros(n)
-    pr = Provenance.from_dict({**prov, **settings, "n_periods": done, "completed": done})
-    return StrobeMap(pts, prov["period"], status, messages, steps, min_h, max_h,
-                     settings["method"], pr, 0)
+        pr = Provenance.from_dict({**prov, **settings, "n_periods": done, "completed": done})
+        return StrobeMap(pts, prov["period"], status, messages, steps, min_h, max_h,
+                         settings["method"], pr, 0)
 
 
 # --------------------------------------------------------------------------------------
@@ -513,7 +516,7 @@ def run_indicators(
                 rf.commit(k1, slot(k1, chunk),
                           {"periods": (start, rec.ks), "log_norm": (start, rec.log_norm),
                            "fli": (start, rec.fli), "megno": (start, rec.megno)},
-                          _encode_state(run.state()))
+                          _encode_state(run.state()), progress={"n_periods": n_periods})
                 if callback is not None:
                     callback(k1, n_periods)
         finally:
@@ -541,17 +544,13 @@ def _decode_state(stored: dict[str, np.ndarray], n: int) -> dict[str, Any]:
 def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
     """The committed part of a streamed indicator run as `ChaosIndicators` (the values
     after ``completed`` periods, the histories up to there)."""
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        check_kind(f, "indicators", path)
-        verify(f, path)
+    with open_run(path, "indicators") as f:
         done = int(f.attrs["completed"])
         if done == 0:
             raise ValueError(f"{path} has no completed chunk yet")
-        prov = Provenance.from_dict(json.loads(f.attrs["provenance"]))
-        settings = json.loads(f.attrs["settings"])
-        ident = json.loads(f.attrs["identity"])
+        prov = Provenance.from_dict(json.loads(_text(f.attrs["provenance"])))
+        settings = json.loads(_text(f.attrs["settings"]))
+        ident = json.loads(_text(f.attrs["identity"]))
         x0 = f["initial"][()]
         stepper = IndicatorStepper(
             prov.rod(), x0, settings["n_periods"], v0=f["v0"][()], renorm=settings["renorm"],
@@ -562,36 +561,75 @@ def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
         ks = f["periods"][()]
         m = int(np.count_nonzero(ks <= done))
         hist = [f[name][:, :m] for name in ("log_norm", "fli", "megno")]
-    return stepper.result(ks[:m], *hist, chunk=settings["chunk"], completed=done)
+        return stepper.result(ks[:m], *hist, chunk=settings["chunk"], completed=done)
 
 
 def load_map(path: str | os.PathLike[str]) -> IndicatorMap:
     """The indicator map of a run started with ``grid=``."""
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        check_kind(f, "indicators", path)
+    with open_run(path, "indicators", check=False) as f:
         if "grid_theta" not in f:
             raise ValueError(f"{path} holds an indicator run without a grid")
+    ind = load_indicators(path)  # verifies every checksum
+    with open_run(path, "indicators", check=False) as f:
         th, pp = f["grid_theta"][()], f["grid_p_theta"][()]
-        rod = Provenance.from_dict(json.loads(f.attrs["provenance"])).rod()
-    return map_from(rod, th, pp, load_indicators(path))
+        rod = Provenance.from_dict(json.loads(_text(f.attrs["provenance"]))).rod()
+    return map_from(rod, th, pp, ind)
 
 
 def read_info(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Kind, completed periods, settings, provenance and sessions of a run file."""
-    import h5py
+    """What a run file holds, readable from another process while its run writes.
 
-    with h5py.File(path, "r") as f:
-        check_kind(f, None, path)
-        return {"kind": str(f.attrs["kind"]), "completed": int(f.attrs["completed"]),
-                "run_id": str(f.attrs.get("run_id", "")),
-                "format_version": int(f.attrs["format_version"]),
-                "settings": json.loads(f.attrs["settings"]),
-                "identity": json.loads(f.attrs["identity"]),
-                "provenance": json.loads(f.attrs["provenance"]),
-                "sessions": json.loads(f.attrs["sessions"]),
-                "grid": "grid_theta" in f if f.attrs["kind"] == "indicators" else False}
+    Returns
+    -------
+    dict
+        ``kind`` ("strobe" or "indicators"), ``completed`` (periods committed),
+        ``n_periods`` (periods requested), ``done`` (completed >= n_periods),
+        ``n_orbits``, ``status`` (orbits per status word at ``completed``), ``run_id``,
+        ``format_version``, ``settings`` (chunking and the run's options), ``identity``
+        (what a resume must match), ``provenance``, ``sessions`` (one entry per start or
+        resume), ``grid`` (an indicator map), ``writer`` (``{"pid", "host"}`` of the
+        process writing it now, or None) and ``source``: "file" when read from the file,
+        "progress record" when read from ``<file>.progress.json``, which the writer
+        rewrites after every commit (HDF5 keeps a file open for writing locked, and
+        readers out).
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    CorruptRunFile
+        The file (its metadata: the data are checked by the loaders) fails its checks.
+    OSError
+        A writer holds the file and has no progress record (it is creating it), for more
+        than 5 s.
+
+    Notes
+    -----
+    After a writer is killed (SIGKILL), its lock names a process that no longer exists
+    and the file itself is read: it holds every chunk committed before the kill.
+    """
+    p = Path(path)
+    deadline = time.monotonic() + 5.0
+    while True:
+        holder = lock_holder(p)
+        if holder is not None and holder["alive"] is not False:  # a writer is running
+            rec = read_progress(p)
+            if rec is not None:
+                return rec
+        try:
+            return _info_from_file(p)
+        except FileNotFoundError:
+            raise
+        except OSError as exc:  # locked by a writer about to write its progress record
+            if time.monotonic() > deadline:
+                raise OSError(f"{p} is being written by another process and has no"
+                              f" progress record ({exc})") from None
+            time.sleep(0.1)
+
+
+def _info_from_file(p: Path) -> dict[str, Any]:
+    with open_run(p, None, check="meta") as f:
+        return info_from(f, p)
 
 
 def resume_run(path: str | os.PathLike[str], *, n_periods: int | None = None,
@@ -617,9 +655,7 @@ def resume_run(path: str | os.PathLike[str], *, n_periods: int | None = None,
     rod = prov.rod()
     fp_type = prov.float_type()[0]
     n = settings["n_periods"] if n_periods is None else n_periods
-    import h5py
-
-    with h5py.File(path, "r") as f:
+    with open_run(path, None, check=False) as f:
         x0 = f["initial"][()]
         v0 = f["v0"][()] if "v0" in f else None
     common: dict[str, Any] = {"resume": True, "tol": ident["tol"], "fp_type": fp_type,

@@ -200,7 +200,9 @@ def test_provenance_attributes(tmp_path: Path) -> None:
     f = tmp_path / "p.h5"
     run_indicators(f, ROD, INIT[:2], 10, chunk=10, renorm=10, tol=1e-12)
     with h5py.File(f, "r") as h:
-        a = h.attrs
+        a = {k: v.decode() if isinstance(v, bytes) else v for k, v in h.attrs.items()}
+        # texts are fixed-length strings (no HDF5 global heap): h5py reads them as bytes
+        assert isinstance(h.attrs["provenance"], bytes)
         assert a["format"] == "kirchtaylor-run" and a["kind"] == "indicators"
         assert a["p_psi"] == ROD.params.p_psi and a["force"] == ROD.params.force
         assert a["profile.alpha"] == 0.5 and a["profile.omega"] == ROD.modulus.omega

@@ -49,13 +49,90 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="use the dask scheduler at ADDRESS (e.g. tcp://host:8786)")
     add_progress_option(p)
-    p.set_defaults(func=_chaos, _defaults={a.dest: a.default for a in p._actions
-                                           if a.dest in _SETTINGS})
+    # NOTE: the settings' defaults are wrapped, so that a resume can tell an option given
+    # on the command line (even at its default value) from one left out (issue 21: the
+    # default of --periods replaced the file's n_periods).
+    for a in p._actions:
+        if a.dest in _SETTINGS:
+            a.default = Default(a.default)
+    p.set_defaults(func=_chaos)
 
 
 #: Options that fix a run's numbers (a resume takes them from the file).
 _SETTINGS = ("omega_ratio", "alpha", "p_psi", "p_phi", "force", "reading", "grid",
              "theta_range", "p_range", "renorm", "chunk", "tol")
+
+
+class Default:
+    """An option's default, marked as not given (``str`` shows the value in --help)."""
+
+    def __init__(self, value: Any) -> None:
+        self.value = value
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    __repr__ = __str__
+
+
+def _given(args: argparse.Namespace) -> list[str]:
+    """The settings given on the command line; the others are set to their defaults."""
+    given = []
+    for k in _SETTINGS:
+        v = getattr(args, k, None)
+        if isinstance(v, Default):
+            setattr(args, k, v.value)
+        else:
+            given.append(k)
+    return given
+
+
+def _check_against_file(args: argparse.Namespace, given: list[str], out: Path,
+                        info: dict[str, Any]) -> None:
+    """Refuse a resume whose given settings differ from the file's (each named)."""
+    import numpy as np
+
+    from ..io.runfile import open_run
+    from ..model.rod import _reference_omega
+    from ..results import Provenance
+
+    rod = Provenance.from_dict(info["provenance"]).rod()
+    with open_run(out, "indicators", check=False) as f:
+        th, pp = f["grid_theta"][()], f["grid_p_theta"][()]
+    settings, ident = info["settings"], info["identity"]
+    omega = None if rod.modulus is None else rod.modulus.omega
+    stored: dict[str, Any] = {
+        "p_psi": rod.params.p_psi, "p_phi": rod.params.p_phi, "force": rod.params.force,
+        "alpha": getattr(rod.modulus, "alpha", None), "grid": (th.size, pp.size),
+        "theta_range": (float(th[0]), float(th[-1])), "p_range": (float(pp[0]), float(pp[-1])),
+        "renorm": settings.get("renorm"), "chunk": settings.get("chunk"),
+        "tol": ident.get("tol")}
+    if "omega_ratio" in given and omega is not None:
+        stored["omega_ratio"] = omega / _reference_omega(rod.params, args.reading)
+
+    def same(a: Any, b: Any) -> bool:
+        if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
+            return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
+        if a is None or b is None:
+            return a is b
+        return bool(np.isclose(float(a), float(b), rtol=1e-12, atol=0.0))
+
+    bad = []
+    for k in given:
+        if k not in stored:  # --reading alone: how --omega-ratio is read
+            continue
+        mine = getattr(args, k)
+        if not same(mine, stored[k]):
+            opt = "--" + k.replace("_", "-")
+            shown = "x".join(map(str, stored[k])) if k == "grid" else (
+                " ".join(f"{x:.12g}" for x in stored[k]) if isinstance(stored[k], tuple)
+                else stored[k] if not isinstance(stored[k], float) else f"{stored[k]:.12g}")
+            given_shown = "x".join(map(str, mine)) if k == "grid" else (
+                " ".join(map(str, mine)) if isinstance(mine, (tuple, list)) else mine)
+            bad.append(f"{opt} {given_shown} (the file has {shown})")
+    if bad:
+        raise ValueError(f"refusing to resume {out}: it was written with other settings:"
+                         f" {'; '.join(bad)}. Leave these options out to take the file's")
 
 
 @contextlib.contextmanager
@@ -113,8 +190,9 @@ def _chaos(args: argparse.Namespace) -> int:
                          f" is written beside it): use e.g. {out.with_suffix('.h5')}")
     progress = not args.no_progress
     periods = getattr(args, "periods", None)
-    given = [k for k, v in getattr(args, "_defaults", {}).items() if getattr(args, k) != v]
-    if args.resume is not False and not given:
+    given = _given(args)
+    if args.resume is not False:
+        # every setting left out comes from the file; one given must agree with it
         if not out.exists():
             raise ValueError(f"nothing to resume: {out} does not exist")
         info = read_info(out)
@@ -122,6 +200,7 @@ def _chaos(args: argparse.Namespace) -> int:
             what = "a strobe run" if info["kind"] == "strobe" else "an indicator run without a grid"
             raise ValueError(f"{out} holds {what}, not a chaos map: chaos --resume continues"
                              " files written by kirchtaylor chaos")
+        _check_against_file(args, given, out, info)
         with _dask_executor(args.workers, args.scheduler) as executor:
             summary = resume_run(out, n_periods=periods, threads=args.threads,
                                  executor=executor, progress=progress)
@@ -142,7 +221,6 @@ def _chaos(args: argparse.Namespace) -> int:
     with _dask_executor(args.workers, args.scheduler) as executor:
         summary = run_indicators(out, rod, None, periods, grid=(theta, p_theta),
                                  chunk=args.chunk, renorm=args.renorm, tol=args.tol,
-                                 resume=args.resume is not False,
                                  overwrite=args.overwrite, threads=args.threads,
                                  executor=executor, progress=progress)
     return _finish(args, out, summary)

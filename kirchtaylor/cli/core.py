@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .._checks import check_fits
+from ..io.atomic import write_with
 from .args import add_progress_option, add_rod_options, count, positive, rod_from
 
 
@@ -98,9 +99,10 @@ def _strobe(args: argparse.Namespace) -> int:
     theta = np.linspace(args.theta_min, args.theta_max, args.orbits)
     sm = strobe(rod, np.c_[theta, np.zeros_like(theta)], args.periods, method=args.method,
                 progress=not args.no_progress)
-    np.savez_compressed(out.with_suffix(".npz"), points=sm.points.astype(float),
-                        status=sm.status.astype(str),
-                        provenance=json.dumps(sm.provenance.to_dict()))
+    arrays: dict[str, Any] = {"points": sm.points.astype(float),
+                              "status": sm.status.astype(str),
+                              "provenance": json.dumps(sm.provenance.to_dict())}
+    write_with(out.with_suffix(".npz"), lambda tmp: np.savez_compressed(tmp, **arrays))
     fig = figure(figsize=(6, 5))
     plot_strobe(fig.add_subplot(), sm.points,
                 title=f"strobe map, omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g}")
@@ -120,10 +122,11 @@ def _orbit(args: argparse.Namespace) -> int:
         check_path(p)
     theta = rod.theta0 if args.theta is None else args.theta
     o = orbit(rod, (theta, args.p_theta), args.periods * rod.period, args.samples)
-    np.savez_compressed(out.with_suffix(".npz"), s=o.s.astype(float),
-                        theta=o.theta.astype(float), p_theta=o.p_theta.astype(float),
-                        psi=o.psi.astype(float), xyz=o.xyz.astype(float),
-                        provenance=json.dumps(o.provenance.to_dict()))
+    arrays: dict[str, Any] = {
+        "s": o.s.astype(float), "theta": o.theta.astype(float),
+        "p_theta": o.p_theta.astype(float), "psi": o.psi.astype(float),
+        "xyz": o.xyz.astype(float), "provenance": json.dumps(o.provenance.to_dict())}
+    write_with(out.with_suffix(".npz"), lambda tmp: np.savez_compressed(tmp, **arrays))
     saved = [o.save(p) for p in args.save]
     fig = plot_rod_figure([(f"omega/omega0 = {rod.omega_ratio:.3g}, alpha = {args.alpha:g},"
                             f" theta(0) = {theta:.6g}", o)], rod.theta0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import math
 from pathlib import Path
@@ -179,16 +180,20 @@ def _write_data(out: Path, branches: list[Any], rod: Any, args: argparse.Namespa
             else np.zeros(0)
 
     prov = branches[0].provenance.to_dict() if branches and branches[0].provenance else {}
-    np.savez_compressed(out.with_suffix(".npz"), branch=ids, omega_ratio=cat("omega_ratio"),
-                        theta=cat("theta"), p_theta=cat("p_theta"), trace=cat("trace"),
-                        stability=cat("stability").astype(str), theta0=rod.theta0,
-                        provenance=json.dumps(prov, default=str))
-    with _csv_path(out).open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["branch", "kind", "omega_ratio", "theta", "p_theta", "trace", "refined"])
-        for i, b in enumerate(branches):
-            for bif in b.bifurcations:
-                w.writerow([i, bif.kind, f"{bif.omega_ratio:.12g}", f"{bif.theta:.12g}",
-                            f"{bif.p_theta:.6g}", f"{bif.trace:.12g}", bif.refined])
+    from ..io.atomic import write_text, write_with
+
+    arrays = {"branch": ids, "omega_ratio": cat("omega_ratio"), "theta": cat("theta"),
+              "p_theta": cat("p_theta"), "trace": cat("trace"),
+              "stability": cat("stability").astype(str), "theta0": rod.theta0,
+              "provenance": json.dumps(prov, default=str)}
+    write_with(out.with_suffix(".npz"), lambda tmp: np.savez_compressed(tmp, **arrays))
+    fh = io.StringIO(newline="")
+    w = csv.writer(fh)
+    w.writerow(["branch", "kind", "omega_ratio", "theta", "p_theta", "trace", "refined"])
+    for i, b in enumerate(branches):
+        for bif in b.bifurcations:
+            w.writerow([i, bif.kind, f"{bif.omega_ratio:.12g}", f"{bif.theta:.12g}",
+                        f"{bif.p_theta:.6g}", f"{bif.trace:.12g}", bif.refined])
+    write_text(_csv_path(out), fh.getvalue())
 
 
