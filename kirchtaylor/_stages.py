@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import multiprocessing
+import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -38,6 +39,46 @@ def _added(before: Any, after: Any) -> dict[str, Any]:
         elif isinstance(new, list) and len(new) > len(old):
             out[f.name] = new[len(old):]
     return out
+
+
+def _die_with_parent(parent: int) -> None:
+    """End this worker when the process that started it dies (even by SIGKILL).
+
+    # NOTE: a killed ``reproduce`` left its two stage workers and the resource tracker
+    # running for more than 20 minutes (issue 21), holding the job's stdout open, so
+    # ``reproduce | tee`` never returned. On Linux the kernel sends SIGKILL to the worker
+    # when its parent dies (PR_SET_PDEATHSIG); elsewhere, and as a second line, a thread
+    # polls the parent pid. The resource tracker exits by itself once every process that
+    # holds its pipe is gone.
+    """
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover - no prctl
+            pass
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="kirchtaylor-parent-watch", daemon=True).start()
+
+
+def _worker_init(parent: int) -> None:
+    """A stage worker's initializer (see `_die_with_parent` and `_one_thread`)."""
+    _die_with_parent(parent)
+    _one_thread()
 
 
 def _one_thread() -> None:
@@ -93,7 +134,9 @@ def run_stages(job: Any, stages: Sequence[Stage], workers: int,
     deferred: dict[str, dict[str, list[Any]]] = {}
     running: dict[Future[tuple[dict[str, Any], float]], str] = {}
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_one_thread) as pool:
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
+                               initargs=(os.getpid(),))
+    try:
         while len(done) < len(order):
             started = set(running.values())
             ready = [n for n in order if n not in done and n not in started
@@ -115,6 +158,14 @@ def run_stages(job: Any, stages: Sequence[Stage], workers: int,
                 done.add(name)
                 if on_done is not None:
                     on_done(name)
+    except BaseException:
+        # NOTE: a failed stage (a full disk, say) ends the job now: the other workers are
+        # stopped instead of waited for, so the one-line error comes at once.
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
     for name in order:
         for field, items in deferred[name].items():
             if field != "timings":

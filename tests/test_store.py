@@ -4,6 +4,7 @@ refuse to mix settings; and the ``chaos`` command line."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import signal
@@ -335,3 +336,63 @@ def test_resume_with_more_periods_and_default_chunk(tmp_path: Path) -> None:
     a, b = kt.load_indicators(grown), kt.load_indicators(fresh)
     np.testing.assert_array_equal(a.lyapunov, b.lyapunov)
     np.testing.assert_array_equal(a.fli, b.fli)
+
+
+# --------------------------------------------------------------------------------------
+# a killed reproduce takes its workers with it
+
+
+def _children() -> dict[int, int]:
+    """pid -> parent pid of every process (Linux /proc)."""
+    out = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            out[int(d.name)] = int(stat.rsplit(")", 1)[1].split()[1])
+    return out
+
+
+def _descendants(pid: int) -> set[int]:
+    ppid = _children()
+    found, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        kids = {c for c, pp in ppid.items() if pp == p} - found
+        found |= kids
+        todo.extend(kids)
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_a_killed_reproduce_takes_its_workers_with_it(tmp_path: Path) -> None:
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "kirchtaylor", "reproduce", "--quick",
+                             "--workers", "2", "--no-progress", "--out", str(tmp_path / "o")],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    kids: set[int] = set()
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and len(kids) < 3:  # 2 workers + the tracker
+            time.sleep(0.2)
+            kids = _descendants(proc.pid)
+        assert len(kids) >= 3, kids
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        alive = kids
+        while alive and time.monotonic() < deadline:
+            time.sleep(0.2)
+            alive = {k for k in kids if Path(f"/proc/{k}").exists()
+                     and "zombie" not in Path(f"/proc/{k}/status").read_text().lower()}
+        assert not alive, f"left running after the parent's SIGKILL: {sorted(alive)}"
+    finally:
+        for k in kids:  # the processes this test started, should the test fail
+            with contextlib.suppress(OSError):
+                os.kill(k, signal.SIGKILL)
+        with contextlib.suppress(OSError):
+            os.killpg(proc.pid, signal.SIGKILL)
