@@ -353,7 +353,9 @@ def load_strobe(path: str | os.PathLike[str]) -> StrobeMap:
         done = int(f.attrs["completed"])
         settings = json.loads(_text(f.attrs["settings"]))
         prov = json.loads(_text(f.attrs["provenance"]))
-        pts = f["points"][:, : done + 1]
+        # (before the first commit the points dataset holds nothing: the initial
+        # conditions are the static, checksummed ``initial``)
+        pts = f["points"][:, : done + 1] if done else f["initial"][()][:, None, :]
         if done:
             st = read_state(f, slot(done, settings["chunk"]))
             status = np.array([s.decode() for s in st["status"]], dtype=object)

@@ -396,3 +396,262 @@ def test_a_killed_reproduce_takes_its_workers_with_it(tmp_path: Path) -> None:
                 os.kill(k, signal.SIGKILL)
         with contextlib.suppress(OSError):
             os.killpg(proc.pid, signal.SIGKILL)
+
+
+# --------------------------------------------------------------------------------------
+# faults: write errors, full disks, damaged files (issue 21, item 3; issue 25)
+
+FEW = INIT[:3]
+
+
+def _strobe_ref(tmp_path: Path, n: int = 12, chunk: int = 3) -> Path:
+    ref = tmp_path / "ref_s.h5"
+    if not ref.exists():
+        run_strobe(ref, ROD, FEW, n, chunk=chunk)
+    return ref
+
+
+def _fail_flush_at(monkeypatch: pytest.MonkeyPatch, call: int) -> None:
+    """Make the ``call``-th flush of a run file fail as a full disk does."""
+    import errno
+
+    from kirchtaylor.io.runfile import RunFile
+
+    calls = {"n": 0}
+    real = RunFile._flush
+
+    def flush(self: RunFile) -> None:
+        calls["n"] += 1
+        if calls["n"] == call:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(self)
+
+    monkeypatch.setattr(RunFile, "_flush", flush)
+
+
+@pytest.mark.parametrize("call", [3, 4, 5, 9])
+def test_an_injected_write_error_ends_at_its_commit_and_resumes_bit_for_bit(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, call: int) -> None:
+    ref = _strobe_ref(tmp_path)
+    f = tmp_path / "s.h5"
+    with monkeypatch.context() as m:
+        _fail_flush_at(m, call)
+        with pytest.raises(kt.RunWriteError, match="no space left on the device") as err:
+            run_strobe(f, ROD, FEW, 12, chunk=3)
+    msg = str(err.value)
+    assert len(msg.splitlines()) == 1 and str(f) in msg
+    done = read_info(f)["completed"]  # what the failed commit left: the one before
+    assert done < 12 and done % 3 == 0 and f"keeps the {done} periods" in msg
+    np.testing.assert_array_equal(load_strobe(f).points, load_strobe(ref).points[:, :done + 1])
+    assert not (tmp_path / "s.h5.lock").exists()
+    resume_run(f)
+    _assert_files_equal(f, ref)
+
+
+def test_injected_errors_in_indicator_runs_and_dataset_writes(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    ref, f = tmp_path / "ref.h5", tmp_path / "i.h5"
+    run_indicators(ref, ROD, FEW, 40, chunk=10, renorm=10)
+    with monkeypatch.context() as m:
+        _fail_flush_at(m, 6)
+        with pytest.raises(kt.RunWriteError):
+            run_indicators(f, ROD, FEW, 40, chunk=10, renorm=10)
+    assert 0 < read_info(f)["completed"] < 40
+    # a write that fails inside h5py (not at the flush)
+    real = h5py.Dataset.__setitem__
+    seen = {"n": 0}
+
+    def setitem(self: h5py.Dataset, key: object, value: object) -> None:
+        seen["n"] += 1
+        if seen["n"] == 12:
+            raise OSError("Can't write data (file write failed: errno = 28)")
+        real(self, key, value)
+
+    with monkeypatch.context() as m:
+        m.setattr(h5py.Dataset, "__setitem__", setitem)
+        with pytest.raises(kt.RunWriteError, match="no space left"):
+            run_indicators(f, ROD, FEW, 40, chunk=10, renorm=10, resume=True)
+    resume_run(f)
+    _assert_files_equal(f, ref)
+    _same(load_indicators(f), load_indicators(ref), IND)
+
+
+def test_no_room_for_a_commit_is_refused_before_writing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "m.h5"
+    run_indicators(out, kt.Rod.paper(1.0, 0.1), None, 20, grid=([0.5, 2.0], [0.0, 0.1]),
+                   chunk=10, renorm=10)
+    real = os.statvfs
+
+    class Full:
+        def __init__(self, st: os.statvfs_result) -> None:
+            self.f_frsize, self.f_bavail = st.f_frsize, 3
+
+    monkeypatch.setattr(os, "statvfs", lambda p: Full(real(p)))
+    rc = cli.main(["chaos", "--resume", str(out), "--periods", "40", "--no-progress"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1, err
+    assert "no space left on the device" in err and str(out) in err
+    monkeypatch.undo()
+    assert read_info(out)["completed"] == 20
+    with h5py.File(out) as h:  # only the session log changed: no data were written
+        assert h["fli"].shape[1] == 2
+
+
+# ------------------------------------------------------------------- damaged run files
+
+
+def _edit_attr(path: Path, name: str, value: object) -> None:
+    with h5py.File(path, "r+") as h:
+        h.attrs[name] = value
+
+
+@pytest.mark.parametrize(("edit", "why"), [
+    (lambda h: h.attrs.__setitem__("provenance", np.bytes_(
+        h.attrs["provenance"].replace(b'"alpha": 0.5', b'"alpha": 0.3'))), "metadata"),
+    (lambda h: h.attrs.__setitem__("settings", np.bytes_(
+        h.attrs["settings"].replace(b'"chunk": 10', b'"chunk": 20'))), "metadata"),
+    (lambda h: h.attrs.__setitem__("gamma0", 9.0), "metadata"),
+    (lambda h: h.attrs.__setitem__("completed", 10), "completed count"),
+    (lambda h: h.__delitem__("checksums"), "checksum table is missing"),
+    (lambda h: h["checksums"].resize((1, 6)), "no checksum for the commit"),
+])
+def test_edited_metadata_and_tables_are_refused(tmp_path: Path, edit: object, why: str,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "m.h5"
+    run_indicators(f, ROD, INIT[:2], 20, chunk=10, renorm=10, grid=None)
+    with h5py.File(f, "r+") as h:
+        edit(h)  # type: ignore[operator]
+    for load in (load_indicators, resume_run):
+        with pytest.raises(kt.CorruptRunFile, match=f"{f} is corrupt.*{why}"):
+            load(f)
+    assert isinstance(kt.CorruptRunFile("x"), ValueError)
+
+
+def test_a_row_beyond_completed_is_checked(tmp_path: Path) -> None:
+    f = tmp_path / "b.h5"
+    run_strobe(f, ROD, FEW, 6, chunk=3)
+    with h5py.File(f, "r+") as h:  # as an interrupted commit leaves it: one row beyond
+        h.attrs["completed"], h.attrs["completed_check"] = 3, ~3
+    assert load_strobe(f).points.shape == (3, 4, 2)  # its data match its row: harmless
+    with h5py.File(f, "r+") as h:
+        h["points"][0, 5, 0] += 1.0  # now they do not
+    with pytest.raises(kt.CorruptRunFile, match="chunk ending at period 6"):
+        load_strobe(f)
+
+
+def test_every_corrupt_file_is_exit_2_with_corrupt_and_its_name(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "m.h5"
+    assert cli.main(["chaos", "--grid", "2x2", "--periods", "4", "--chunk", "2", "--renorm",
+                     "2", "--no-progress", "--out", str(out)]) == 0
+    data = bytearray(out.read_bytes())
+    broken = {"truncated.h5": bytes(data[: len(data) // 2]),
+              "superblock.h5": bytes(data[:8]) + b"\xff" * 8 + bytes(data[16:]),
+              "zeros.h5": bytes(len(data))}
+    with h5py.File(out, "r+") as h:
+        h.attrs["alpha"] = 0.25
+    broken["meta.h5"] = out.read_bytes()
+    for name, raw in broken.items():
+        p = tmp_path / name
+        p.write_bytes(raw)
+        for argv in (["chaos", "--resume", str(p), "--no-progress"],):
+            rc = cli.main(argv)
+            err = capsys.readouterr().err.strip()
+            assert rc == 2 and "corrupt" in err and str(p) in err, (name, err)
+            assert len(err.splitlines()) == 1 and "Traceback" not in err
+        with pytest.raises(kt.CorruptRunFile, match=name):
+            load_map(p)
+        with pytest.raises(kt.CorruptRunFile, match=name):
+            read_info(p)
+
+
+def test_a_bit_flip_sample_is_refused_or_harmless_and_never_hangs(tmp_path: Path) -> None:
+    """A sample of the sweep in validation/fault_injection.py: 40 single-bit flips in a
+    strobe file, loaded in a subprocess (a hang would fail the test by its timeout)."""
+    f = _strobe_ref(tmp_path)
+    code = textwrap.dedent("""
+        import json, random, sys, numpy as np, kirchtaylor as kt
+        path, out, seed = sys.argv[1], sys.argv[2], int(sys.argv[3])
+        raw = open(path, "rb").read()
+        good = kt.load_strobe(path)
+        rng = random.Random(seed)
+        for _ in range(40):
+            off = rng.randrange(len(raw))
+            bad = bytearray(raw)
+            bad[off] ^= 1 << rng.randrange(8)
+            open(out, "wb").write(bad)
+            try:
+                sm = kt.load_strobe(out)
+                same = (np.array_equal(sm.points, good.points) and
+                        list(sm.status) == list(good.status) and
+                        np.array_equal(sm.steps, good.steps) and
+                        sm.provenance == good.provenance)
+                print(json.dumps([off, "harmless" if same else "WRONG"]), flush=True)
+            except kt.CorruptRunFile as exc:
+                print(json.dumps([off, "refused"]), flush=True)
+            except Exception as exc:
+                print(json.dumps([off, "other " + type(exc).__name__ + str(exc)]), flush=True)
+    """)
+    res = subprocess.run([sys.executable, "-c", code, str(f), str(tmp_path / "flip.h5"),
+                          "2112"], capture_output=True, text=True, timeout=10 * 60)
+    rows = [json.loads(line) for line in res.stdout.splitlines()]
+    assert len(rows) == 40, res.stderr[-2000:]
+    kinds = {r[1] for r in rows}
+    assert kinds <= {"harmless", "refused"}, [r for r in rows if r[1] not in
+                                               ("harmless", "refused")]
+    assert "refused" in kinds
+
+
+# ---------------------------------------------------------------------- the lock
+
+
+def test_the_lock_names_the_holders_pid_and_host(tmp_path: Path) -> None:
+    import socket
+
+    from kirchtaylor.io.runfile import writer_lock
+
+    f = tmp_path / "a.h5"
+    with writer_lock(f), pytest.raises(FileExistsError) as err:
+        run_strobe(f, ROD, FEW, 2, chunk=1, overwrite=True)
+    assert f"process {os.getpid()} on {socket.gethostname()}" in str(err.value)
+    assert "None" not in str(err.value)
+
+
+# ----------------------------------------------------- watching a run from outside
+
+
+_WRITER = textwrap.dedent("""
+    import sys, numpy as np, kirchtaylor as kt
+    path = sys.argv[1]
+    kt.run_indicators(path, kt.Rod.paper(1.0, 0.5), np.array({init}), 400, chunk=10,
+                      renorm=10, callback=lambda k, n: print(k, flush=True))
+""")
+
+
+def test_read_info_from_another_process_while_it_writes_and_after_a_sigkill(
+        tmp_path: Path) -> None:
+    f = tmp_path / "w.h5"
+    proc = subprocess.Popen([sys.executable, "-c", _WRITER.format(init=INIT.tolist()),
+                             str(f)], stdout=subprocess.PIPE, text=True)
+    seen = []
+    try:
+        assert proc.stdout is not None
+        for _ in range(3):
+            k = int(proc.stdout.readline())
+            info = read_info(f)  # h5py could not open the file here: "unable to lock"
+            assert info["source"] == "progress record"
+            assert info["writer"]["pid"] == proc.pid
+            assert info["completed"] >= k and info["n_periods"] == 400
+            assert info["kind"] == "indicators" and info["n_orbits"] == len(INIT)
+            seen.append(info["completed"])
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=60)
+    after = read_info(f)  # the writer is gone: the file itself
+    assert after["source"] == "file" and after["writer"] is None
+    assert after["completed"] >= seen[-1] and after["n_periods"] == 400
+    assert set(after) >= {"kind", "completed", "n_periods", "done", "n_orbits", "status",
+                          "run_id", "settings", "identity", "provenance", "sessions", "grid"}
+    assert load_indicators(f).n_periods == after["completed"]  # nothing committed lost
