@@ -420,11 +420,11 @@ def _fail_flush_at(monkeypatch: pytest.MonkeyPatch, call: int) -> None:
     calls = {"n": 0}
     real = RunFile._flush
 
-    def flush(self: RunFile) -> None:
+    def flush(self: RunFile, sync: bool = False) -> None:
         calls["n"] += 1
         if calls["n"] == call:
             raise OSError(errno.ENOSPC, "No space left on device")
-        real(self)
+        real(self, sync)
 
     monkeypatch.setattr(RunFile, "_flush", flush)
 

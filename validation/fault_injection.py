@@ -12,12 +12,15 @@ from __future__ import annotations
 import json
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import textwrap
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -237,9 +240,671 @@ def _reproduce_kill(d: Path, rng: random.Random) -> list[tuple[Any, ...]]:
     return rows
 
 
+# ---------------------------------------------------------------------------- full disks
+
+
+@contextmanager
+def small_disk(size: int) -> Iterator[Path | None]:
+    """A fresh tmpfs of ``size`` bytes (None where this process may not mount one)."""
+    d = Path(tempfile.mkdtemp(prefix="kt-disk-"))
+    mounted = False
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        r = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(d)],
+                           capture_output=True, check=False)
+        mounted = r.returncode == 0
+    try:
+        yield d if mounted else None
+    finally:
+        if mounted:
+            subprocess.run(["umount", "-l", str(d)], capture_output=True, check=False)
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def fill(disk: Path, leave: int) -> Path:
+    """Fill ``disk`` with one file so that about ``leave`` bytes stay free."""
+    st = os.statvfs(disk)
+    free = st.f_bavail * st.f_frsize
+    filler = disk / "filler"
+    with filler.open("wb") as fh:
+        todo = max(0, free - leave)
+        block = b"\0" * (1 << 20)
+        while todo > 0:
+            try:
+                todo -= fh.write(block[: min(todo, len(block))])
+            except OSError:
+                break
+    return filler
+
+
+def _clear(disk: Path) -> None:
+    for p in disk.iterdir():
+        if p.is_dir():
+            shutil.rmtree(p)
+        else:
+            p.unlink()
+
+
+def _one_line(err: str) -> bool:
+    """A clean failure: one line on stderr, no traceback, no exception h5py swallowed."""
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    return len(lines) == 1 and "Traceback" not in err and "Exception ignored" not in err
+
+
+WRITER = textwrap.dedent("""
+    import json, sys, numpy as np, kirchtaylor as kt
+    kind, path, n, chunk = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+    init = np.array(json.loads(sys.argv[5]))
+    rod = kt.Rod.paper(0.6, 0.1)
+    try:
+        if kind == "strobe":
+            kt.run_strobe(path, rod, init, n, chunk=chunk, tol=1e-8)
+        else:
+            kt.run_indicators(path, rod, init, n, chunk=chunk, renorm=10, tol=1e-8)
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+""")
+# (64 orbits: a strobe run's points fill a 256 kB storage chunk at period 256, so a
+# later commit must allocate; the indicator runs' histories allocate at the first commit)
+TRIAL_ORBITS, TRIAL_CHUNK = 64, 20
+TRIAL_PERIODS = {"strobe": 300, "indicators": 200, "chaos CLI": 200}
+
+
+def _grid_init(n: int) -> list[list[float]]:
+    th = np.linspace(0.4, 2.6, n)
+    return [[float(t), 0.05 * ((i % 3) - 1)] for i, t in enumerate(th)]
+
+
+def _prefix_same(path: Path, ref: Path, kind: str) -> bool:
+    """What ``path`` loads is the reference run's first ``completed`` periods, bit for bit."""
+    if kind == "strobe":
+        a, b = kt.load_strobe(path), kt.load_strobe(ref)
+        return bool(np.array_equal(a.points, b.points[:, : a.points.shape[1]]))
+    import h5py
+
+    done = kt.read_info(path)["completed"]
+    if done == 0:
+        return True
+    kt.load_indicators(path)  # verified and loadable
+    with h5py.File(path, "r") as fa, h5py.File(ref, "r") as fb:
+        m = int(np.count_nonzero(fa["periods"][()] <= done))
+        return all(np.array_equal(fa[k][:, :m], fb[k][:, :m]) for k in ("fli", "megno",
+                                                                           "log_norm"))
+
+
+def _writer_argv(kind: str, path: Path) -> list[str]:
+    if kind == "chaos CLI":
+        return [sys.executable, "-m", "kirchtaylor", "chaos", "--grid", "8x8", "--omega-ratio",
+                "0.6", "--periods", str(TRIAL_PERIODS[kind]), "--chunk", str(TRIAL_CHUNK),
+                "--renorm", "10", "--tol", "1e-8", "--no-progress", "--out", str(path)]
+    return [sys.executable, "-c", WRITER, kind, str(path), str(TRIAL_PERIODS[kind]),
+            str(TRIAL_CHUNK), json.dumps(_grid_init(TRIAL_ORBITS))]
+
+
+def _writer_trials(kind: str, trials: int, rng: random.Random) -> list[tuple[Any, ...]]:
+    """Runs on a small tmpfs that is filled while they write (after a random commit,
+    leaving a random few hundred kB): the disk is then freed, the file loaded and resumed,
+    and compared with an uninterrupted run."""
+    rows: list[tuple[Any, ...]] = []
+    load_kind = "strobe" if kind == "strobe" else "indicators"
+    with tempfile.TemporaryDirectory() as tmp:
+        ref = Path(tmp) / "ref.h5"
+        subprocess.run(_writer_argv(kind, ref), check=True, capture_output=True)
+        size = ref.stat().st_size
+        with small_disk(size + (8 << 20)) as disk:
+            if disk is None:
+                return []
+            for trial in range(trials):
+                _clear(disk)
+                path = disk / "run.h5"
+                leave = rng.randrange(0, 384 << 10)
+                at = TRIAL_CHUNK * rng.randrange(1, TRIAL_PERIODS[kind] // TRIAL_CHUNK)
+                checked = trial % 2 == 0  # half with the free-space check off: real
+                env = {**os.environ, "KIRCHTAYLOR_SPACE_CHECK": "1" if checked else "0"}
+                proc = subprocess.Popen(_writer_argv(kind, path), stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True, env=env)
+                filler, filled_at = None, "-"
+                while proc.poll() is None:
+                    time.sleep(0.05)
+                    if filler is None:
+                        try:
+                            done = kt.read_info(path)["completed"]
+                        except Exception:  # not created yet
+                            continue
+                        if done >= at:  # another process fills the disk now
+                            filler, filled_at = fill(disk, leave), done
+                _, err = proc.communicate()
+                if filler is not None:
+                    filler.unlink()
+                left = sorted(p.name for p in disk.iterdir() if p.name not in
+                              ("run.h5", "run.png"))
+                line = (err.strip().splitlines() or ["-"])[-1]
+                if proc.returncode < 0:
+                    how = f"CRASH (signal {-proc.returncode})"
+                elif proc.returncode == 0:
+                    how = "finished"
+                elif _one_line(err):
+                    how = "clean error"
+                else:
+                    how = "NOISY error"
+                after, ok = "-", False
+                if how == "finished":
+                    ok = _same(path, ref)
+                    after = "identical" if ok else "DIFFERENT"
+                elif path.exists():
+                    try:
+                        loaded_ok = _prefix_same(path, ref, load_kind)
+                    except kt.CorruptRunFile:
+                        after, ok = "refused on load", True
+                    else:
+                        if not loaded_ok:
+                            after = "READABLE BUT WRONG"
+                        else:
+                            done = kt.read_info(path)["completed"]
+                            try:
+                                kt.resume_run(path)
+                            except kt.CorruptRunFile:
+                                after, ok = f"loaded {done} periods; resume refused", True
+                            else:
+                                ok = _same(path, ref)
+                                after = (f"resumed from {done}: "
+                                         + ("bit-identical" if ok else "DIFFERENT"))
+                else:
+                    after, ok = "no file", True
+                ok = ok and how in ("finished", "clean error") and not left
+                rows.append((kind, trial, filled_at, f"{leave / 1024:.0f}",
+                             "on" if checked else "off", proc.returncode, how,
+                             line.replace(str(disk), "DISK")[:100], after,
+                             ", ".join(left) or "-", "yes" if ok else "NO"))
+    return rows
+
+
+EXPORT = textwrap.dedent("""
+    import json, os, random, sys, numpy as np, kirchtaylor as kt
+    sys.path.insert(0, sys.argv[4])
+    from validation.fault_injection import fill, export_content
+    suffix, disk, trials = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    rng = random.Random(7 + len(suffix))
+    rod = kt.Rod.paper(0.6)
+    what = "strobe" if suffix.startswith("strobe") else "orbit"
+    ext = suffix.split(".", 1)[1]
+    if what == "orbit":
+        old, new = (kt.orbit(rod, (2.0, 0.0), 40.0, n_samples=m) for m in (200, 3000))
+    else:
+        old, new = (kt.strobe(rod, [[2.0, 0.0], [1.5, 0.0]], m) for m in (20, 400))
+    ref = os.path.join(disk, "..", "ref." + ext)
+    new.save(ref)
+    want_new = export_content(ref)
+    size = os.path.getsize(ref)
+    for trial in range(trials):
+        for p in os.listdir(disk):
+            os.unlink(os.path.join(disk, p))
+        target = os.path.join(disk, "out." + ext)
+        old.save(target)
+        before = open(target, "rb").read()
+        leave = rng.randrange(0, int(size * 1.5) + 4096)
+        filler = fill(__import__("pathlib").Path(disk), leave)
+        try:
+            new.save(target)
+            how, line = "written", ""
+        except OSError as exc:
+            how, line = "clean error", str(exc)
+        except Exception as exc:
+            how, line = "OTHER " + type(exc).__name__, str(exc)
+        filler.unlink()
+        now = open(target, "rb").read()
+        if now == before:
+            state = "old file intact"
+        else:
+            try:
+                state = "new file whole" if export_content(target) == want_new else "MIXED"
+            except Exception:
+                state = "TRUNCATED"
+        left = sorted(p for p in os.listdir(disk) if p != "out." + ext)
+        print(json.dumps([trial, leave, how, line.splitlines()[0][:80] if line else "",
+                          len(line.splitlines()), state, left]), flush=True)
+""")
+
+
+def export_content(path: str | Path) -> Any:
+    """An export's content, independent of zip timestamps: text files as text, .npz and
+    .h5 as {name: array bytes}."""
+    p = Path(path)
+    if p.suffix in (".csv", ".vtp"):
+        return p.read_text()
+    if p.suffix == ".npz":
+        with np.load(p) as z:
+            return {k: z[k].tobytes() for k in z.files}
+    import h5py
+
+    with h5py.File(p, "r") as f:
+        return {k: f[k][()].tobytes() for k in f}
+
+
+EXPORTS = ("orbit.vtp", "orbit.csv", "orbit.npz", "orbit.h5", "strobe.csv", "strobe.npz",
+           "strobe.h5")
+
+
+def _export_trials(trials: int, formats: tuple[str, ...]) -> list[tuple[Any, ...]]:
+    rows: list[tuple[Any, ...]] = []
+    root = str(Path(__file__).resolve().parents[1])
+    for suffix in formats:
+        with small_disk(4 << 20) as disk:
+            if disk is None:
+                return []
+            sub = disk / "d"
+            sub.mkdir()
+            r = subprocess.run([sys.executable, "-c", EXPORT, suffix, str(sub), str(trials),
+                                root], capture_output=True, text=True, check=False)
+            got = [json.loads(x) for x in r.stdout.splitlines()]
+            outcomes: dict[str, int] = {}
+            bad = 0
+            for _trial, _leave, how, _line, nlines, state, left in got:
+                key = f"{how}, {state}"
+                outcomes[key] = outcomes.get(key, 0) + 1
+                good = ((how == "clean error" and state == "old file intact" and nlines == 1)
+                        or (how == "written" and state == "new file whole")) and not left
+                bad += not good
+            crashed = r.returncode != 0 or len(got) != trials
+            rows.append((suffix, len(got), "; ".join(f"{v} {k}" for k, v in
+                                                     sorted(outcomes.items())),
+                         f"exit {r.returncode}" + (" CRASH" if r.returncode < 0 else ""),
+                         "yes" if not bad and not crashed else "NO"))
+    return rows
+
+
+def _decodes(p: Path) -> bool:
+    """A reproduce output is whole: it decodes (figures, arrays, JSON) or ends properly."""
+    try:
+        if p.suffix == ".png":
+            import matplotlib.image as mpimg
+
+            mpimg.imread(p)
+        elif p.suffix == ".pdf":
+            return p.read_bytes().rstrip().endswith(b"%%EOF")
+        elif p.suffix == ".npz":
+            with np.load(p) as z:
+                for k in z.files:
+                    z[k]
+        elif p.suffix == ".json":
+            json.loads(p.read_text())
+        elif p.suffix in (".md", ".txt", ".csv"):
+            return p.read_text().endswith("\n")
+        elif p.suffix == ".html":
+            return p.read_text().rstrip().endswith("</html>")
+    except Exception:
+        return False
+    return True
+
+
+def _reproduce_trials(trials: int, rng: random.Random) -> list[tuple[Any, ...]]:
+    """`kirchtaylor reproduce --quick` into a folder holding an earlier run, on a tmpfs
+    filled so that its writes fail; every file must stay whole."""
+    rows: list[tuple[Any, ...]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        old = Path(tmp) / "old"
+        subprocess.run([sys.executable, "-m", "kirchtaylor", "reproduce", "--quick",
+                        "--no-progress", "--out", str(old)], check=True, capture_output=True)
+        total = sum(p.stat().st_size for p in old.rglob("*") if p.is_file())
+        with small_disk(2 * total + (16 << 20)) as disk:
+            if disk is None:
+                return []
+            for trial in range(trials):
+                _clear(disk)
+                out = disk / "out"
+                shutil.copytree(old, out)
+                leave = rng.randrange(0, total)
+                filler = fill(disk, leave)
+                t0 = time.perf_counter()
+                r = subprocess.run([sys.executable, "-m", "kirchtaylor", "reproduce",
+                                    "--quick", "--no-progress", "--out", str(out)],
+                                   capture_output=True, text=True, check=False,
+                                   start_new_session=True)
+                seconds = time.perf_counter() - t0
+                filler.unlink()
+                files = [p for p in out.rglob("*") if p.is_file()]
+                broken = [p.name for p in files if not _decodes(p)]
+                partial = [p.name for p in files if ".partial" in p.name]
+                marked = (out / "INCOMPLETE").exists()
+                line = (r.stderr.strip().splitlines() or ["-"])[-1]
+                if r.returncode < 0:
+                    how = f"CRASH (signal {-r.returncode})"
+                elif r.returncode == 0:
+                    how = "finished"
+                elif _one_line(r.stderr):
+                    how = "clean error"
+                else:
+                    how = "NOISY error"
+                ok = (how == "finished" and not marked) or (how == "clean error" and marked
+                                                            and r.returncode == 2)
+                ok = ok and not broken and not partial
+                rows.append((trial, f"{leave / 2**20:.2f}", f"{seconds:.1f}", r.returncode,
+                             how, line[:90], len(files), ", ".join(broken + partial) or "none",
+                             "yes" if marked else "no", "yes" if ok else "NO"))
+    return rows
+
+
+# ------------------------------------------------------------------------- bit flips
+
+
+def used_byte_ranges(path: Path) -> list[tuple[int, int]]:
+    """``[start, stop)`` byte ranges of a run file that a reader may use: everything but
+    the allocated, never written parts of storage chunks (elements outside a dataset's
+    current shape), which no reader reads."""
+    import h5py
+
+    size = path.stat().st_size
+    unused: list[tuple[int, int]] = []
+    with h5py.File(path, "r") as f:
+        def visit(name: str, obj: Any) -> None:
+            if not isinstance(obj, h5py.Dataset) or obj.chunks is None \
+                    or obj.compression is not None:
+                return
+            cs, shape, item = obj.chunks, obj.shape, obj.dtype.itemsize
+            for i in range(obj.id.get_num_chunks()):
+                info = obj.id.get_chunk_info(i)
+                grids = np.meshgrid(*[np.arange(o, o + c) for o, c in
+                                      zip(info.chunk_offset, cs, strict=True)], indexing="ij")
+                inside = np.ones(grids[0].shape, bool)
+                for g, n in zip(grids, shape, strict=True):
+                    inside &= g < n
+                flat = inside.ravel()
+                # runs of elements outside the shape
+                edges = np.flatnonzero(np.diff(np.r_[0, (~flat).astype(int), 0]))
+                for a, b in zip(edges[::2], edges[1::2], strict=True):
+                    unused.append((info.byte_offset + a * item, info.byte_offset + b * item))
+        f.visititems(visit)
+    unused.sort()
+    out, pos = [], 0
+    for a, b in unused:
+        if a > pos:
+            out.append((pos, a))
+        pos = max(pos, b)
+    if pos < size:
+        out.append((pos, size))
+    return out
+
+
+FLIPPER = textwrap.dedent("""
+    import json, sys, time, numpy as np, kirchtaylor as kt
+    path, out, kind = sys.argv[1], sys.argv[2], sys.argv[3]
+    raw = open(path, "rb").read()
+    load = kt.load_strobe if kind == "strobe" else kt.load_indicators
+    good, info = load(path), kt.read_info(path)
+    names = (("points", "status", "steps", "min_step", "max_step") if kind == "strobe" else
+             ("lyapunov", "fli", "megno", "log_norm", "fli_history", "megno_history",
+              "final", "steps", "status", "s_history"))
+    def same(a):
+        return (all(np.array_equal(np.asarray(getattr(a, k)), np.asarray(getattr(good, k)))
+                    for k in names) and a.provenance == good.provenance
+                and list(a.messages) == list(good.messages))
+    for line in sys.stdin:
+        off, bit = map(int, line.split())
+        bad = bytearray(raw)
+        bad[off] ^= 1 << bit
+        open(out, "wb").write(bad)
+        t0 = time.perf_counter()
+        try:
+            res = load(out)
+            i2 = kt.read_info(out)
+            keep = ("kind", "completed", "n_periods", "settings", "identity", "provenance")
+            verdict = ("harmless" if same(res) and all(i2[k] == info[k] for k in keep)
+                       else "WRONG")
+        except kt.CorruptRunFile as exc:
+            verdict = "refused"
+        except Exception as exc:
+            verdict = "OTHER " + type(exc).__name__ + ": " + str(exc)[:80]
+        print(json.dumps([off, bit, verdict, time.perf_counter() - t0]), flush=True)
+""")
+
+
+def bit_flip_sweep(path: Path, kind: str, offsets: list[int], timeout: float = 10.0
+                   ) -> tuple[list[tuple[int, int, str, float]], list[int]]:
+    """Flip one bit (``offset % 8``) of each offset in turn and load the copy in a worker
+    process; a load that takes longer than ``timeout`` is a hang (the worker is killed and
+    a new one takes the next offset). Returns the rows and the hung offsets."""
+    import selectors
+
+    rows: list[tuple[int, int, str, float]] = []
+    hung: list[int] = []
+    todo = list(offsets)
+    scratch = path.with_name(path.stem + ".flip.h5")
+    while todo:
+        proc = subprocess.Popen([sys.executable, "-c", FLIPPER, str(path), str(scratch), kind],
+                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                stderr=subprocess.DEVNULL)
+        assert proc.stdin is not None and proc.stdout is not None
+        sel = selectors.DefaultSelector()
+        sel.register(proc.stdout, selectors.EVENT_READ)
+        first = True
+        while todo:
+            off = todo[0]
+            proc.stdin.write(f"{off} {off % 8}\n")
+            proc.stdin.flush()
+            # the first answer includes the worker's start-up (imports, the reference load)
+            if not sel.select(timeout + (60.0 if first else 0.0)):
+                hung.append(off)
+                todo.pop(0)
+                proc.kill()
+                proc.wait()
+                break
+            first = False
+            line = proc.stdout.readline()
+            if not line:  # the worker died (a crash is a failure too)
+                rows.append((off, off % 8, "CRASH", 0.0))
+                todo.pop(0)
+                proc.wait()
+                break
+            o, b, verdict, secs = json.loads(line)
+            rows.append((o, b, verdict, secs))
+            todo.pop(0)
+        else:
+            proc.stdin.close()
+            proc.wait()
+    return rows, hung
+
+
+# ------------------------------------------------------------ watching from outside
+
+
+WATCHED = textwrap.dedent("""
+    import sys, numpy as np, kirchtaylor as kt
+    kt.run_indicators(sys.argv[1], kt.Rod.paper(1.0, 0.5), np.array(eval(sys.argv[2])),
+                      int(sys.argv[3]), chunk=10, renorm=10)
+""")
+
+
+def _watch(d: Path, n: int, polls: int) -> tuple[list[tuple[Any, ...]], dict[str, Any]]:
+    """A run watched with read_info from this process while it writes, then killed."""
+    path = d / "watched.h5"
+    proc = subprocess.Popen([sys.executable, "-c", WATCHED, str(path), repr(INIT), str(n)])
+    rows: list[tuple[Any, ...]] = []
+    t0 = time.perf_counter()
+    lat: list[float] = []
+    try:
+        while len(rows) < polls and proc.poll() is None:
+            time.sleep(0.25)
+            t = time.perf_counter()
+            try:
+                info = kt.read_info(path)
+            except FileNotFoundError:
+                continue
+            lat.append(time.perf_counter() - t)
+            if not rows or info["completed"] != rows[-1][2]:
+                rows.append((f"{t - t0:.2f}", info["source"], info["completed"],
+                             info["n_periods"], json.dumps(info["status"])))
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    t = time.perf_counter()
+    after = kt.read_info(path)
+    lat_file = time.perf_counter() - t
+    rows.append((f"{t - t0:.2f} (after SIGKILL)", after["source"], after["completed"],
+                 after["n_periods"], json.dumps(after["status"])))
+    last_seen = max((r[2] for r in rows[:-1]), default=0)
+    kt.resume_run(path)
+    ref = d / "watched_ref.h5"
+    kt.run_indicators(ref, ROD, INIT, n, chunk=10, renorm=10)
+    facts = {"last_seen": last_seen, "after": after["completed"],
+             "identical": _same(path, ref), "lat_progress": float(np.median(lat)) if lat
+             else float("nan"), "lat_file": lat_file}
+    return rows, facts
+
+
+def _commit_costs(d: Path) -> dict[str, float]:
+    """Median time of a commit (flushes and fsyncs included) and of the progress record."""
+    from kirchtaylor.io.runfile import RunFile
+
+    times: dict[str, list[float]] = {"commit": [], "progress": []}
+    real_commit, real_progress = RunFile.commit, RunFile.write_progress
+
+    def commit(self: Any, *a: Any, **k: Any) -> None:
+        t = time.perf_counter()
+        real_commit(self, *a, **k)
+        times["commit"].append(time.perf_counter() - t)
+
+    def progress(self: Any, *a: Any, **k: Any) -> None:
+        t = time.perf_counter()
+        real_progress(self, *a, **k)
+        times["progress"].append(time.perf_counter() - t)
+
+    RunFile.commit, RunFile.write_progress = commit, progress  # type: ignore[method-assign]
+    try:
+        kt.run_strobe(d / "costs.h5", ROD, _grid_init(64), 200, chunk=5)
+    finally:
+        RunFile.commit, RunFile.write_progress = real_commit, real_progress  # type: ignore[method-assign]
+    return {k: float(np.median(v)) for k, v in times.items()}
+
+
+SWEEP: dict[str, Any] = {}
+
+
+def _faults(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
+    """Full disks, exports, reproduce's outputs, the bit-flip sweep, a watched run."""
+    trials = 2 if quick else 20
+    rep.heading("Full disks: runs on a small tmpfs filled while they write")
+    writer_rows: list[tuple[Any, ...]] = []
+    for kind in () if quick else ("strobe", "indicators", "chaos CLI"):
+        writer_rows += _writer_trials(kind, trials, rng)
+    if quick:
+        rep.notice("quick run: the full-disk trials of the writers and of reproduce are"
+                   " skipped (tests/test_store.py runs a few in-process)")
+    elif not writer_rows:
+        rep.notice("no tmpfs could be mounted (needs root): the full-disk trials are skipped")
+    else:
+        rep.para(f"Each trial runs {TRIAL_ORBITS} orbits (`run_strobe`, `run_indicators`; an"
+                 " 8x8 grid for `kirchtaylor chaos`) in chunks of"
+                 f" {TRIAL_CHUNK} periods in a subprocess writing to a tmpfs mounted for the"
+                 " trial; after a random commit another process fills the disk, leaving a"
+                 " random few hundred kB. Half the trials switch the free-space check off"
+                 " (`KIRCHTAYLOR_SPACE_CHECK=0`), so that HDF5's own writes fail. Then the"
+                 " disk is freed, the file loaded (it must be the uninterrupted run's first"
+                 " `completed` periods, bit for bit) and resumed (it must then equal the"
+                 " uninterrupted run bit for bit), or refused as corrupt. 'left' lists"
+                 " files left beside it (lock, progress record, temporary files).")
+        rep.table(["writer", "trial", "filled after", "kB left", "space check", "exit",
+                   "outcome", "last line", "then", "left", "ok"], writer_rows)
+        rep.check("no writer crashed or printed more than one line on a full disk",
+                  all(r[6] in ("finished", "clean error") for r in writer_rows),
+                  f"{len(writer_rows)} trials")
+        rep.check("no file readable but wrong after a full disk; every interrupted run"
+                  " resumed bit-identically or was refused",
+                  all(r[-1] == "yes" for r in writer_rows))
+        failed = sum(r[6] == "clean error" for r in writer_rows)
+        rep.check("the disk filled up mid-run in most trials", failed >= len(writer_rows) // 2,
+                  f"{failed} of {len(writer_rows)} ended with the disk full")
+    rep.heading("Full disks: exports")
+    export_rows = [] if quick else _export_trials(trials, EXPORTS)
+    if export_rows:
+        rep.para("For each format, a good file is written on a tmpfs, the disk is filled to a"
+                 " random free space below 1.5 times the new file's size, and a different"
+                 " result is saved over it (`Orbit.save`, `StrobeMap.save`). The file must"
+                 " then be the old one, byte for byte, after a one-line OSError, or the new"
+                 " one whole; nothing may be left beside it.")
+        rep.table(["format", "trials", "outcomes", "process", "ok"], export_rows)
+        rep.check("every export on a full disk left the old file or the whole new one",
+                  all(r[-1] == "yes" for r in export_rows))
+    if not quick:
+        rep.heading("Full disks: `kirchtaylor reproduce --quick`")
+        repro = _reproduce_trials(trials, rng)
+        if repro:
+            rep.para("The output folder holds an earlier run's files; the tmpfs is filled"
+                     " to a random free space below the size of the outputs and the job is"
+                     " run into it. Every file left must decode (PNG, PDF, NPZ, JSON, text"
+                     " ending with its newline), no temporary file may be left, and an"
+                     " unfinished folder is marked INCOMPLETE.")
+            rep.table(["trial", "MB free", "seconds", "exit", "outcome", "last line",
+                       "files", "broken / partial", "INCOMPLETE", "ok"], repro)
+            rep.check("reproduce on a full disk: one line, exit 2, no truncated file",
+                      all(r[-1] == "yes" for r in repro), f"{len(repro)} trials")
+
+    rep.heading("Bit flips over a run file's used bytes")
+    sweep_rows = []
+    for kind, stride in (("strobe", 3),) if quick else (("strobe", 3), ("indicators", 12)):
+        f = d / f"flip_{kind}.h5"
+        if kind == "strobe":
+            kt.run_strobe(f, ROD, INIT[:4], 12, chunk=3)
+        else:
+            kt.run_indicators(f, ROD, INIT[:4], 20, chunk=10, renorm=10)
+        used = [o for a, b in used_byte_ranges(f) for o in range(a, b)]
+        offsets = rng.sample(used, 20) if quick else used[::stride]
+        t0 = time.perf_counter()
+        rows, hung = bit_flip_sweep(f, kind, offsets)
+        took = time.perf_counter() - t0
+        counts: dict[str, int] = {}
+        for r in rows:
+            key = r[2] if r[2] in ("harmless", "refused") else r[2].split(":")[0]
+            counts[key] = counts.get(key, 0) + 1
+        SWEEP[kind] = rows
+        slow_row = max(rows, key=lambda r: r[3], default=(0, 0, "", 0.0))
+        slow = slow_row[3]
+        other = [r for r in rows if r[2] not in ("harmless", "refused")]
+        sweep_rows.append((kind, f.stat().st_size, len(used), "random 20" if quick else
+                           f"every {stride}rd/th ({len(offsets)})", counts.get("refused", 0),
+                           counts.get("harmless", 0), len(other), len(hung),
+                           f"{slow:.2f} (offset {slow_row[0]})", f"{took:.0f}"))
+        for r in other[:5]:
+            rep.para(f"{kind}: offset {r[0]} bit {r[1]}: {r[2]}")
+    rep.para("One bit flipped per offset (bit = offset mod 8) over the bytes a reader may"
+             " use (the whole file but the allocated, never written parts of storage"
+             " chunks), each copy loaded (`load_strobe` / `load_indicators`, and"
+             " `read_info`) in a worker process that must answer within 10 s. 'harmless':"
+             " everything loaded equals the unflipped file's (numbers, statuses, messages,"
+             " provenance, settings); 'refused': `CorruptRunFile`. Any other outcome is a"
+             " failure.")
+    rep.table(["file", "bytes", "used bytes", "offsets flipped", "refused", "harmless",
+               "other", "hung > 10 s", "slowest load (s)", "sweep (s)"], sweep_rows)
+    rep.check("every bit flip refused or harmless, none loaded wrong",
+              all(r[6] == 0 for r in sweep_rows))
+    rep.check("no load hung past 10 s", all(r[7] == 0 for r in sweep_rows),
+              "slowest " + ", ".join(r[8] for r in sweep_rows) + " s")
+
+    rep.heading("A run watched from a second process, then killed")
+    rows, facts = _watch(d, 400, 3 if quick else 12)
+    rep.para("`run_indicators` writes in a subprocess while this process polls"
+             " `kt.read_info` every 0.25 s (HDF5 locks a file open for writing, so the"
+             " writer's progress record `<file>.progress.json` answers, with the writer's"
+             " pid); the writer is then killed with SIGKILL and the file itself read and"
+             " resumed.")
+    rep.table(["t (s)", "source", "completed", "n_periods", "status"], rows)
+    rep.check("read_info answers from a second process while the run writes",
+              any(r[1] == "progress record" for r in rows[:-1]))
+    rep.check("after the SIGKILL nothing committed is lost and the resume is bit-identical",
+              facts["after"] >= facts["last_seen"] and facts["identical"],
+              f"last seen {facts['last_seen']}, in the file {facts['after']}")
+    costs = _commit_costs(d)
+    rep.para(f"Costs (medians, 64 orbits, chunks of 5 periods): a commit with its flushes"
+             f" and its fsync {costs['commit'] * 1e3:.2f} ms, of which the progress record"
+             f" {costs['progress'] * 1e3:.2f} ms; `read_info` from the progress record"
+             f" {facts['lat_progress'] * 1e3:.2f} ms, from the file after the kill"
+             f" {facts['lat_file'] * 1e3:.1f} ms.")
+
+
 def main(quick: bool = False) -> int:
-    rep = Report("fault_injection", "Fault injection: kills, corruption and races",
-                 "killed, corrupted and raced runs against uninterrupted ones", quick=quick)
+    rep = Report("fault_injection", "Fault injection: kills, full disks, corruption and races",
+                 "killed, disk-full, corrupted and raced runs against uninterrupted ones",
+                 quick=quick)
     n, chunk = (60, 10) if quick else (300, 30)
     kills, corruptions = (3, 6) if quick else (12, 40)
     rng = random.Random(20261216)
@@ -277,6 +942,8 @@ def main(quick: bool = False) -> int:
                   all(r[-1] == "yes" for r in rows),
                   f"{refused} of {len(rows)} refused, the rest identical")
 
+        _faults(rep, d, quick, rng)
+
         if not quick:
             rows = _race(d)
             rep.heading("Two writers on one path")
@@ -300,8 +967,8 @@ def main(quick: bool = False) -> int:
         else:
             rep.notice("quick run: the races and the killed reproduction are skipped")
 
-    fig = figure(figsize=(7, 3.6))
-    ax = fig.add_subplot()
+    fig = figure(figsize=(11, 3.8))
+    ax = fig.add_subplot(1, 2, 1)
     kinds = sorted({r[2].split("/")[0] for r in corrupt_rows})
     refused = [sum(1 for r in corrupt_rows if r[2].split("/")[0] == k and "refused" in r[5])
                for k in kinds]
@@ -315,6 +982,24 @@ def main(quick: bool = False) -> int:
     ax.set_title(f"{len(corrupt_rows)} corruptions by the dataset hit:"
                  f" {wrong or 'none'} misreported", fontsize=9)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+    ax = fig.add_subplot(1, 2, 2)
+    for kind, color in (("strobe", "tab:blue"), ("indicators", "tab:orange")):
+        rows = SWEEP.get(kind, [])
+        if not rows:
+            continue
+        offs = np.array([r[0] for r in rows], float)
+        refused = np.array([r[2] == "refused" for r in rows])
+        bins = np.linspace(0, offs.max() + 1, 40)
+        h_all, _ = np.histogram(offs, bins)
+        h_ref, _ = np.histogram(offs[refused], bins)
+        frac = np.where(h_all > 0, h_ref / np.maximum(h_all, 1), np.nan)
+        ax.step(bins[:-1] / 1024, frac, where="post", color=color,
+                label=f"{kind} file ({len(rows)} flips)")
+    ax.set_xlabel("offset in the file (kB)")
+    ax.set_ylabel("fraction of flips refused")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title("bit flips: refused or harmless, never loaded wrong", fontsize=9)
+    ax.legend(fontsize=7)
     return rep.write(fig)
 
 

@@ -32,9 +32,10 @@ def fsync_path(path: str | os.PathLike[str]) -> None:
 
 
 @contextmanager
-def replacing(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary path to write; on success it is flushed and replaces ``path``, on
-    any failure (or a KeyboardInterrupt) it is removed and ``path`` is untouched.
+def replacing(path: str | os.PathLike[str], *, durable: bool = True) -> Iterator[Path]:
+    """Yield a temporary path to write; on success it is flushed (``durable``: to the disk,
+    with fsync) and replaces ``path``, on any failure (or a KeyboardInterrupt) it is
+    removed and ``path`` is untouched.
 
     Raises
     ------
@@ -48,7 +49,8 @@ def replacing(path: str | os.PathLike[str]) -> Iterator[Path]:
     try:
         try:
             yield tmp
-            fsync_path(tmp)
+            if durable:
+                fsync_path(tmp)
             os.replace(tmp, p)
         except OSError as exc:
             # one line that names the file the user asked for, not the temporary one
@@ -64,9 +66,9 @@ def replacing(path: str | os.PathLike[str]) -> Iterator[Path]:
         raise
 
 
-def write_text(path: str | os.PathLike[str], text: str) -> Path:
+def write_text(path: str | os.PathLike[str], text: str, *, durable: bool = True) -> Path:
     """``Path(path).write_text(text)``, atomically."""
-    with replacing(path) as tmp:
+    with replacing(path, durable=durable) as tmp:
         tmp.write_text(text)
     return Path(path)
 

@@ -240,6 +240,21 @@ class RunFile:
                                      chunks=(1, 4096))
                 else:
                     g.create_dataset(name, shape=(2, *shape), dtype=dtype)
+            # the shape, chunks and type of every dataset, under the metadata CRC: checked
+            # before anything is read (see `_check_layout`)
+            layout = {}
+
+            def record(name: str, obj: Any) -> None:
+                if isinstance(obj, h5py.Dataset):
+                    shape = [-1 if m is None else int(s) for s, m in
+                             zip(obj.shape, obj.maxshape, strict=True)]
+                    layout[name] = {"shape": shape, "chunks": list(obj.chunks or []),
+                                    "dtype": obj.dtype.str}
+
+            f.visititems(record)
+            meta["layout"] = _fixed(json.dumps(layout, sort_keys=True))
+            f.attrs["layout"] = meta["layout"]
+            f.attrs["meta_crc"] = f.attrs["meta_crc_next"] = meta_crc(meta)
             f.flush()
             image = f.id.get_file_image()
         with open(tmp, "wb") as fh:
@@ -258,7 +273,9 @@ class RunFile:
             f = None
             try:
                 with _corrupt_on_error(path, "cannot open it for resuming"):
-                    f = h5py.File(path, "r+")
+                    # no raw-data chunk cache: writes reach the file in their own call
+                    # (see `commit`)
+                    f = h5py.File(path, "r+", rdcc_nbytes=0)
                     check_kind(f, kind, path)
                     verify(f, path)
                     meta = {k: v for k, v in f.attrs.items() if k not in _UNSUMMED}
@@ -359,10 +376,17 @@ class RunFile:
                                 f" file keeps the {self._done} periods committed before"
                                 " (free space, then resume it)") from exc
 
-    def _flush(self) -> None:
-        """Flush HDF5's buffers and the kernel's (a deferred write error surfaces here)."""
+    def _flush(self, sync: bool = False) -> None:
+        """Flush HDF5's buffers; ``sync``: the kernel's too (a deferred write error, on
+        NFS say, surfaces there).
+
+        # NOTE: one fsync per commit, before ``completed`` moves: the three fsyncs first
+        # tried cost 92 ms a commit on this machine's disk (64 orbits), and a process
+        # killed after a flush loses nothing the kernel holds.
+        """
         self.f.flush()
-        fsync_path(self.path)
+        if sync:
+            fsync_path(self.path)
 
     # validation -------------------------------------------------------------------------
 
@@ -406,7 +430,7 @@ class RunFile:
             for k, v in updates.items():
                 self.f.attrs[k] = v
             self.f.attrs["meta_crc"] = c
-            self._flush()
+            self._flush(sync=True)
         self._meta = new
 
     def set_settings(self, settings: dict[str, Any]) -> None:
@@ -471,9 +495,19 @@ class RunFile:
             c = zlib.crc32(v.tobytes()) if v.dtype == np.uint8 and g[name].ndim == 2 \
                 else zlib.crc32(_canonical_bytes(v))
             state_c = zlib.crc32(c.to_bytes(4, "little"), state_c)
+        # NOTE: the file is open without a chunk cache (see `open`), so every dataset write
+        # reaches the file inside its call and a failure raises there. With the cache, a
+        # dataset object freed with data still in it wrote them in h5py's __dealloc__,
+        # which swallows a failure ("Exception ignored"), and the next flush crashed the
+        # process (SIGSEGV, measured on a full tmpfs). Flushing each dataset (H5Dflush)
+        # instead wrote its index without the superblock: a file killed or failed between
+        # that and the file's flush could not be opened ("addr overflow"). The dataset
+        # objects are held until the file's flush all the same.
+        held = []
         with self._writing(f"the chunk ending at period {k1}"):
             for name, block in blocks.items():
                 ds = self.f[name]
+                held.append(ds)
                 ax = 1 if ds.ndim > 1 else 0
                 if ds.shape[ax] != stop:
                     shape = list(ds.shape)
@@ -486,6 +520,7 @@ class RunFile:
                         ds[start:stop] = block
             for name, v in rows_state.items():
                 ds = g[name]
+                held.append(ds)
                 if ds.dtype == np.uint8 and ds.ndim == 2:
                     if v.size > ds.shape[1]:
                         ds.resize((2, v.size))
@@ -496,16 +531,18 @@ class RunFile:
                     ds[slot] = v
             self._flush()  # the data are on the disk before their checksum row
             rows = self.f["checksums"]
+            held.append(rows)
             done = self.completed
             keep = int(np.count_nonzero(rows[:, 0] <= done)) if rows.shape[0] else 0
             rows.resize((keep + 1, 6))  # (drops the row of an unfinished commit)
             rows[keep] = [int(k1), start, stop, slot, series_c, state_c]
-            self._flush()
+            self._flush(sync=True)
             # NOTE: the commit point. Everything above is ignored by readers until these
             # attributes say it is complete.
             self.f.attrs["completed"] = int(k1)
             self.f.attrs["completed_check"] = ~int(k1)
             self._flush()
+        del held
         self._done = int(k1)
         self.write_progress(progress or {})
 
@@ -513,18 +550,25 @@ class RunFile:
                      state: dict[str, Any]) -> None:
         """Refuse a commit the disk has no room for, before anything is written.
 
-        # NOTE: an estimate from above: the data, every storage chunk the slab may open
+        # NOTE: an estimate from above: twice the data, every storage chunk the slab opens
         # (HDF5 allocates a chunk whole), the state slot and 256 kB for metadata.
         """
         need = 256 * 1024
-        for name, (_, block) in series.items():
+        for name, (start, block) in series.items():
             ds = self.f[name]
-            need += 2 * np.asarray(block).size * ds.dtype.itemsize
+            b = np.asarray(block)
+            need += 2 * b.size * ds.dtype.itemsize
             if ds.chunks is not None:
+                ax = 1 if ds.ndim > 1 else 0
+                along = ds.chunks[ax]
+                stop = start + b.shape[ax]
+                opened = -(-stop // along) - -(-start // along)  # chunks starting in the slab
                 rows = -(-ds.shape[0] // ds.chunks[0]) if ds.ndim > 1 else 1
-                need += 2 * rows * int(np.prod(ds.chunks)) * ds.dtype.itemsize
+                need += opened * rows * int(np.prod(ds.chunks)) * ds.dtype.itemsize
         for v in state.values():
             need += np.asarray(v).nbytes if not isinstance(v, str) else len(v)
+        if os.environ.get("KIRCHTAYLOR_SPACE_CHECK") == "0":  # fault-injection trials
+            return
         try:
             st = os.statvfs(self.path.parent)
         except OSError:  # pragma: no cover - no statvfs: the flush check still holds
@@ -547,7 +591,8 @@ class RunFile:
         text = canonical(info)
         try:
             write_text(progress_path(self.path),
-                       json.dumps({"crc": zlib.crc32(text.encode()), "info": text}))
+                       json.dumps({"crc": zlib.crc32(text.encode()), "info": text}),
+                       durable=False)  # advisory: renamed whole, not synced
         except OSError as exc:
             raise RunWriteError(f"writing the progress record of {self.path} failed:"
                                 f" {_reason(exc)}; the file keeps the {self._done} periods"
@@ -655,8 +700,13 @@ def check_kind(f: Any, kind: str | None, path: Any) -> None:
     version = f.attrs.get("format_version")
     if not isinstance(version, (int, np.integer)) or not 1 <= version <= FORMAT_VERSION:
         shown = int(version) if isinstance(version, (int, np.integer)) else repr(version)
-        raise ValueError(f"{path} has run-file format version {shown}; this kirchtaylor"
-                         f" reads versions 2 to {FORMAT_VERSION} (upgrade kirchtaylor)")
+        # (a flipped bit makes a version number too: the message says both)
+        raise CorruptRunFile(f"{path} has run-file format version {shown}: it is corrupt,"
+                             " or was written by a newer kirchtaylor (this one reads"
+                             f" versions 2 to {FORMAT_VERSION}; upgrade if so)")
+    if version == 2 and ("meta_crc" in f.attrs or "completed_check" in f.attrs):
+        raise CorruptRunFile(f"{path} is corrupt: its format version reads 2, but it has the"
+                             f" checksums of version {FORMAT_VERSION}")
     if version < 2:
         raise CorruptRunFile(f"{path} cannot be verified (run-file format version 1, written"
                              " without checksums): treat it as corrupt and run it again")
@@ -751,12 +801,52 @@ def verify_meta(f: Any, path: Any) -> int:
     return _completed(f, path, version)
 
 
+def _check_layout(f: Any, path: Any) -> None:
+    """Compare every dataset's shape, chunks and type with the layout recorded at creation
+    (growing axes bounded by the run's length) before any data are read.
+
+    # NOTE: one flipped bit in a dataset's dimensions made the messages state 134217730
+    # bytes wide, and verifying it read 128 MB of fill values (7 s); a higher bit would ask
+    # for terabytes. Checked here, such a file is refused in microseconds.
+    """
+    import h5py
+
+    layout = json.loads(_text(f.attrs["layout"]))
+    settings = json.loads(_text(f.attrs["settings"]))
+    n_periods = int(settings["n_periods"])
+    found: dict[str, Any] = {}
+    f.visititems(lambda name, obj: found.__setitem__(name, obj)
+                 if isinstance(obj, h5py.Dataset) else None)
+    if set(found) != set(layout):
+        raise CorruptRunFile(f"{path} is corrupt: its datasets ({', '.join(sorted(found))})"
+                             " are not the ones it was created with")
+    n = max(1, int(layout["initial"]["shape"][0]))
+    for name, want in layout.items():
+        ds = found[name]
+        shape = list(ds.shape)
+        bad = (len(shape) != len(want["shape"]) or ds.dtype.str != want["dtype"]
+               or list(ds.chunks or []) != want["chunks"])
+        for have, w in zip(shape, want["shape"], strict=False):
+            if w >= 0 and have != w:
+                bad = True
+            elif w < 0:  # a growing axis
+                limit = 4096 + 1024 * n if name.startswith("state/") else n_periods + 2
+                bad = bad or have > limit
+        if bad:
+            raise CorruptRunFile(f"{path} is corrupt: its {name} dataset has shape"
+                                 f" {tuple(shape)}, chunks {ds.chunks}, type {ds.dtype.str}"
+                                 f" (created as {tuple(want['shape'])}, {want['chunks']},"
+                                 f" {want['dtype']})")
+
+
 def verify(f: Any, path: Any) -> None:
     """Recompute the checksums of everything a reader or a resume trusts (the metadata, the
     static arrays, every committed chunk, the state slot of the last one, a row beyond
     ``completed``) and raise `CorruptRunFile` when one does not match or is missing."""
     version = int(f.attrs["format_version"])
     done = verify_meta(f, path)
+    if version >= 3:
+        _check_layout(f, path)
     if "checksums" not in f or "static_crc" not in f.attrs:
         raise CorruptRunFile(f"{path} is corrupt: its checksum table is missing")
     static = json.loads(_text(f.attrs["static_crc"]))
