@@ -54,7 +54,7 @@ File layout (root attributes: ``format``, ``format_version``, ``kind``, ``identi
     state/<name>   (2, n, ...)      the two state slots
 
 This module knows the format only; the drivers that stream runs into it are in
-`kirchtaylor._runs`.
+`kirchtaylor.chaos.runs`.
 """
 
 from __future__ import annotations
@@ -817,6 +817,8 @@ def _check_layout(f: Any, path: Any) -> None:
     found: dict[str, Any] = {}
     f.visititems(lambda name, obj: found.__setitem__(name, obj)
                  if isinstance(obj, h5py.Dataset) else None)
+    if "checksums" not in found:
+        raise CorruptRunFile(f"{path} is corrupt: its checksum table is missing")
     if set(found) != set(layout):
         raise CorruptRunFile(f"{path} is corrupt: its datasets ({', '.join(sorted(found))})"
                              " are not the ones it was created with")
