@@ -568,17 +568,25 @@ def test_every_corrupt_file_is_exit_2_with_corrupt_and_its_name(
 
 
 def test_a_bit_flip_sample_is_refused_or_harmless_and_never_hangs(tmp_path: Path) -> None:
-    """A sample of the sweep in validation/fault_injection.py: 40 single-bit flips in a
-    strobe file, loaded in a subprocess (a hang would fail the test by its timeout)."""
+    """A sample of the sweep in validation/fault_injection.py: 25 single-bit flips in the
+    bytes a strobe file uses, loaded in a subprocess (a hang fails the test by its
+    timeout)."""
+    root = str(Path(__file__).resolve().parents[1])
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from validation.fault_injection import used_byte_ranges
+
     f = _strobe_ref(tmp_path)
+    used = [o for a, b in used_byte_ranges(f) for o in range(a, b)]
     code = textwrap.dedent("""
         import json, random, sys, numpy as np, kirchtaylor as kt
         path, out, seed = sys.argv[1], sys.argv[2], int(sys.argv[3])
+        used = json.loads(sys.stdin.read())
         raw = open(path, "rb").read()
         good = kt.load_strobe(path)
         rng = random.Random(seed)
-        for _ in range(40):
-            off = rng.randrange(len(raw))
+        for _ in range(25):
+            off = rng.choice(used)
             bad = bytearray(raw)
             bad[off] ^= 1 << rng.randrange(8)
             open(out, "wb").write(bad)
@@ -595,9 +603,10 @@ def test_a_bit_flip_sample_is_refused_or_harmless_and_never_hangs(tmp_path: Path
                 print(json.dumps([off, "other " + type(exc).__name__ + str(exc)]), flush=True)
     """)
     res = subprocess.run([sys.executable, "-c", code, str(f), str(tmp_path / "flip.h5"),
-                          "2112"], capture_output=True, text=True, timeout=10 * 60)
+                          "2112"], capture_output=True, text=True, timeout=10 * 60,
+                         input=json.dumps(used))
     rows = [json.loads(line) for line in res.stdout.splitlines()]
-    assert len(rows) == 40, res.stderr[-2000:]
+    assert len(rows) == 25, res.stderr[-2000:]
     kinds = {r[1] for r in rows}
     assert kinds <= {"harmless", "refused"}, [r for r in rows if r[1] not in
                                                ("harmless", "refused")]
@@ -655,3 +664,111 @@ def test_read_info_from_another_process_while_it_writes_and_after_a_sigkill(
     assert set(after) >= {"kind", "completed", "n_periods", "done", "n_orbits", "status",
                           "run_id", "settings", "identity", "provenance", "sessions", "grid"}
     assert load_indicators(f).n_periods == after["completed"]  # nothing committed lost
+
+
+# ------------------------------------------------------------ full disks (a real tmpfs)
+
+
+@contextlib.contextmanager
+def _tmpfs(size: int):  # type: ignore[no-untyped-def]
+    """A tmpfs of ``size`` bytes mounted for the test (skipped where that is impossible)."""
+    import shutil
+    import tempfile
+
+    if not hasattr(os, "geteuid") or os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    d = Path(tempfile.mkdtemp(prefix="kt-tmpfs-"))
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(d)],
+                       capture_output=True, check=False)
+    if r.returncode != 0:
+        shutil.rmtree(d, ignore_errors=True)
+        pytest.skip(f"cannot mount a tmpfs: {r.stderr.decode().strip()}")
+    try:
+        yield d
+    finally:
+        subprocess.run(["umount", "-l", str(d)], capture_output=True, check=False)
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def _fill(disk: Path, leave: int) -> Path:
+    st = os.statvfs(disk)
+    filler = disk / "filler"
+    with filler.open("wb") as fh, contextlib.suppress(OSError):
+        fh.write(b"\0" * max(0, st.f_bavail * st.f_frsize - leave))
+    return filler
+
+
+@pytest.mark.parametrize(("kind", "checked"), [("strobe", "0"), ("indicators", "1")])
+def test_a_disk_that_fills_mid_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                   kind: str, checked: str) -> None:
+    """The disk fills after the second commit (another process's file); the run ends with
+    one line, the file holds the first commits bit for bit and resumes to the
+    uninterrupted run (or it finishes, when nothing more had to be allocated)."""
+    monkeypatch.setenv("KIRCHTAYLOR_SPACE_CHECK", checked)
+    run = run_strobe if kind == "strobe" else run_indicators
+    opts = {"chunk": 10} if kind == "strobe" else {"chunk": 10, "renorm": 10}
+    ref = tmp_path / "ref.h5"
+    run(ref, ROD, FEW, 60, **opts)
+    with _tmpfs(2 << 20) as disk:
+        f, filler = disk / "run.h5", []
+
+        def fill_after_two(k: int, n: int) -> None:
+            if k == 20:
+                filler.append(_fill(disk, 4096))
+
+        try:
+            run(f, ROD, FEW, 60, callback=fill_after_two, **opts)
+            outcome = "finished"
+        except kt.RunWriteError as exc:
+            assert len(str(exc).splitlines()) == 1 and "no space left" in str(exc)
+            outcome = "clean error"
+        for p in filler:
+            p.unlink()
+        assert sorted(p.name for p in disk.iterdir()) == ["run.h5"]  # no lock, no temp
+        done = read_info(f)["completed"]
+        if outcome == "clean error":
+            assert 20 <= done < 60
+            if kind == "strobe":
+                np.testing.assert_array_equal(load_strobe(f).points,
+                                              load_strobe(ref).points[:, : done + 1])
+            resume_run(f)
+        _assert_files_equal(f, ref)
+
+
+def test_chaos_on_a_full_disk_is_one_line_and_no_crash(tmp_path: Path) -> None:
+    """Issue 21: 10 of 10 such runs segfaulted at their first commit."""
+    with _tmpfs(4 << 20) as disk:
+        filler = _fill(disk, 64 << 10)
+        r = subprocess.run([sys.executable, "-m", "kirchtaylor", "chaos", "--grid", "4x4",
+                            "--periods", "20", "--chunk", "10", "--no-progress", "--out",
+                            str(disk / "m.h5")], capture_output=True, text=True,
+                           check=False, env={**os.environ, "KIRCHTAYLOR_SPACE_CHECK": "0"})
+        assert r.returncode == 2, (r.returncode, r.stderr[-1500:])
+        err = r.stderr.strip()
+        assert len(err.splitlines()) == 1 and "no space left on the device" in err, err
+        filler.unlink()
+        left = sorted(p.name for p in disk.iterdir())
+        assert left in ([], ["m.h5"]), left  # no lock, progress record or temporary file
+        if left:  # what is there is the empty run, whole
+            assert read_info(disk / "m.h5")["completed"] == 0
+
+
+def test_an_export_on_a_full_disk_keeps_the_old_file() -> None:
+    rod = kt.Rod.paper(0.6)
+    old, new = (kt.orbit(rod, (2.0, 0.0), 40.0, n_samples=m) for m in (50, 4000))
+    sm_old, sm_new = (kt.strobe(rod, [[2.0, 0.0]], m) for m in (3, 2000))
+    cases = [(old, new, f"o{x}") for x in (".vtp", ".csv", ".npz", ".h5")]
+    cases += [(sm_old, sm_new, f"s{x}") for x in (".csv", ".npz", ".h5")]
+    with _tmpfs(1 << 20) as disk:
+        for a, b, name in cases:
+            target = disk / name
+            a.save(target)
+            before = target.read_bytes()
+            filler = _fill(disk, 8192)
+            with pytest.raises(OSError) as err:
+                b.save(target)
+            filler.unlink()
+            assert len(str(err.value).splitlines()) == 1 and str(target) in str(err.value)
+            assert target.read_bytes() == before  # not replaced by a truncated file
+            assert sorted(p.name for p in disk.iterdir()) == sorted(
+                p.name for p in disk.iterdir() if not p.name.startswith("."))
