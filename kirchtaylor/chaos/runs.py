@@ -5,7 +5,8 @@ A run (strobe points, or chaos indicators with their histories) is cut into chun
 the integrators from the stored state, in an uninterrupted run too, so a resumed run is
 bit-identical to one that never stopped. Resuming checks that the file was written with the
 same rod, profile, tolerance, precision, settings, initial conditions and versions, and
-refuses (ValueError) otherwise.
+refuses (ValueError) otherwise. The loaders refuse a damaged file with `CorruptRunFile`; a
+failed write ends a run with `RunWriteError` (see `kirchtaylor.io.runfile`).
 """
 
 from __future__ import annotations
@@ -222,7 +223,13 @@ def run_strobe(
         For bad arguments (as `strobe`), or on resume when the file was written with other
         settings, initial conditions, or versions.
     FileExistsError, FileNotFoundError
-        For a fresh run onto an existing file, or a resume of a missing one.
+        For a fresh run onto an existing file (or one another process writes: the message
+        names its pid and host), or a resume of a missing one.
+    CorruptRunFile
+        On resume, when the file fails its checksums or structure checks.
+    RunWriteError
+        When the disk has no room for a commit or a write fails: the file keeps every
+        chunk committed before and resumes to the uninterrupted result bit for bit.
 
     Notes
     -----
@@ -425,7 +432,7 @@ def run_indicators(
     ValueError
         For bad arguments (as `indicators`), ``chunk`` not a multiple of ``renorm`` and
         ``every``, or on resume when the file was written with other settings.
-    FileExistsError, FileNotFoundError
+    FileExistsError, FileNotFoundError, CorruptRunFile, RunWriteError
         As for `run_strobe`.
 
     Examples
