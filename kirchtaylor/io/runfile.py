@@ -798,6 +798,7 @@ def verify_meta(f: Any, path: Any) -> int:
         if c not in (int(f.attrs.get("meta_crc", -1)), int(f.attrs.get("meta_crc_next", -1))):
             raise CorruptRunFile(f"{path} is corrupt: its metadata (settings, provenance)"
                                  " do not match their checksum")
+        _check_layout(f, path)
     return _completed(f, path, version)
 
 
@@ -846,9 +847,7 @@ def verify(f: Any, path: Any) -> None:
     static arrays, every committed chunk, the state slot of the last one, a row beyond
     ``completed``) and raise `CorruptRunFile` when one does not match or is missing."""
     version = int(f.attrs["format_version"])
-    done = verify_meta(f, path)
-    if version >= 3:
-        _check_layout(f, path)
+    done = verify_meta(f, path)  # (the layout too: nothing large is read before it)
     if "checksums" not in f or "static_crc" not in f.attrs:
         raise CorruptRunFile(f"{path} is corrupt: its checksum table is missing")
     static = json.loads(_text(f.attrs["static_crc"]))
