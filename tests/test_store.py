@@ -772,3 +772,25 @@ def test_an_export_on_a_full_disk_keeps_the_old_file() -> None:
             assert target.read_bytes() == before  # not replaced by a truncated file
             assert sorted(p.name for p in disk.iterdir()) == sorted(
                 p.name for p in disk.iterdir() if not p.name.startswith("."))
+
+
+def test_chaos_resume_takes_unspecified_settings_from_the_file(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 21: ``chaos --resume FILE --grid 2x2`` finished a 1500-period run at the
+    default 1000 periods and rewrote the file's n_periods."""
+    out = tmp_path / "m.h5"
+    run_indicators(out, kt.Rod.paper(1.0, 0.1), None, 40,
+                   grid=(np.linspace(0.1, 3.0, 2), np.linspace(-0.5, 0.5, 2)), chunk=20,
+                   renorm=10)
+    # given settings equal to the file's (one at its default value) are accepted
+    assert cli.main(["chaos", "--resume", str(out), "--grid", "2x2", "--renorm", "10",
+                     "--alpha", "0.1", "--no-progress"]) == 0
+    info = read_info(out)
+    assert info["n_periods"] == 40 and info["completed"] == 40  # not the default 1000
+    capsys.readouterr()
+    rc = cli.main(["chaos", "--resume", str(out), "--grid", "3x2", "--chunk", "10",
+                   "--no-progress"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1
+    assert "--grid 3x2 (the file has 2x2)" in err and "--chunk 10 (the file has 20)" in err
+    assert read_info(out)["n_periods"] == 40
