@@ -596,7 +596,7 @@ def read_info(path: str | os.PathLike[str]) -> dict[str, Any]:
         ``n_orbits``, ``status`` (orbits per status word at ``completed``), ``run_id``,
         ``format_version``, ``settings`` (chunking and the run's options), ``identity``
         (what a resume must match), ``provenance``, ``sessions`` (one entry per start or
-        resume), ``grid`` (an indicator map), ``writer`` (``{"pid", "host"}`` of the
+        resume), "grid" (True for an indicator map), ``writer`` (``{"pid", "host"}`` of the
         process writing it now, or None) and ``source``: "file" when read from the file,
         "progress record" when read from ``<file>.progress.json``, which the writer
         rewrites after every commit (HDF5 keeps a file open for writing locked, and
