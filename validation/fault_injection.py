@@ -4,7 +4,10 @@ that nothing committed is lost and nothing is misreported: every outcome is eith
 uninterrupted run's numbers, bit for bit, or a refusal that says why.
 
 ``python -m validation --only fault_injection`` writes ``results/fault_injection.md`` and
-``.png``.
+``.png`` (kills, corruption, races, a watched run) and, one report each, ``_sweep`` (bit
+flips over a run file's used bytes), ``_disk`` (the writers on a full tmpfs, needs root),
+``_reproduce`` and ``_exports``; ``python -m validation.fault_injection --part=NAME`` runs
+one of them (NAME: base, sweep, disk, reproduce, exports).
 """
 
 from __future__ import annotations
@@ -198,7 +201,10 @@ def _race(d: Path) -> list[tuple[Any, ...]]:
     # the file replaced under a running run (as by a tool that ignores the lock)
     other = d / "other.h5"
     kt.run_indicators(other, ROD, INIT, 20, chunk=10, renorm=10)
-    c = subprocess.Popen([*base, "--alpha", "0.2", "--overwrite"], stdout=subprocess.PIPE,
+    # (ten times the periods: the run must still be writing when its file is replaced; at
+    # 300 periods a fast run had finished before, and exited 0 rightly)
+    long = [*base[:7], "3000", *base[8:]]
+    c = subprocess.Popen([*long, "--alpha", "0.2", "--overwrite"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     time.sleep(6.0)
     os.replace(other, out)
@@ -477,8 +483,12 @@ def export_content(path: str | Path) -> Any:
             return {k: z[k].tobytes() for k in z.files}
     import h5py
 
+    def raw(v: np.ndarray) -> Any:
+        # (an object array's bytes are pointers: compare its strings)
+        return repr(v.tolist()) if v.dtype == object else v.tobytes()
+
     with h5py.File(p, "r") as f:
-        return {k: f[k][()].tobytes() for k in f}
+        return {k: raw(f[k][()]) for k in f}
 
 
 EXPORTS = ("orbit.vtp", "orbit.csv", "orbit.npz", "orbit.h5", "strobe.csv", "strobe.npz",
@@ -780,17 +790,13 @@ def _commit_costs(d: Path) -> dict[str, float]:
 SWEEP: dict[str, Any] = {}
 
 
-def _faults(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
-    """Full disks, exports, reproduce's outputs, the bit-flip sweep, a watched run."""
-    trials = 2 if quick else 20
+def _part_disk(rep: Report, rng: random.Random, trials: int = 20) -> None:
+    """Full disks under the writers (20 trials each)."""
     rep.heading("Full disks: runs on a small tmpfs filled while they write")
     writer_rows: list[tuple[Any, ...]] = []
-    for kind in () if quick else ("strobe", "indicators", "chaos CLI"):
+    for kind in ("strobe", "indicators", "chaos CLI"):
         writer_rows += _writer_trials(kind, trials, rng)
-    if quick:
-        rep.notice("quick run: the full-disk trials of the writers and of reproduce are"
-                   " skipped (tests/test_store.py runs a few in-process)")
-    elif not writer_rows:
+    if not writer_rows:
         rep.notice("no tmpfs could be mounted (needs root): the full-disk trials are skipped")
     else:
         rep.para(f"Each trial runs {TRIAL_ORBITS} orbits (`run_strobe`, `run_indicators`; an"
@@ -814,31 +820,27 @@ def _faults(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
         failed = sum(r[6] == "clean error" for r in writer_rows)
         rep.check("the disk filled up mid-run in most trials", failed >= len(writer_rows) // 2,
                   f"{failed} of {len(writer_rows)} ended with the disk full")
-    rep.heading("Full disks: exports")
-    export_rows = [] if quick else _export_trials(trials, EXPORTS)
-    if export_rows:
-        rep.para("For each format, a good file is written on a tmpfs, the disk is filled to a"
-                 " random free space below 1.5 times the new file's size, and a different"
-                 " result is saved over it (`Orbit.save`, `StrobeMap.save`). The file must"
-                 " then be the old one, byte for byte, after a one-line OSError, or the new"
-                 " one whole; nothing may be left beside it.")
-        rep.table(["format", "trials", "outcomes", "process", "ok"], export_rows)
-        rep.check("every export on a full disk left the old file or the whole new one",
-                  all(r[-1] == "yes" for r in export_rows))
-    if not quick:
-        rep.heading("Full disks: `kirchtaylor reproduce --quick`")
-        repro = _reproduce_trials(trials, rng)
-        if repro:
-            rep.para("The output folder holds an earlier run's files; the tmpfs is filled"
-                     " to a random free space below the size of the outputs and the job is"
-                     " run into it. Every file left must decode (PNG, PDF, NPZ, JSON, text"
-                     " ending with its newline), no temporary file may be left, and an"
-                     " unfinished folder is marked INCOMPLETE.")
-            rep.table(["trial", "MB free", "seconds", "exit", "outcome", "last line",
-                       "files", "broken / partial", "INCOMPLETE", "ok"], repro)
-            rep.check("reproduce on a full disk: one line, exit 2, no truncated file",
-                      all(r[-1] == "yes" for r in repro), f"{len(repro)} trials")
 
+
+def _part_reproduce(rep: Report, rng: random.Random, trials: int) -> None:
+    """Full disks under `kirchtaylor reproduce --quick`."""
+    rep.heading("Full disks: `kirchtaylor reproduce --quick`")
+    repro = _reproduce_trials(trials, rng)
+    if repro:
+        rep.para("The output folder holds an earlier run's files; the tmpfs is filled"
+                 " to a random free space below the size of the outputs and the job is"
+                 " run into it. Every file left must decode (PNG, PDF, NPZ, JSON, text"
+                 " ending with its newline), no temporary file may be left, and an"
+                 " unfinished folder is marked INCOMPLETE.")
+        rep.table(["trial", "MB free", "seconds", "exit", "outcome", "last line",
+                   "files", "broken / partial", "INCOMPLETE", "ok"], repro)
+        rep.check("reproduce on a full disk: one line, exit 2, no truncated file",
+                  all(r[-1] == "yes" for r in repro), f"{len(repro)} trials")
+
+
+
+def _part_sweep(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
+    """The bit-flip sweep."""
     rep.heading("Bit flips over a run file's used bytes")
     sweep_rows = []
     for kind, stride in (("strobe", 3),) if quick else (("strobe", 3), ("indicators", 12)):
@@ -880,6 +882,10 @@ def _faults(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
     rep.check("no load hung past 10 s", all(r[7] == 0 for r in sweep_rows),
               "slowest " + ", ".join(r[8] for r in sweep_rows) + " s")
 
+
+
+def _part_watch(rep: Report, d: Path, quick: bool) -> None:
+    """A run watched from a second process, then killed; commit costs."""
     rep.heading("A run watched from a second process, then killed")
     rows, facts = _watch(d, 400, 3 if quick else 12)
     rep.para("`run_indicators` writes in a subprocess while this process polls"
@@ -901,7 +907,9 @@ def _faults(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
              f" {facts['lat_file'] * 1e3:.1f} ms.")
 
 
-def main(quick: bool = False) -> int:
+def base_main(quick: bool = False) -> int:
+    """Kills, corruption, races, the killed reproduction and a watched run:
+    ``results/fault_injection.md``."""
     rep = Report("fault_injection", "Fault injection: kills, full disks, corruption and races",
                  "killed, disk-full, corrupted and raced runs against uninterrupted ones",
                  quick=quick)
@@ -942,7 +950,7 @@ def main(quick: bool = False) -> int:
                   all(r[-1] == "yes" for r in rows),
                   f"{refused} of {len(rows)} refused, the rest identical")
 
-        _faults(rep, d, quick, rng)
+        _part_watch(rep, d, quick)
 
         if not quick:
             rows = _race(d)
@@ -967,8 +975,8 @@ def main(quick: bool = False) -> int:
         else:
             rep.notice("quick run: the races and the killed reproduction are skipped")
 
-    fig = figure(figsize=(11, 3.8))
-    ax = fig.add_subplot(1, 2, 1)
+    fig = figure(figsize=(7, 3.6))
+    ax = fig.add_subplot()
     kinds = sorted({r[2].split("/")[0] for r in corrupt_rows})
     refused = [sum(1 for r in corrupt_rows if r[2].split("/")[0] == k and "refused" in r[5])
                for k in kinds]
@@ -982,26 +990,83 @@ def main(quick: bool = False) -> int:
     ax.set_title(f"{len(corrupt_rows)} corruptions by the dataset hit:"
                  f" {wrong or 'none'} misreported", fontsize=9)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
-    ax = fig.add_subplot(1, 2, 2)
-    for kind, color in (("strobe", "tab:blue"), ("indicators", "tab:orange")):
-        rows = SWEEP.get(kind, [])
-        if not rows:
-            continue
-        offs = np.array([r[0] for r in rows], float)
-        refused = np.array([r[2] == "refused" for r in rows])
-        bins = np.linspace(0, offs.max() + 1, 40)
-        h_all, _ = np.histogram(offs, bins)
-        h_ref, _ = np.histogram(offs[refused], bins)
-        frac = np.where(h_all > 0, h_ref / np.maximum(h_all, 1), np.nan)
-        ax.step(bins[:-1] / 1024, frac, where="post", color=color,
-                label=f"{kind} file ({len(rows)} flips)")
-    ax.set_xlabel("offset in the file (kB)")
-    ax.set_ylabel("fraction of flips refused")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_title("bit flips: refused or harmless, never loaded wrong", fontsize=9)
-    ax.legend(fontsize=7)
     return rep.write(fig)
 
 
+def part_main(part: str, quick: bool = False) -> int:
+    """One part on its own report: ``disk`` (the writers on a full tmpfs), ``reproduce``,
+    ``sweep`` (bit flips) or ``exports``; ``results/fault_injection_<part>.md``."""
+    if part == "exports":
+        return exports_main()
+    rng = random.Random({"disk": 21, "reproduce": 22, "sweep": 23}[part])
+    titles = {"disk": "Fault injection: runs on a full disk",
+              "reproduce": "Fault injection: `kirchtaylor reproduce` on a full disk",
+              "sweep": "Fault injection: a bit-flip sweep over run files"}
+    rep = Report(f"fault_injection_{part}", titles[part], titles[part].split(": ")[1],
+                 quick=quick)
+    fig = None
+    with tempfile.TemporaryDirectory() as tmp:
+        if part == "disk":
+            _part_disk(rep, rng, 20)
+        elif part == "reproduce":
+            trials = int(os.environ.get("KIRCHTAYLOR_REPRODUCE_TRIALS", "20"))
+            _part_reproduce(rep, rng, trials)
+        else:
+            _part_sweep(rep, Path(tmp), quick, rng)
+            fig = figure(figsize=(7, 3.6))
+            ax = fig.add_subplot()
+        for kind, color in (("strobe", "tab:blue"), ("indicators", "tab:orange")):
+            rows = SWEEP.get(kind, [])
+            if not rows:
+                continue
+            offs = np.array([r[0] for r in rows], float)
+            refused = np.array([r[2] == "refused" for r in rows])
+            bins = np.linspace(0, offs.max() + 1, 40)
+            h_all, _ = np.histogram(offs, bins)
+            h_ref, _ = np.histogram(offs[refused], bins)
+            frac = np.where(h_all > 0, h_ref / np.maximum(h_all, 1), np.nan)
+            ax.step(bins[:-1] / 1024, frac, where="post", color=color,
+                    label=f"{kind} file ({len(rows)} flips)")
+        ax.set_xlabel("offset in the file (kB)")
+        ax.set_ylabel("fraction of flips refused")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title("bit flips: refused or harmless, never loaded wrong", fontsize=9)
+        ax.legend(fontsize=7)
+    return rep.write(fig)
+
+
+def exports_main() -> int:
+    """Only the exports on a full disk (``python -m validation.fault_injection --exports``),
+    as ``results/fault_injection_exports.md``."""
+    rep = Report("fault_injection_exports", "Fault injection: exports on a full disk",
+                 "every export format saved over a good file on a full tmpfs", quick=False)
+    rows = _export_trials(20, EXPORTS)
+    rep.para("For each format, a good file is written on a tmpfs, the disk is filled to a"
+             " random free space below 1.5 times the new file's size, and a different"
+             " result is saved over it (`Orbit.save`, `StrobeMap.save`). The file must"
+             " then be the old one, byte for byte, after a one-line OSError, or the new"
+             " one whole (its content equal to the same export written on a free disk);"
+             " nothing may be left beside it.")
+    rep.table(["format", "trials", "outcomes", "process", "ok"], rows)
+    rep.check("every export on a full disk left the old file or the whole new one",
+              bool(rows) and all(r[-1] == "yes" for r in rows), f"{20 * len(rows)} trials")
+    return rep.write(None)
+
+
+def main(quick: bool = False) -> int:
+    """Every part: the base report (kills, corruption, races, a watched run), the sweep,
+    and in a full run the disk, reproduce and export parts (each its own report)."""
+    rcs = [base_main(quick), part_main("sweep", quick)]
+    if not quick:
+        rcs += [part_main(p) for p in ("disk", "reproduce", "exports")]
+    return max(rcs)
+
+
 if __name__ == "__main__":  # pragma: no cover
+    parts = [a.split("=", 1)[1] for a in sys.argv if a.startswith("--part=")
+             and a != "--part=base"]
+    if parts:
+        raise SystemExit(max(part_main(p, quick="--quick" in sys.argv) for p in parts))
+    if "--part=base" in sys.argv:
+        raise SystemExit(base_main(quick="--quick" in sys.argv))
     raise SystemExit(main(quick="--quick" in sys.argv))
