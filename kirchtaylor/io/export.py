@@ -6,6 +6,13 @@ status and the full provenance go with it as attributes. "Scaled units" are the 
 lengths in the unit that makes the bending stiffness at E = 1 equal to 1 (arc length s,
 positions, 1/curvature), angles in radians, momenta and forces in the matching units.
 
+The ``.vtp`` arrays are written in VTK's inline ``binary`` encoding (base64 of a byte count
+and the little-endian values), not as ASCII: VTK's ASCII parser cannot read ``nan`` (a
+homogeneous rod's omega, omega/omega0 or a straight piece's torsion made the reader stop
+and return 0 points), and base64 keeps every double exactly. Attributes with no value
+(omega and omega/omega0 of a rod without a profile) are left out of the field data and
+named in its ``missing`` string array.
+
 HDF5 rather than netCDF through xarray: h5py is already a dependency (the run files), and
 xarray (with a netCDF backend) would add dependencies for labelling that per-dataset
 ``units`` and ``axes`` attributes already carry. A ``.vtp`` is VTK's XML polydata, written
@@ -37,7 +44,7 @@ ORBIT_UNITS = {
     "phi": "rad", "x": "scaled length", "y": "scaled length", "z": "scaled length",
     "K": "scaled energy (H - integral of dH/ds)", "curvature": "1/scaled length",
     "torsion": "1/scaled length", "twist": "rad/scaled length", "accumulated_twist": "rad",
-    "writhe_along": "turns (Fuller, about the force axis)",
+    "writhe_along": "turns (Fuller, about the direction of advance)",
     **{f"d{i}_{c}": "1 (unit vector)" for i in (1, 2, 3) for c in "xyz"},
 }
 _SUFFIXES = (".csv", ".npz", ".h5", ".hdf5", ".vtp")
@@ -95,8 +102,13 @@ def check_path(path: Any, allowed: tuple[str, ...] = _SUFFIXES) -> Path:
     return p
 
 
-def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
+def save_orbit(o: Any, path: Any, *, radius: float | None = None, units: Any = None) -> Path:
     """Write orbit ``o`` to ``path`` in the format its suffix names.
+
+    ``units`` (a `kirchtaylor.Units`, or anything with its ``length``, ``curvature`` and
+    ``to_dict``): also the columns ``s_nm``, ``x_nm``, ``y_nm``, ``z_nm``,
+    ``curvature_per_nm`` and ``torsion_per_nm``, and the units as the attribute
+    ``physical_units`` (JSON), so that the file says how its scaled numbers read in nm.
 
     ``.csv``: ``# key: value`` lines with the attributes and units, a header line, one row
     per sample (17 significant digits). ``.npz``: compressed, one array per column plus
@@ -116,19 +128,28 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None) -> Path:
     """
     p = check_path(path, _SUFFIXES)
     cols, attrs = orbit_arrays(o), orbit_attributes(o)
+    col_units = dict(ORBIT_UNITS)
+    if units is not None:
+        for name in ("s", "x", "y", "z"):
+            cols[f"{name}_nm"] = np.asarray(units.length(cols[name]), dtype=float)
+            col_units[f"{name}_nm"] = "nm"
+        for name in ("curvature", "torsion"):
+            cols[f"{name}_per_nm"] = np.asarray(units.curvature(cols[name]), dtype=float)
+            col_units[f"{name}_per_nm"] = "1/nm"
+        attrs["physical_units"] = json.dumps(units.to_dict())
     suffix = p.suffix.lower()
     if suffix == ".csv":
-        _write_csv(p, cols, attrs, ORBIT_UNITS)
+        _write_csv(p, cols, attrs, col_units)
     elif suffix == ".npz":
         write_with(p, lambda tmp: np.savez_compressed(
             tmp, **cols, attributes=json.dumps(attrs),
-            units=json.dumps({k: ORBIT_UNITS[k] for k in cols})))
+            units=json.dumps({k: col_units[k] for k in cols})))
     elif suffix == ".vtp":
 
         radius = default_radius(o) if radius is None else radius
         _write_vtp(p, np.asarray(o.xyz, dtype=float), cols, attrs, float(radius))
     else:
-        _write_h5(p, cols, attrs, {k: (ORBIT_UNITS[k], "sample along the rod (s)")
+        _write_h5(p, cols, attrs, {k: (col_units[k], "sample along the rod (s)")
                                    for k in cols})
     return p
 
@@ -197,13 +218,30 @@ def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
     write_h5(p, build)
 
 
-def _vtk_array(name: str, values: np.ndarray, components: int = 1) -> str:
-    flat = np.asarray(values, dtype=float).ravel()
-    text = " ".join(f"{v:.17g}" for v in flat)
+_VTK_TYPES = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64"}
+
+
+def _vtk_array(name: str, values: Any, components: int = 1, dtype: str = "<f8") -> str:
+    """One ``<DataArray>`` in VTK's inline binary encoding: base64 of a UInt32 byte count
+    followed by the values (little-endian), so NaN and inf survive (ASCII ``nan`` does not
+    parse in VTK's reader)."""
+    import base64
+
+    flat = np.ascontiguousarray(np.asarray(values).ravel(), dtype=np.dtype(dtype))
+    raw = flat.tobytes()
+    data = base64.b64encode(np.uint32(len(raw)).astype("<u4").tobytes() + raw).decode("ascii")
     # NumberOfTuples is what VTK reads the size of a FieldData array from
-    return (f'<DataArray type="Float64" Name="{escape(name)}" NumberOfComponents='
-            f'"{components}" NumberOfTuples="{flat.size // components}" format="ascii">'
-            f'{text}</DataArray>')
+    return (f'<DataArray type="{_VTK_TYPES[flat.dtype]}" Name="{escape(name)}"'
+            f' NumberOfComponents="{components}" NumberOfTuples="{flat.size // components}"'
+            f' format="binary">{data}</DataArray>')
+
+
+def _vtk_strings(name: str, values: list[str]) -> str:
+    """A string array of field data (ASCII: VTK reads strings as the bytes of each,
+    each ended by a zero)."""
+    codes = " ".join(" ".join(str(b) for b in v.encode("utf-8")) + " 0" for v in values)
+    return (f'<DataArray type="String" Name="{escape(name)}" NumberOfTuples="{len(values)}"'
+            f' format="ascii">{codes}</DataArray>')
 
 
 def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, Any],
@@ -215,15 +253,18 @@ def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, 
     point_data += [_vtk_array(k, v) for k, v in scalars.items()]
     point_data += [_vtk_array(k, v, 3) for k, v in vectors.items()]
     numeric = {k: v for k, v in attrs.items() if isinstance(v, (int, float))}
-    field = [_vtk_array(k, np.array([v])) for k, v in numeric.items()]
+    missing = [k for k, v in numeric.items() if not math.isfinite(v)]
+    field = [_vtk_array(k, np.array([v])) for k, v in numeric.items() if k not in missing]
+    if missing:
+        field.append(_vtk_strings("missing", missing))
     text_attrs = {k: v for k, v in attrs.items() if k not in numeric}
+    field += [_vtk_strings(k, [str(v)]) for k, v in text_attrs.items()]
     comment = escape(json.dumps(text_attrs, default=str)).replace("--", "- -")
     piece = (f'<Piece NumberOfPoints="{m}" NumberOfVerts="0" NumberOfLines="{1 if m else 0}"'
              ' NumberOfStrips="0" NumberOfPolys="0">')
-    lines = ('<Lines><DataArray type="Int64" Name="connectivity" format="ascii">'
-             f'{" ".join(map(str, range(m)))}</DataArray>'
-             '<DataArray type="Int64" Name="offsets" format="ascii">'
-             f'{m if m else ""}</DataArray></Lines>')
+    lines = ("<Lines>" + _vtk_array("connectivity", np.arange(m), dtype="<i8")
+             + _vtk_array("offsets", np.array([m] if m else [], dtype=np.int64), dtype="<i8")
+             + "</Lines>")
     xml = f"""<?xml version="1.0"?>
 <!-- kirchtaylor rod: {comment} -->
 <VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">

@@ -8,14 +8,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 import numpy as np
 
 from .._checks import check_finite
 
-__all__ = ["CosineModulus", "FourierModulus", "Modulus"]
+__all__ = ["CosineModulus", "FourierModulus", "Modulus", "SampleFit"]
 
 
 def _positive_omega(omega: Any) -> float:
@@ -110,7 +110,8 @@ class CosineModulus:
 class FourierModulus:
     """A general periodic profile, e.g. the stiffness of one tandem repeat:
 
-    ``E(s) = 1 + sum_n (cos_coeffs[n-1] cos(n omega s) + sin_coeffs[n-1] sin(n omega s))``.
+    ``E(s) = 1 + amplitude sum_n (cos_coeffs[n-1] cos(n omega s) + sin_coeffs[n-1]
+    sin(n omega s))``.
 
     Parameters
     ----------
@@ -119,6 +120,9 @@ class FourierModulus:
     cos_coeffs, sin_coeffs : sequence of float
         Coefficients of harmonics 1, 2, ...; the shorter one is padded with zeros. At least
         one harmonic.
+    amplitude : float
+        An overall factor of the variation (default 1; 0 is the homogeneous rod's E). A
+        runtime parameter like the coefficients: continuation in ``"amplitude"`` moves it.
 
     Raises
     ------
@@ -136,9 +140,11 @@ class FourierModulus:
     omega: float
     cos_coeffs: tuple[float, ...] = ()
     sin_coeffs: tuple[float, ...] = ()
+    amplitude: float = 1.0
     kind: ClassVar[str] = "fourier"
     """The profile's kind, "fourier" (names it in provenance and in run files)."""
     _min: float = field(init=False, repr=False, compare=False, default=math.nan)
+    _fit: SampleFit | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "omega", _positive_omega(self.omega))
@@ -152,7 +158,11 @@ class FourierModulus:
         ds += (0.0,) * (n - len(ds))
         object.__setattr__(self, "cos_coeffs", cs)
         object.__setattr__(self, "sin_coeffs", ds)
-        emin = self._minimum()
+        amp = check_finite("amplitude", self.amplitude)
+        if amp < 0:
+            raise ValueError(f"amplitude must be >= 0, but it is {self.amplitude!r} instead")
+        object.__setattr__(self, "amplitude", amp)
+        emin = 1.0 + amp * (self._minimum() - 1.0)  # min of 1 + a X is 1 + a min X, a >= 0
         if not emin > 0:
             raise ValueError(f"the coefficients let E(s) reach {emin:.6g} <= 0; the modulus must"
                              " stay positive")
@@ -187,6 +197,109 @@ class FourierModulus:
         refined = (1 + (cc * np.cos(k * x) + dd * np.sin(k * x)).sum(0)).min()
         return float(min(refined, e.min()))
 
+    @classmethod
+    def from_samples(cls, values: Any, omega: float, n_harmonics: int | None = None
+                     ) -> FourierModulus:
+        """The Fourier series of one period of a sampled profile, relative to its mean.
+
+        Parameters
+        ----------
+        values : array_like, shape (m,)
+            ``m >= 2`` positive samples of the stiffness at ``s_j = j T / m``,
+            ``j = 0 .. m-1``, ``T = 2 pi / omega`` (one value per base-pair step, say); any
+            unit: they are divided by their mean, so that ``E(s) = B(s) / <B>``.
+        omega : float
+            The fundamental angular frequency (positive, finite): the period is one
+            period of the samples.
+        n_harmonics : int, optional
+            Harmonics kept, ``1 <= n_harmonics <= m // 2``; default ``m // 2``, all that
+            ``m`` samples resolve (the series then passes through every sample).
+
+        Returns
+        -------
+        FourierModulus
+            Its ``fit`` (a `SampleFit`) reports the samples, their mean and the truncation
+            error at the samples.
+
+        Raises
+        ------
+        ValueError
+            If ``values`` is not a 1-D array of at least two finite positive numbers,
+            ``n_harmonics`` is out of range, or the truncated series reaches ``E <= 0``.
+
+        Notes
+        -----
+        With ``X_k = sum_j e_j exp(-2 pi i j k / m)`` the discrete Fourier transform of
+        ``e_j = values_j / mean(values)``: ``cos_coeffs[k-1] = 2 Re X_k / m`` and
+        ``sin_coeffs[k-1] = -2 Im X_k / m`` for ``k < m / 2``; the Nyquist harmonic
+        ``k = m / 2`` of an even ``m`` has ``Re X_k / m`` (and no sine, which vanishes on the
+        samples). Kept whole, the series interpolates the samples exactly.
+
+        Examples
+        --------
+        >>> m = FourierModulus.from_samples([1.2, 0.8], omega=3.0)
+        >>> [round(c, 12) for c in m.cos_coeffs], round(m.fit.max_error, 12)
+        ([0.2], 0.0)
+        """
+        from .._checks import BadTypeError, check_count
+
+        try:
+            raw = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise BadTypeError("values must be an array of numbers, but it is"
+                               f" {values!r} instead") from None
+        if raw.ndim != 1 or raw.size < 2:
+            raise ValueError("values must be one period of samples, a 1-D array of at least"
+                             f" 2 numbers, but it has shape {raw.shape}")
+        if not np.all(np.isfinite(raw)):
+            j = int(np.argmin(np.isfinite(raw)))
+            raise ValueError(f"values must be finite, but values[{j}] is {raw[j]!r}")
+        if not np.all(raw > 0):
+            j = int(np.argmin(raw > 0))
+            raise ValueError(f"values must be positive (a stiffness), but values[{j}] ="
+                             f" {raw[j]!r}")
+        w = _positive_omega(omega)
+        m = raw.size
+        n_max = m // 2
+        n = n_max if n_harmonics is None else check_count("n_harmonics", n_harmonics, 1, n_max)
+        mean = float(raw.mean())
+        e = raw / mean
+        x = np.fft.rfft(e)
+        k = np.arange(1, n + 1)
+        c = 2 * x.real[k] / m
+        d = -2 * x.imag[k] / m
+        if m % 2 == 0 and n == n_max:  # the Nyquist term is counted once
+            c[-1] /= 2
+            d[-1] = 0.0
+        try:
+            mod = cls(omega=w, cos_coeffs=tuple(c.tolist()), sin_coeffs=tuple(d.tolist()))
+        except ValueError as exc:
+            raise ValueError(f"with n_harmonics = {n} of {n_max} the truncated series is not a"
+                             f" valid modulus: {exc}; keep more harmonics") from None
+        fitted = mod(np.arange(m) * (mod.period / m))
+        err = fitted - e
+        power = float(np.sum(np.abs(x[1 : n_max + 1]) ** 2))
+        kept = float(np.sum(np.abs(x[1 : n + 1]) ** 2))
+        fit = SampleFit(samples=tuple(raw.tolist()), mean=mean, n_harmonics=n,
+                        max_error=float(np.max(np.abs(err))),
+                        rms_error=float(np.sqrt(np.mean(err**2))),
+                        variance_kept=1.0 if power == 0 else kept / power)
+        object.__setattr__(mod, "_fit", fit)
+        return mod
+
+    @property
+    def fit(self) -> SampleFit | None:
+        """How `from_samples` built this profile (None for one given by its coefficients)."""
+        return self._fit
+
+    def scaled(self, amplitude: float) -> FourierModulus:
+        """The profile ``1 + amplitude (E - 1)`` (0 is the homogeneous rod, 1 this profile):
+        the same coefficients, ``amplitude`` times this one's."""
+        a = check_finite("amplitude", amplitude)
+        if a < 0:
+            raise ValueError(f"amplitude must be >= 0, but it is {amplitude!r} instead")
+        return replace(self, amplitude=a * self.amplitude)
+
     @property
     def n_harmonics(self) -> int:
         """The number n of harmonics (the length of ``cos_coeffs`` and ``sin_coeffs``)."""
@@ -199,8 +312,9 @@ class FourierModulus:
 
     @property
     def values(self) -> tuple[float, ...]:
-        """The runtime parameters: ``omega``, the cosine, then the sine coefficients."""
-        return (self.omega, *self.cos_coeffs, *self.sin_coeffs)
+        """The runtime parameters: ``omega``, the cosine, then the sine coefficients, then
+        ``amplitude``."""
+        return (self.omega, *self.cos_coeffs, *self.sin_coeffs, self.amplitude)
 
     @property
     def period(self) -> float:
@@ -217,19 +331,49 @@ class FourierModulus:
         """The smallest value of E(s) over a period (Newton from a fine grid)."""
         return self._min
 
-    def expressions(self, pars: Sequence[Any], s: Any) -> tuple[Any, Any]:
-        """``(E, dE/ds)`` as heyoka expressions of ``pars`` (laid out as `values`) and ``s``."""
+    def expressions(self, pars: Sequence[Any], s: Any, *, method: str = "chebyshev"
+                    ) -> tuple[Any, Any]:
+        """``(E, dE/ds)`` as heyoka expressions of ``pars`` (laid out as `values`) and ``s``.
+
+        ``method="chebyshev"`` (the default) builds ``cos(k x)`` and ``sin(k x)``,
+        ``x = omega s``, from ``cos x`` and ``sin x`` alone by the Chebyshev recurrences
+        ``C_k = 2 cos(x) C_{k-1} - C_{k-2}`` and ``S_k = 2 cos(x) S_{k-1} - S_{k-2}``;
+        ``method="direct"`` takes one ``cos``/``sin`` pair per harmonic (the representation
+        before 0.3, kept to test against).
+
+        # NOTE: one sin/cos pair instead of n (benchmarks/many_harmonics.py, RESULTS.md
+        # "Many harmonics"): in full mode a Taylor step is 1.2x (12 harmonics) to 1.5x (40)
+        # faster and the compilation shorter (40: 5.3 against 8.2 CPU s); in compact mode
+        # (above COMPACT_HARMONICS) the step is 1.1x faster and compiles in 1.5-1.8 CPU s
+        # at 100 harmonics. The recurrence's rounding at 100 harmonics is 1.6e-15 against
+        # 30-digit sums (numpy's direct cos/sin: 1.3e-15).
+        """
         import heyoka as hy
 
         n = self.n_harmonics
         omega, cs, ds = pars[0], pars[1 : n + 1], pars[n + 1 : 2 * n + 1]
-        e, de = 1.0, 0.0
-        for k in range(1, n + 1):
-            arg = k * omega * s
-            cos_k, sin_k = hy.cos(arg), hy.sin(arg)
-            e = e + cs[k - 1] * cos_k + ds[k - 1] * sin_k
-            de = de + k * omega * (ds[k - 1] * cos_k - cs[k - 1] * sin_k)
-        return e, de
+        amp = pars[2 * n + 1]
+        if method == "direct":
+            e, de = 0.0, 0.0
+            for k in range(1, n + 1):
+                arg = k * omega * s
+                cos_k, sin_k = hy.cos(arg), hy.sin(arg)
+                e = e + cs[k - 1] * cos_k + ds[k - 1] * sin_k
+                de = de + k * omega * (ds[k - 1] * cos_k - cs[k - 1] * sin_k)
+            return 1.0 + amp * e, amp * de
+        if method != "chebyshev":
+            raise ValueError(f"method must be 'chebyshev' or 'direct', but it is {method!r}")
+        c1, s1 = hy.cos(omega * s), hy.sin(omega * s)
+        two_c = 2.0 * c1
+        cheb_c: list[Any] = [hy.expression(1.0), c1]
+        cheb_s: list[Any] = [hy.expression(0.0), s1]
+        for _ in range(2, n + 1):
+            cheb_c.append(two_c * cheb_c[-1] - cheb_c[-2])
+            cheb_s.append(two_c * cheb_s[-1] - cheb_s[-2])
+        e = hy.sum([cs[k - 1] * cheb_c[k] + ds[k - 1] * cheb_s[k] for k in range(1, n + 1)])
+        de = hy.sum([float(k) * (ds[k - 1] * cheb_c[k] - cs[k - 1] * cheb_s[k])
+                     for k in range(1, n + 1)])
+        return 1.0 + amp * e, (amp * omega) * de
 
     def _harmonics(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         s = np.asarray(s, dtype=float)
@@ -242,18 +386,50 @@ class FourierModulus:
     def __call__(self, s: Any) -> np.ndarray:
         cos_k, sin_k, ck, dk = self._harmonics(s)
         k = np.arange(1, self.n_harmonics + 1).reshape(ck.shape)
-        return 1.0 + ((ck * cos_k + dk * sin_k) / k).sum(0)
+        return 1.0 + self.amplitude * ((ck * cos_k + dk * sin_k) / k).sum(0)
 
     def derivative(self, s: Any) -> np.ndarray:
         """``dE/ds`` at the arc lengths ``s`` (array_like), as a float array of their shape."""
         cos_k, sin_k, ck, dk = self._harmonics(s)
-        return self.omega * (dk * cos_k - ck * sin_k).sum(0)
+        return self.amplitude * self.omega * (dk * cos_k - ck * sin_k).sum(0)
 
     def describe(self) -> str:
         """The profile as one line of text, ``E(s) = 1 +c1 cos(1 w s) ..., w = omega``."""
         terms = [f"{c:+g} cos({k} w s)" for k, c in enumerate(self.cos_coeffs, 1) if c]
         terms += [f"{d:+g} sin({k} w s)" for k, d in enumerate(self.sin_coeffs, 1) if d]
-        return f"E(s) = 1 {' '.join(terms)}, w = {self.omega:.10g}"
+        if len(terms) > 8:
+            terms = terms[:6] + [f"... ({len(terms)} terms)"]
+        series = " ".join(terms)
+        if self.amplitude != 1.0:
+            series = f"{self.amplitude:g} ({series})"
+        return f"E(s) = 1 {series}, w = {self.omega:.10g}"
+
+
+@dataclass(frozen=True)
+class SampleFit:
+    """How `FourierModulus.from_samples` fitted a profile to its samples.
+
+    Attributes
+    ----------
+    samples : tuple of float
+        The samples as given (before dividing by their mean).
+    mean : float
+        Their mean, the unit of E.
+    n_harmonics : int
+        Harmonics kept.
+    max_error, rms_error : float
+        Largest and root-mean-square difference between the truncated series and the
+        normalised samples, at the samples (0 to round-off when every harmonic is kept).
+    variance_kept : float
+        Fraction of the samples' variance that the kept harmonics carry (Parseval).
+    """
+
+    samples: tuple[float, ...]
+    mean: float
+    n_harmonics: int
+    max_error: float
+    rms_error: float
+    variance_kept: float
 
 
 Modulus = CosineModulus | FourierModulus
