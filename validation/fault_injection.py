@@ -1015,23 +1015,25 @@ def part_main(part: str, quick: bool = False) -> int:
             _part_sweep(rep, Path(tmp), quick, rng)
             fig = figure(figsize=(7, 3.6))
             ax = fig.add_subplot()
-        for kind, color in (("strobe", "tab:blue"), ("indicators", "tab:orange")):
-            rows = SWEEP.get(kind, [])
-            if not rows:
-                continue
-            offs = np.array([r[0] for r in rows], float)
-            refused = np.array([r[2] == "refused" for r in rows])
-            bins = np.linspace(0, offs.max() + 1, 40)
-            h_all, _ = np.histogram(offs, bins)
-            h_ref, _ = np.histogram(offs[refused], bins)
-            frac = np.where(h_all > 0, h_ref / np.maximum(h_all, 1), np.nan)
-            ax.step(bins[:-1] / 1024, frac, where="post", color=color,
-                    label=f"{kind} file ({len(rows)} flips)")
-        ax.set_xlabel("offset in the file (kB)")
-        ax.set_ylabel("fraction of flips refused")
-        ax.set_ylim(-0.02, 1.02)
-        ax.set_title("bit flips: refused or harmless, never loaded wrong", fontsize=9)
-        ax.legend(fontsize=7)
+            for kind, color in (("strobe", "tab:blue"), ("indicators", "tab:orange")):
+                rows = SWEEP.get(kind, [])
+                if not rows:
+                    continue
+                offs = np.array([r[0] for r in rows], float)
+                refused = np.array([r[2] == "refused" for r in rows])
+                bins = np.linspace(0, offs.max() + 1, 40)
+                h_all, _ = np.histogram(offs, bins)
+                h_ref, _ = np.histogram(offs[refused], bins)
+                frac = np.where(h_all > 0, h_ref / np.maximum(h_all, 1), np.nan)
+                ax.step(bins[:-1] / 1024, frac, where="post", color=color,
+                        label=f"{kind} file ({len(rows)} flips)")
+            ax.set_xlabel("offset in the file (kB)")
+            ax.set_ylabel("fraction of flips refused")
+            ax.set_ylim(-0.02, 1.02)
+            wrong = sum(r[2] not in ("harmless", "refused") for k in SWEEP for r in SWEEP[k])
+            ax.set_title(f"bit flips: refused or harmless; other outcomes: {wrong}",
+                         fontsize=9)
+            ax.legend(fontsize=7)
     return rep.write(fig)
 
 

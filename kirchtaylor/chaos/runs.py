@@ -33,6 +33,7 @@ from ..io.runfile import (
     RunFile,
     RunWriteError,
     _text,
+    committed_stop,
     fp_dtype,
     info_from,
     lock_holder,
@@ -568,7 +569,10 @@ def load_indicators(path: str | os.PathLike[str]) -> ChaosIndicators:
         stored = read_state(f, slot(done, settings["chunk"]))
         stepper.run.load(_decode_state(stored, x0.shape[0]), done)
         ks = f["periods"][()]
-        m = int(np.count_nonzero(ks <= done))
+        # the records of the committed chunks (by the checksum table, not by value: a
+        # fill value beyond them is 0 <= done too)
+        m = committed_stop(f) if int(f.attrs["format_version"]) >= 3 else int(
+            np.count_nonzero(ks <= done))
         hist = [f[name][:, :m] for name in ("log_norm", "fli", "megno")]
         return stepper.result(ks[:m], *hist, chunk=settings["chunk"], completed=done)
 

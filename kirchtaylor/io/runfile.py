@@ -78,7 +78,8 @@ from ..results import versions
 from .atomic import fsync_path, write_text
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "CorruptRunFile", "RunFile", "RunWriteError",
-           "canonical", "check_kind", "fp_dtype", "acquire_lock", "info_from", "lock_holder",
+           "canonical", "check_kind", "committed_stop", "fp_dtype", "acquire_lock",
+           "info_from", "lock_holder",
            "open_run", "pack_messages", "progress_path", "read_progress", "release_lock",
            "slot", "unpack_messages", "verify", "read_state", "vlen_str", "writer_lock"]
 
@@ -693,6 +694,8 @@ def check_kind(f: Any, kind: str | None, path: Any) -> None:
     """Refuse a file that is not a run file of a version this code reads, or (``kind``
     given) not of that kind."""
     if "format" not in f.attrs:
+        if "format_version" in f.attrs or "run_id" in f.attrs:  # its name was damaged
+            raise CorruptRunFile(f"{path} is corrupt: its format attribute is missing")
         raise ValueError(f"{path} is not a kirchtaylor run file")
     if _text(f.attrs["format"]) != FORMAT:
         raise CorruptRunFile(f"{path} is corrupt or not a kirchtaylor run file: its format"
@@ -774,6 +777,15 @@ def _state_crc(f: Any, slot: int, version: int) -> int:
             v = crc(row)
         c = zlib.crc32(v.to_bytes(4, "little"), c)
     return c
+
+
+def committed_stop(f: Any) -> int:
+    """The end (along the growing axis) of the series' committed part: the last committed
+    checksum row's ``stop``."""
+    done = int(f.attrs["completed"])
+    rows = f["checksums"][()]
+    rows = rows[rows[:, 0] <= done]
+    return int(rows[-1, 2]) if rows.shape[0] else 0
 
 
 def _completed(f: Any, path: Any, version: int) -> int:
@@ -874,6 +886,18 @@ def verify(f: Any, path: Any) -> None:
                                  f" beyond its completed count ({done})")
         if np.any(np.diff(rows[:, 0]) <= 0):
             raise CorruptRunFile(f"{path} is corrupt: its checksum rows are out of order")
+    if version >= 3 and rows.shape[0]:
+        # every series is exactly as long as the last row says (a flipped dimension that
+        # added a fill value to ``periods`` was loaded as an extra record at s = 0)
+        last_stop = int(rows[-1, 2])
+        for name in _series_names(f):
+            ds = f[name]
+            # (longer: a commit killed after its data, before its row; readers stop at
+            # the committed row's end, see `committed_stop`)
+            if ds.shape[1 if ds.ndim > 1 else 0] < last_stop:
+                raise CorruptRunFile(f"{path} is corrupt: its {name} dataset holds"
+                                     f" {ds.shape[1 if ds.ndim > 1 else 0]} records, its"
+                                     f" checksum rows {last_stop}")
     checked = np.concatenate([committed, beyond]) if version >= 3 else committed
     for k1, start, stop, _slot, series_crc, _state in checked.tolist():
         if not 0 <= start <= stop:
