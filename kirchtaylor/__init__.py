@@ -23,12 +23,16 @@ from ._version import __version__ as __version__
 from .chaos.indicators import (
     ChaosIndicators,
     IndicatorMap,
+    LyapunovEstimate,
     chaotic_fraction,
     default_threshold,
+    estimate_exponent,
     fli,
     indicator_map,
     indicators,
     lyapunov,
+    pick_orbits,
+    regular_threshold,
 )
 from .chaos.runs import (
     CorruptRunFile,
@@ -42,6 +46,7 @@ from .chaos.runs import (
     run_indicators,
     run_strobe,
 )
+from .chaos.spectrum import LyapunovSpectrum, lyapunov_spectrum
 from .chaos.sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
 from .engine.options import Options
 from .interval.certify import (
@@ -65,7 +70,14 @@ from .model.sequence import (
     sequence_steps,
 )
 from .model.units import Units
-from .periodic.branches import Bifurcation, Branch, continuation, period_doubling_branch
+from .periodic.branches import (
+    PARAMETERS,
+    Bifurcation,
+    Branch,
+    ParameterBranch,
+    continuation,
+    period_doubling_branch,
+)
 from .periodic.chart import Chart, HarmonicResonance, axis_roots, chart, resonance_table
 from .periodic.fixed_points import (
     FixedPoints,
@@ -78,11 +90,11 @@ from .periodic.fixed_points import (
     with_amplitude,
 )
 from .periodic.loci import (
+    CODIM2_KINDS,
+    CONDITIONS,
     LOCUS_KINDS,
-    PARAMETERS,
     Codim2,
     Locus,
-    ParameterBranch,
     locus,
     resonance_points,
 )
@@ -93,6 +105,8 @@ from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenanc
 __all__ = [
     "FixedPoints",
     "BRANCH_STATUSES",
+    "CODIM2_KINDS",
+    "CONDITIONS",
     "LOCUS_KINDS",
     "PARAMETERS",
     "PAPER_COEFFICIENTS",
@@ -165,6 +179,12 @@ __all__ = [
     "load_map",
     "load_strobe",
     "lyapunov",
+    "LyapunovEstimate",
+    "estimate_exponent",
+    "LyapunovSpectrum",
+    "lyapunov_spectrum",
+    "pick_orbits",
+    "regular_threshold",
     "map_jacobian",
     "orbit",
     "period_doubling_branch",
