@@ -18,6 +18,9 @@ xarray (with a netCDF backend) would add dependencies for labelling that per-dat
 ``units`` and ``axes`` attributes already carry. A ``.vtp`` is VTK's XML polydata, written
 here directly: it is a few lines of XML, while the ``vtk`` wheel installs over 500 MB, so
 only the tests use it (to read the files back with VTK's own reader).
+
+Every file is written under a temporary name and renamed (`kirchtaylor.io.atomic`): a full
+disk or a kill leaves the previous file, never a truncated one.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from .atomic import write_with
+from .atomic import write_h5, write_text, write_with
 
 __all__ = ["INDICATOR_UNITS", "ORBIT_UNITS", "check_path", "indicator_map_dataset",
            "indicators_dataset", "orbit_arrays", "orbit_attributes", "save_indicator_map",
@@ -139,8 +142,9 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None, units: Any = N
     if suffix == ".csv":
         _write_csv(p, cols, attrs, col_units)
     elif suffix == ".npz":
-        np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
-                            units=json.dumps({k: col_units[k] for k in cols}))
+        write_with(p, lambda tmp: np.savez_compressed(
+            tmp, **cols, attributes=json.dumps(attrs),
+            units=json.dumps({k: col_units[k] for k in cols})))
     elif suffix == ".vtp":
 
         radius = default_radius(o) if radius is None else radius
@@ -178,7 +182,8 @@ def save_strobe(sm: Any, path: Any) -> Path:
               "s": np.asarray(sm.s, dtype=float), "status": np.asarray(sm.status, dtype=str),
               "steps": np.asarray(sm.steps)}
     if p.suffix.lower() == ".npz":
-        np.savez_compressed(p, **arrays, attributes=json.dumps(attrs))
+        write_with(p, lambda tmp: np.savez_compressed(tmp, **arrays,
+                                                      attributes=json.dumps(attrs)))
     else:
         per = "(orbit, strobe point k: s = k T)"
         _write_h5(p, arrays, attrs, {"theta": ("rad", per), "p_theta": ("scaled momentum", per),
@@ -194,14 +199,14 @@ def _write_csv(p: Path, cols: dict[str, Any], attrs: dict[str, Any],
     lines.append(",".join(cols))
     data = np.column_stack(list(cols.values())) if cols else np.zeros((0, 0))
     body = "\n".join(",".join(f"{v:.17g}" for v in row) for row in data)
-    p.write_text("\n".join(lines) + "\n" + body + ("\n" if body else ""))
+    write_text(p, "\n".join(lines) + "\n" + body + ("\n" if body else ""))
 
 
 def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
               meta: dict[str, tuple[str, str]]) -> None:
     import h5py
 
-    with h5py.File(p, "w") as f:
+    def build(f: Any) -> None:
         for k, v in attrs.items():
             f.attrs[k] = v
         for k, v in arrays.items():
@@ -210,6 +215,8 @@ def _write_h5(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
             else:
                 d = f.create_dataset(k, data=v, compression="gzip", shuffle=True)
             d.attrs["units"], d.attrs["axes"] = meta[k]
+
+    write_h5(p, build)
 
 
 _VTK_TYPES = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64"}
@@ -272,7 +279,7 @@ def _write_vtp(p: Path, xyz: np.ndarray, cols: dict[str, Any], attrs: dict[str, 
 </PolyData>
 </VTKFile>
 """
-    p.write_text(xml)
+    write_text(p, xml)
 
 
 # --------------------------------------------------------------------------- indicators
