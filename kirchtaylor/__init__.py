@@ -35,7 +35,9 @@ from .chaos.indicators import (
     regular_threshold,
 )
 from .chaos.runs import (
+    CorruptRunFile,
     RunSummary,
+    RunWriteError,
     load_indicators,
     load_map,
     load_strobe,
@@ -179,7 +181,9 @@ __all__ = [
     "Provenance",
     "Rod",
     "RodParameters",
+    "CorruptRunFile",
     "RunSummary",
+    "RunWriteError",
     "StrobeEnclosure",
     "StrobeMap",
     "SweepResult",
