@@ -13,10 +13,10 @@ import sys
 from collections.abc import Sequence
 
 from .._version import __version__
-from . import certify, chaos, chart, core, explore, periodic, sequence
+from . import bvp, certify, chaos, chart, core, explore, periodic, sequence
 from .args import Parser, check_outputs
 
-_GROUPS = [core, periodic, chaos, explore, chart, certify, sequence]
+_GROUPS = [core, periodic, chaos, explore, chart, certify, sequence, bvp]
 
 
 def build_parser() -> argparse.ArgumentParser:
