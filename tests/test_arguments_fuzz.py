@@ -88,6 +88,8 @@ BAD: dict[str, list[Bad]] = {
     "range": [_b(0.5), _b((1.0,), "(1.0,)"), _b((2.0, 1.0), "(2, 1)"),
               _b((_NAN, 1.0), "(nan, 1)"), _b(("a", "b"), "('a', 'b')"),
               _b((0.5, _INF), "(0.5, inf)"), _b(None)],
+    "matrix": [_b(b"x"), _b("abc"), _b([[_NAN]], "[[nan]]"), _b([[1j]], "[[1j]]"),
+               _b(_OBJ, "object()"), _b([0.1, 0.2], "1-D"), _b([[True]], "[[True]]")],
     "reals": [_b(b"x"), _b("abc"), _b([_NAN], "[nan]"), _b([1j], "[1j]"),
               _b(_OBJ, "object()"), _b([[0.6, 0.7], [0.8, 0.9]], "2-D")],
     "mapping": [_b("x"), _b({"bogus": 1.0}, "{'bogus': 1}"), _b({"alpha": _NAN},
@@ -126,7 +128,8 @@ KIND: dict[str, str] = {
     **dict.fromkeys(["omega_range", "alpha_range", "theta_range", "p_range", "values"],
                     "range"),
     **dict.fromkeys(["omega_ratios", "alphas", "cos_coeffs", "sin_coeffs", "thetas",
-                     "p_thetas", "mask"], "reals"),
+                     "p_thetas", "mask", "s_history"], "reals"),
+    **dict.fromkeys(["log_sum"], "matrix"),
     **dict.fromkeys(["param_radius"], "mapping"),
     **dict.fromkeys(["executor"], "executor"),
     **dict.fromkeys(["callback"], "callback"),
@@ -155,8 +158,6 @@ EXPENSIVE = {"chart", "locus", "continuation", "find_fixed_points", "certify",
 SKIPPED = {
     "BadTypeError": "an exception class",
     "InlineExecutor": "no arguments",
-    # merged from the chaos branch at the deadline: needs valid histories in Valid.value
-    "estimate_exponent": "not yet given valid (s_history, log_sum) arrays here",
     "expressions": "a profile's heyoka expressions (plumbing the compiler calls)",
     # merged from the bvp branch at the deadline: needs valid ends and equilibria in VALID
     **dict.fromkeys(["bvp", "bvp_continuation", "switch_branch", "Clamped", "Tweezers",
@@ -176,18 +177,9 @@ SKIPPED = {
 
 
 #: Found by this test in code merged from other branches and not fixed here (the owner's
-#: to fix): callable -> what is wrong. Their cases are run and reported, not failed.
-KNOWN: dict[str, str] = {
-    "resonance_table": "rod=None/'a rod' end in an AttributeError; with the paper's rod at"
-                       " 0.6 omega0 every call fails on an omega_range (1.0, 1.0) it builds",
-    # merged from the chaos branch at the deadline (issue 25), not yet checked at the door
-    "IndicatorMap.pick": "wrong types give ValueError; unnamed messages",
-    "IndicatorMap.plot": "bad indicator/ax/colour values unnamed or accepted",
-    "pick_orbits": "bad counts and thresholds accepted or unnamed",
-    "regular_threshold": "NaN accepted",
-    "lyapunov_spectrum": "n_periods = 10**12 gives a MemoryError",
-    "locus": "condition= (new with the continuation branch): a wrong type is a ValueError",
-}
+#: to fix): callable -> what is wrong. Their cases are run and reported, not failed. Empty:
+#: every callable fuzzed here refuses its bad arguments at the door.
+KNOWN: dict[str, str] = {}
 
 #: Optional arguments a valid call of a callable needs (its defaults alone are refused).
 BASE_EXTRA: dict[str, dict[str, Any]] = {
@@ -197,6 +189,7 @@ BASE_EXTRA: dict[str, dict[str, Any]] = {
 
 #: Kinds that differ for one callable: (callable, argument) -> kind.
 KIND_OF = {
+    ("estimate_exponent", "period"): "real",  # required there, an arc length
     ("map_jacobian", "n_periods"): "real",  # any positive arc length in periods
     ("PeriodicOrbit.shape", "n_periods"): "real",
     ("FourierModulus.from_samples", "values"): "reals",  # samples of E over one period
@@ -250,6 +243,8 @@ class Valid:
         # a short branch through the period doubling near omega = 2 omega0
         self.branch = kt.continuation(kt.Rod.paper(1.9, 0.1), (2.03, 0.0), (1.9, 2.1))
         self.bifurcation = self.branch.bifurcations[0]
+        self.spectrum = kt.lyapunov_spectrum(self.rod, [[2.0, 0.0]], 40)
+        self.chaos = kt.indicators(self.rod, [[2.0, 0.0]], 40)
         self.run = tmp / "run.h5"
         kt.run_strobe(self.run, self.rod, [[2.0, 0.0]], 2, chunk=1)
         self.counter = 0
@@ -297,6 +292,10 @@ class Valid:
             "repeat": lambda: "CA",
             "amplitude": lambda: 0.1,
             "values": lambda: (1.1, 0.95, 0.9, 1.05),
+            # a history of 40 records one period apart (estimate_exponent)
+            "s_history": lambda: np.arange(1.0, 41.0),
+            "log_sum": lambda: 0.01 * np.arange(1.0, 41.0)[None, :],
+            "period": lambda: 1.0,
             "cell": lambda: kt.SweepCell(self.params, 0.6, 0.1, "frequency",
                                          np.array([[2.0, 0.0]]), 1, ("strobe",)),
         }
@@ -340,6 +339,7 @@ def targets(v: Valid) -> list[Target]:
                  "FourierModulus": kt.FourierModulus(omega=0.12, cos_coeffs=(0.1,)),
                  "Orbit": v.o, "StrobeMap": v.sm, "IndicatorMap": v.imap,
                  "PeriodicOrbit": v.po, "Branch": v.branch,
+                 "LyapunovSpectrum": v.spectrum, "ChaosIndicators": v.chaos,
                  "EllipticOrbit": homogeneous.elliptic_orbit(v.params, 2.2),
                  "Helix": homogeneous.helix(v.params)}
     for cname, inst in instances.items():

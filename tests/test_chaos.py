@@ -377,7 +377,7 @@ def test_spectrum_failures_and_bad_arguments(rod_sea: kt.Rod) -> None:
         kt.lyapunov_spectrum(rod_sea, SEA[:1], 0)
     with pytest.raises(ValueError, match="initial must be finite"):
         kt.lyapunov_spectrum(rod_sea, [[math.nan, 0.0]], 3)
-    with pytest.raises(ValueError, match="which must be 0 or 1"):
+    with pytest.raises(ValueError, match="which must be <= 1"):
         sp.estimate(2)
 
 
@@ -498,7 +498,7 @@ def test_pick_orbits_thresholds_interior_and_limits(sea_map: IndicatorMap) -> No
     assert kt.pick_orbits(m, "regular", 100, threshold=3.0, interior=False).shape[0] == 5 * 4
     assert kt.pick_orbits(m, "chaotic", 2, threshold=1e9).shape == (0, 2)
     assert kt.regular_threshold("megno", 10) == 2.5
-    with pytest.raises(ValueError, match="kind must be 'chaotic' or 'regular'"):
+    with pytest.raises(ValueError, match="kind must be one of \\('chaotic', 'regular'\\)"):
         kt.pick_orbits(m, "sticky", 1)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="n must be >= 1"):
         kt.pick_orbits(m, "chaotic", 0)

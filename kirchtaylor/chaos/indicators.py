@@ -22,15 +22,20 @@ import numpy as np
 
 from .._checks import (
     MAX_PERIODS,
+    MAX_POINTS,
     BadTypeError,
     check_choice,
     check_count,
     check_finite,
+    check_flag,
     check_initial,
     check_instance,
     check_parallel,
+    check_positive,
+    check_real_array,
     check_reals,
     check_theta_inside,
+    short_repr,
 )
 from ..engine.compiled import Spec, integrator, pack_pars, spec_for
 from ..engine.fp import FloatType
@@ -191,6 +196,10 @@ class ChaosIndicators(ResultRepr):
         ``log(k) / (k T)`` for reference. Returns the axes (a new figure when None)."""
         from ..present.figures import plot_convergence
 
+        if ax is not None and not hasattr(ax, "plot"):
+            raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is"
+                               f" {short_repr(ax, 60)} instead")
+        min_blocks = check_count("min_blocks", min_blocks, 2, MAX_PERIODS)
         periods = self.periods_history
         try:
             est = self.lyapunov_estimate(min_blocks=min_blocks)
@@ -291,16 +300,35 @@ def estimate_exponent(s_history: np.ndarray, log_sum: np.ndarray, period: float,
                       ) -> LyapunovEstimate:
     """`LyapunovEstimate` of accumulated log growths ``log_sum`` (shape (n, m)) recorded
     at arc lengths ``s_history`` (shape (m,)), uniformly spaced apart from the last."""
-    min_blocks = check_count("min_blocks", min_blocks, 2)
-    ks = np.rint(np.asarray(s_history, float) / period).astype(np.int64)
-    lg = np.asarray(log_sum, dtype=float)
+    min_blocks = check_count("min_blocks", min_blocks, 2, MAX_PERIODS)
+    period = check_positive("period", period)
+    s_hist = check_reals("s_history", s_history, min_size=1)
+    lg = check_real_array("log_sum", log_sum)
+    if lg.ndim != 2 or lg.shape[1] != s_hist.size:
+        raise ValueError(f"log_sum must have shape (n, {s_hist.size}) (one column per"
+                         f" s_history record), but its shape is {lg.shape}")
+    if not (s_hist > 0).all():
+        raise ValueError(f"s_history must be positive arc lengths, but it holds"
+                         f" {float(s_hist[~(s_hist > 0)][0])!r}")
+    if status is not None and np.shape(status) != (lg.shape[0],):
+        raise ValueError(f"status must have shape ({lg.shape[0]},), one per orbit, but its"
+                         f" shape is {np.shape(status)}")
+    s_history = s_hist
+    if float(s_hist.max()) / period > MAX_PERIODS:
+        raise ValueError(f"period = {period!r} is too short for s_history, whose last record"
+                         f" is {float(s_hist.max()) / period:.3g} periods (at most"
+                         f" {MAX_PERIODS:.3g})")
+    ks = np.rint(s_hist / period).astype(np.int64)
     step = int(ks[0])
+    if step < 1:
+        raise ValueError(f"period = {period!r} must be at most the first record of s_history"
+                         f" ({float(s_hist[0])!r}): the records are whole periods")
     # the records k = step, 2 step, ... from the start (the last, N, may be off that grid)
     n_rec = int(np.argmin(np.r_[ks == step * np.arange(1, ks.size + 1), False]))
     if n_rec < 2 * min_blocks:
         raise ValueError(f"min_blocks = {min_blocks} needs at least {2 * min_blocks} equally"
-                         f" spaced history records, but there are {n_rec}: record the"
-                         " history more often (every=)")
+                         f" spaced history records (s_history), but there are {n_rec}:"
+                         " record the history more often (every=)")
     grid = np.concatenate([np.zeros((lg.shape[0], 1)), lg[:, :n_rec]], axis=1)
     sizes, errors = [], []
     b = 1
@@ -994,6 +1022,12 @@ class IndicatorMap(ResultRepr):
         """
         from ..present.figures import plot_indicator_grid
 
+        check_choice("indicator", indicator, INDICATORS)
+        if ax is not None and not hasattr(ax, "pcolormesh"):
+            raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is"
+                               f" {short_repr(ax, 60)} instead")
+        if vmax is not None:
+            vmax = check_positive("vmax", vmax)
         vals = self.values(indicator)
         marks: dict[str, float] = {}
         if indicator == "megno":
@@ -1166,7 +1200,8 @@ def regular_threshold(indicator: Indicator, n_periods: int) -> float:
     ``log N + log 10`` (a torus's ``|v|`` grows like a N with a of order one to ten);
     the exponent, per period, ``(log N + log 10) / N`` (multiply by 1/T for arc length).
     """
-    n = check_count("n_periods", n_periods, 1)
+    check_choice("indicator", indicator, INDICATORS)
+    n = check_count("n_periods", n_periods, 1, MAX_PERIODS)
     if indicator == "megno":
         return 2.5
     if indicator == "fli":
@@ -1224,10 +1259,12 @@ def pick_orbits(imap: IndicatorMap, kind: Literal["chaotic", "regular"] = "chaot
     2
     """
     if not isinstance(imap, IndicatorMap):
-        raise TypeError(f"imap must be an IndicatorMap, but it is {type(imap).__name__}")
-    if kind not in ("chaotic", "regular"):
-        raise ValueError(f"kind must be 'chaotic' or 'regular', but it is {kind!r} instead")
-    n = check_count("n", n, 1)
+        raise BadTypeError(f"imap must be an IndicatorMap, but it is {type(imap).__name__}")
+    check_choice("kind", kind, ("chaotic", "regular"))
+    # capped as a branch's points are (the picks are chosen one by one over all cells)
+    n = check_count("n", n, 1, MAX_POINTS)
+    check_choice("indicator", indicator, INDICATORS)
+    interior = check_flag("interior", interior)
     vals = imap.values(indicator).astype(float)
     if indicator == "lyapunov":
         vals = vals * imap.period

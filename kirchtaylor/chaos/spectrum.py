@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import check_count, check_initial, check_theta_inside
+from .._checks import MAX_PERIODS, check_count, check_fits, check_initial, check_theta_inside
 from ..engine.compiled import integrator
 from ..engine.runner import Ledger, Segment, progress_bar, propagate
 from ..model.rod import Rod
@@ -107,8 +107,7 @@ class LyapunovSpectrum(ResultRepr):
                  ) -> LyapunovEstimate:
         """Error bar and convergence diagnostic of exponent ``which`` (0: the largest, 1:
         the smallest), as `ChaosIndicators.lyapunov_estimate`."""
-        if which not in (0, 1):
-            raise ValueError(f"which must be 0 or 1, but it is {which!r} instead")
+        which = check_count("which", which, 0, 1)
         return estimate_exponent(self.s_history, self.log_r[:, :, which], self.period,
                                  min_blocks=min_blocks, status=self.status)
 
@@ -192,8 +191,11 @@ def lyapunov_spectrum(
     >>> sp.exponents.shape, bool(abs(sp.sum[0]) < 1e-12)
     ((1, 2), True)
     """
-    n_periods = check_count("n_periods", n_periods, 1)
-    qr_every = check_count("qr_every", qr_every, 1)
+    n_periods = check_count("n_periods", n_periods, 1, MAX_PERIODS)
+    qr_every = check_count("qr_every", qr_every, 1, MAX_PERIODS)
+    # the block ends are listed up front (8 bytes each, with a copy for their union)
+    blocks = n_periods // qr_every
+    check_fits(f"n_periods / qr_every = {blocks}", 24.0 * blocks)
     shape = np.shape(initial)
     setup = make_setup(rod, tol=tol, fp_type=fp_type, prec=prec, period=period,
                        renorm=qr_every, batch=batch, n=int(shape[0]) if len(shape) == 2 else 1,
@@ -201,7 +203,8 @@ def lyapunov_spectrum(
     fp = setup.fp
     x0 = check_initial(initial, fp)
     check_theta_inside("initial", x0, rod.params.pole)
-    every = default_every(n_periods) if every is None else check_count("every", every, 1)
+    every = (default_every(n_periods) if every is None
+             else check_count("every", every, 1, MAX_PERIODS))
     ks = record_periods(n_periods, every)
     n = x0.shape[0]
     x = np.empty((n, 6), dtype=x0.dtype)

@@ -111,13 +111,18 @@ def resonance_table(rod: Rod, *, kinds: tuple[str, ...] = ("fold", "period-doubl
     """
     from ..model.profiles import CosineModulus
 
+    check_instance("rod", rod, Rod, "a Rod")
+    known = tuple(axis_roots((0.5, 1.0)))  # every kind (the range only selects roots)
+    if isinstance(kinds, (str, bytes)) or not isinstance(kinds, (tuple, list)):
+        raise BadTypeError(f"kinds must be a tuple of names among {known}, but it is"
+                           f" {short_repr(kinds, 60)} instead")
+    if not kinds:
+        raise ValueError(f"kinds must name at least one of {known}, but it is empty")
+    for kind in kinds:
+        check_choice("kinds", kind, known)
     m = rod.modulus
     if m is None:
-        raise ValueError("a homogeneous rod has no harmonics")
-    known = axis_roots((1.0, 1.0))
-    for kind in kinds:
-        if kind not in known:
-            raise ValueError(f"kinds must be among {tuple(known)}, but it holds {kind!r}")
+        raise ValueError("rod must have a profile: a homogeneous rod has no harmonics")
     if isinstance(m, CosineModulus):
         amps = [m.alpha]
     else:

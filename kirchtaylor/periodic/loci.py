@@ -442,14 +442,12 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     rod = bifurcation.rod
     if rod is None:
         raise ValueError("bifurcation carries no rod; take it from a Branch's bifurcations")
+    check_choice("condition", condition, ("auto", *KIND_CONDITIONS[kind]))
     if condition == "auto":
         condition = KIND_CONDITIONS[kind][0]
         if kind == "period-doubling":
             j = np.asarray(bifurcation.half_jacobian, dtype=float)
             condition = "a" if abs(j[0, 0]) <= abs(j[1, 1]) else "d"
-    elif condition not in KIND_CONDITIONS[kind]:
-        raise ValueError(f"condition must be 'auto' or one of {KIND_CONDITIONS[kind]} for a"
-                         f" {kind}, but it is {condition!r}")
     theta, w = float(bifurcation.theta_line), float(bifurcation.omega_ratio)
     parameter = check_parameter("parameter", parameter, rod)
     if parameter == "omega_ratio":
