@@ -90,6 +90,12 @@ BAD: dict[str, list[Bad]] = {
               _b((0.5, _INF), "(0.5, inf)"), _b(None)],
     "matrix": [_b(b"x"), _b("abc"), _b([[_NAN]], "[[nan]]"), _b([[1j]], "[[1j]]"),
                _b(_OBJ, "object()"), _b([0.1, 0.2], "1-D"), _b([[True]], "[[True]]")],
+    "vector": [_b(b"x"), _b("abc"), _b([_NAN, 0.0, 0.5], "[nan, 0, 0.5]"),
+               _b([1j, 0.0, 0.5], "[1j, 0, 0.5]"), _b(_OBJ, "object()"), _b((0.0, 0.5), "2 items"),
+               _b([True, 0.0, 0.5], "[True, 0, 0.5]")],
+    # an integer of either sign (a linking number)
+    "signed": [_b(10**30), _b(2**63), _b(1.5), _b(True), _b("3"), _b(_NAN),
+               _b(10**12, "10**12"), _b(-1, strict=False)],
     "reals": [_b(b"x"), _b("abc"), _b([_NAN], "[nan]"), _b([1j], "[1j]"),
               _b(_OBJ, "object()"), _b([[0.6, 0.7], [0.8, 0.9]], "2-D")],
     "mapping": [_b("x"), _b({"bogus": 1.0}, "{'bogus': 1}"), _b({"alpha": _NAN},
@@ -137,7 +143,9 @@ KIND: dict[str, str] = {
     **dict.fromkeys(["colour", "stripe_colour"], "colour"),
     **dict.fromkeys(["path", "table"], "path"),
     **dict.fromkeys(["fp_type"], "fp_type"),
-    **dict.fromkeys(["orbit", "po", "imap", "branch", "bifurcation", "cell"], "result"),
+    **dict.fromkeys(["orbit", "po", "imap", "branch", "bifurcation", "cell", "eq", "ends",
+                     "bif"], "result"),
+    **dict.fromkeys(["position"], "vector"),
 }
 
 #: Arguments whose bad values are not fuzzed: (callable name, argument) or argument.
@@ -152,16 +160,16 @@ EXPENSIVE = {"chart", "locus", "continuation", "find_fixed_points", "certify",
              "enclose_strobe", "period_doubling_branch", "resonance_points", "sweep",
              "appendix_report", "appendix_rows", "indicator_map", "run_indicators",
              "run_strobe", "resume_run", "Branch.at", "elliptic_orbit", "localised_orbit",
-             "axis_roots"}
+             "axis_roots", "bvp_continuation"}
 
 #: Not fuzzed at all, and why.
 SKIPPED = {
     "BadTypeError": "an exception class",
     "InlineExecutor": "no arguments",
     "expressions": "a profile's heyoka expressions (plumbing the compiler calls)",
-    # merged from the bvp branch at the deadline: needs valid ends and equilibria in VALID
-    **dict.fromkeys(["bvp", "bvp_continuation", "switch_branch", "Clamped", "Tweezers",
-                     "Ring"], "finite rods: not yet given valid ends/equilibria here"),
+    # a valid SpecialPoint needs a branch through a located bifurcation: seconds of
+    # continuation (none on the cheap branches here); its own tests are in tests/test_bvp.py
+    "switch_branch": "needs a bifurcation of a finite rod's branch",
     # result dataclasses are built by the verbs from validated values; their constructors
     # are public for type annotations and isinstance, not for building by hand
     **dict.fromkeys(["FixedPoints", "Bifurcation", "Branch", "Chart", "Codim2", "Locus",
@@ -190,6 +198,8 @@ BASE_EXTRA: dict[str, dict[str, Any]] = {
 #: Kinds that differ for one callable: (callable, argument) -> kind.
 KIND_OF = {
     ("estimate_exponent", "period"): "real",  # required there, an arc length
+    ("bvp_continuation", "values"): "reals",  # targets of the parameter, either way
+    ("Ring", "link"): "signed",  # a linking number of either sign
     ("map_jacobian", "n_periods"): "real",  # any positive arc length in periods
     ("PeriodicOrbit.shape", "n_periods"): "real",
     ("FourierModulus.from_samples", "values"): "reals",  # samples of E over one period
@@ -245,6 +255,10 @@ class Valid:
         self.bifurcation = self.branch.bifurcations[0]
         self.spectrum = kt.lyapunov_spectrum(self.rod, [[2.0, 0.0]], 40)
         self.chaos = kt.indicators(self.rod, [[2.0, 0.0]], 40)
+        # a finite rod: straight under tension, twisted a little (0.4 s, 1 s)
+        self.eq = kt.bvp(kt.Rod(), 4.0, kt.Tweezers(force=1.0), stability=False)
+        self.bvp_branch = kt.bvp_continuation(self.eq, "turns", (0.0, 0.1), stability=False,
+                                              n_samples=11)
         self.run = tmp / "run.h5"
         kt.run_strobe(self.run, self.rod, [[2.0, 0.0]], 2, chunk=1)
         self.counter = 0
@@ -296,9 +310,16 @@ class Valid:
             "s_history": lambda: np.arange(1.0, 41.0),
             "log_sum": lambda: 0.01 * np.arange(1.0, 41.0)[None, :],
             "period": lambda: 1.0,
+            "length": lambda: 4.0,
+            "ends": lambda: kt.Tweezers(force=1.0),
+            "eq": lambda: self.eq,
+            "parameter": lambda: "turns",
+            "position": lambda: (0.0, 0.0, 0.5),
             "cell": lambda: kt.SweepCell(self.params, 0.6, 0.1, "frequency",
                                          np.array([[2.0, 0.0]]), 1, ("strobe",)),
         }
+        if owner == "bvp_continuation" and name == "values":
+            return (0.0, 0.1)
         if owner == "indicator_map" and name == "theta":
             return (1.5, 2.0)
         if owner in ("load_strobe", "read_info", "resume_run") and name == "path":
@@ -340,6 +361,7 @@ def targets(v: Valid) -> list[Target]:
                  "Orbit": v.o, "StrobeMap": v.sm, "IndicatorMap": v.imap,
                  "PeriodicOrbit": v.po, "Branch": v.branch,
                  "LyapunovSpectrum": v.spectrum, "ChaosIndicators": v.chaos,
+                 "Equilibrium": v.eq, "BvpBranch": v.bvp_branch,
                  "EllipticOrbit": homogeneous.elliptic_orbit(v.params, 2.2),
                  "Helix": homogeneous.helix(v.params)}
     for cname, inst in instances.items():

@@ -28,7 +28,15 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import BadTypeError, check_count, check_positive
+from .._checks import (
+    MAX_POINTS,
+    BadTypeError,
+    check_choice,
+    check_count,
+    check_flag,
+    check_positive,
+    check_reals,
+)
 from ..model.profiles import CosineModulus
 from ..model.rod import Rod
 from ..periodic import core
@@ -363,14 +371,14 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     if not eq.ok:
         raise ValueError(f"eq must be a converged equilibrium, but its status is"
                          f" {eq.status!r}")
+    check_choice("parameter", parameter, tuple(BVP_PARAMETERS))
     lam0 = _value_of(eq, parameter)
-    try:
-        vals = np.asarray(values, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise BadTypeError(f"values must be real numbers, but it is {values!r}") from None
-    if vals.size < 2 or not np.isfinite(vals).all():
+    vals = check_reals("values", values)
+    if vals.size < 2:
         raise ValueError("values must hold at least two finite numbers")
-    max_points = check_count("max_points", max_points, 2)
+    max_points = check_count("max_points", max_points, 2, MAX_POINTS)
+    stability = check_flag("stability", stability)
+    n_samples = check_count("n_samples", n_samples, 2, 10**7)
     lo, hi = float(min(vals.min(), lam0)), float(max(vals.max(), lam0))
     if hi <= lo:
         raise ValueError("values must span an interval of positive length")

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import BadTypeError, check_finite
+from .._checks import MAX_POINTS, BadTypeError, check_count, check_finite, check_real_array
 
 __all__ = ["Clamped", "Ends", "Ring", "Tweezers", "rotation_about_z"]
 
@@ -27,10 +27,7 @@ def rotation_about_z(angle: float) -> np.ndarray:
 
 
 def _vector(name: str, value: Any) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise BadTypeError(f"{name} must be 3 real numbers, but it is {value!r}") from None
+    arr = check_real_array(name, value)  # TypeError for strings, booleans, complex, objects
     if arr.shape != (3,):
         raise ValueError(f"{name} must have shape (3,), but its shape is {arr.shape}")
     if not np.isfinite(arr).all():
@@ -177,7 +174,8 @@ class Ring:
                 return
             raise BadTypeError(f"link must be an integer (a closed frame has a whole"
                                f" linking number), but it is {v!r} instead")
-        object.__setattr__(self, "link", int(v))
+        # a linking number of either sign; its size bounds the twist the shooting resolves
+        object.__setattr__(self, "link", check_count("link", v, -MAX_POINTS, MAX_POINTS))
 
     @property
     def position(self) -> np.ndarray:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import BadTypeError, check_count, check_positive
+from .._checks import BadTypeError, check_count, check_flag, check_positive
 from ..model.rod import Rod
 from ..results import Provenance, ResultRepr
 from . import shooting as sh
@@ -173,6 +173,9 @@ class Equilibrium(ResultRepr):
         """The rod's shape (see `kirchtaylor.finite.figures.plot_shape`)."""
         from .figures import plot_shape
 
+        if ax is not None and not hasattr(ax, "plot"):
+            raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is {ax!r}"
+                               " instead")
         return plot_shape(self, ax=ax, **kw)
 
     def save(self, path: Any) -> Any:
@@ -229,6 +232,12 @@ def _check_ends(ends: Any, length: float) -> None:
         if d > length:
             raise ValueError(f"ends.position is {d:.6g} from the start, beyond the rod's"
                              f" length {length:.6g}: an inextensible rod cannot reach it")
+
+
+#: The longest and shortest rod `bvp` takes (scaled lengths): the default segments are ~10
+#: long and at most 10^5 of them are allowed; below 1e-8 the scaled unknowns underflow.
+MAX_LENGTH = 1e6
+MIN_LENGTH = 1e-8
 
 
 def _default_segments(length: float, rod: Rod) -> int:
@@ -380,6 +389,10 @@ def bvp(rod: Rod, length: float, ends: Ends, guess: Any = None, *, segments: int
     if not isinstance(rod, Rod):
         raise BadTypeError(f"rod must be a kirchtaylor.Rod, but it is {rod!r} instead")
     length = check_positive("length", length)
+    if not MIN_LENGTH <= length <= MAX_LENGTH:
+        raise ValueError(f"length must lie within [{MIN_LENGTH:g}, {MAX_LENGTH:g}] (scaled"
+                         f" units; up to 10^5 segments of 10), but it is {length!r}")
+    stability = check_flag("stability", stability)
     _check_ends(ends, length)
     k = _default_segments(length, rod) if segments is None else check_count(
         "segments", segments, 1, 100_000)
