@@ -186,7 +186,9 @@ SKIPPED = {
 
 #: Found by this test in code merged from other branches and not fixed here (the owner's
 #: to fix): callable -> what is wrong. Their cases are run and reported, not failed. Empty:
-#: every callable fuzzed here refuses its bad arguments at the door.
+#: every callable fuzzed here refuses its bad arguments at the door (``locus(condition=)``
+#: included: a non-string is now a TypeError from `check_choice`, nothing was left that
+#: could not be checked before the work starts).
 KNOWN: dict[str, str] = {}
 
 #: Optional arguments a valid call of a callable needs (its defaults alone are refused).
