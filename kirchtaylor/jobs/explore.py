@@ -32,7 +32,7 @@ import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor, ThreadPoolExecutor
 from functools import partial
-from typing import Any
+from typing import Any, Literal
 from urllib.parse import urlencode
 
 import numpy as np
@@ -42,20 +42,28 @@ from ..engine.runner import cancellable
 from ..maps.orbit import orbit
 from ..maps.strobe import BULK_METHOD, DEFAULT_RESTART, strobe
 from ..model.params import RodParameters
+from ..model.profiles import FourierModulus
 from ..model.rod import READINGS, Rod, _reference_omega
+from ..model.sequence import sequence_profile
+from ..model.units import Units
 from ..periodic.branches import continuation
 from ..periodic.fixed_points import find_fixed_points
 
-__all__ = ["DEFAULTS", "Explorer", "make_server", "parse_query", "parse_settings", "serve"]
+__all__ = ["DEFAULTS", "Explorer", "make_server", "parse_profile", "parse_query",
+           "parse_settings", "read_samples", "serve"]
 
 #: Field values of a new page (as typed in the inputs).
 DEFAULTS: dict[str, str] = {
     "omega_ratio": "0.6", "alpha": "0.1", "p_psi": "0.086", "p_phi": "0.043",
     "reading": "frequency", "periods": "300", "orbits": "48",
+    "repeat": "", "profile_file": "", "force_pN": "20",
 }
 FIELDS = tuple(DEFAULTS)
 _LABELS = {"omega_ratio": "omega/omega0", "alpha": "alpha", "p_psi": "P_psi",
-           "p_phi": "P_phi", "periods": "periods per orbit", "orbits": "orbits in the map"}
+           "p_phi": "P_phi", "periods": "periods per orbit", "orbits": "orbits in the map",
+           "repeat": "DNA repeat", "profile_file": "profile file", "force_pN": "force (pN)"}
+#: The text fields of the profile (besides the cosine's omega/omega0 and alpha).
+PROFILE_FIELDS = ("repeat", "profile_file", "force_pN")
 _TIPS = {
     "omega_ratio": "Frequency omega of the stiffness E(s) = 1 + alpha cos(omega s), in units of"
                    " omega0, the small-oscillation frequency of theta about the homogeneous"
@@ -67,6 +75,15 @@ _TIPS = {
                " paper); 'eq5' omega0 = V''(theta0), the paper's eq. (5) as printed.",
     "periods": "Strobe points per orbit: s = 2 pi k / omega for k = 0..N (at most 100000).",
     "orbits": "Orbits of the map, started on a grid over the view (at most 2000).",
+    "repeat": "A DNA tandem repeat unit (A, C, G, T, e.g. CA): the profile is its step"
+              " stiffness from the Olson et al. (1998) table, E(s) = B(s)/<B>, and omega"
+              " comes from its length in the units of the force below (persistence length"
+              " 50 nm). Empty: the cosine profile of omega/omega0 and alpha.",
+    "profile_file": "A file of one period of a sampled stiffness (one number a line, or the"
+                    " first column of a CSV; # comments): its Fourier series at the current"
+                    " omega/omega0 is the profile. Empty: the cosine profile.",
+    "force_pN": "The tension in pN that the scaled force stands for (with a 50 nm"
+                " persistence length): it fixes the unit of length, hence a repeat's omega.",
 }
 #: (theta_min, theta_max, p_min, p_max) of the full map.
 FULL_VIEW = (0.15, math.pi - 0.15, -0.3, 0.3)
@@ -210,7 +227,87 @@ def parse_settings(values: Mapping[str, str]) -> tuple[Rod, int, int]:
                         reading=reading)  # type: ignore[arg-type]
     except ValueError as exc:
         raise ValueError(f"rod: {exc}") from None
+    modulus = parse_profile(values, rod)
+    if modulus is not None:
+        rod = Rod(params, modulus)
     return rod, counts["periods"], counts["orbits"]
+
+
+def read_samples(path: str) -> np.ndarray:
+    """One period of samples from a text file: one number a line, or the first column of a
+    CSV / white-space table; blank lines and ``#`` comments are skipped, and so is a first
+    line that is not a number (a header)."""
+    from pathlib import Path
+
+    try:
+        text = Path(path).expanduser().read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"profile file: cannot read {path!r}"
+                         f" ({type(exc).__name__}: {exc.strerror or exc})"
+                         if isinstance(exc, OSError) else
+                         f"profile file: {path!r} is not a text file") from None
+    vals: list[float] = []
+    first = True
+    for n, line in enumerate(text.splitlines(), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        token = line.replace(",", " ").replace(";", " ").split()[0]
+        try:
+            vals.append(float(token))
+        except ValueError:
+            if not first:
+                raise ValueError(f"profile file: line {n} of {path!r} is not a number:"
+                                 f" {token!r}") from None
+        first = False
+    if len(vals) < 2:
+        raise ValueError(f"profile file: {path!r} must hold at least 2 samples (one period),"
+                         f" but it has {len(vals)}")
+    return np.array(vals)
+
+
+def parse_profile(values: Mapping[str, str], rod: Rod) -> FourierModulus | None:
+    """The profile the fields ``repeat`` / ``profile_file`` / ``force_pN`` describe: None
+    (both empty: the cosine of ``rod``), `sequence_profile` of the repeat (omega from its
+    length in the units of ``force_pN``), or `FourierModulus.from_samples` of the file at
+    ``rod``'s omega. A ValueError names the field."""
+    repeat = str(values.get("repeat", "")).strip()
+    path = str(values.get("profile_file", "")).strip()
+    if repeat and path:
+        raise ValueError("profile: give a DNA repeat or a profile file, not both")
+    if repeat:
+        text = str(values.get("force_pN", DEFAULTS["force_pN"])).strip()
+        try:
+            force = float(text)
+        except ValueError:
+            raise ValueError(f"force (pN): {text!r} is not a number") from None
+        if not (math.isfinite(force) and force > 0):
+            raise ValueError(f"force (pN): must be positive and finite, but it is {text!r}")
+        try:
+            return sequence_profile(repeat, "olson1998", units=Units.dna(force_pN=force))
+        except ValueError as exc:
+            raise ValueError(f"DNA repeat: {exc}") from None
+    if path:
+        assert rod.modulus is not None
+        try:
+            return FourierModulus.from_samples(read_samples(path), rod.modulus.omega)
+        except ValueError as exc:
+            msg = str(exc)
+            raise ValueError(msg if msg.startswith("profile file:")
+                             else f"profile file: {msg}") from None
+    return None
+
+
+def profile_label(values: Mapping[str, str]) -> str:
+    """The profile in words, for titles and downloads: "cosine", "repeat CA (olson1998,
+    20 pN)" or "file PATH"."""
+    repeat = "".join(str(values.get("repeat", "")).split()).upper()
+    path = str(values.get("profile_file", "")).strip()
+    if repeat:
+        return f"repeat {repeat} (olson1998, {values.get('force_pN', DEFAULTS['force_pN'])} pN)"
+    if path:
+        return f"file {path}"
+    return "cosine"
 
 
 def _floats(text: str, n: int | None, what: str) -> list[float]:
@@ -368,15 +465,23 @@ def _short(x: float) -> str:
     return f"{x:.6g}"
 
 
-def describe(rod: Rod, periods: int, reading: str) -> dict[str, Any]:
-    """The parameters of a map as the downloads carry them (JSON-able)."""
+def describe(rod: Rod, periods: int, reading: str, profile: str = "cosine"
+             ) -> dict[str, Any]:
+    """The parameters of a map as the downloads carry them (JSON-able); ``profile`` names
+    the profile (`profile_label`), and a Fourier profile adds its coefficients."""
     mod = rod.modulus
     assert mod is not None and rod.period is not None
     w0 = _reference_omega(rod.params, reading)
-    return {"omega_ratio": mod.omega / w0, "alpha": getattr(mod, "alpha", math.nan),
-            "p_psi": rod.params.p_psi, "p_phi": rod.params.p_phi, "force": rod.params.force,
-            "reading": reading,
-            "omega0": w0, "omega": mod.omega, "period_T": rod.period, "periods": periods}
+    d = {"profile": profile, "omega_ratio": mod.omega / w0,
+         "alpha": getattr(mod, "alpha", None),  # None (JSON null) for a Fourier profile
+         "p_psi": rod.params.p_psi, "p_phi": rod.params.p_phi, "force": rod.params.force,
+         "reading": reading,
+         "omega0": w0, "omega": mod.omega, "period_T": rod.period, "periods": periods}
+    if isinstance(mod, FourierModulus):
+        d["n_harmonics"] = mod.n_harmonics
+        d["cos_coeffs"] = list(mod.cos_coeffs)
+        d["sin_coeffs"] = list(mod.sin_coeffs)
+    return d
 
 
 class Explorer:
@@ -427,7 +532,13 @@ class Explorer:
         self.timings: dict[str, float] = {}  # seconds of computation of the last jobs
         state, problems = parse_query(query or {})
         self.initial = {**DEFAULTS, **(settings or {}), **state["settings"]}
-        self.rod, self.periods, self.n_orbits = parse_settings(self.initial)
+        try:
+            self.rod, self.periods, self.n_orbits = parse_settings(self.initial)
+        except ValueError as exc:  # a bad profile file given on the command line, say
+            problems.append(f"{exc} (the defaults are used)")
+            self.initial = dict(DEFAULTS)
+            self.rod, self.periods, self.n_orbits = parse_settings(self.initial)
+        self.profile = profile_label(self.initial)
         self.views: list[tuple[float, float, float, float]] = [FULL_VIEW]
         if state["view"] is not None and state["view"] != FULL_VIEW:
             self.views.append(state["view"])
@@ -440,6 +551,7 @@ class Explorer:
         self._fixed_found: list[Any] = []
         self.thinned = False
         self._build(state["fixed"])
+        self._lock_profile_fields(self.initial)
         self._say("; ".join(problems))
         self.recompute()
         sel = len(state["seeds"]) - 1 if state["sel"] is None else state["sel"]
@@ -464,7 +576,8 @@ class Explorer:
         self.inputs = {key: bm.TextInput(title=_LABELS[key], value=self.initial[key],
                                          name=key, width=128, description=_TIPS[key])
                        for key in ("omega_ratio", "alpha", "p_psi", "p_phi", "periods",
-                                   "orbits")}
+                                   "orbits", *PROFILE_FIELDS)}
+        self.inputs["repeat"].width = self.inputs["profile_file"].width = 263
         self.inputs["reading"] = bm.Select(title="omega0 reading", options=list(READINGS),
                                            value=self.initial["reading"], name="reading",
                                            width=128, description=_TIPS["reading"])
@@ -645,7 +758,8 @@ class Explorer:
         settings = column(
             bm.Div(text="<b>kirchtaylor explorer</b>: the rod"),
             row(i["omega_ratio"], i["alpha"]), row(i["p_psi"], i["p_phi"]),
-            row(i["reading"], i["periods"]), row(i["orbits"], self.stop_button),
+            row(i["reading"], i["periods"]), i["repeat"], row(i["force_pN"]),
+            i["profile_file"], row(i["orbits"], self.stop_button),
             self.status, self.message, self.note, help_div, width=275)
         tools = column(
             self.fixed_toggle, row(bm.Div(text="colour by", width=60), self.colour_choice),
@@ -755,18 +869,40 @@ class Explorer:
             if self.selected in self.seeds:
                 query["sel"] = str(list(self.seeds).index(self.selected))
         self.url_state.text = urlencode(query, safe=",;")
-        d = describe(self.rod, self.periods, values["reading"])
+        d = describe(self.rod, self.periods, values["reading"], self.profile)
         view = self.views[-1]
-        stem = ("kirchtaylor_w{}_a{}_ppsi{}_pphi{}_{}_N{}".format(
-            *(_short(d[k]) for k in ("omega_ratio", "alpha", "p_psi", "p_phi")),
-            d["reading"], self.periods))
-        header = [
-            "kirchtaylor explorer: strobe map of Rod.paper(omega_ratio, alpha,"
-            " params=RodParameters(p_psi, p_phi), reading)",
-            ", ".join(f"{k}={d[k]!r}" for k in ("omega_ratio", "alpha", "p_psi", "p_phi",
-                                                "force", "reading")),
-            f"omega0={d['omega0']!r}, omega={d['omega']!r}, period_T={d['period_T']!r}"
-            " (E(s) = 1 + alpha cos(omega s), T = 2 pi / omega)",
+        if self.profile == "cosine":
+            stem = ("kirchtaylor_w{}_a{}_ppsi{}_pphi{}_{}_N{}".format(
+                *(_short(d[k]) for k in ("omega_ratio", "alpha", "p_psi", "p_phi")),
+                d["reading"], self.periods))
+            header = [
+                "kirchtaylor explorer: strobe map of Rod.paper(omega_ratio, alpha,"
+                " params=RodParameters(p_psi, p_phi), reading)",
+                ", ".join(f"{k}={d[k]!r}" for k in ("omega_ratio", "alpha", "p_psi", "p_phi",
+                                                    "force", "reading")),
+                f"omega0={d['omega0']!r}, omega={d['omega']!r}, period_T={d['period_T']!r}"
+                " (E(s) = 1 + alpha cos(omega s), T = 2 pi / omega)"]
+        else:
+            tag = ("repeat" + "".join(values["repeat"].split()).upper()[:40]
+                   if values["repeat"].strip() else "file")
+            stem = "kirchtaylor_{}_w{}_ppsi{}_pphi{}_{}_N{}".format(
+                tag, *(_short(d[k]) for k in ("omega_ratio", "p_psi", "p_phi")),
+                d["reading"], self.periods)
+            source = (f"kt.sequence_profile({values['repeat'].strip()!r}, table='olson1998',"
+                      f" units=kt.Units.dna(force_pN={values['force_pN'].strip()}))"
+                      if values["repeat"].strip() else
+                      f"kt.FourierModulus.from_samples(<{values['profile_file'].strip()}>,"
+                      " omega)")
+            header = [
+                f"kirchtaylor explorer: strobe map of Rod(RodParameters(p_psi, p_phi), {source})",
+                f"profile={d['profile']!r}, n_harmonics={d['n_harmonics']}, "
+                + ", ".join(f"{k}={d[k]!r}" for k in ("omega_ratio", "p_psi", "p_phi",
+                                                      "force", "reading")),
+                f"omega0={d['omega0']!r}, omega={d['omega']!r}, period_T={d['period_T']!r}"
+                " (E(s) = 1 + sum_k a_k cos(k omega s) + b_k sin(k omega s),"
+                " T = 2 pi / omega)",
+                f"cos_coeffs a_k={d['cos_coeffs']!r}, sin_coeffs b_k={d['sin_coeffs']!r}"]
+        header += [
             f"periods={self.periods}, map orbits={self.n_orbits} on a grid over view"
             f" theta in [{view[0]!r}, {view[1]!r}], P_theta in [{view[2]!r}, {view[3]!r}];"
             + (" map points thinned to one per screen cell (see the status)" if self.thinned
@@ -796,17 +932,28 @@ class Explorer:
             self._say(str(exc))
             return
         self._say("")
-        if (rod, periods, n) == (self.rod, self.periods, self.n_orbits):
+        profile = profile_label(values)
+        self._lock_profile_fields(values)
+        if (rod, periods, n, profile) == (self.rod, self.periods, self.n_orbits, self.profile):
             return
-        self.rod, self.periods, self.n_orbits = rod, periods, n
+        self.rod, self.periods, self.n_orbits, self.profile = rod, periods, n, profile
         self.recompute()
         self._sync()
 
+    def _lock_profile_fields(self, values: Mapping[str, str]) -> None:
+        """A repeat sets omega and the profile (omega/omega0 and alpha are not used); a
+        profile file takes omega/omega0 but not alpha."""
+        repeat, path = values["repeat"].strip(), values["profile_file"].strip()
+        self.inputs["omega_ratio"].disabled = bool(repeat)
+        self.inputs["alpha"].disabled = bool(repeat or path)
+
     def recompute(self) -> None:
         """Everything that depends on the rod: map, seeded orbits, fixed points, branches."""
-        d = describe(self.rod, self.periods, self.inputs["reading"].value)
+        d = describe(self.rod, self.periods, self.inputs["reading"].value, self.profile)
+        what = (f"alpha = {_short(d['alpha'])}" if self.profile == "cosine" else
+                f"{self.profile}, {d['n_harmonics']} harmonics")
         self.map_figure.title.text = (
-            f"omega/omega0 = {_short(d['omega_ratio'])}, alpha = {_short(d['alpha'])},"
+            f"omega/omega0 = {_short(d['omega_ratio'])}, {what},"
             f" P_psi = {_short(d['p_psi'])}, P_phi = {_short(d['p_phi'])}"
             f" ({d['reading']} reading)\nN = {self.periods} periods: points at s = 2 pi k/omega,"
             f" k = 0..N, T = {_short(d['period_T'])}")
@@ -1001,6 +1148,11 @@ class Explorer:
     def _start_branches(self) -> None:
         if self.branch_parameter not in BRANCH_SPAN:
             return
+        if self.profile != "cosine" and (self.branch_parameter == "alpha"
+                                         or self.profile.startswith("repeat")):
+            self._say(f"branches in {_LABELS[self.branch_parameter]}: not for a"
+                      f" {self.profile.split()[0]} profile (its field does not set the rod)")
+            return
         t0, t1, _, _ = self.views[-1]
         inside = [o for o in self._fixed_found if t0 <= float(o.theta) <= t1]
         # island centres first, then the saddles, those nearest the view's middle first
@@ -1187,7 +1339,10 @@ class Explorer:
 
     def _fixed_job(self, kind: str, gen: int, rod: Rod) -> None:
         t = time.perf_counter()
-        found = [o for o in find_fixed_points(rod, 1) if o.converged]
+        # a profile with sine terms (a repeat, say) has no reversing symmetry: Newton from
+        # a grid of seeds instead of the symmetric search
+        method: Literal["symmetric", "grid"] = "symmetric" if rod.is_even else "grid"
+        found = [o for o in find_fixed_points(rod, 1, method=method) if o.converged]
         self.timings[kind] = time.perf_counter() - t
 
         def show() -> None:
