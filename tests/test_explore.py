@@ -493,3 +493,82 @@ def test_branch_panel_shows_the_continuation_and_a_click_sets_omega(monkeypatch)
     e.set_parameter(0.62)
     assert e.inputs["omega_ratio"].value == "0.62" and e.rod == kt.Rod.paper(0.62, 0.1)
     assert e.branch_span.location == 0.62
+
+
+def test_a_dna_repeat_is_the_profile_of_map_seeds_and_rod():
+    import json
+
+    e = page(repeat="CA", force_pN="20", query={"fixed": ["0"]})
+    m = kt.sequence_profile("CA", table="olson1998", units=kt.Units.dna(force_pN=20))
+    rod = kt.Rod(kt.RodParameters(), m)
+    assert e.rod == rod and e.message.text == ""
+    assert e.inputs["omega_ratio"].disabled and e.inputs["alpha"].disabled
+    np.testing.assert_array_equal(map_points(e), direct_map(rod, ex.FULL_VIEW, 6, 20))
+    e.seed(2.0, 0.05)
+    seeded = kt.strobe(rod, np.array([[2.0, 0.05]]), 20, method=ex.BULK_METHOD).points[0]
+    np.testing.assert_array_equal(e.seed_source.data["theta"], seeded[:, 0])
+    assert len(e.rod_source.data["u"]) > 0  # the rod panel, of the repeat's rod
+    assert "repeat CA" in e.map_figure.title.text
+    md = json.loads(e.meta.text)  # valid JSON (no NaN for the absent alpha)
+    assert md["profile"] == "repeat CA (olson1998, 20 pN)" and md["alpha"] is None
+    assert md["stem"].startswith("kirchtaylor_repeatCA_") and md["omega"] == m.omega
+    header = "\n".join(md["header"])
+    assert "sequence_profile('CA'" in header and "cos_coeffs" in header
+    assert json.loads(md["png_text"]["Parameters"])["profile"] == md["profile"]
+    # the URL restores it
+    q = query_of(e)
+    assert q["repeat"] == ["CA"] and q["force_pN"] == ["20"]
+    f = page(query=q)
+    assert f.rod == e.rod and f.url_state.text == e.url_state.text
+    # the force sets the units, hence omega; back to the cosine with an empty repeat
+    e.inputs["force_pN"].value = "5"
+    assert e.rod.modulus == kt.sequence_profile("CA", units=kt.Units.dna(force_pN=5))
+    assert e.rod.modulus.omega != m.omega
+    e.inputs["repeat"].value = ""
+    assert e.rod == kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    assert not e.inputs["omega_ratio"].disabled
+
+
+def test_a_sampled_profile_file_at_the_current_omega(tmp_path):
+    path = tmp_path / "profile.csv"
+    path.write_text("# one period\nstiffness\n1.2\n0.9\n1.0\n0.9\n")
+    e = page(profile_file=str(path), omega_ratio="0.7", query={"fixed": ["0"]})
+    w = 0.7 * kt.Rod.paper().omega0
+    m = kt.FourierModulus.from_samples([1.2, 0.9, 1.0, 0.9], w)
+    assert e.rod.modulus.cos_coeffs == m.cos_coeffs and e.message.text == ""
+    assert abs(e.rod.modulus.omega - w) < 1e-15 * w
+    assert e.inputs["alpha"].disabled and not e.inputs["omega_ratio"].disabled
+    np.testing.assert_array_equal(map_points(e), direct_map(e.rod, ex.FULL_VIEW, 6, 20))
+    assert f"file {path}" in e.map_figure.title.text
+    assert "from_samples" in "\n".join(__import__("json").loads(e.meta.text)["header"])
+    e.inputs["omega_ratio"].value = "0.8"  # the file's profile follows omega
+    assert abs(e.rod.modulus.omega - 0.8 * kt.Rod.paper().omega0) < 1e-12
+
+
+@pytest.mark.parametrize(("field", "value", "want"), [
+    ("repeat", "CAX", "DNA repeat: repeat must hold only the letters A, C, G, T"),
+    ("repeat", "A", "DNA repeat: repeat must be at least 2 bases"),
+    ("force_pN", "-3", "force (pN): must be positive"),
+    ("profile_file", "/no/such/file.csv", "profile file: cannot read"),
+    ("profile_file", "BADFILE", "profile file: line 3"),
+    ("profile_file", "NEGFILE", "profile file: values must be positive"),
+])
+def test_bad_profile_input_is_one_line_and_keeps_the_map(tmp_path, field, value, want):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("1.0\n2.0\nx\n")
+    neg = tmp_path / "neg.txt"
+    neg.write_text("1.0\n-2.0\n")
+    value = {"BADFILE": str(bad), "NEGFILE": str(neg)}.get(value, value)
+    e = page(query={"fixed": ["0"]})
+    if field == "force_pN":
+        e.inputs["repeat"].value = "CA"
+    before = e.rod, e.map_source.data["theta"]
+    e.inputs[field].value = value
+    assert e.message.text.startswith(want), e.message.text
+    assert "\n" not in e.message.text and "Traceback" not in e.message.text
+    assert e.rod == before[0] and e.map_source.data["theta"] is before[1]
+    both = page(repeat="CA", profile_file=str(neg), query={"fixed": ["0"]})
+    assert "give a DNA repeat or a profile file, not both" in both.message.text
+    assert both.rod == kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    state, problems = ex.parse_query({"repeat": [b"CQ"]})
+    assert state["settings"] == {} and "URL: DNA repeat:" in problems[0]
