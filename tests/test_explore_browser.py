@@ -401,3 +401,34 @@ def test_layout_fits_1280_by_720(driver, url, tmp_path):
         assert driver.save_screenshot(str(shot))
     finally:
         driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+
+
+def test_a_dna_repeat_in_the_url_is_the_page_profile(driver, url):
+    shown = """const doc = Bokeh.documents[0];
+        const view = Bokeh.index.find_one(doc.get_model_by_name('message'));
+        return view.markup_el.textContent;"""
+    open_page(driver, url + "?repeat=CA&fixed=0")
+    rod = kt.Rod(kt.RodParameters(), kt.sequence_profile("CA"))
+    got = columns(driver, "map_points", "theta", "p_theta", "orbit")
+    want = kt.strobe(rod, ex.seed_grid(ex.FULL_VIEW, 8), 40, method=ex.BULK_METHOD).points
+    order = np.argsort(got["orbit"], kind="stable")
+    np.testing.assert_allclose(np.c_[got["theta"], got["p_theta"]][order],
+                               want.reshape(-1, 2), rtol=0, atol=1e-12)
+    assert "repeat=CA" in driver.current_url
+    title = """return Bokeh.documents[0].get_model_by_name('map').title.text;"""
+    assert "repeat CA (olson1998, 20 pN)" in driver.execute_script(title)
+    from selenium.webdriver.common.keys import Keys
+
+    # a letter typed after CA (set_field's clear() would first send an empty repeat, that
+    # is the cosine)
+    box = driver.execute_script("""return Bokeh.index.find_one(
+        Bokeh.documents[0].get_model_by_name('repeat')).input_el;""")
+    box.send_keys(Keys.END, "X", Keys.ENTER)
+    msg = until(lambda: (t := driver.execute_script(shown)) and "DNA repeat" in t and t,
+                what="the message")
+    assert msg.startswith("DNA repeat: repeat must hold only the letters A, C, G, T, but it"
+                          " has 'X' at position 2")
+    time.sleep(0.3)
+    assert "repeat CA" in driver.execute_script(title)  # what was computed stays
+    assert columns(driver, "map_points", "theta")["theta"] == got["theta"]
+    assert driver.save_screenshot(os.environ.get("KT_SHOT", "/tmp/kt_explorer_repeat.png"))

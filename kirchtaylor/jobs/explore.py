@@ -577,7 +577,7 @@ class Explorer:
                                          name=key, width=128, description=_TIPS[key])
                        for key in ("omega_ratio", "alpha", "p_psi", "p_phi", "periods",
                                    "orbits", *PROFILE_FIELDS)}
-        self.inputs["repeat"].width = self.inputs["profile_file"].width = 263
+        self.inputs["profile_file"].width = 263
         self.inputs["reading"] = bm.Select(title="omega0 reading", options=list(READINGS),
                                            value=self.initial["reading"], name="reading",
                                            width=128, description=_TIPS["reading"])
@@ -758,9 +758,10 @@ class Explorer:
         settings = column(
             bm.Div(text="<b>kirchtaylor explorer</b>: the rod"),
             row(i["omega_ratio"], i["alpha"]), row(i["p_psi"], i["p_phi"]),
-            row(i["reading"], i["periods"]), i["repeat"], row(i["force_pN"]),
-            i["profile_file"], row(i["orbits"], self.stop_button),
-            self.status, self.message, self.note, help_div, width=275)
+            row(i["reading"], i["periods"]), row(i["orbits"], self.stop_button),
+            self.status, self.message, self.note,
+            bm.Div(text="<b>profile</b> (empty: the cosine of omega/omega0 and alpha)"),
+            row(i["repeat"], i["force_pN"]), i["profile_file"], help_div, width=275)
         tools = column(
             self.fixed_toggle, row(bm.Div(text="colour by", width=60), self.colour_choice),
             row(self.back_button, self.reset_button, bm.Div(text="download", width=60), csv,
