@@ -35,7 +35,9 @@ from .chaos.indicators import (
     regular_threshold,
 )
 from .chaos.runs import (
+    CorruptRunFile,
     RunSummary,
+    RunWriteError,
     load_indicators,
     load_map,
     load_strobe,
@@ -47,6 +49,19 @@ from .chaos.runs import (
 from .chaos.spectrum import LyapunovSpectrum, lyapunov_spectrum
 from .chaos.sweep import InlineExecutor, SweepCell, SweepResult, run_cell, sweep
 from .engine.options import Options
+from .finite import (
+    BVP_PARAMETERS,
+    BVP_STATUSES,
+    BvpBranch,
+    Clamped,
+    Equilibrium,
+    Ring,
+    SpecialPoint,
+    Tweezers,
+    bvp,
+    bvp_continuation,
+    switch_branch,
+)
 from .interval.certify import (
     WRAPPING_METHODS,
     Certificate,
@@ -101,6 +116,17 @@ from .present.figures import plot_rod
 from .results import BRANCH_STATUSES, NEWTON_STATUSES, ORBIT_STATUSES, Provenance
 
 __all__ = [
+    "BVP_PARAMETERS",
+    "BVP_STATUSES",
+    "BvpBranch",
+    "Clamped",
+    "Equilibrium",
+    "Ring",
+    "SpecialPoint",
+    "Tweezers",
+    "bvp",
+    "bvp_continuation",
+    "switch_branch",
     "FixedPoints",
     "BRANCH_STATUSES",
     "CODIM2_KINDS",
@@ -155,7 +181,9 @@ __all__ = [
     "Provenance",
     "Rod",
     "RodParameters",
+    "CorruptRunFile",
     "RunSummary",
+    "RunWriteError",
     "StrobeEnclosure",
     "StrobeMap",
     "SweepResult",
