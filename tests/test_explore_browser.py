@@ -112,15 +112,35 @@ def pixel(drv: Any, theta: float, p: float) -> tuple[int, int]:
     x, y = drv.execute_script("""
         const doc = Bokeh.documents[0];
         const view = Bokeh.index.find_one(doc.get_model_by_name("map"));
-        const r = view.canvas_view.el.getBoundingClientRect();
-        return [r.left + view.frame.x_scale.compute(arguments[0]),
-                r.top + view.frame.y_scale.compute(arguments[1])];""", theta, p)
+        const fig = doc.get_model_by_name("map");
+        // from the frame's box and the ranges: the frame's scales can lag a re-layout
+        // (seen: a 341 px frame's scale on a 321 px frame after the overlay arrived)
+        const r = view.canvas_view.events_el.getBoundingClientRect();
+        const f = view.frame.bbox, xr = fig.x_range, yr = fig.y_range;
+        return [r.left + f.left + (arguments[0] - xr.start) / (xr.end - xr.start) * f.width,
+                r.top + f.top + (yr.end - arguments[1]) / (yr.end - yr.start) * f.height];""",
+                              theta, p)
     return round(x), round(y)
+
+
+def settle(drv: Any) -> None:
+    """Wait until the map's place and ranges have held still for a moment: the page may
+    still be laying out (status lines, the fixed-point overlay arriving) when the map's
+    points are in, and an aim taken then lands off by several pixels."""
+    deadline = time.monotonic() + 30.0
+    last = pixel(drv, 2.0, 0.0)
+    while time.monotonic() < deadline:
+        time.sleep(0.3)
+        now = pixel(drv, 2.0, 0.0)
+        if now == last:
+            return
+        last = now
 
 
 def click_data(drv: Any, theta: float, p: float) -> None:
     from selenium.webdriver.common.actions.action_builder import ActionBuilder
 
+    settle(drv)
     actions = ActionBuilder(drv)
     actions.pointer_action.move_to_location(*pixel(drv, theta, p)).click()
     actions.perform()
@@ -241,6 +261,7 @@ def drag_box(drv: Any, a: tuple[float, float], b: tuple[float, float]) -> None:
 
     drv.execute_script("""const fig = Bokeh.documents[0].get_model_by_name("map");
         fig.toolbar.tools.find((t) => t.type == "BoxSelectTool").active = true;""")
+    settle(drv)
     actions = ActionBuilder(drv)
     (actions.pointer_action.move_to_location(*pixel(drv, *a)).pointer_down()
      .move_to_location(*pixel(drv, *b)).pointer_up())
