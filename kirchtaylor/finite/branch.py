@@ -44,6 +44,7 @@ from ..results import Provenance, ResultRepr
 from . import shooting as sh
 from .ends import Clamped, Ends, Tweezers
 from .solve import Equilibrium, equilibrium, problem_for
+from .stability import golden_min
 from .stability import stability as stability_of
 
 __all__ = ["BVP_PARAMETERS", "BvpBranch", "SpecialPoint", "bvp_continuation", "switch_branch"]
@@ -555,7 +556,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
         j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
                  int(np.argmin(qs)))
         lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
-        lam_b, q_b = _golden_min(q, min(lo_, hi_), max(lo_, hi_))
+        lam_b, q_b = golden_min(q, min(lo_, hi_), max(lo_, hi_))
         # the zero found must be the first one from point i: just before it the rod must
         # still have point i's stability (else look again between point i and it)
         for _ in range(3):
@@ -573,7 +574,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
             j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
                      int(np.argmin(qs)))
             lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
-            lam_b, q_b = _golden_min(q, min(lo_, hi_), max(lo_, hi_))
+            lam_b, q_b = golden_min(q, min(lo_, hi_), max(lo_, hi_))
         if lam_b not in cache or not q_b < 1e-6:
             continue
         prob, it = cache[lam_b]
@@ -585,21 +586,6 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
     return dataclasses.replace(br, bifurcations=tuple(found))
 
 
-def _golden_min(f: Callable[[float], float], a: float, b: float, tol: float = 1e-12
-                ) -> tuple[float, float]:
-    g = (math.sqrt(5) - 1) / 2
-    c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = f(c), f(d)
-    while b - a > tol * max(1.0, abs(b)):
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - g * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + g * (b - a)
-            fd = f(d)
-    return (c, fc) if fc < fd else (d, fd)
 
 
 def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1.0,

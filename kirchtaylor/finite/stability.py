@@ -31,6 +31,7 @@ at both ends: ``s = L`` is always conjugate there, and is not counted.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,7 +155,8 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
         b = sig_arr[i + 1] if i < n - 1 else sig_arr[i]
         if axisymmetric and i == n - 1:
             continue  # s = L: the symmetry's field
-        smin, qmin = _golden(lambda x: q_at(x)[0], a, b)
+        smin, qmin = golden_min(lambda x: q_at(x)[0], a, b, rtol=1e-13, max_iter=60,
+                                stop_below=CONJUGATE_TOL / 100)
         if qmin >= CONJUGATE_TOL:
             continue
         if smin >= last:
@@ -172,24 +174,25 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
     return Stability(stable, tuple(points), float(q_end), msg)
 
 
-def _golden(f: object, a: float, b: float, iters: int = 60) -> tuple[float, float]:
-    """Golden-section minimisation of ``f`` on ``[a, b]``: ``(x, f(x))``, stopping early
-    once ``f`` is below a hundredth of `CONJUGATE_TOL` (a zero, not a minimum to refine)."""
-    import typing
-
-    fn = typing.cast(typing.Callable[[float], float], f)
+def golden_min(f: Callable[[float], float], a: float, b: float, *, rtol: float = 1e-12,
+               max_iter: int | None = None, stop_below: float = -math.inf
+               ) -> tuple[float, float]:
+    """Golden-section minimisation of ``f`` on ``[a, b]``: ``(x, f(x))``. Stops when the
+    bracket is below ``rtol`` (relative to ``max(1, |b|)``), after ``max_iter`` steps, or
+    once ``f`` is below ``stop_below`` (a zero found, not a minimum to refine)."""
     g = (math.sqrt(5) - 1) / 2
     c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = fn(c), fn(d)
-    for _ in range(iters):
-        if b - a <= 1e-13 * max(1.0, abs(b)) or min(fc, fd) < CONJUGATE_TOL / 100:
-            break
+    fc, fd = f(c), f(d)
+    n = 0
+    while (b - a > rtol * max(1.0, abs(b)) and not min(fc, fd) < stop_below
+           and (max_iter is None or n < max_iter)):
+        n += 1
         if fc < fd:
             b, d, fd = d, c, fc
             c = b - g * (b - a)
-            fc = fn(c)
+            fc = f(c)
         else:
             a, c, fc = c, d, fd
             d = a + g * (b - a)
-            fd = fn(d)
+            fd = f(d)
     return (c, fc) if fc < fd else (d, fd)
