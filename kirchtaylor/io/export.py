@@ -193,12 +193,18 @@ def save_strobe(sm: Any, path: Any) -> Path:
 
 
 def _write_csv(p: Path, cols: dict[str, Any], attrs: dict[str, Any],
-               units: dict[str, str]) -> None:
+               units: dict[str, str], text: dict[str, Any] | None = None) -> None:
+    """``# key: value`` lines, the units, a header, then one row per point: the numeric
+    ``cols`` to full precision, then the ``text`` columns (status words) as they are."""
+    text = text or {}
+    names = [*cols, *text]
     lines = [f"# {k}: {v}" for k, v in attrs.items()]
-    lines.append("# column_units: " + json.dumps({k: units[k] for k in cols}))
-    lines.append(",".join(cols))
+    lines.append("# column_units: " + json.dumps({k: units[k] for k in names}))
+    lines.append(",".join(names))
     data = np.column_stack(list(cols.values())) if cols else np.zeros((0, 0))
-    body = "\n".join(",".join(f"{v:.17g}" for v in row) for row in data)
+    words = list(zip(*text.values(), strict=True)) if text else [()] * len(data)
+    body = "\n".join(",".join([*(f"{v:.17g}" for v in row), *map(str, w)])
+                     for row, w in zip(data, words, strict=True))
     write_text(p, "\n".join(lines) + "\n" + body + ("\n" if body else ""))
 
 
@@ -329,14 +335,7 @@ def save_indicator_map(imap: Any, path: Any) -> Path:
         tt, pp = np.meshgrid(np.asarray(imap.theta, float), np.asarray(imap.p_theta, float))
         cols = {"theta": tt.ravel(), "p_theta": pp.ravel(),
                 **{k: v.ravel() for k, v in grids.items()}}
-        head = [f"# {k}: {v}" for k, v in attrs.items()]
-        head.append("# column_units: " + json.dumps(
-            {k: INDICATOR_UNITS[k] for k in [*cols, "status"]}))
-        head.append(",".join([*cols, "status"]))
-        data = np.column_stack(list(cols.values()))
-        rows = [",".join(f"{v:.17g}" for v in row) + f",{st}"
-                for row, st in zip(data, status.ravel(), strict=True)]
-        write_with(p, lambda tmp: tmp.write_text("\n".join(head + rows) + "\n"))
+        _write_csv(p, cols, attrs, INDICATOR_UNITS, {"status": status.ravel()})
         return p
     arrays: dict[str, Any] = {"theta": np.asarray(imap.theta, float),
                               "p_theta": np.asarray(imap.p_theta, float), **grids,
@@ -376,14 +375,7 @@ def save_indicators(ci: Any, path: Any) -> Path:
     suffix = p.suffix.lower()
     if suffix == ".csv":
         cols = {"orbit": np.arange(status.size, dtype=float), **per_orbit}
-        head = [f"# {k}: {v}" for k, v in attrs.items()]
-        head.append("# column_units: " + json.dumps(
-            {k: INDICATOR_UNITS[k] for k in [*cols, "status"]}))
-        head.append(",".join([*cols, "status"]))
-        data = np.column_stack(list(cols.values()))
-        rows = [",".join(f"{v:.17g}" for v in row) + f",{st}"
-                for row, st in zip(data, status, strict=True)]
-        write_with(p, lambda tmp: tmp.write_text("\n".join(head + rows) + "\n"))
+        _write_csv(p, cols, attrs, INDICATOR_UNITS, {"status": status})
         return p
     arrays: dict[str, Any] = {**per_orbit, "status": status,
                               "s": np.asarray(ci.s_history, float),
