@@ -28,12 +28,15 @@ from typing import Any
 #: Set by the first SIGINT; the command line reads it (a library may turn the interrupt
 #: into an error of its own, or swallow it).
 INTERRUPTED = False
+#: Set when an interrupt landed where Python could not raise it, cleared when it has been
+#: raised again: one still set at the end means the command was interrupted.
+_UNDELIVERED = False
 _LINE = "kirchtaylor: interrupted"
 
 
 def _on_sigint(signum: int, frame: Any) -> None:
-    global INTERRUPTED
-    INTERRUPTED = True
+    global INTERRUPTED, _UNDELIVERED
+    INTERRUPTED, _UNDELIVERED = True, False
     raise KeyboardInterrupt
 
 
@@ -54,8 +57,8 @@ def _unraisable(hook: Any, again: Any) -> Any:
                 and issubclass(unraisable.exc_type, KeyboardInterrupt)):
             # Python could not raise it where it landed: have it raised again, once this
             # hook has returned (a signal raised from here would land in the hook itself)
-            global INTERRUPTED
-            INTERRUPTED = True
+            global INTERRUPTED, _UNDELIVERED
+            INTERRUPTED = _UNDELIVERED = True
             again.set()
             return
         hook(unraisable)
@@ -136,9 +139,11 @@ def _finish(rc: int) -> None:
             stream.flush()
         except Exception:  # noqa: BLE001 - e.g. a closed pipe: nothing more can be said
             pass
-    # from here no Python code runs: an interrupt now waits, and is seen
+    # from here no Python code runs: an interrupt now waits, and is seen; so is one that
+    # landed in a finaliser at the very end, whose delivery again (5 ms later) would come
+    # too late (it exited 0 without a word)
     signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    if signal.SIGINT in signal.sigpending():
+    if _UNDELIVERED or signal.SIGINT in signal.sigpending():
         _exit_interrupted()
     os._exit(rc)
 

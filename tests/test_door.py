@@ -64,6 +64,23 @@ def test_an_interrupt_python_ignores_is_delivered_again(tmp_path: Path) -> None:
     assert "Exception ignored" not in out.stderr and "Traceback" not in out.stderr, out.stderr
 
 
+def test_an_interrupt_in_a_finaliser_at_the_very_end_is_exit_130(tmp_path: Path) -> None:
+    # CI's `strobe` trial that exited 0 without a word: the interrupt landed in a finaliser
+    # as the command returned, and the shutdown was over before it could be raised again
+    code = (
+        "import _kirchtaylor_launcher as L\n"
+        "L.install()\n"
+        "class A:\n"
+        "    def __del__(self):\n"
+        "        raise KeyboardInterrupt\n"
+        "a = A(); del a\n"
+        "L._finish(0)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, cwd=tmp_path)
+    assert out.returncode == 130, out
+    assert out.stderr.strip().splitlines() == ["kirchtaylor: interrupted"], out.stderr
+
+
 def test_an_interrupt_at_shutdown_is_exit_130_and_one_line(tmp_path: Path) -> None:
     # after the work, while threads are joined: exit 0 with "Exception ignored in: <module
     # 'threading'>" (or, later, a silent death by SIGINT) before
