@@ -96,6 +96,87 @@ def test_an_interrupt_at_shutdown_is_exit_130_and_one_line(tmp_path: Path) -> No
     assert out.stderr.strip().splitlines() == ["kirchtaylor: interrupted"], out.stderr
 
 
+_STAGES = """\
+import dataclasses, os, signal, time
+from kirchtaylor.engine.runner import progress_bar
+
+@dataclasses.dataclass
+class Job:
+    timings: dict = dataclasses.field(default_factory=dict)
+    ignored: dict = dataclasses.field(default_factory=dict)
+
+def stage(job):
+    progress_bar(False, 1, "x").close()  # tqdm's first bar in this worker
+    job.ignored[os.getpid()] = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    open(os.path.join(os.environ["KT_READY"], str(os.getpid())), "w").close()
+    time.sleep(float(os.environ["KT_SLEEP"]))
+
+def main():
+    import sys
+    import _kirchtaylor_launcher as L
+    L.install()
+    from kirchtaylor.jobs.stages import run_stages
+    job = Job()
+    try:
+        run_stages(job, [("a", stage, ()), ("b", stage, ())], 2)
+    except KeyboardInterrupt:
+        print("stages: interrupted", file=sys.stderr)
+        L._finish(130)
+    print(sorted(set(job.ignored.values())))
+    L._finish(0)
+
+if __name__ == "__main__":
+    main()
+"""
+
+
+def _run_stages_script(tmp_path: Path, sleep: float, interrupt: bool
+                       ) -> subprocess.CompletedProcess[str]:
+    import os
+    import signal
+    import time
+
+    (tmp_path / "kt_stages.py").write_text(_STAGES)
+    ready = tmp_path / "ready"
+    ready.mkdir()
+    env = dict(os.environ, KT_READY=str(ready), KT_SLEEP=str(sleep),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
+    proc = subprocess.Popen([sys.executable, "kt_stages.py"], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        if interrupt:
+            t_end = time.monotonic() + 240
+            while len(list(ready.iterdir())) < 2 and time.monotonic() < t_end:
+                time.sleep(0.05)
+            assert len(list(ready.iterdir())) == 2, "the workers did not start"
+            os.killpg(proc.pid, signal.SIGINT)
+        out, err = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def test_a_stage_worker_leaves_ctrl_c_to_its_parent(tmp_path: Path) -> None:
+    # a worker waiting for its next stage printed a KeyboardInterrupt traceback of its own;
+    # the parent stops the workers (`run_stages`), so they ignore Ctrl-C
+    out = _run_stages_script(tmp_path, 0.0, interrupt=False)
+    assert out.returncode == 0, out
+    assert out.stdout.strip() == "[True]", out
+
+
+def test_an_interrupted_reproduce_leaves_no_semaphore_behind(tmp_path: Path) -> None:
+    # `reproduce` interrupted: after its one line the resource tracker wrote "There appear
+    # to be 2 leaked semaphore objects to clean up at shutdown" (three lines): tqdm's
+    # multiprocessing lock, made at the first bar in each spawned worker, was never
+    # unregistered by a worker its parent stopped
+    out = _run_stages_script(tmp_path, 120.0, interrupt=True)
+    assert out.returncode == 130, out
+    assert out.stderr.strip().splitlines() == ["stages: interrupted"], out.stderr
+
+
 # --------------------------------------------------------------------- the command line
 
 

@@ -76,9 +76,35 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _worker_init(parent: int) -> None:
-    """A stage worker's initializer (see `_die_with_parent` and `_one_thread`)."""
+    """A stage worker's initializer (see `_die_with_parent`, `_leave_ctrl_c_to_the_parent`
+    and `_one_thread`)."""
     _die_with_parent(parent)
+    _leave_ctrl_c_to_the_parent()
     _one_thread()
+
+
+def _leave_ctrl_c_to_the_parent() -> None:
+    """A worker ignores Ctrl-C, and its progress bars hold no named semaphore.
+
+    # NOTE: Ctrl-C reaches the whole process group. The parent stops the workers itself
+    # (`run_stages`), and the command's one line is its own; a worker waiting for its next
+    # stage would print a KeyboardInterrupt traceback of its own ("Process SpawnProcess-2:").
+    # tqdm makes a multiprocessing RLock at its first bar, a named semaphore registered with
+    # the resource tracker; in a spawned worker it is shared with no one, and a worker
+    # stopped by its parent never unregisters it: the tracker then wrote a three-line
+    # "There appear to be 2 leaked semaphore objects" warning after `reproduce`'s one
+    # line (3 of 3 interrupted runs). tqdm's own fallback where semaphores are missing
+    # (no multiprocessing lock, the thread lock only) is used instead.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        from tqdm.std import TqdmDefaultWriteLock
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return
+    if not hasattr(TqdmDefaultWriteLock, "mp_lock"):  # no bar made yet in this worker
+        TqdmDefaultWriteLock.mp_lock = None
 
 
 def _one_thread() -> None:
