@@ -32,6 +32,9 @@ INTERRUPTED = False
 #: raised again: one still set at the end means the command was interrupted.
 _UNDELIVERED = False
 _LINE = "kirchtaylor: interrupted"
+#: A file to which the moments the handler is armed and disarmed are appended (CLOCK_MONOTONIC,
+#: ns), for a harness that sends Ctrl-C at random moments (validation/interrupts.py).
+STAMPS = "KIRCHTAYLOR_INTERRUPT_STAMPS"
 
 
 def _on_sigint(signum: int, frame: Any) -> None:
@@ -87,6 +90,7 @@ def install() -> None:
     # the handler first: an interrupt during the imports below is already ours
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # a background job keeps it
         signal.signal(signal.SIGINT, _on_sigint)
+        _stamp("armed")
     import threading
 
     again = threading.Event()
@@ -104,7 +108,7 @@ def main() -> int:
         from kirchtaylor.cli import main as cli_main
     except BaseException as exc:
         # a library's import may wrap the interrupt in an error of its own (heyoka does)
-        if INTERRUPTED or _interrupted(exc):
+        if interrupted(exc):
             _exit_interrupted()
         raise
     try:
@@ -141,15 +145,42 @@ def _finish(rc: int) -> None:
             pass
     # from here no Python code runs: an interrupt now waits, and is seen; so is one that
     # landed in a finaliser at the very end, whose delivery again (5 ms later) would come
-    # too late (it exited 0 without a word)
+    # too late (it exited 0 without a word). One that comes after the mask is set comes
+    # after the command has ended: the status stands (the harness tells it by the stamp).
+    _stamp("disarmed")
     signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     if _UNDELIVERED or signal.SIGINT in signal.sigpending():
         _exit_interrupted()
     os._exit(rc)
 
 
-def _interrupted(exc: BaseException | None) -> bool:
-    """Whether ``exc`` is, or was caused by, a KeyboardInterrupt."""
+def _stamp(word: str) -> None:
+    """Append ``word`` and the time to the file named by $KIRCHTAYLOR_INTERRUPT_STAMPS.
+
+    A signal sent before "armed" may meet CPython's own start-up, one sent after
+    "disarmed" meets a command that has ended; between them, every Ctrl-C is exit 130
+    and one line. The harness compares its own send time with these (one clock).
+    """
+    path = os.environ.get(STAMPS)
+    if not path:
+        return
+    import time
+
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, f"{word} {time.clock_gettime_ns(time.CLOCK_MONOTONIC)}\n".encode())
+        finally:
+            os.close(fd)
+    except OSError:  # a diagnostic: it must never stop the command
+        pass
+
+
+def interrupted(exc: BaseException | None) -> bool:
+    """Whether ``exc`` is, or was caused by, a KeyboardInterrupt, or came while the console
+    script had seen a Ctrl-C (a library may swallow the interrupt and fail otherwise)."""
+    if INTERRUPTED:
+        return True
     seen = 0
     while exc is not None and seen < 20:
         if isinstance(exc, KeyboardInterrupt):
@@ -159,4 +190,7 @@ def _interrupted(exc: BaseException | None) -> bool:
 
 
 if __name__ == "__main__":
+    # `python -m _kirchtaylor_launcher`: the command line reads INTERRUPTED from the module
+    # by its name, which must be this one, not a second copy
+    sys.modules.setdefault("_kirchtaylor_launcher", sys.modules[__name__])
     raise SystemExit(main())

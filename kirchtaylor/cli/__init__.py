@@ -12,6 +12,8 @@ import os
 import sys
 from collections.abc import Sequence
 
+from _kirchtaylor_launcher import interrupted as _interrupted
+
 from .._version import __version__
 from . import bvp, certify, chaos, chart, core, explore, periodic, sequence
 from .args import Parser, check_outputs
@@ -66,19 +68,6 @@ def _failed(command: str, exc: Exception) -> int:
     print(f"kirchtaylor {command}: internal error ({type(exc).__name__}):"
           f" {_one_line(exc)} (set KIRCHTAYLOR_DEBUG=1 for the traceback)", file=sys.stderr)
     return 3
-
-
-def _interrupted(exc: BaseException | None) -> bool:
-    """Whether ``exc`` is, or was caused by, a KeyboardInterrupt, or came while the console
-    script had seen a Ctrl-C (a library may swallow the interrupt and fail otherwise)."""
-    if getattr(sys.modules.get("_kirchtaylor_launcher"), "INTERRUPTED", False):
-        return True
-    seen = 0
-    while exc is not None and seen < 20:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        exc, seen = exc.__cause__ or exc.__context__, seen + 1
-    return False
 
 
 def _one_line(exc: BaseException) -> str:
