@@ -32,15 +32,55 @@ def test_ctrl_c_at_random_moments_is_exit_130_and_one_line(name: str) -> None:
     from validation.interrupts import LONG, interpreter_start, trials
 
     # NOTE: CI cost. The commands are made long (10x the periods) so that they are still
-    # running when the signal comes, drawn between the end of CPython's own start-up (a
-    # signal before it is the interpreter's; validation/interrupts.py counts those apart)
-    # and 3 s later: the import, the compilation and the first chunks.
+    # running when the signal comes, drawn in the first 3 s after CPython's own start-up:
+    # the import, the compilation and the first chunks. On a loaded machine a signal may
+    # still come before the launcher has armed its handler, or after the command has
+    # ended (CI once: exit 0, silent); the launcher's stamps tell those moments apart
+    # exactly, and those draws are made again (at most 5 per trial).
     args = [str(10 * int(a)) if prev == "--periods" else a
             for prev, a in zip(["", *LONG[name][:-1]], LONG[name], strict=True)]
-    lo = 2 * interpreter_start()
-    got, _, span = trials(name, args, 3, random.Random(len(name)), span=lo + 3.0, lo=lo)
-    bad = [(t.delay, t.returncode, t.stderr[-400:]) for t in got if not t.good]
-    assert not bad, f"{name} (T = {span:.1f} s): {bad}"
+    lo = interpreter_start()
+    got = trials(name, args, 3, random.Random(len(name)), span=lo + 3.0, lo=lo)
+    assert len(got.trials) == 3, (got.finished, [(t.window, t.outcome) for t in got.outside])
+    bad = [(t.delay, t.outcome, t.stderr[-400:], t.left_alive) for t in got.bad]
+    assert not bad, f"{name} (T = {got.span:.1f} s): {bad}"
+
+
+@pytest.mark.parametrize("case", ["swallowed", "after the end"])
+def test_the_harness_tells_a_lost_interrupt_from_one_after_the_end(
+        case: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # both end with exit 0 and nothing on stderr; only the first is a failure of the
+    # command. A stand-in command: it arms the handler, then either loses Ctrl-C for 2 s
+    # (as a library that swallows it would) or disarms it and takes 2 s to exit
+    from validation import interrupts
+
+    script = tmp_path / "stand_in.py"
+    script.write_text(
+        "import os, signal, sys, time\n"
+        "import _kirchtaylor_launcher as L\n"
+        "signal.signal(signal.SIGINT, L._on_sigint); L._stamp('armed')\n"  # one thread
+        + ("signal.signal(signal.SIGINT, signal.SIG_IGN)\n" if case == "swallowed" else
+           "L._stamp('disarmed'); signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})\n")
+        + "time.sleep(2.0)\n"
+        "os._exit(0)\n")
+    monkeypatch.setattr(interrupts, "command_line", lambda args, d: [sys.executable, str(script)])
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))
+    t, sent = interrupts.run_once("stand-in", [], tmp_path, 1.0)
+    assert sent and t.returncode == 0 and not t.lines, t
+    assert t.window == ("command" if case == "swallowed" else "ended"), t
+    assert not t.good if case == "swallowed" else True
+    assert 0 < t.armed_after < 1.0, t
+
+
+def _launch(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """Run ``code`` (which uses the launcher) in a fresh interpreter."""
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=cwd)
+
+
+def _is_130_and_one_line(out: subprocess.CompletedProcess[str]) -> None:
+    assert out.returncode == 130, out
+    assert out.stderr.strip().splitlines() == ["kirchtaylor: interrupted"], out.stderr
 
 
 def test_an_interrupt_python_ignores_is_delivered_again(tmp_path: Path) -> None:
@@ -58,8 +98,7 @@ def test_an_interrupt_python_ignores_is_delivered_again(tmp_path: Path) -> None:
         "    print('not interrupted')\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted')\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=60, cwd=tmp_path)
+    out = _launch(code, tmp_path)
     assert out.stdout.strip() == "interrupted", out
     assert "Exception ignored" not in out.stderr and "Traceback" not in out.stderr, out.stderr
 
@@ -75,10 +114,7 @@ def test_an_interrupt_in_a_finaliser_at_the_very_end_is_exit_130(tmp_path: Path)
         "        raise KeyboardInterrupt\n"
         "a = A(); del a\n"
         "L._finish(0)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=60, cwd=tmp_path)
-    assert out.returncode == 130, out
-    assert out.stderr.strip().splitlines() == ["kirchtaylor: interrupted"], out.stderr
+    _is_130_and_one_line(_launch(code, tmp_path))
 
 
 def test_an_interrupt_at_shutdown_is_exit_130_and_one_line(tmp_path: Path) -> None:
@@ -90,48 +126,49 @@ def test_an_interrupt_at_shutdown_is_exit_130_and_one_line(tmp_path: Path) -> No
         "threading.Thread(target=time.sleep, args=(0.5,)).start()\n"
         "threading.Timer(0.2, signal.raise_signal, (signal.SIGINT,)).start()\n"
         "L._finish(0)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=60, cwd=tmp_path)
-    assert out.returncode == 130, out
-    assert out.stderr.strip().splitlines() == ["kirchtaylor: interrupted"], out.stderr
+    _is_130_and_one_line(_launch(code, tmp_path))
 
 
 _STAGES = """\
-import dataclasses, os, signal, time
+import os, signal, sys, time
 from kirchtaylor.engine.runner import progress_bar
-
-@dataclasses.dataclass
-class Job:
-    timings: dict = dataclasses.field(default_factory=dict)
-    ignored: dict = dataclasses.field(default_factory=dict)
 
 def stage(job):
     progress_bar(False, 1, "x").close()  # tqdm's first bar in this worker
-    job.ignored[os.getpid()] = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-    open(os.path.join(os.environ["KT_READY"], str(os.getpid())), "w").close()
-    time.sleep(float(os.environ["KT_SLEEP"]))
+    ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    with open(os.path.join(os.environ["KT_READY"], str(os.getpid())), "w") as f:
+        f.write("ignored" if ignored else "caught")
+    time.sleep(120)
 
-def main():
-    import sys
+if __name__ == "__main__":
+    import dataclasses
     import _kirchtaylor_launcher as L
     L.install()
     from kirchtaylor.jobs.stages import run_stages
-    job = Job()
+    import kt_stages
     try:
-        run_stages(job, [("a", stage, ()), ("b", stage, ())], 2)
+        run_stages(kt_stages.Job(), [("a", kt_stages.stage, ()), ("b", kt_stages.stage, ())], 2)
     except KeyboardInterrupt:
         print("stages: interrupted", file=sys.stderr)
         L._finish(130)
-    print(sorted(set(job.ignored.values())))
     L._finish(0)
+else:
+    import dataclasses
 
-if __name__ == "__main__":
-    main()
+    @dataclasses.dataclass
+    class Job:
+        timings: dict = dataclasses.field(default_factory=dict)
 """
 
 
-def _run_stages_script(tmp_path: Path, sleep: float, interrupt: bool
-                       ) -> subprocess.CompletedProcess[str]:
+def test_an_interrupted_reproduce_is_one_line_and_its_workers_leave_ctrl_c_to_it(
+        tmp_path: Path) -> None:
+    # `reproduce` interrupted: after its one line the resource tracker wrote "There appear
+    # to be 2 leaked semaphore objects to clean up at shutdown" (three lines): tqdm's
+    # multiprocessing lock, made at the first bar in each spawned worker, was never
+    # unregistered by a worker its parent stopped. And a worker waiting for its next
+    # stage printed a KeyboardInterrupt traceback of its own: the parent stops the
+    # workers (`run_stages`), so they ignore Ctrl-C.
     import os
     import signal
     import time
@@ -139,42 +176,25 @@ def _run_stages_script(tmp_path: Path, sleep: float, interrupt: bool
     (tmp_path / "kt_stages.py").write_text(_STAGES)
     ready = tmp_path / "ready"
     ready.mkdir()
-    env = dict(os.environ, KT_READY=str(ready), KT_SLEEP=str(sleep),
+    env = dict(os.environ, KT_READY=str(ready),
                PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
     proc = subprocess.Popen([sys.executable, "kt_stages.py"], cwd=tmp_path, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
-        if interrupt:
-            t_end = time.monotonic() + 240
-            while len(list(ready.iterdir())) < 2 and time.monotonic() < t_end:
-                time.sleep(0.05)
-            assert len(list(ready.iterdir())) == 2, "the workers did not start"
-            os.killpg(proc.pid, signal.SIGINT)
-        out, err = proc.communicate(timeout=240)
+        t_end = time.monotonic() + 240
+        while len(list(ready.iterdir())) < 2 and time.monotonic() < t_end:
+            time.sleep(0.05)
+        time.sleep(0.1)  # the files written
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=240)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
-
-
-def test_a_stage_worker_leaves_ctrl_c_to_its_parent(tmp_path: Path) -> None:
-    # a worker waiting for its next stage printed a KeyboardInterrupt traceback of its own;
-    # the parent stops the workers (`run_stages`), so they ignore Ctrl-C
-    out = _run_stages_script(tmp_path, 0.0, interrupt=False)
-    assert out.returncode == 0, out
-    assert out.stdout.strip() == "[True]", out
-
-
-def test_an_interrupted_reproduce_leaves_no_semaphore_behind(tmp_path: Path) -> None:
-    # `reproduce` interrupted: after its one line the resource tracker wrote "There appear
-    # to be 2 leaked semaphore objects to clean up at shutdown" (three lines): tqdm's
-    # multiprocessing lock, made at the first bar in each spawned worker, was never
-    # unregistered by a worker its parent stopped
-    out = _run_stages_script(tmp_path, 120.0, interrupt=True)
-    assert out.returncode == 130, out
-    assert out.stderr.strip().splitlines() == ["stages: interrupted"], out.stderr
+    assert sorted(f.read_text() for f in ready.iterdir()) == ["ignored", "ignored"]
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == ["stages: interrupted"], err
 
 
 # --------------------------------------------------------------------- the command line
