@@ -72,6 +72,42 @@ def test_the_harness_tells_a_lost_interrupt_from_one_after_the_end(
     assert 0 < t.armed_after < 1.0, t
 
 
+def test_the_harness_counts_a_zombie_of_the_group_as_dead() -> None:
+    # a finished `reproduce` was "still alive 1 s after exit" in 6 of 6 trials: its
+    # resource tracker, dead but not yet reaped by PID 1 (a zombie for ~1.5 s here)
+    import os
+
+    from validation.interrupts import live_members
+
+    if not Path("/proc/self/stat").exists():
+        pytest.skip("reads /proc")
+    code = ("import os, time\n"
+            "pid = os.fork()\n"
+            "if pid == 0: os._exit(0)\n"
+            "os.waitid(os.P_PID, pid, os.WEXITED | os.WNOWAIT)\n"  # dead, left unreaped
+            "print(flush=True); time.sleep(30)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        assert proc.stdout is not None
+        proc.stdout.readline()
+        states = []
+        for p in Path("/proc").iterdir():
+            try:
+                stat = (p / "stat").read_text()
+            except OSError:
+                continue
+            rest = stat[stat.rindex(")") + 2:].split()
+            if p.name.isdigit() and int(rest[2]) == proc.pid:
+                states.append(rest[0])
+        assert len(states) == 2 and states.count("Z") == 1, states  # the leader, its child
+        alive = live_members(proc.pid)
+        assert len(alive) == 1 and alive[0].startswith(f"{proc.pid} "), alive
+    finally:
+        os.killpg(proc.pid, 9)
+        proc.wait()
+
+
 def _launch(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     """Run ``code`` (which uses the launcher) in a fresh interpreter."""
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
