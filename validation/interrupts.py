@@ -302,13 +302,17 @@ def load_log(path: Path) -> list[Batch]:
     return list(batches.values())
 
 
-def report(batches: Sequence[Batch], quick: bool = False, started: float | None = None
-           ) -> int:
+def report(batches: Sequence[Batch], quick: bool = False, started: float | None = None,
+           note: str = "", t0: float | None = None) -> int:
     rep = Report("interrupts", "Ctrl-C at random moments: exit 130 and one line",
                  "every command interrupted by SIGINT to its process group at a uniform random"
                  " moment of its run; the outcome (exit status, stderr, the processes of its"
                  " group) against the contract of the command line (exit 130, one line"
                  " ending in 'interrupted', no process left)", quick=quick)
+    if t0 is not None:  # the run time stated is the trials' too
+        rep._t0 = t0
+    if note:
+        rep.para(note)
     rows = []
     for b in batches:
         good = sum(t.good for t in b.trials)
@@ -319,8 +323,10 @@ def report(batches: Sequence[Batch], quick: bool = False, started: float | None 
         rows.append((b.command, len(b.trials), f"{b.span:.1f}", b.finished, len(early),
                      len(late), good, f"{linger:.2f}",
                      "; ".join(f"{k}: {v}" for k, v in sorted(kinds.items()))))
-        rep.check(f"{b.command}: every interrupt is exit 130 with one line, nothing left",
-                  good == len(b.trials) > 0, f"{good} of {len(b.trials)}")
+        rep.check(f"{b.command}: every interrupt is exit 130 with one line"
+                  + (" (or, once it serves, exit 0 and silent)" if b.command in UNTIL_CTRL_C
+                     else "") + ", no process left", good == len(b.trials) > 0,
+                  f"{good} of {len(b.trials)}")
         for t in b.bad:
             rep.para(f"`{b.command}` interrupted at {t.delay:.2f} s: {t.outcome}, stderr:"
                      f"\n\n```\n{t.stderr.strip()[-800:]}\n```"
@@ -340,7 +346,7 @@ def report(batches: Sequence[Batch], quick: bool = False, started: float | None 
                   + (f"; `python -c pass` takes {started:.2f} s now" if started else ""))
     rep.table(["command", "trials", "run time T (s)", "draws after the end (redrawn)",
                "sent before the handler was armed (redrawn)",
-               "sent after it was disarmed (redrawn)", "exit 130 + one line",
+               "sent after it was disarmed (redrawn)", "as the contract says",
                "longest a process outlived the output (s)", "outcomes"], rows,
               caption="Delays uniform in (0, T); SIGINT to the process group. A signal"
               " sent before the launcher armed its handler meets CPython's own start-up"
@@ -379,10 +385,11 @@ def report(batches: Sequence[Batch], quick: bool = False, started: float | None 
 
 def main(quick: bool = False, plan: list[tuple[str, list[str], int]] | None = None,
          log: Path | None = None) -> int:
+    t0 = time.perf_counter()
     rng = random.Random(20261220)
     started = interpreter_start()
     batches = [trials(name, args, n, rng, log=log) for name, args, n in (plan or _plan(quick))]
-    return report(batches, quick, started)
+    return report(batches, quick, started, t0=t0)
 
 
 def _cli(argv: Sequence[str] | None = None) -> int:
@@ -397,6 +404,8 @@ def _cli(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--log", type=Path, default=None, help="append every trial here (JSONL)")
     ap.add_argument("--report", type=Path, nargs="+", metavar="LOG",
                     help="write the report from these logs (no new trials)")
+    ap.add_argument("--note", default="", help="with --report: a paragraph on how the"
+                    " logs were made")
     a = ap.parse_args(argv)
     if a.report:
         batches: dict[str, Batch] = {}
@@ -410,7 +419,7 @@ def _cli(argv: Sequence[str] | None = None) -> int:
                     batches[b.command] = b
         order = [*LONG, *SHORT]
         return report(sorted(batches.values(), key=lambda b: order.index(b.command)),
-                      a.quick, interpreter_start())
+                      a.quick, interpreter_start(), a.note)
     if a.run:
         rng = random.Random(a.seed)
         for name in a.run:
