@@ -169,12 +169,20 @@ _STAGES = """\
 import os, signal, sys, time
 from kirchtaylor.engine.runner import progress_bar
 
+def _note(folder, text):
+    with open(os.path.join(os.environ[folder], str(os.getpid())), "w") as f:
+        f.write(text)
+
 def stage(job):
     progress_bar(False, 1, "x").close()  # tqdm's first bar in this worker
     ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-    with open(os.path.join(os.environ["KT_READY"], str(os.getpid())), "w") as f:
-        f.write("ignored" if ignored else "caught")
+    blocked = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    _note("KT_READY", "ignored" if ignored and not blocked else "caught")
     time.sleep(120)
+
+if __name__ == "__mp_main__":  # a worker starting, before its initializer has run
+    _note("KT_START", "held" if signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+          or signal.getsignal(signal.SIGINT) is signal.SIG_IGN else "caught")
 
 if __name__ == "__main__":
     import dataclasses
@@ -204,15 +212,18 @@ def test_an_interrupted_reproduce_is_one_line_and_its_workers_leave_ctrl_c_to_it
     # multiprocessing lock, made at the first bar in each spawned worker, was never
     # unregistered by a worker its parent stopped. And a worker waiting for its next
     # stage printed a KeyboardInterrupt traceback of its own: the parent stops the
-    # workers (`run_stages`), so they ignore Ctrl-C.
+    # workers (`run_stages`), so they ignore Ctrl-C; and from their first instant: one
+    # that got it while it started, before its initializer had run, printed a traceback
+    # (1 of 49 interrupted `reproduce` runs).
     import os
     import signal
     import time
 
     (tmp_path / "kt_stages.py").write_text(_STAGES)
-    ready = tmp_path / "ready"
+    ready, start = tmp_path / "ready", tmp_path / "start"
     ready.mkdir()
-    env = dict(os.environ, KT_READY=str(ready),
+    start.mkdir()
+    env = dict(os.environ, KT_READY=str(ready), KT_START=str(start),
                PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
     proc = subprocess.Popen([sys.executable, "kt_stages.py"], cwd=tmp_path, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -228,6 +239,7 @@ def test_an_interrupted_reproduce_is_one_line_and_its_workers_leave_ctrl_c_to_it
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+    assert sorted(f.read_text() for f in start.iterdir()) == ["held", "held"]
     assert sorted(f.read_text() for f in ready.iterdir()) == ["ignored", "ignored"]
     assert proc.returncode == 130, err
     assert err.strip().splitlines() == ["stages: interrupted"], err

@@ -99,12 +99,36 @@ def _leave_ctrl_c_to_the_parent() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # blocked while it started (`_submit`)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     try:
         from tqdm.std import TqdmDefaultWriteLock
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return
     if not hasattr(TqdmDefaultWriteLock, "mp_lock"):  # no bar made yet in this worker
         TqdmDefaultWriteLock.mp_lock = None
+
+
+def _submit(pool: ProcessPoolExecutor, fn: Callable[[Any], None], job: Any
+            ) -> Future[tuple[dict[str, Any], float]]:
+    """``pool.submit(run_one, fn, job)`` with Ctrl-C held back while it may start a worker.
+
+    # NOTE: a worker that got Ctrl-C while it started (importing the package, before its
+    # initializer could ignore it) printed a KeyboardInterrupt traceback after the one
+    # line (1 of 49 interrupted `reproduce` runs, at 9.4 s). As CPython does for its
+    # resource tracker, SIGINT is blocked while the worker is spawned: the worker starts
+    # with it blocked, then ignores it (`_leave_ctrl_c_to_the_parent`); a Ctrl-C that came
+    # meanwhile reaches this process as soon as its mask is restored.
+    """
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        return pool.submit(run_one, fn, job)
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        return pool.submit(run_one, fn, job)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _one_thread() -> None:
@@ -169,7 +193,7 @@ def run_stages(job: Any, stages: Sequence[Stage], workers: int,
                      and deps[n] <= done]
             ready.sort(key=lambda n: (-level[n], order.index(n)))
             for n in ready[:workers - len(running)]:
-                running[pool.submit(run_one, fn[n], job)] = n
+                running[_submit(pool, fn[n], job)] = n
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for fut in finished:
                 name = running.pop(fut)
