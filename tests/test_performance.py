@@ -10,6 +10,7 @@ import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -163,3 +164,48 @@ def test_stage_workers_run_one_thread_each() -> None:
     run_stages(job, [("t", stage_threads, ())], 2)
     assert job.values == {"threads": 1}
     assert runner.DEFAULT_THREADS is None
+
+
+STAGES_THAT_FAIL = '''
+import sys, time
+from dataclasses import dataclass, field
+
+def busy(job):
+    from kirchtaylor.engine.runner import progress_bar
+    progress_bar(False, 1).close()  # a bar in the worker, as the job's stages make
+    time.sleep(5)
+
+def full_disk(job):
+    from kirchtaylor.engine.runner import progress_bar
+    progress_bar(False, 1).close()
+    time.sleep(0.5)
+    raise OSError("no space left on the device")
+
+@dataclass
+class Job:
+    timings: dict = field(default_factory=dict)
+
+if __name__ == "__main__":
+    sys.path.insert(0, sys.argv[1])
+    import stagemod
+    from kirchtaylor.jobs.stages import run_stages
+    try:
+        run_stages(Job(), [("busy", stagemod.busy, ()), ("full", stagemod.full_disk, ())], 2)
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+'''
+
+
+def test_a_failed_stage_ends_the_job_with_its_error_alone(tmp_path: Path) -> None:
+    # Regression (issue 21): the workers stopped after a failed stage left their tqdm
+    # locks (named semaphores) with the resource tracker, which printed "2 leaked
+    # semaphore objects" after the job's one-line error
+    import subprocess
+    import sys
+
+    (tmp_path / "stagemod.py").write_text(STAGES_THAT_FAIL)
+    r = subprocess.run([sys.executable, str(tmp_path / "stagemod.py"), str(tmp_path)],
+                       capture_output=True, text=True, timeout=120, check=False)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == ["error: no space left on the device"], r.stderr

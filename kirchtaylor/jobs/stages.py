@@ -76,9 +76,29 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _worker_init(parent: int) -> None:
-    """A stage worker's initializer (see `_die_with_parent` and `_one_thread`)."""
+    """A stage worker's initializer (see `_die_with_parent`, `_one_thread` and
+    `_thread_lock_for_bars`)."""
     _die_with_parent(parent)
     _one_thread()
+    _thread_lock_for_bars()
+
+
+def _thread_lock_for_bars() -> None:
+    """Give tqdm a thread lock in this worker instead of the multiprocessing lock it makes
+    with its first bar.
+
+    # NOTE: that lock is a named semaphore registered with multiprocessing's resource
+    # tracker. A failed stage (a full disk) ends the job by terminating the workers, whose
+    # finalisers then never unregister it, and the tracker printed "There appear to be 2
+    # leaked semaphore objects" after the job's one-line error: `reproduce` on a full disk
+    # failed its one-line check in every trial. A worker's bars are its own (they print
+    # nothing: the job's bar counts stages), so a lock across processes is not needed.
+    """
+    import threading
+
+    from tqdm import tqdm
+
+    tqdm.set_lock(threading.RLock())
 
 
 def _one_thread() -> None:
