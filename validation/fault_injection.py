@@ -282,6 +282,14 @@ def fill(disk: Path, leave: int) -> Path:
     return filler
 
 
+def _blocks(path: Path) -> int:
+    """The disk space ``path`` takes (0 when it is not there)."""
+    try:
+        return path.stat().st_blocks * 512
+    except OSError:
+        return 0
+
+
 def _clear(disk: Path) -> None:
     for p in disk.iterdir():
         if p.is_dir():
@@ -349,22 +357,26 @@ def _writer_argv(kind: str, path: Path) -> list[str]:
 
 def _writer_trials(kind: str, trials: int, rng: random.Random) -> list[tuple[Any, ...]]:
     """Runs on a small tmpfs that is filled while they write (after a random commit,
-    leaving a random few hundred kB): the disk is then freed, the file loaded and resumed,
-    and compared with an uninterrupted run."""
+    leaving less room than the rest of the run needs): the disk is then freed, the file
+    loaded and resumed, and compared with an uninterrupted run."""
     rows: list[tuple[Any, ...]] = []
     load_kind = "strobe" if kind == "strobe" else "indicators"
     with tempfile.TemporaryDirectory() as tmp:
         ref = Path(tmp) / "ref.h5"
         subprocess.run(_writer_argv(kind, ref), check=True, capture_output=True)
         size = ref.stat().st_size
+        # the disk space the whole run takes (the file's blocks, and the PNG of chaos)
+        whole = sum(p.stat().st_blocks * 512 for p in (ref, ref.with_suffix(".png"))
+                    if p.exists())
         with small_disk(size + (8 << 20)) as disk:
             if disk is None:
                 return []
             for trial in range(trials):
                 _clear(disk)
                 path = disk / "run.h5"
-                leave = rng.randrange(0, 384 << 10)
                 at = TRIAL_CHUNK * rng.randrange(1, TRIAL_PERIODS[kind] // TRIAL_CHUNK)
+                draw = rng.random()  # the free space left: this fraction of what remains
+                leave = 0
                 checked = trial % 2 == 0  # half with the free-space check off: real
                 env = {**os.environ, "KIRCHTAYLOR_SPACE_CHECK": "1" if checked else "0"}
                 proc = subprocess.Popen(_writer_argv(kind, path), stdout=subprocess.PIPE,
@@ -378,6 +390,12 @@ def _writer_trials(kind: str, trials: int, rng: random.Random) -> list[tuple[Any
                         except Exception:  # not created yet
                             continue
                         if done >= at:  # another process fills the disk now
+                            # NOTE: leaving less than the rest of the run needs (measured
+                            # on the uninterrupted run, less the blocks written so far),
+                            # so that every trial meets a full disk: "a random few
+                            # hundred kB" was enough to finish in 32 of 60 trials
+                            remaining = whole - _blocks(path)
+                            leave = int(draw * max(remaining - 8192, 0))
                             filler, filled_at = fill(disk, leave), done
                 _, err = proc.communicate()
                 if filler is not None:
@@ -563,7 +581,9 @@ def _reproduce_trials(trials: int, rng: random.Random) -> list[tuple[Any, ...]]:
                 _clear(disk)
                 out = disk / "out"
                 shutil.copytree(old, out)
-                leave = rng.randrange(0, total)
+                # (log-uniform from one page to the outputs' size: most trials fail at an
+                # early figure, some only at the last, large report)
+                leave = int(4096 * (total / 4096) ** rng.random())
                 filler = fill(disk, leave)
                 t0 = time.perf_counter()
                 r = subprocess.run([sys.executable, "-m", "kirchtaylor", "reproduce",
@@ -585,8 +605,13 @@ def _reproduce_trials(trials: int, rng: random.Random) -> list[tuple[Any, ...]]:
                     how = "clean error"
                 else:
                     how = "NOISY error"
-                ok = (how == "finished" and not marked) or (how == "clean error" and marked
-                                                            and r.returncode == 2)
+                # (a disk too full for the INCOMPLETE marker itself stops the job before
+                # it writes anything: then the earlier run's files must all be unchanged)
+                untouched = all((out / p.relative_to(old)).is_file() and
+                                (out / p.relative_to(old)).read_bytes() == p.read_bytes()
+                                for p in old.rglob("*") if p.is_file())
+                ok = (how == "finished" and not marked) or (
+                    how == "clean error" and r.returncode == 2 and (marked or untouched))
                 ok = ok and not broken and not partial
                 rows.append((trial, f"{leave / 2**20:.2f}", f"{seconds:.1f}", r.returncode,
                              how, line[:90], len(files), ", ".join(broken + partial) or "none",
@@ -790,8 +815,8 @@ def _commit_costs(d: Path) -> dict[str, float]:
 SWEEP: dict[str, Any] = {}
 
 
-def _part_disk(rep: Report, rng: random.Random, trials: int = 20) -> None:
-    """Full disks under the writers (20 trials each)."""
+def _part_disk(rep: Report, rng: random.Random, trials: int = 22) -> None:
+    """Full disks under the writers (22 trials each, at least 20 of them faulted)."""
     rep.heading("Full disks: runs on a small tmpfs filled while they write")
     writer_rows: list[tuple[Any, ...]] = []
     for kind in ("strobe", "indicators", "chaos CLI"):
@@ -803,7 +828,9 @@ def _part_disk(rep: Report, rng: random.Random, trials: int = 20) -> None:
                  " 8x8 grid for `kirchtaylor chaos`) in chunks of"
                  f" {TRIAL_CHUNK} periods in a subprocess writing to a tmpfs mounted for the"
                  " trial; after a random commit another process fills the disk, leaving a"
-                 " random few hundred kB. Half the trials switch the free-space check off"
+                 " random fraction of the space the rest of the run needs (the uninterrupted"
+                 " run's blocks, file and PNG, less those written so far), so that the run"
+                 " must meet a full disk. Half the trials switch the free-space check off"
                  " (`KIRCHTAYLOR_SPACE_CHECK=0`), so that HDF5's own writes fail. Then the"
                  " disk is freed, the file loaded (it must be the uninterrupted run's first"
                  " `completed` periods, bit for bit) and resumed (it must then equal the"
@@ -817,9 +844,12 @@ def _part_disk(rep: Report, rng: random.Random, trials: int = 20) -> None:
         rep.check("no file readable but wrong after a full disk; every interrupted run"
                   " resumed bit-identically or was refused",
                   all(r[-1] == "yes" for r in writer_rows))
-        failed = sum(r[6] == "clean error" for r in writer_rows)
-        rep.check("the disk filled up mid-run in most trials", failed >= len(writer_rows) // 2,
-                  f"{failed} of {len(writer_rows)} ended with the disk full")
+        faulted = {k: sum(r[0] == k and r[6] != "finished" for r in writer_rows)
+                   for k in dict.fromkeys(r[0] for r in writer_rows)}
+        rep.check("the disk filled up mid-run in at least 20 trials of every writer",
+                  all(v >= 20 for v in faulted.values()),
+                  ", ".join(f"{k}: {v} of {sum(r[0] == k for r in writer_rows)}"
+                            for k, v in faulted.items()))
 
 
 def _part_reproduce(rep: Report, rng: random.Random, trials: int) -> None:
@@ -828,14 +858,18 @@ def _part_reproduce(rep: Report, rng: random.Random, trials: int) -> None:
     repro = _reproduce_trials(trials, rng)
     if repro:
         rep.para("The output folder holds an earlier run's files; the tmpfs is filled"
-                 " to a random free space below the size of the outputs and the job is"
-                 " run into it. Every file left must decode (PNG, PDF, NPZ, JSON, text"
-                 " ending with its newline), no temporary file may be left, and an"
-                 " unfinished folder is marked INCOMPLETE.")
+                 " to a random free space (log-uniform from 4 kB to the size of the"
+                 " outputs) and the job is run into it. It must end with exit 0, or with"
+                 " one line on stderr and exit 2; every file left must decode (PNG, PDF,"
+                 " NPZ, JSON, text ending with its newline), no temporary file may be"
+                 " left, and an unfinished folder is marked INCOMPLETE (or, when even the"
+                 " marker did not fit, holds the earlier run's files unchanged).")
         rep.table(["trial", "MB free", "seconds", "exit", "outcome", "last line",
                    "files", "broken / partial", "INCOMPLETE", "ok"], repro)
+        failed = sum(r[4] == "clean error" for r in repro)
         rep.check("reproduce on a full disk: one line, exit 2, no truncated file",
-                  all(r[-1] == "yes" for r in repro), f"{len(repro)} trials")
+                  all(r[-1] == "yes" for r in repro),
+                  f"{len(repro)} trials, {failed} ended with the disk full")
 
 
 
@@ -1007,7 +1041,7 @@ def part_main(part: str, quick: bool = False) -> int:
     fig = None
     with tempfile.TemporaryDirectory() as tmp:
         if part == "disk":
-            _part_disk(rep, rng, 20)
+            _part_disk(rep, rng)
         elif part == "reproduce":
             trials = int(os.environ.get("KIRCHTAYLOR_REPRODUCE_TRIALS", "20"))
             _part_reproduce(rep, rng, trials)
