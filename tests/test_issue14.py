@@ -294,6 +294,28 @@ def test_a_run_whose_file_is_replaced_does_not_report_the_other(tmp_path: Path) 
         kt.run_indicators(f, ROD, [[2.0, 0.0]], 4, chunk=2, renorm=2, callback=replace)
 
 
+def test_a_run_whose_file_is_replaced_as_it_is_created_does_not_write_the_other(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the other file lands between the rename of the new one and its opening: the run
+    # must not take it for its own (it opened the other run's file and wrote into it)
+    f, other = tmp_path / "a.h5", tmp_path / "b.h5"
+    kt.run_indicators(other, ROD, [[1.0, 0.0]], 4, chunk=2, renorm=2)
+    before = other.read_bytes()
+    real = os.replace
+
+    def racing(src: str | os.PathLike[str], dst: str | os.PathLike[str]) -> None:
+        real(src, dst)
+        if str(src).endswith(".creating"):
+            real(other, dst)
+
+    monkeypatch.setattr(os, "replace", racing)
+    with pytest.raises(OSError, match="replaced by another process as this run created"):
+        kt.run_indicators(f, ROD, [[2.0, 0.0]], 4, chunk=2, renorm=2)
+    monkeypatch.undo()
+    assert f.read_bytes() == before  # the other run's file, untouched
+    assert not [p.name for p in tmp_path.iterdir() if p.name != "a.h5"]
+
+
 def test_a_second_writer_is_refused_while_the_first_runs(tmp_path: Path) -> None:
     from kirchtaylor.io.runfile import writer_lock
 

@@ -206,11 +206,23 @@ def _race(d: Path) -> list[tuple[Any, ...]]:
     long = [*base[:7], "3000", *base[8:]]
     c = subprocess.Popen([*long, "--alpha", "0.2", "--overwrite"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
-    time.sleep(6.0)
+    # NOTE: replaced once the run has committed a chunk of its own file (its progress
+    # record names its pid). A fixed 6 s sleep replaced the file before a slow start (a
+    # loaded machine) had created its own: the run's file then replaced the other one, and
+    # its exit 0 was right; this trial reported that as the failure "exit 0".
+    t0 = time.perf_counter()
+    while c.poll() is None and time.perf_counter() - t0 < 600:
+        time.sleep(0.1)
+        try:
+            info = kt.read_info(out)
+        except Exception:  # between files
+            continue
+        if (info.get("writer") or {}).get("pid") == c.pid and info["completed"] >= 30:
+            break
     os.replace(other, out)
     c_out, c_err = c.communicate()
-    rows.append(("a run whose file was replaced under it", c.returncode,
-                 (c_err.strip().splitlines() or ["-"])[-1][:110]))
+    rows.append(("a run whose file was replaced under it (after its first commit)",
+                 c.returncode, (c_err.strip().splitlines() or ["-"])[-1][:110]))
     return rows
 
 

@@ -179,8 +179,14 @@ class RunFile:
                 cls._build(tmp, kind, identity, prov, run_settings, static, series, state)
             except OSError as exc:
                 raise RunWriteError(f"cannot create {path}: {_reason(exc)}") from exc
+            born = _inode(tmp)
             os.replace(tmp, path)
-            return cls.open(path, kind, lock=lock)
+            rf = cls.open(path, kind, lock=lock)
+            if rf._inode != born:  # the path was replaced between the rename and the open
+                rf.f.close()
+                raise OSError(f"{path} was replaced by another process as this run created"
+                              " it (a concurrent --overwrite?): this run did not start")
+            return rf
         except BaseException:
             tmp.unlink(missing_ok=True)  # a failed create leaves nothing behind
             release_lock(lock)
