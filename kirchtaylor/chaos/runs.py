@@ -189,6 +189,30 @@ def _resume_n_periods(rf: RunFile, n_periods: int) -> None:
 # strobe runs
 
 
+def _reopen(p: Path, kind: str, identity: dict[str, Any], statics: dict[str, np.ndarray],
+            n_periods: int) -> RunFile:
+    """Open ``p`` to resume it: its settings and static arrays must be the ones given."""
+    rf = RunFile.open(p, kind)
+    try:
+        rf.check_identity(identity, statics)
+        _resume_n_periods(rf, n_periods)
+    except Exception:
+        rf.close()
+        raise
+    return rf
+
+
+def _summary(p: Path, rf: RunFile, kind: str, n_periods: int, status: np.ndarray,
+             done0: int, t_start: float) -> RunSummary:
+    """The summary of a run that has written its last chunk, once its path is checked to
+    still name its file (see `RunFile.check_still_mine`)."""
+    rf.check_still_mine()
+    uniq, counts = np.unique(np.asarray(status).astype(str), return_counts=True)
+    return RunSummary(p, kind, rf.completed, n_periods, len(status),
+                      dict(zip(uniq.tolist(), counts.tolist(), strict=True)), done0,
+                      time.perf_counter() - t_start, rf.run_id)
+
+
 def run_strobe(
     path: str | os.PathLike[str],
     rod: Rod,
@@ -285,13 +309,7 @@ def run_strobe(
     p = _prepare(path, resume, overwrite)
     statics = {"initial": x0.astype(dtype)}
     if resume:
-        rf = RunFile.open(p, "strobe")
-        try:
-            rf.check_identity(identity, statics)
-            _resume_n_periods(rf, n_periods)
-        except Exception:
-            rf.close()
-            raise
+        rf = _reopen(p, "strobe", identity, statics, n_periods)
     else:
         tol_used = integrator(spec_for(rod, "map", fp, tol_, batch=lanes,
                                        strobe_event=method == "event")).tol
@@ -357,11 +375,7 @@ def run_strobe(
                     callback(k1, n_periods)
         finally:
             bar.close()
-        rf.check_still_mine()
-        uniq, counts = np.unique(status.astype(str), return_counts=True)
-        return RunSummary(p, "strobe", rf.completed, n_periods, n,
-                          dict(zip(uniq.tolist(), counts.tolist(), strict=True)), done0,
-                          time.perf_counter() - t_start, rf.run_id)
+        return _summary(p, rf, "strobe", n_periods, status, done0, t_start)
     finally:
         rf.close()
 
@@ -506,13 +520,7 @@ def run_indicators(
     statics = {"initial": stepper.x0.astype(dtype), "v0": stepper.v0.astype(dtype),
                **grid_arrays}
     if resume:
-        rf = RunFile.open(p, "indicators")
-        try:
-            rf.check_identity(identity, statics)
-            _resume_n_periods(rf, n_periods)
-        except Exception:
-            rf.close()
-            raise
+        rf = _reopen(p, "indicators", identity, statics, n_periods)
     else:
         prov = Provenance.of(rod, fp, integrator(setup.spec).tol, setup.tol_requested,
                              period=setup.period).to_dict()
@@ -546,11 +554,7 @@ def run_indicators(
                     callback(k1, n_periods)
         finally:
             bar.close()
-        rf.check_still_mine()
-        uniq, counts = np.unique(run.status.astype(str), return_counts=True)
-        return RunSummary(p, "indicators", rf.completed, n_periods, n,
-                          dict(zip(uniq.tolist(), counts.tolist(), strict=True)), done0,
-                          time.perf_counter() - t_start, rf.run_id)
+        return _summary(p, rf, "indicators", n_periods, run.status, done0, t_start)
     finally:
         rf.close()
 

@@ -309,6 +309,24 @@ def _indicator_attributes(result: Any) -> dict[str, Any]:
             "provenance": json.dumps(prov.to_dict(), default=str)}
 
 
+def _indicator_target(path: Any, result: Any) -> tuple[Path, dict[str, Any], np.ndarray]:
+    """An indicator export's checked path, its attributes and its status words."""
+    p = check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
+    return p, _indicator_attributes(result), _check_status_words(result.status)
+
+
+def _write_indicator_arrays(p: Path, arrays: dict[str, Any], attrs: dict[str, Any],
+                            meta: dict[str, tuple[str, str]]) -> None:
+    """An indicator result's arrays as ``.npz`` (units as JSON text) or ``.h5``/``.hdf5``
+    (``meta``: units and axes per dataset), written under a temporary name and renamed."""
+    if p.suffix.lower() == ".npz":
+        write_with(p, lambda tmp: np.savez_compressed(
+            tmp, **arrays, attributes=json.dumps(attrs),
+            units=json.dumps({k: INDICATOR_UNITS[k] for k in arrays})))
+    else:
+        _write_h5(p, arrays, attrs, meta)  # (itself written under a temporary name)
+
+
 def _check_status_words(status: Any) -> np.ndarray:
     return np.asarray(status).astype(str)
 
@@ -326,9 +344,7 @@ def save_indicator_map(imap: Any, path: Any) -> Path:
     ValueError
         For another suffix.
     """
-    p = check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
-    attrs = _indicator_attributes(imap)
-    status = _check_status_words(imap.status)
+    p, attrs, status = _indicator_target(path, imap)
     grids = {k: np.asarray(getattr(imap, k), dtype=float) for k in ("fli", "megno", "lyapunov")}
     suffix = p.suffix.lower()
     if suffix == ".csv":
@@ -340,15 +356,10 @@ def save_indicator_map(imap: Any, path: Any) -> Path:
     arrays: dict[str, Any] = {"theta": np.asarray(imap.theta, float),
                               "p_theta": np.asarray(imap.p_theta, float), **grids,
                               "status": status}
-    if suffix == ".npz":
-        write_with(p, lambda tmp: np.savez_compressed(
-            tmp, **arrays, attributes=json.dumps(attrs),
-            units=json.dumps({k: INDICATOR_UNITS[k] for k in arrays})))
-    else:
-        cell = "(p_theta, theta) cell of the grid"
-        meta = {"theta": ("rad", "(theta)"), "p_theta": ("scaled momentum", "(p_theta)"),
-                **{k: (INDICATOR_UNITS[k], cell) for k in (*grids, "status")}}
-        write_with(p, lambda tmp: _write_h5(tmp, arrays, attrs, meta))
+    cell = "(p_theta, theta) cell of the grid"
+    _write_indicator_arrays(p, arrays, attrs, {
+        "theta": ("rad", "(theta)"), "p_theta": ("scaled momentum", "(p_theta)"),
+        **{k: (INDICATOR_UNITS[k], cell) for k in (*grids, "status")}})
     return p
 
 
@@ -365,9 +376,7 @@ def save_indicators(ci: Any, path: Any) -> Path:
     ValueError
         For another suffix.
     """
-    p = check_path(path, (".csv", ".npz", ".h5", ".hdf5"))
-    attrs = _indicator_attributes(ci)
-    status = _check_status_words(ci.status)
+    p, attrs, status = _indicator_target(path, ci)
     fin = np.asarray(ci.final, dtype=float)
     per_orbit = {"lyapunov": np.asarray(ci.lyapunov, float), "fli": np.asarray(ci.fli, float),
                  "megno": np.asarray(ci.megno, float), "final_theta": fin[:, 0],
@@ -383,18 +392,13 @@ def save_indicators(ci: Any, path: Any) -> Path:
                               "log_norm": np.asarray(ci.log_norm, float),
                               "fli_history": np.asarray(ci.fli_history, float),
                               "megno_history": np.asarray(ci.megno_history, float)}
-    if suffix == ".npz":
-        write_with(p, lambda tmp: np.savez_compressed(
-            tmp, **arrays, attributes=json.dumps(attrs),
-            units=json.dumps({k: INDICATOR_UNITS[k] for k in arrays})))
-    else:
-        hist = "(orbit, recorded period)"
-        meta = {k: (INDICATOR_UNITS[k], "(orbit)") for k in (*per_orbit, "status")}
-        meta |= {"s": (INDICATOR_UNITS["s"], "(recorded period)"),
-                 "period_index": (INDICATOR_UNITS["period_index"], "(recorded period)"),
-                 **{k: (INDICATOR_UNITS[k], hist)
-                    for k in ("log_norm", "fli_history", "megno_history")}}
-        write_with(p, lambda tmp: _write_h5(tmp, arrays, attrs, meta))
+    hist = "(orbit, recorded period)"
+    meta = {k: (INDICATOR_UNITS[k], "(orbit)") for k in (*per_orbit, "status")}
+    meta |= {"s": (INDICATOR_UNITS["s"], "(recorded period)"),
+             "period_index": (INDICATOR_UNITS["period_index"], "(recorded period)"),
+             **{k: (INDICATOR_UNITS[k], hist)
+                for k in ("log_norm", "fli_history", "megno_history")}}
+    _write_indicator_arrays(p, arrays, attrs, meta)
     return p
 
 
