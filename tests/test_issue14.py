@@ -316,6 +316,29 @@ def test_a_run_whose_file_is_replaced_as_it_is_created_does_not_write_the_other(
     assert not [p.name for p in tmp_path.iterdir() if p.name != "a.h5"]
 
 
+def test_a_reader_holding_the_file_delays_the_writer_instead_of_ending_it(
+        tmp_path: Path) -> None:
+    # a second process reading the file (HDF5 locks it) as the run opens it for writing:
+    # the run ended at once with "open for writing in another process"
+    import subprocess
+    import sys
+
+    from kirchtaylor.io.runfile import RunFile
+
+    f = tmp_path / "a.h5"
+    kt.run_indicators(f, ROD, [[1.0, 0.0]], 2, chunk=2, renorm=2)
+    reader = subprocess.Popen(
+        [sys.executable, "-c", "import h5py, sys, time; f = h5py.File(sys.argv[1], 'r');"
+         " print('open', flush=True); time.sleep(1.5); f.close()", str(f)],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert reader.stdout is not None and reader.stdout.readline().strip() == "open"
+        rf = RunFile.open(f, "indicators")
+        rf.close()
+    finally:
+        reader.wait(timeout=60)
+
+
 def test_a_second_writer_is_refused_while_the_first_runs(tmp_path: Path) -> None:
     from kirchtaylor.io.runfile import writer_lock
 

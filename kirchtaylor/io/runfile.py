@@ -273,8 +273,6 @@ class RunFile:
     def open(cls, path: Path, kind: str, *, lock: Path | None = None) -> RunFile:
         """Open ``path`` for writing: hold its lock (``lock``, when the caller holds it
         already), check its kind and version, verify its checksums."""
-        import h5py
-
         lock = acquire_lock(path) if lock is None else lock
         try:
             f = None
@@ -282,7 +280,7 @@ class RunFile:
                 with _corrupt_on_error(path, "cannot open it for resuming"):
                     # no raw-data chunk cache: writes reach the file in their own call
                     # (see `commit`)
-                    f = h5py.File(path, "r+", rdcc_nbytes=0)
+                    f = _open_for_writing(path)
                     check_kind(f, kind, path)
                     verify(f, path)
                     meta = {k: v for k, v in f.attrs.items() if k not in _UNSUMMED}
@@ -1021,6 +1019,33 @@ def _reason(exc: BaseException) -> str:
         return "no space left on the device"
     text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
     return text if len(text) <= 200 else text[:190] + "..."
+
+
+#: Seconds a writer waits for a reader's HDF5 lock on its file to go (see
+#: `_open_for_writing`).
+LOCK_WAIT = 10.0
+
+
+def _open_for_writing(path: Path) -> Any:
+    """``h5py.File(path, "r+")`` without a raw-data chunk cache, waiting up to `LOCK_WAIT`
+    seconds while another process holds HDF5's lock on it to read it.
+
+    # NOTE: a reader (``kt.read_info`` from a second process) that opened the file in the
+    # moment between a new run's rename of its file and its own opening held HDF5's lock,
+    # and the run ended at once "open for writing in another process" (1 of 22 `chaos`
+    # trials of validation/fault_injection.py's full-disk part). A read takes well under a
+    # second (149 ms measured from the file after a kill).
+    """
+    import h5py
+
+    deadline = time.monotonic() + LOCK_WAIT
+    while True:
+        try:
+            return h5py.File(path, "r+", rdcc_nbytes=0)
+        except OSError as exc:
+            if "unable to lock file" not in str(exc).lower() or time.monotonic() > deadline:
+                raise
+            time.sleep(0.05)
 
 
 def _inode(path: Any) -> tuple[int, int] | None:
