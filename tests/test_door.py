@@ -214,7 +214,7 @@ def test_an_interrupted_reproduce_is_one_line_and_its_workers_leave_ctrl_c_to_it
     # stage printed a KeyboardInterrupt traceback of its own: the parent stops the
     # workers (`run_stages`), so they ignore Ctrl-C; and from their first instant: one
     # that got it while it started, before its initializer had run, printed a traceback
-    # (1 of 49 interrupted `reproduce` runs).
+    # (1 of 50 interrupted `reproduce` runs).
     import os
     import signal
     import time

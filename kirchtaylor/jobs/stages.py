@@ -76,37 +76,47 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _worker_init(parent: int) -> None:
-    """A stage worker's initializer (see `_die_with_parent`, `_leave_ctrl_c_to_the_parent`
-    and `_one_thread`)."""
+    """A stage worker's initializer (see `_die_with_parent`, `_leave_ctrl_c_to_the_parent`,
+    `_one_thread` and `_thread_lock_for_bars`)."""
     _die_with_parent(parent)
     _leave_ctrl_c_to_the_parent()
     _one_thread()
+    _thread_lock_for_bars()
+
+
+def _thread_lock_for_bars() -> None:
+    """Give tqdm a thread lock in this worker instead of the multiprocessing lock it makes
+    with its first bar.
+
+    # NOTE: that lock is a named semaphore registered with multiprocessing's resource
+    # tracker. A failed stage (a full disk) ends the job by terminating the workers, whose
+    # finalisers then never unregister it, and the tracker printed "There appear to be 2
+    # leaked semaphore objects" after the job's one-line error: `reproduce` on a full disk
+    # failed its one-line check in every trial. A worker's bars are its own (they print
+    # nothing: the job's bar counts stages), so a lock across processes is not needed.
+    """
+    import threading
+
+    from tqdm import tqdm
+
+    tqdm.set_lock(threading.RLock())
 
 
 def _leave_ctrl_c_to_the_parent() -> None:
-    """A worker ignores Ctrl-C, and its progress bars hold no named semaphore.
+    """A worker ignores Ctrl-C: the command stops it.
 
     # NOTE: Ctrl-C reaches the whole process group. The parent stops the workers itself
     # (`run_stages`), and the command's one line is its own; a worker waiting for its next
-    # stage would print a KeyboardInterrupt traceback of its own ("Process SpawnProcess-2:").
-    # tqdm makes a multiprocessing RLock at its first bar, a named semaphore registered with
-    # the resource tracker; in a spawned worker it is shared with no one, and a worker
-    # stopped by its parent never unregisters it: the tracker then wrote a three-line
-    # "There appear to be 2 leaked semaphore objects" warning after `reproduce`'s one
-    # line (3 of 3 interrupted runs). tqdm's own fallback where semaphores are missing
-    # (no multiprocessing lock, the thread lock only) is used instead.
+    # stage printed a KeyboardInterrupt traceback of its own (seen with SIGINT sent to an
+    # idle worker; under a group's SIGINT it races the parent's terminate()). An
+    # interrupted `reproduce` also ended with the tracker's "leaked semaphore" warning
+    # (3 of 3 probes): tqdm's lock, see `_thread_lock_for_bars`.
     """
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):  # blocked while it started (`_submit`)
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-    try:
-        from tqdm.std import TqdmDefaultWriteLock
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        return
-    if not hasattr(TqdmDefaultWriteLock, "mp_lock"):  # no bar made yet in this worker
-        TqdmDefaultWriteLock.mp_lock = None
 
 
 def _submit(pool: ProcessPoolExecutor, fn: Callable[[Any], None], job: Any
@@ -115,7 +125,7 @@ def _submit(pool: ProcessPoolExecutor, fn: Callable[[Any], None], job: Any
 
     # NOTE: a worker that got Ctrl-C while it started (importing the package, before its
     # initializer could ignore it) printed a KeyboardInterrupt traceback after the one
-    # line (1 of 49 interrupted `reproduce` runs, at 9.4 s). As CPython does for its
+    # line (1 of 50 interrupted `reproduce` runs, at 9.4 s). As CPython does for its
     # resource tracker, SIGINT is blocked while the worker is spawned: the worker starts
     # with it blocked, then ignores it (`_leave_ctrl_c_to_the_parent`); a Ctrl-C that came
     # meanwhile reaches this process as soon as its mask is restored.
