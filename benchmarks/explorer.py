@@ -39,6 +39,11 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+if str(ROOT / "tests") not in sys.path:
+    sys.path.insert(0, str(ROOT / "tests"))
+
+from _browser import STOP_AND_TIME  # noqa: E402  (the page's Stop, timed; shared with the test)
+
 import kirchtaylor as kt  # noqa: E402
 from kirchtaylor.jobs import explore as ex  # noqa: E402
 
@@ -229,16 +234,6 @@ def _write(text: str, path: Path) -> None:
 SECTION_25 = "Explorer: stop, long orbits (issue 25)"
 _TEXT = """const v = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(arguments[0]));
     return v.markup_el.textContent;"""
-_STOP = """const done = arguments[arguments.length - 1];
-    const doc = Bokeh.documents[0];
-    const status = Bokeh.index.find_one(doc.get_model_by_name("status"));
-    const t0 = performance.now();
-    Bokeh.index.find_one(doc.get_model_by_name("stop")).button_el.click();
-    const poll = setInterval(() => {
-      if (status.markup_el.textContent.startsWith("stopped")) {
-        clearInterval(poll); done((performance.now() - t0) / 1000);
-      }
-    }, 5);"""
 _FRAMES = """window._kt = {frames: [], run: true};
     const fig = Bokeh.documents[0].get_model_by_name("map");
     let last = performance.now(), j = 0;
@@ -280,7 +275,7 @@ def measure_25(reps: int, periods: int, shots: Path | None) -> dict[str, Any]:
                 _until(lambda: "computing map" in drv.execute_script(_TEXT, "status"), 120,
                        "the computing state")
                 time.sleep(1.0)
-                out["stop"].append(float(drv.execute_async_script(_STOP)))
+                out["stop"].append(float(drv.execute_async_script(STOP_AND_TIME)))
             drv.get(url + "?orbits=1&fixed=0")
             _until(lambda: drv.execute_script(_TEXT, "status").startswith("map:"), 120,
                    "the page")

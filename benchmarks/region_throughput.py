@@ -21,6 +21,7 @@ Orbit-periods per CPU second, and Taylor steps per orbit-period from the results
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
 import time
@@ -39,16 +40,25 @@ from validation._common import md_table  # noqa: E402
 SECTION = "Throughput by region"
 
 
-def regions() -> list[tuple[str, str, kt.Rod, np.ndarray, int]]:
-    from kirchtaylor.jobs.explore import FULL_VIEW, seed_grid
+def explorer_seeds() -> np.ndarray:
+    """The explorer's default page seeds (48 orbits, as its seed grid lays them over its full
+    view): cell centres of 10 columns over theta in [0.15, pi - 0.15] and 5 rows over
+    P_theta in [-0.3, 0.3], row by row, the first 48."""
+    t0, t1, p0, p1 = 0.15, math.pi - 0.15, -0.3, 0.3
+    th = t0 + (t1 - t0) * (np.arange(10) + 0.5) / 10
+    pp = p0 + (p1 - p0) * (np.arange(5) + 0.5) / 5
+    tt, qq = np.meshgrid(th, pp)
+    return np.c_[tt.ravel(), qq.ravel()][:48]
 
+
+def regions() -> list[tuple[str, str, kt.Rod, np.ndarray, int]]:
     res = kt.Rod.paper(omega_ratio=1.0, alpha=0.3)
     a = np.array([(t, p) for p in np.linspace(-0.05, 0.05, 8)
                   for t in np.linspace(0.3, 2.8, 16)])
     b = np.array([(t, p) for p in np.linspace(-0.5, 0.5, 20)
                   for t in np.linspace(0.1, 3.0, 32)])
     ex = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
-    c = seed_grid(FULL_VIEW, 48)
+    c = explorer_seeds()
     return [("benchmark (16 x 8, P_theta in [-0.05, 0.05], omega0, alpha 0.3)", "indicators",
              res, a, 100),
             ("chaos tutorial (32 x 20, theta in [0.1, 3.0], P_theta in [-0.5, 0.5])",

@@ -92,6 +92,7 @@ from .periodic.branches import (
     period_doubling_branch,
 )
 from .periodic.chart import Chart, HarmonicResonance, axis_roots, chart, resonance_table
+from .periodic.core import ContinuationSettings
 from .periodic.fixed_points import (
     FixedPoints,
     HelixBorn,
@@ -130,6 +131,7 @@ __all__ = [
     "FixedPoints",
     "BRANCH_STATUSES",
     "CODIM2_KINDS",
+    "ContinuationSettings",
     "CONDITIONS",
     "LOCUS_KINDS",
     "PARAMETERS",

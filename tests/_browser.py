@@ -11,6 +11,19 @@ import pytest
 
 CHROMIUM = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
 DRIVER = ("/usr/bin/chromedriver",)
+#: The explorer page's Stop, timed in the browser (for ``execute_async_script``): clicks
+#: the "stop" button and returns the seconds until the "status" text reads "stopped".
+#: Shared by tests/test_explore_browser.py and benchmarks/explorer.py.
+STOP_AND_TIME = """const done = arguments[arguments.length - 1];
+    const doc = Bokeh.documents[0];
+    const status = Bokeh.index.find_one(doc.get_model_by_name("status"));
+    const t0 = performance.now();
+    Bokeh.index.find_one(doc.get_model_by_name("stop")).button_el.click();
+    const poll = setInterval(() => {
+      if (status.markup_el.textContent.startsWith("stopped")) {
+        clearInterval(poll); done((performance.now() - t0) / 1000);
+      }
+    }, 5);"""
 
 
 def _first(paths: tuple[str, ...], name: str) -> str | None:

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from kirchtaylor.periodic.core import ContinuationSettings as Settings
 from kirchtaylor.periodic.core import (
     Evaluation,
     Problem,
-    Settings,
     correct,
     follow,
     null_vector,

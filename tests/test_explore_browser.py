@@ -304,17 +304,9 @@ def test_stop_cancels_a_pathological_map_within_a_second(driver, url):
     until(lambda: "computing map" in shown(driver, "status"), what="the computing state")
     time.sleep(0.5)  # inside the first chunk (of 100 periods: a million steps per orbit)
     assert "computing map: 0/300 periods" in shown(driver, "status")
-    took = driver.execute_async_script("""
-        const done = arguments[arguments.length - 1];
-        const doc = Bokeh.documents[0];
-        const status = Bokeh.index.find_one(doc.get_model_by_name("status"));
-        const t0 = performance.now();
-        Bokeh.index.find_one(doc.get_model_by_name("stop")).button_el.click();
-        const poll = setInterval(() => {
-          if (status.markup_el.textContent.startsWith("stopped")) {
-            clearInterval(poll); done((performance.now() - t0) / 1000);
-          }
-        }, 5);""")
+    from _browser import STOP_AND_TIME
+
+    took = driver.execute_async_script(STOP_AND_TIME)
     print(f"stop -> 'stopped' shown (the worker free again): {took:.3f} s")
     # NOTE: not a timing test (benchmarks/explorer.py measures the stop: median 0.52 s); the
     # chunk runs ~15 s, so a stop seen within 5 s was cancelled inside it, even under load

@@ -36,7 +36,6 @@ from kirchtaylor import (
     lyapunov,
     sweep,
 )
-from kirchtaylor.present.figures import plot_indicator_map
 
 from ._common import Report, figure
 
@@ -52,16 +51,15 @@ def _newton(rod: kt.Rod, guess: tuple[float, float], k: int = 1
     x = np.array(guess, dtype=float)
     ok = False
     for _ in range(30):
-        x1, jac, info = kt.map_jacobian(rod, x, k)
-        if info["status"] != "ok":
+        mj = kt.map_jacobian(rod, x, k)
+        if mj.status != "ok":
             break
-        step = np.linalg.solve(jac.astype(float) - np.eye(2), x - x1.astype(float))
+        step = np.linalg.solve(mj.jacobian.astype(float) - np.eye(2), x - mj.x.astype(float))
         x = x + step
         if np.max(np.abs(step)) < 1e-13:
             ok = True
             break
-    _, jac, _ = kt.map_jacobian(rod, x, k)
-    return x, jac.astype(float), ok
+    return x, kt.map_jacobian(rod, x, k).jacobian.astype(float), ok
 
 
 def _fixed_points(rep: Report, rod: kt.Rod, periods: tuple[int, ...],
@@ -185,10 +183,9 @@ def main(quick: bool = False) -> int:
         dt = time.perf_counter() - t0
         maps[(ratio, alpha)] = m
         fps = _fixed_points(rep, rod, (1, 2) if ratio == 2.0 else (1,), window)
-        im = plot_indicator_map(ax, m, fixed_points=fps,
-                                title=f"FLI, N = {n_map}, omega/omega0 = {ratio:g},"
-                                f" alpha = {alpha:g}")
-        fig.colorbar(im, ax=ax, label=f"FLI after {n_map} periods")
+        m.plot(ax, indicator="fli", fixed_points=fps)  # its colour bar on the fixed scale
+        ax.set_title(f"FLI, N = {n_map}, omega/omega0 = {ratio:g}, alpha = {alpha:g}",
+                     fontsize=10)
         n_orb = theta.size * p_theta.size
         map_rows.append((f"{ratio:g}", f"{alpha:g}", f"{grid[0]}x{grid[1]}", n_map,
                          chaotic_fraction(m), chaotic_fraction(m, indicator="fli"),
@@ -405,46 +402,37 @@ def main(quick: bool = False) -> int:
     ax.set_title("finite-arc-length exponent")
 
     ax = grid_axes[1, 1]
-    mesh = plot_indicator_map(ax, m1, indicator="megno", vmax=10,
-                              title=f"MEGNO, omega0, alpha = 0.1, N = {n_map}")
-    fig.colorbar(mesh, ax=ax, extend="max",
-                 label=f"MEGNO after {n_map} periods (cut at 10)")
+    m1.plot(ax, indicator="megno", vmax=10)
+    ax.set_title(f"MEGNO, omega0, alpha = 0.1, N = {n_map} (cut at 10)", fontsize=10)
 
     # ------------------------------------------------------------- throughput
-    import copy
+    # the two systems through their verbs, one orbit of the layer over 200 periods: the
+    # indicators integrate the map with one tangent vector (4 states), map_jacobian with
+    # the full 2x2 Jacobian (6 states); per Taylor step, as their step counts may differ
+    x_layer = [0.35, 0.0]
 
-    from kirchtaylor.engine.compiled import integrator, pack_pars, spec_for
-    from kirchtaylor.engine.fp import resolve_fp
-
-    fp = resolve_fp(float)
-    var = copy.deepcopy(integrator(spec_for(rod1, "var", fp, None)))
-    tan = copy.deepcopy(integrator(spec_for(rod1, "tangent", fp, None)))
-    pars = pack_pars(rod1, rod1.modulus.omega, len(var.pars))  # type: ignore[union-attr]
-
-    def bench(ta: Any, state: list[float]) -> float:
-        best = []
+    def bench(run: Any) -> tuple[float, float]:
+        took, steps = [], 0.0
         for _ in range(3):
-            ta.time, ta.pars[:] = 0.0, pars
-            ta.state[:] = state
             t0 = time.perf_counter()
-            for b in range(20):
-                ta.time = b * 10 * t1
-                ta.propagate_grid(np.arange(b * 10, b * 10 + 11) * t1)
-            best.append((time.perf_counter() - t0) / 200 * 1e6)
-        return float(np.median(best))
+            steps = float(np.sum(run().steps))
+            took.append(time.perf_counter() - t0)
+        t = float(np.median(took))
+        return t / 200 * 1e6, t / steps * 1e6
 
-    t_var = bench(var, [0.35, 0.0, 1.0, 0.0, 0.0, 1.0])
-    t_tan = bench(tan, [0.35, 0.0, 0.6, 0.8])
-    timing_rows.append(("1 orbit x 200 periods, tangent system (4 states)", "double, scalar",
-                        t_tan))
-    timing_rows.append(("1 orbit x 200 periods, variational kind 'var' (6 states)",
-                        "double, scalar", t_var))
+    t_var, s_var = bench(lambda: kt.map_jacobian(rod1, x_layer, 200))
+    t_tan, s_tan = bench(lambda: indicators(rod1, [x_layer], 200, threads=1))
+    timing_rows.append(("1 orbit x 200 periods, kt.indicators: tangent system (4 states)",
+                        "double, scalar", t_tan))
+    timing_rows.append(("1 orbit x 200 periods, kt.map_jacobian: variational system (6"
+                        " states)", "double, scalar", t_var))
     rep.heading("Throughput")
     rep.para("Microseconds per orbit and period (wall time; the machine is shared, so these"
-             " are indicative). The 4-state tangent system (the map plus one tangent vector)"
-             f" is {t_var / t_tan:.2f} times faster than the 6-state variational system"
-             " (the full 2x2 Jacobian) at the same step count, which is why the indicators"
-             " use it.")
+             " are indicative). Per Taylor step, the 4-state tangent system of kt.indicators"
+             f" (the map plus one tangent vector, {s_tan:.2f} us a step) is"
+             f" {s_var / s_tan:.2f} times faster than the 6-state variational system of"
+             f" kt.map_jacobian (the full 2x2 Jacobian, {s_var:.2f} us a step), which is why"
+             " the indicators use it (each verb's own overhead included).")
     rep.table(["work", "mode", "us/orbit-period"], timing_rows)
 
     # ------------------------------------------------------- kill and resume

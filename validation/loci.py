@@ -23,7 +23,6 @@ import time
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor.periodic.core import Settings
 
 from ._common import Report, figure
 from .chart import edge_by_fixed_points
@@ -46,8 +45,8 @@ def _tongue(rep: Report, quick: bool) -> tuple[list[kt.Locus], list[kt.Codim2]]:
               ", ".join(f"{b.omega_ratio:.12f}" for b in seeds))
     alphas = (0.3,) if quick else ALPHAS
     loci = [kt.locus(b, "alpha", (0.0, 0.66), omega_range=(0.2, 5.0)) for b in seeds]
-    loose = Settings(max_step=0.02, min_step=1e-7, max_points=2000, max_contraction=1e9,
-                     chord_ratio=1e9)
+    loose = kt.ContinuationSettings(max_step=0.02, min_step=1e-7, max_points=2000,
+                                    max_contraction=1e9, chord_ratio=1e9)
     product = {}
     if not quick:
         for b, loc in zip(seeds, loci, strict=True):

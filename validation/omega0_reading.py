@@ -235,8 +235,6 @@ def _statements(rep: Report, fps: dict[str, dict[float, list[dict[str, Any]]]],
 
 def _figure(fps: dict[str, dict[float, list[dict[str, Any]]]], ratios: tuple[float, ...],
             quick: bool) -> Any:
-    from kirchtaylor.present.figures import plot_strobe
-
     n_orb, n_per = (10, 30) if quick else (22, 250)
     fig = figure(figsize=(2.6 * len(ratios), 5.6))
     axes = np.atleast_2d(fig.subplots(2, len(ratios), sharex=True, sharey=True))
@@ -255,7 +253,7 @@ def _figure(fps: dict[str, dict[float, list[dict[str, Any]]]], ratios: tuple[flo
             n = n_per if reading == "frequency" else max(10, n_per // 3)
             sm = kt.strobe(rod, seeds, n)
             ax = axes[i, j]
-            plot_strobe(ax, sm.points, marker_size=0.25, fixed_points=marks)
+            sm.plot(ax, marker_size=0.25, fixed_points=marks)
             ax.set_title(f"{reading}: {r:.2f}", fontsize=8)
             ax.set_xlabel("theta" if i == 1 else "", fontsize=7)
             ax.set_ylabel("P_theta" if j == 0 else "", fontsize=7)

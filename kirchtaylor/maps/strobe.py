@@ -9,7 +9,6 @@ cross-check. Both run on the engine's one chunk runner (SIMD batches for double,
 from __future__ import annotations
 
 import math
-import warnings
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -26,6 +25,8 @@ from .._checks import (
     check_parallel,
     check_positive,
     check_theta_inside,
+    deprecated,
+    short_repr,
 )
 from ..engine.compiled import checkout, integrator, pack_pars, spec_for
 from ..engine.fp import FloatType
@@ -42,7 +43,7 @@ from ..engine.runner import (
     thread_pool,
 )
 from ..model.rod import Rod
-from ..results import Provenance, ResultRepr, orbit_summary
+from ..results import OrbitMessages, Provenance, ResultRepr
 
 __all__ = ["BULK_METHOD", "METHODS", "MapJacobian", "StrobeMap", "map_jacobian", "strobe"]
 
@@ -62,7 +63,7 @@ DEFAULT_RESTART = 100
 
 
 @dataclass(frozen=True, repr=False)
-class StrobeMap(ResultRepr):
+class StrobeMap(OrbitMessages):
     """Strobe points of ``n`` orbits.
 
     Attributes
@@ -99,11 +100,6 @@ class StrobeMap(ResultRepr):
     provenance: Provenance = field(repr=False)
     first_period: int = 0
 
-    @property
-    def ok(self) -> bool:
-        """Every orbit completed."""
-        return bool(np.all(self.status == "ok"))
-
     def save(self, path: Any) -> Any:
         """Write the map to ``.csv``, ``.npz`` or ``.h5``/``.hdf5`` by suffix, with its
         attributes and units; returns the path."""
@@ -111,15 +107,34 @@ class StrobeMap(ResultRepr):
 
         return save_strobe(self, path)
 
+    def plot(self, ax: Any = None, *, marker_size: float = 0.3, fixed_points: Any = (),
+             title: str = "") -> Any:
+        """Scatter every orbit's strobe points on ``ax`` (a new figure when None): theta
+        horizontal, P_theta vertical, one colour per orbit; ``fixed_points`` (objects with
+        ``.theta``, ``.p_theta``, ``.stability``, e.g. `kirchtaylor.find_fixed_points`'
+        orbits) are marked by stability. Returns the axes."""
+        from ..present.figures import figure, plot_strobe
+
+        if ax is not None and not hasattr(ax, "plot"):
+            raise BadTypeError(f"ax must be a matplotlib Axes or None, but it is"
+                               f" {short_repr(ax, 60)} instead")
+        marker_size = check_positive("marker_size", marker_size)
+        if not isinstance(title, str):
+            raise BadTypeError(f"title must be a str, but it is {short_repr(title, 60)}"
+                               " instead")
+        if isinstance(fixed_points, (str, bytes)) or not hasattr(fixed_points, "__iter__"):
+            raise BadTypeError(f"fixed_points must be a sequence of periodic orbits, but it"
+                               f" is {short_repr(fixed_points, 60)} instead")
+        if ax is None:
+            ax = figure(figsize=(7.5, 5)).add_subplot(111)
+        plot_strobe(ax, self.points, title=title, marker_size=marker_size,
+                    fixed_points=list(fixed_points))
+        return ax
+
     @property
     def s(self) -> np.ndarray:
         """Arc lengths of the strobe points, shape (n_periods + 1,)."""
         return (self.first_period + np.arange(self.points.shape[1])) * self.period
-
-    @property
-    def message(self) -> str:
-        """"all orbits completed", or the failures' messages."""
-        return orbit_summary(self.status, self.messages)
 
 
 def strobe_period(rod: Rod, period: float | None) -> float:
@@ -147,7 +162,7 @@ def check_rod(rod: Any) -> Rod:
 
 def _restart(restart_every: int | None, chunk: int | None) -> int:
     if chunk is not None:
-        warnings.warn("strobe(chunk=) is now restart_every=", DeprecationWarning, stacklevel=3)
+        deprecated("strobe(chunk=) is now restart_every=", stacklevel=3)
         check_count("chunk", chunk, 1)
         if restart_every is None:
             restart_every = chunk
@@ -405,8 +420,8 @@ class MapJacobian(ResultRepr):
         return self.status == "ok"
 
     def _as_tuple(self) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
-        warnings.warn("map_jacobian's result as a tuple is deprecated: use .x, .jacobian and"
-                      " .status", DeprecationWarning, stacklevel=3)
+        deprecated("map_jacobian's result as a tuple is deprecated: use .x, .jacobian and"
+                   " .status", stacklevel=3)
         info = {"status": self.status, "steps": self.steps, "min_step": self.min_step,
                 "max_step": self.max_step, "s": self.s}
         return self.x, self.jacobian, info

@@ -11,7 +11,6 @@ folds instead of stopping at them.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, cast
 
@@ -26,6 +25,7 @@ from .._checks import (
     check_positive,
     check_real_array,
     check_reals,
+    deprecated,
     short_repr,
 )
 from ..engine.compiled import Spec, checkout, integrator, pack_pars
@@ -35,7 +35,7 @@ from ..engine.runner import outcome_status
 from ..model.profiles import CosineModulus, FourierModulus
 from ..model.rod import READINGS, Rod
 from ..results import Provenance
-from .core import Evaluation, Point, Problem, Settings, Special, correct, follow, locate
+from .core import ContinuationSettings, Evaluation, Point, Problem, Special, correct, follow, locate
 from .fixed_points import (
     LINES,
     Flow,
@@ -208,8 +208,7 @@ class Branch:
     @property
     def period(self) -> int:
         """Deprecated name of `order`."""
-        warnings.warn("Branch.period is now .order (the strobe period T is rod.period)",
-                      DeprecationWarning, stacklevel=2)
+        deprecated("Branch.period is now .order (the strobe period T is rod.period)", stacklevel=2)
         return self.order
 
     @property
@@ -451,7 +450,7 @@ def _bifurcation(eq: _Equation, kind: BifurcationKind, sp: Special, p0: _Point, 
 
 
 def _hidden_pair(prob: BranchProblem, kind: BifurcationKind, p: list[Point], index: int,
-                 settings: Settings) -> list[Bifurcation]:
+                 settings: ContinuationSettings) -> list[Bifurcation]:
     """Two zeros of the indicator between three consecutive points, which all have the same
     sign (e.g. a narrow period-doubling window: the trace dips below -2 and comes back
     within one step).
@@ -764,10 +763,11 @@ def _follow(eq: _Equation, first: _Point, direction: float, w_range: tuple[float
     # same bit for bit. The core's hop guards (chord, contraction) are off here: G = 0 has
     # no close twin curve on one defining function, and with them on the chart's seed
     # branches cost 15 % more integrations (67580 against 58726)
-    settings = Settings(max_step=max_step, min_step=min(min_step, max_step), max_points=max_points,
-                        max_iter=12, grow=1.5, shrink=0.7, max_distance=0.5,
-                        max_angle=math.acos(0.866), max_contraction=1e300, chord_ratio=1e300,
-                        locate_tol=bif_tol * max(abs(w_range[1]), 1.0))
+    settings = ContinuationSettings(
+        max_step=max_step, min_step=min(min_step, max_step), max_points=max_points,
+        max_iter=12, grow=1.5, shrink=0.7, max_distance=0.5, max_angle=math.acos(0.866),
+        max_contraction=1e300, chord_ratio=1e300,
+        locate_tol=bif_tol * max(abs(w_range[1]), 1.0))
     orient = t_first if t_first is not None else np.array([0.0, direction])
     curve = follow(prob, first.y, direction=orient, settings=settings, on_curve=True)
     pts = list(curve.points)
@@ -1404,8 +1404,8 @@ def _full_continuation(rod: Rod, start: Any, vs: np.ndarray, parameter: str, k: 
     if t[2] * (vs[-1] - vs[0]) < 0:
         t = -t
     curve = follow(eq, first.z, direction=t, on_curve=True,
-                   settings=Settings(max_step=step, min_step=min(min_step, step),
-                                     max_points=max_points))
+                   settings=ContinuationSettings(max_step=step, min_step=min(min_step, step),
+                                                 max_points=max_points))
     pts = curve.points
     z = np.array([p.z for p in pts])
     tr = np.array([p.evaluation.data["trace"] for p in pts])

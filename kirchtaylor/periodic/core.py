@@ -70,7 +70,8 @@ the top:
 ...         return Evaluation(np.array([z @ z - 1.0]), 2.0 * z[None, :])
 ...     def test_functions(self, z, ev):
 ...         return {"x = 0": float(z[0])}
->>> c = follow(Circle(), [1.0, 0.0], direction=[0.0, 1.0], settings=Settings(max_step=0.1))
+>>> c = follow(Circle(), [1.0, 0.0], direction=[0.0, 1.0],
+...            settings=ContinuationSettings(max_step=0.1))
 >>> c.status
 'closed'
 >>> top = c.specials[0]
@@ -95,7 +96,7 @@ __all__ = [
     "Evaluation",
     "Point",
     "Problem",
-    "Settings",
+    "ContinuationSettings",
     "Solution",
     "Special",
     "correct",
@@ -165,7 +166,7 @@ class Problem:
         """The problem's own stopping rule for the corrector, after the Newton update
         ``dz`` computed at ``z`` (where ``ev`` was evaluated): "updated" (converged at ``z
         + dz``, which is evaluated once more), "current" (converged at ``z`` itself),
-        "continue"; None (the default) uses ``Settings.newton_tol``."""
+        "continue"; None (the default) uses ``ContinuationSettings.newton_tol``."""
         return None
 
 
@@ -272,8 +273,11 @@ class Curve:
 
 
 @dataclass(frozen=True)
-class Settings:
-    """Step control of `follow` (lengths in the problem's scaled unknowns).
+class ContinuationSettings:
+    """Step control of the continuation core's `follow` (lengths in the problem's scaled
+    unknowns), public as ``kirchtaylor.ContinuationSettings`` for `kirchtaylor.locus`'s
+    ``settings=`` (its ``max_step``, ``min_step`` and ``max_points`` options build one).
+    Every field is checked at construction (ValueError / TypeError naming it).
 
     Attributes
     ----------
@@ -338,6 +342,11 @@ class Settings:
         if self.grow < 1 or self.shrink > 1:
             raise ValueError(f"grow must be >= 1 and shrink <= 1, but they are {self.grow!r}"
                              f" and {self.shrink!r}")
+
+
+# NOTE: the class's former name, still used by finite/branch.py (another engineer's area
+# this session); remove once that file says ContinuationSettings.
+Settings = ContinuationSettings
 
 
 # --------------------------------------------------------------------------- Newton
@@ -507,11 +516,12 @@ def illinois(f: Callable[[float], tuple[float, Any]], fa: float, fb: float, *, x
 
 
 def locate(problem: Problem, p0: Point, p1: Point, fn: Callable[[np.ndarray, Evaluation], float],
-           *, name: str = "zero", index: int = 0, settings: Settings | None = None
+           *, name: str = "zero", index: int = 0,
+           settings: ContinuationSettings | None = None
            ) -> Special:
     """The zero of ``fn(z, evaluation)`` on the curve between two of its points, whose values
     of ``fn`` have opposite signs (see the module's docstring)."""
-    s = settings if settings is not None else Settings()
+    s = settings if settings is not None else ContinuationSettings()
     d = p1.z - p0.z
     length = float(np.linalg.norm(d))
     f0, f1 = fn(p0.z, p0.evaluation), fn(p1.z, p1.evaluation)
@@ -558,7 +568,7 @@ def _point(problem: Problem, z: np.ndarray, ev: Evaluation, orient: np.ndarray |
 
 
 def follow(problem: Problem, z0: Any, *, direction: Any = None,
-           settings: Settings | None = None, on_curve: bool = False) -> Curve:
+           settings: ContinuationSettings | None = None, on_curve: bool = False) -> Curve:
     """Trace the curve ``F(z) = 0`` of ``problem`` from (near) ``z0``.
 
     Parameters
@@ -570,7 +580,7 @@ def follow(problem: Problem, z0: Any, *, direction: Any = None,
     direction : array_like, shape (n + 1,), optional
         Orients the first tangent (``t . direction > 0``); default: the tangent as the
         problem gives it.
-    settings : Settings, optional
+    settings : ContinuationSettings, optional
         Step control.
     on_curve : bool
         ``z0`` is already a point of the curve (e.g. refined on an extended system): it is
@@ -581,7 +591,7 @@ def follow(problem: Problem, z0: Any, *, direction: Any = None,
     Curve
         ``status`` says how it ended; the specials hold the zeros of the test functions.
     """
-    s = settings if settings is not None else Settings()
+    s = settings if settings is not None else ContinuationSettings()
     start = np.asarray(z0, dtype=float).ravel()
     counter = _Counter(problem)
     ev0 = counter.evaluate(start)

@@ -41,7 +41,7 @@ from .branches import (
     check_values,
     rod_with,
 )
-from .core import Evaluation, Problem, Settings, Special, correct, follow, solve
+from .core import ContinuationSettings, Evaluation, Problem, Special, correct, follow, solve
 from .fixed_points import LINES, Line, line_h0
 
 __all__ = ["CODIM2_KINDS", "CONDITIONS", "LOCUS_KINDS", "LOCUS_TRACE", "Codim2", "Locus",
@@ -365,7 +365,7 @@ def _codim2(prob: LocusProblem, sp: Special, scale: float) -> Codim2 | None:
 def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0, 0.66), *,
           omega_range: tuple[float, float] = (0.05, 10.0), tol: float | None = None,
           max_step: float = 0.02, min_step: float = 1e-7, max_points: int = 2000,
-          condition: str = "auto", settings: Settings | None = None) -> Locus:
+          condition: str = "auto", settings: ContinuationSettings | None = None) -> Locus:
     """Follow a fold, period doubling, pitchfork or 1:3 / 1:4 resonance of a branch in
     omega/omega0 and a second rod parameter.
 
@@ -395,7 +395,7 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
         factor ("a" or "d") of the half-orbit Jacobian that vanishes at the seed: each edge
         of a tongue on its own factor. "trace" follows a period doubling on the product
         ``a d = 0`` (ill-conditioned where the two edges are close; kept for comparison).
-    settings : kirchtaylor.periodic.core.Settings, optional
+    settings : kirchtaylor.ContinuationSettings, optional
         The core's whole step control (then ``max_step``, ``min_step`` and ``max_points``
         are ignored): e.g. to switch its bounds off and see what they guard against.
 
@@ -464,11 +464,11 @@ def locus(bifurcation: Bifurcation, parameter: str = "alpha", values: Any = (0.0
     min_step = check_positive("min_step", min_step)
     max_points = check_count("max_points", max_points, 2, MAX_POINTS)
     if settings is None:
-        settings = Settings(max_step=max_step, min_step=min(min_step, max_step),
-                            max_points=max_points)
-    elif not isinstance(settings, Settings):
-        raise TypeError(f"settings must be a kirchtaylor.periodic.core.Settings, but it is"
-                        f" {settings!r}")
+        settings = ContinuationSettings(max_step=max_step, min_step=min(min_step, max_step),
+                                        max_points=max_points)
+    elif not isinstance(settings, ContinuationSettings):
+        raise TypeError(f"settings must be a kirchtaylor.ContinuationSettings, but it is"
+                        f" {short_repr(settings, 60)}")
     lo, hi = float(vs.min()), float(vs.max())
     scale = max(hi - lo, 1e-300)
     omega_ref = bifurcation.omega_ref if math.isfinite(bifurcation.omega_ref) else rod.omega0
@@ -556,8 +556,8 @@ def _unique(cod: list[Codim2]) -> list[Codim2]:
     return out
 
 
-def _half_locus(prob: LocusProblem, z0: np.ndarray, direction: np.ndarray, settings: Settings,
-                scale: float) -> tuple[Any, list[Codim2], str, str]:
+def _half_locus(prob: LocusProblem, z0: np.ndarray, direction: np.ndarray,
+                settings: ContinuationSettings, scale: float) -> tuple[Any, list[Codim2], str, str]:
     """One direction of a locus: the core's curve, its special points as Codim2 objects,
     how it ended ("left", "root", "closed" or a failure status) and a message."""
     curve = follow(prob, z0, direction=direction, settings=settings, on_curve=True)
