@@ -19,11 +19,24 @@ __all__ = ["MAX_DPS", "MAX_ORBIT_ORDER", "MAX_PERIODS", "MAX_POINTS", "MAX_PREC"
            "check_count", "check_digits", "check_finite", "check_fits", "check_flag",
            "check_initial", "check_instance", "check_positive", "check_range", "check_real_array",
            "check_reals", "check_parallel", "check_path", "check_callback",
-           "check_theta_inside", "short_repr"]
+           "check_theta_inside", "short_repr", "KirchtaylorDeprecationWarning", "deprecated"]
 
 
 class BadTypeError(TypeError, ValueError):
     """An argument of the wrong type (a TypeError; also a ValueError, as before 0.2)."""
+
+
+class KirchtaylorDeprecationWarning(DeprecationWarning):
+    """A deprecated name or form of kirchtaylor's own API (the test suite turns these into
+    errors, so that the project's callers keep to the current API)."""
+
+
+def deprecated(message: str, stacklevel: int = 2) -> None:
+    """Warn with `KirchtaylorDeprecationWarning`, attributed ``stacklevel`` frames above
+    the caller of this function (as `warnings.warn` counts them from its caller)."""
+    import warnings
+
+    warnings.warn(message, KirchtaylorDeprecationWarning, stacklevel=stacklevel + 1)
 
 
 def short_repr(value: Any, limit: int = 120) -> str:

@@ -214,3 +214,36 @@ class ResultRepr:
                  for f in dataclasses.fields(self)  # type: ignore[arg-type]
                  if f.repr]
         return f"{type(self).__name__}({', '.join(parts)})"
+
+
+class OrbitStatuses(ResultRepr):
+    """Mixin for results of many orbits (or grid cells) that carry one status word each in
+    ``status``: `ok`, and a `message` that counts the failures by kind."""
+
+    if TYPE_CHECKING:
+        @property
+        def status(self) -> np.ndarray: ...
+
+    @property
+    def ok(self) -> bool:
+        """Every orbit completed (``status`` all "ok")."""
+        return bool(np.all(self.status == "ok"))
+
+    @property
+    def message(self) -> str:
+        """"all orbits completed", or how many orbits failed and how."""
+        return count_summary(self.status)
+
+
+class OrbitMessages(OrbitStatuses):
+    """`OrbitStatuses` for results that also say what happened to each orbit (in
+    ``messages``): the `message` quotes the failures."""
+
+    if TYPE_CHECKING:
+        @property
+        def messages(self) -> tuple[str, ...]: ...
+
+    @property
+    def message(self) -> str:
+        """"all orbits completed", or the failures' messages."""
+        return orbit_summary(self.status, self.messages)

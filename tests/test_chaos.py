@@ -34,14 +34,13 @@ def _fixed_point(rod: kt.Rod, guess: tuple[float, float]) -> tuple[np.ndarray, n
     independent of the tangent system under test). Returns the point and its monodromy."""
     x = np.array(guess, dtype=float)
     for _ in range(20):
-        x1, jac, info = kt.map_jacobian(rod, x, 1)
-        assert info["status"] == "ok"
-        step = np.linalg.solve(jac.astype(float) - np.eye(2), x - x1.astype(float))
+        mj = kt.map_jacobian(rod, x, 1)
+        assert mj.status == "ok"
+        step = np.linalg.solve(mj.jacobian.astype(float) - np.eye(2), x - mj.x.astype(float))
         x = x + step
         if np.max(np.abs(step)) < 1e-14:
             break
-    _, jac, _ = kt.map_jacobian(rod, x, 1)
-    return x, jac.astype(float)
+    return x, kt.map_jacobian(rod, x, 1).jacobian.astype(float)
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +62,7 @@ def test_log_norm_matches_variational_jacobian(rod_sea: kt.Rod, fp_type: type, n
     ci = indicators(rod_sea, [x0], n, v0=v0, renorm=4, every=1, fp_type=fp_type)
     eps = kt_eps(fp_type)
     for k in range(1, n + 1):
-        _, jac, _ = kt.map_jacobian(rod_sea, x0, k, fp_type=fp_type)
+        jac = kt.map_jacobian(rod_sea, x0, k, fp_type=fp_type).jacobian
         want = math.log(float(np.linalg.norm(jac.astype(float) @ v0)))
         # both integrations run at tol = eps of the type; rounding grows with the steps
         # and with the largest |v| so far (factor 10: tangent-map norm vs |v|); the
@@ -226,11 +225,11 @@ def test_every_and_final_record(rod_sea: kt.Rod) -> None:
     np.testing.assert_array_equal(ci.periods_history, [10, 20, 25])
 
 
-def test_same_numbers_whatever_threads_chunks_order_executor(rod_sea: kt.Rod) -> None:
+def test_same_numbers_whatever_threads_order_executor(rod_sea: kt.Rod) -> None:
     init = np.array(SEA[:6])
     ref = indicators(rod_sea, init, 30, every=5, threads=1)
     perm = np.array([3, 0, 5, 1, 4, 2])
-    others = [indicators(rod_sea, init, 30, every=5, threads=2, chunk=7)]
+    others = [indicators(rod_sea, init, 30, every=5, threads=2)]
     with ThreadPoolExecutor(2) as ex:
         others.append(indicators(rod_sea, init, 30, every=5, executor=ex, block=2))
     for o in others:

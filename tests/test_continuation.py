@@ -76,10 +76,10 @@ def test_branch_points_solve_the_symmetric_equation(left_branch: Branch) -> None
     for i in range(0, len(br.omega_ratio), max(1, len(br.omega_ratio) // 6)):
         rod = br.rod_at(br.omega_ratio[i])
         x = (br.theta[i], br.p_theta[i])
-        x_half, jac, info = kt.map_jacobian(rod, x, 0.5)
-        assert info["status"] == "ok"
-        assert abs(x_half[1]) <= 1e-12  # P_theta = 0 half a period later
-        tr_full = np.trace(kt.map_jacobian(rod, x, 1)[1])
+        half = kt.map_jacobian(rod, x, 0.5)
+        assert half.status == "ok"
+        assert abs(half.x[1]) <= 1e-12  # P_theta = 0 half a period later
+        tr_full = np.trace(kt.map_jacobian(rod, x, 1).jacobian)
         assert br.trace[i] == pytest.approx(tr_full, abs=1e-10)
 
 
@@ -122,7 +122,7 @@ def test_period_two_orbit_born_at_the_doubling(pd_branch: Branch) -> None:
     pd = pd_branch.period_doublings[0]
     b2 = period_doubling_branch(pd_branch, pd, [pd.omega_ratio - 0.03, pd.omega_ratio + 0.03],
                                 max_step=0.01)
-    assert b2.period == 2 and len(b2.omega_ratio) >= 3, b2.message
+    assert b2.order == 2 and len(b2.omega_ratio) >= 3, b2.message
     # born at the doubling: the multipliers of P^2 there are (-1)^2 = +1
     assert b2.trace[0] == pytest.approx(2.0, abs=1e-3)
     assert abs(b2.omega_ratio[0] - pd.omega_ratio) <= 1e-4
@@ -134,7 +134,7 @@ def test_period_two_orbit_born_at_the_doubling(pd_branch: Branch) -> None:
         pts = kt.strobe(rod, [x], 2, method="grid").points[0].astype(float)
         assert np.abs(pts[2] - x).max() <= 1e-11  # P^2(x) = x
         assert np.abs(pts[1] - x).max() >= 1e-3  # P(x) != x: a genuine period-2 point
-        po = fixed_point(rod, x, period=2)
+        po = fixed_point(rod, x, order=2)
         assert po.converged and po.trace == pytest.approx(b2.trace[i], abs=1e-9)
 
 

@@ -136,8 +136,8 @@ def test_symmetric_search_finds_every_sign_change(rod082: kt.Rod) -> None:
     for po in orbits:
         assert po.symmetry == "0" and po.p_theta == pytest.approx(0.0, abs=1e-14)
         # reversibility: P_theta vanishes again half a period later
-        x_half, _, info = kt.map_jacobian(rod082, po.x, 0.5)
-        assert info["status"] == "ok" and abs(x_half[1]) <= 1e-12
+        half = kt.map_jacobian(rod082, po.x, 0.5)
+        assert half.status == "ok" and abs(half.x[1]) <= 1e-12
         assert np.abs(_map(rod082, po.x)[1].astype(float) - po.x).max() <= 1e-12
     # a fixed point born just below 0.82 omega0 (the left island) and its hyperbolic twin
     left = [po for po in orbits if po.theta < 1.0]
@@ -214,10 +214,10 @@ def test_bad_inputs(rod06: kt.Rod) -> None:
         fixed_point(rod06, (2.0, 0.0, 1.0))
     with pytest.raises(ValueError, match="guess must be finite"):
         fixed_point(rod06, (math.nan, 0.0))
-    with pytest.raises(ValueError, match="period must be >= 1"):
-        fixed_point(rod06, (2.0, 0.0), period=0)
-    with pytest.raises(ValueError, match="max_step must be positive"):
-        fixed_point(rod06, (2.0, 0.0), max_step=-1.0)
+    with pytest.raises(ValueError, match="order must be >= 1"):
+        fixed_point(rod06, (2.0, 0.0), order=0)
+    with pytest.raises(ValueError, match="trust_radius must be positive"):
+        fixed_point(rod06, (2.0, 0.0), trust_radius=-1.0)
     with pytest.raises(ValueError, match="rod must be a Rod"):
         find_fixed_points("rod")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="theta_range must satisfy"):

@@ -45,10 +45,10 @@ def test_threads_do_not_change_results_and_batch_agrees(rod06: kt.Rod) -> None:
 
 
 def test_continuing_a_run_matches_one_run(rod06: kt.Rod) -> None:
-    whole = kt.strobe(rod06, ISLAND, 40, chunk=10)
-    first = kt.strobe(rod06, ISLAND, 20, chunk=10)
-    rest = kt.strobe(rod06, first.points[:, -1], 20, first_period=20, chunk=10)
-    # chunk boundaries coincide, so the integrations are the same step for step
+    whole = kt.strobe(rod06, ISLAND, 40, restart_every=10)
+    first = kt.strobe(rod06, ISLAND, 20, restart_every=10)
+    rest = kt.strobe(rod06, first.points[:, -1], 20, first_period=20, restart_every=10)
+    # restart boundaries coincide, so the integrations are the same step for step
     np.testing.assert_array_equal(whole.points[:, 20:], rest.points)
     np.testing.assert_allclose(rest.s, whole.s[20:], rtol=1e-15)
 
@@ -130,8 +130,9 @@ def test_strobe_rejects_bad_arguments(rod06: kt.Rod, args: tuple, kwargs: dict,
 
 def test_map_jacobian_is_symplectic_and_matches_finite_differences(rod06: kt.Rod) -> None:
     x0 = np.array([2.0, 0.01])
-    x1, jac, info = kt.map_jacobian(rod06, x0, 1)
-    assert info["status"] == "ok"
+    mj = kt.map_jacobian(rod06, x0, 1)
+    assert mj.status == "ok"
+    x1, jac = mj.x, mj.jacobian
     assert abs(np.linalg.det(jac) - 1) <= 1e-12
     h = 1e-6
     fd = np.empty((2, 2))

@@ -108,9 +108,10 @@ class Cases:
                               f" {n_ref} per."
                     # conditioning of the problem over the compared span: an integrator
                     # with a local error ~eps per step can do no better than ~eps |J|
-                    _, jac, info = kt.map_jacobian(rod, x0, n_ref)
-                    if info["status"] == "ok":
-                        row.cond = float(np.linalg.norm(np.asarray(jac, dtype=float), 2))
+                    mj = kt.map_jacobian(rod, x0, n_ref)
+                    if mj.status == "ok":
+                        row.cond = float(np.linalg.norm(np.asarray(mj.jacobian, dtype=float),
+                                                        2))
                         row.err_bound = 10 * EPS * per_period * n_ref * max(1.0, row.cond)
                 else:
                     row.ref = f"reference failed: {ref.message}"

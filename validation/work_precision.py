@@ -55,8 +55,7 @@ def _saddle(rod: kt.Rod) -> tuple[float, float]:
         return float(kt.strobe(rod, [[th, 0.0]], 1, period=half, threads=1).points[0, 1, 1])
 
     th = brentq(g, 0.2, 0.3, xtol=1e-15)
-    _, jac, _ = kt.map_jacobian(rod, (th, 0.0), 1)
-    return th, float(np.trace(jac))
+    return th, float(np.trace(kt.map_jacobian(rod, (th, 0.0), 1).jacobian))
 
 
 def _err(pts: np.ndarray, ref: np.ndarray) -> np.ndarray:
@@ -98,7 +97,7 @@ def main(quick: bool = False) -> int:
         th_s, tr_s = _saddle(rod)
         growth = {}
         for key, x0 in orbits.items():
-            norms = [float(np.linalg.norm(kt.map_jacobian(rod, x0, n)[1], 2))
+            norms = [float(np.linalg.norm(kt.map_jacobian(rod, x0, n).jacobian, 2))
                      for n in (100, 400)]
             growth[key] = norms
         rep.heading("Choice of the chaotic orbit")

@@ -12,7 +12,6 @@ periods, on the engine's one chunk runner.
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from .._checks import (
     check_real_array,
     check_reals,
     check_theta_inside,
+    deprecated,
     short_repr,
 )
 from ..engine.compiled import Spec, integrator, pack_pars, spec_for
@@ -52,7 +52,7 @@ from ..engine.runner import (
 from ..maps.strobe import check_rod, period_in, strobe_period
 from ..model.equations import Kind
 from ..model.rod import Rod
-from ..results import Provenance, ResultRepr, count_summary, orbit_summary
+from ..results import OrbitMessages, OrbitStatuses, Provenance, ResultRepr
 
 __all__ = [
     "ChaosIndicators",
@@ -84,7 +84,7 @@ DEFAULT_MIN_BLOCKS = 10
 
 
 @dataclass(frozen=True, repr=False)
-class ChaosIndicators(ResultRepr):
+class ChaosIndicators(OrbitMessages):
     """Chaos indicators of ``n`` orbits of the strobe map after ``n_periods`` periods.
 
     Attributes
@@ -137,11 +137,6 @@ class ChaosIndicators(ResultRepr):
     provenance: Provenance = field(repr=False)
 
     @property
-    def ok(self) -> bool:
-        """Every orbit completed (``status`` all "ok")."""
-        return bool(np.all(self.status == "ok"))
-
-    @property
     def exponent(self) -> np.ndarray:
         """The finite-arc-length exponent per orbit (same as `lyapunov`)."""
         return self.lyapunov
@@ -155,11 +150,6 @@ class ChaosIndicators(ResultRepr):
     def periods_history(self) -> np.ndarray:
         """The recorded period counts k, shape (m,)."""
         return np.rint(self.s_history / self.period).astype(np.int64)
-
-    @property
-    def message(self) -> str:
-        """"all orbits completed", or the failures' messages."""
-        return orbit_summary(self.status, self.messages)
 
     def lyapunov_estimate(self, *, min_blocks: int = DEFAULT_MIN_BLOCKS) -> LyapunovEstimate:
         """The exponent of each orbit with an error bar and a convergence diagnostic, from
@@ -814,8 +804,8 @@ def indicators(
     block = check_parallel(executor, block)
     if chunk is not None:
         check_count("chunk", chunk, 1)
-        warnings.warn("indicators(chunk=) no longer does anything (progress and results never"
-                      " depended on it)", DeprecationWarning, stacklevel=2)
+        deprecated("indicators(chunk=) no longer does anything (progress and results never"
+                   " depended on it)", stacklevel=2)
     st = IndicatorStepper(rod, initial, n_periods, v0=v0, renorm=renorm, every=every, tol=tol,
                           fp_type=fp_type, prec=prec, period=period, batch=batch,
                           threads=threads, max_steps=max_steps, executor=executor, block=block)
@@ -922,7 +912,7 @@ def fli(rod: Rod, initial: Any, n_periods: int, **options: Any) -> ChaosIndicato
 
 
 @dataclass(frozen=True, repr=False)
-class IndicatorMap(ResultRepr):
+class IndicatorMap(OrbitStatuses):
     """Chaos indicators on a ``(theta, P_theta)`` grid at one rod.
 
     Attributes
@@ -954,16 +944,6 @@ class IndicatorMap(ResultRepr):
     period: float
     omega_ratio: float | None
     provenance: Provenance = field(repr=False)
-
-    @property
-    def ok(self) -> bool:
-        """Every cell's orbit completed."""
-        return bool(np.all(self.status == "ok"))
-
-    @property
-    def message(self) -> str:
-        """How many cells failed, and how."""
-        return count_summary(self.status)
 
     def values(self, indicator: Indicator = "fli") -> np.ndarray:
         """The map of one indicator, shape (np, nt): "fli", "megno" or "lyapunov".

@@ -18,7 +18,7 @@ from .._checks import MAX_PERIODS, check_count, check_fits, check_initial, check
 from ..engine.compiled import integrator
 from ..engine.runner import Ledger, Segment, progress_bar, propagate
 from ..model.rod import Rod
-from ..results import Provenance, ResultRepr, orbit_summary
+from ..results import OrbitMessages, Provenance
 from .indicators import (
     DEFAULT_MIN_BLOCKS,
     LyapunovEstimate,
@@ -37,7 +37,7 @@ DEFAULT_QR_EVERY = 1
 
 
 @dataclass(frozen=True, repr=False)
-class LyapunovSpectrum(ResultRepr):
+class LyapunovSpectrum(OrbitMessages):
     """Both finite-arc-length Lyapunov exponents of ``n`` orbits of the strobe map.
 
     Attributes
@@ -74,16 +74,6 @@ class LyapunovSpectrum(ResultRepr):
     min_step: np.ndarray
     max_step: np.ndarray
     provenance: Provenance = field(repr=False)
-
-    @property
-    def ok(self) -> bool:
-        """Every orbit completed."""
-        return bool(np.all(self.status == "ok"))
-
-    @property
-    def message(self) -> str:
-        """"all orbits completed", or the failures' messages."""
-        return orbit_summary(self.status, self.messages)
 
     @property
     def sum(self) -> np.ndarray:

@@ -35,7 +35,7 @@ from ..engine.runner import progress_bar
 from ..maps.strobe import BULK_METHOD, METHODS, strobe
 from ..model.params import RodParameters
 from ..model.rod import READINGS, Rod
-from ..results import Provenance, ResultRepr, count_summary, versions
+from ..results import OrbitStatuses, Provenance, versions
 from .indicators import DEFAULT_RENORM, INDICATORS, default_threshold, indicators
 
 __all__ = ["InlineExecutor", "SweepCell", "SweepResult", "fp_type_named", "run_cell", "sweep"]
@@ -128,7 +128,7 @@ def run_cell(cell: SweepCell) -> dict[str, Any]:
 
 
 @dataclass(frozen=True, repr=False)
-class SweepResult(ResultRepr):
+class SweepResult(OrbitStatuses):
     """A sweep over ``omega_ratio x alpha`` with the same initial conditions in each cell.
 
     Attributes
@@ -172,16 +172,6 @@ class SweepResult(ResultRepr):
         if len(parts) == 2:
             out = np.where(out == "ok", parts[1], out)
         return out
-
-    @property
-    def ok(self) -> bool:
-        """Every orbit of every cell completed."""
-        return bool(np.all(self.status == "ok"))
-
-    @property
-    def message(self) -> str:
-        """How many orbits failed, and how."""
-        return count_summary(self.status)
 
     def chaotic_fraction(self, *, indicator: str = "megno",
                          threshold: float | None = None) -> np.ndarray:

@@ -492,7 +492,7 @@ def _statements(job: Job) -> None:
                   main is not None and abs(float(main.theta) - 2.08) < 0.01))
     small = _small_island(job)
     add(Statement("fig1a-small-island", "omega = 0.60 omega0: a small island near"
-                  " theta ~ 0.5", "; ".join(f"period {p.period}: {_fmt(p)}" for p in small) or
+                  " theta ~ 0.5", "; ".join(f"period {p.order}: {_fmt(p)}" for p in small) or
                   "no elliptic symmetric orbit of period 1-3 within 0.2 of theta = 0.5",
                   bool(small), "the island around the lowest-period elliptic orbit crossing"
                   " P_theta = 0 near theta = 0.5; the paper does not give its period"))

@@ -27,6 +27,7 @@ from .._checks import (
     check_initial,
     check_positive,
     check_theta_inside,
+    deprecated,
     short_repr,
 )
 from ..engine.compiled import checkout, integrator, pack_pars, spec_for
@@ -198,8 +199,8 @@ class PeriodicOrbit(ResultRepr):
     @property
     def period(self) -> int:
         """Deprecated name of `order`."""
-        warnings.warn("PeriodicOrbit.period is now .order (the strobe period T is"
-                      " rod.period)", DeprecationWarning, stacklevel=2)
+        deprecated("PeriodicOrbit.period is now .order (the strobe period T is"
+                   " rod.period)", stacklevel=2)
         return self.order
 
     @property
@@ -465,8 +466,8 @@ def _nan2(fp: FloatType) -> np.ndarray:
 def check_order(order: Any, period: Any, owner: str) -> int:
     """The orbit's order k from ``order``, or from its deprecated name ``period``."""
     if period is not None:
-        warnings.warn(f"{owner}(period=k) is now order=k (the strobe period T is"
-                      " rod.period)", DeprecationWarning, stacklevel=3)
+        deprecated(f"{owner}(period=k) is now order=k (the strobe period T is"
+                   " rod.period)", stacklevel=3)
         order = period
         return check_count("period", order, 1, MAX_ORBIT_ORDER)
     return check_count("order", order, 1, MAX_ORBIT_ORDER)
@@ -474,8 +475,8 @@ def check_order(order: Any, period: Any, owner: str) -> int:
 
 def _trust_radius(trust_radius: Any, max_step: Any) -> float:
     if max_step is not None:
-        warnings.warn("fixed_point(max_step=) is now trust_radius= (max_step is the Taylor"
-                      " step budget elsewhere)", DeprecationWarning, stacklevel=3)
+        deprecated("fixed_point(max_step=) is now trust_radius= (max_step is the Taylor"
+                   " step budget elsewhere)", stacklevel=3)
         return check_positive("max_step", max_step)
     return check_positive("trust_radius", trust_radius)
 

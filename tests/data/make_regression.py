@@ -43,19 +43,19 @@ def cases() -> dict[str, np.ndarray]:
     many = np.c_[np.linspace(0.4, 2.7, 11), np.linspace(-0.01, 0.01, 11)]
     for method in ("event", "grid"):
         for batch in (False, True):
-            sm = kt.strobe(rod, many, 250, method=method, batch=batch, chunk=100)
+            sm = kt.strobe(rod, many, 250, method=method, batch=batch, restart_every=100)
             out[f"strobe_{method}_{'batch' if batch else 'scalar'}"] = sm.points
             out[f"strobe_{method}_{'batch' if batch else 'scalar'}_steps"] = sm.steps
     # NOTE: batch=True as the reference was made: batch=None chooses by the machine's SIMD
     # width (4 orbits are a batch where it is 4, scalar where it is 8), and the scalar and
     # batch integrators round differently (5.9e-12 after 60 periods on the orbit at 0.5).
-    sm = kt.strobe(rod, isl, 60, first_period=40, chunk=25, batch=True)
+    sm = kt.strobe(rod, isl, 60, first_period=40, restart_every=25, batch=True)
     out["strobe_first_period"] = sm.points
-    sm = kt.strobe(rod, isl, 40, fp_type=np.longdouble, chunk=100)
+    sm = kt.strobe(rod, isl, 40, fp_type=np.longdouble, restart_every=100)
     out["strobe_longdouble"] = sm.points.astype(float)
     out["strobe_longdouble_lo"] = (sm.points - sm.points.astype(float)).astype(float)
     hom = kt.Rod(kt.RodParameters())
-    sm = kt.strobe(hom, isl[:3], 30, period=31.0, chunk=100)
+    sm = kt.strobe(hom, isl[:3], 30, period=31.0, restart_every=100)
     out["strobe_homogeneous_period"] = sm.points
 
     for batch in (False, True):
@@ -72,10 +72,10 @@ def cases() -> dict[str, np.ndarray]:
     out["fp_main"] = np.array([po.theta, po.p_theta, po.trace, *po.monodromy.ravel()])
     pos = kt.find_fixed_points(kt.Rod.paper(omega_ratio=0.82), theta_range=(0.3, 2.75))
     out["ffp_082"] = np.array([[p.theta, p.p_theta, p.trace] for p in pos])
-    x1, jac, _ = kt.map_jacobian(rod, (2.0, 0.01), 1)
-    out["map_jacobian"] = np.concatenate([x1, jac.ravel()])
-    x1, jac, _ = kt.map_jacobian(rod, (2.0, 0.01), 0.5)
-    out["map_jacobian_half"] = np.concatenate([x1, jac.ravel()])
+    mj = kt.map_jacobian(rod, (2.0, 0.01), 1)
+    out["map_jacobian"] = np.concatenate([mj.x, mj.jacobian.ravel()])
+    mj = kt.map_jacobian(rod, (2.0, 0.01), 0.5)
+    out["map_jacobian_half"] = np.concatenate([mj.x, mj.jacobian.ravel()])
 
     o = kt.orbit(rod, (2.0, 0.0), 5 * rod.period, 101)
     out["orbit_theta"], out["orbit_xyz"], out["orbit_K"] = o.theta, o.xyz, o.K
