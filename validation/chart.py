@@ -15,7 +15,8 @@ brute-force grid, and the small-alpha response at omega = omega0.
 4. Continuation in alpha at omega = omega0 against `kt.fixed_point` from alpha = 1e-4 to
    0.1, and the response exponent of max |theta - theta0| (1/3 for a cubic nonlinearity
    driven at resonance).
-5. Timings of the full and the quick chart.
+5. Timings (CPU seconds) of the full and the quick chart, its status and how each locus
+   ended.
 """
 
 from __future__ import annotations
@@ -29,10 +30,6 @@ from typing import Any
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor.engine.fp import resolve_fp
-from kirchtaylor.periodic.chart import max_deviation, seed_branches
-from kirchtaylor.periodic.fixed_points import Flow
-from kirchtaylor.periodic.loci import LOCUS_TRACE
 
 from ._common import Report, figure
 
@@ -42,6 +39,23 @@ LINE_BIFURCATIONS = (("fold", 0.922246), ("fold", 0.817411), ("period-doubling",
                      ("period-doubling", 2.013283))
 WINDOW = (0.35, 2.7)  # theta window of the grid comparison (inside the chart's seed window)
 INNER = (0.4, 2.65)  # an orbit crossing a window's edge changes one count, not both
+#: The trace of the monodromy on each kind of locus: a multiplier +1 (fold, pitchfork), -1
+#: (period doubling), exp(+-2 pi i/3) (1:3) or +-i (1:4); stated here, not read from the
+#: package, so that section 2 checks the loci against the definition.
+LOCUS_TRACE = {"fold": 2.0, "pitchfork": 2.0, "period-doubling": -2.0, "1:3": -1.0, "1:4": 0.0}
+#: The full chart before issue 22 (validation/results/chart.md of b051b97, the chart's
+#: code of that commit): CPU seconds of one `kt.chart()` on this machine.
+CHART_CPU_BEFORE = 40.0
+
+
+def max_deviation(rod: kt.Rod, theta_line: float, line: str = "0", order: int = 1) -> float:
+    """``max |theta(s) - theta0|`` over the symmetric orbit through ``(theta_line, 0)`` at
+    ``s = 0`` (line "0") or ``s = T/2``, by `kt.orbit` over half of the orbit's period (the
+    other half is its mirror image); NaN when the integration fails."""
+    t = float(rod.period)  # type: ignore[arg-type]
+    s0 = 0.0 if line == "0" else t / 2
+    o = kt.orbit(rod, (theta_line, 0.0), s0 + order * t / 2, 200, s_start=s0)
+    return float(np.abs(o.theta - rod.theta0).max()) if o.ok else math.nan
 
 
 def edge_by_fixed_points(factor: str, alpha: float, w_guess: float, theta_guess: float, *,
@@ -80,13 +94,14 @@ def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
                  key=lambda q: abs(float(q.theta_line or 0) - start))
         br = kt.continuation(r, po, ws, max_step=0.005)
         one += [b for b in br.bifurcations if b.kind in ("fold", "period-doubling")]
-    rod05 = kt.Rod.paper(0.85, 0.05)
-    branches = seed_branches(rod05, [0.85, 1.9] if quick else [0.85, 1.2, 1.9], (0.7, 2.2),
-                              0.02 if quick else 0.01)
-    seeds = [b for br in branches for b in br.bifurcations
-             if b.kind in ("fold", "period-doubling")]
-    loci = [kt.locus(b, "alpha", (0.0, 0.3), omega_range=(0.5, 3.0), max_step=0.01)
-            for b in seeds]
+    # the chart itself seeded on alpha = 0.05: its seeds found on that line by continuation
+    # in omega, each followed in alpha with the chart's default step control
+    t0 = time.process_time()
+    ch05 = kt.chart(omega_range=(0.7, 2.2), alpha_range=(0.0, 0.3), alpha_line=0.05,
+                    quick=quick, kinds=("fold", "period-doubling"), shade_grid=(2, 2),
+                    period2=False)
+    cpu05 = time.process_time() - t0
+    seeds, loci = ch05.seeds, list(ch05.loci)
     rows = []
     worst = 0.0
     for kind, w_issue in LINE_BIFURCATIONS:
@@ -101,10 +116,11 @@ def _crossings(rep: Report, quick: bool) -> list[kt.Locus]:
     rep.table(["kind", "issue", "continuation in omega at alpha = 0.1",
                "locus from alpha = 0.05, refined at alpha = 0.1", "|d omega/omega0|",
                "|d theta_line|"], rows,
-              caption=f"{len(seeds)} folds / period doublings on alpha = 0.05 (omega/omega0"
-                      " in (0.7, 2.2)) were followed in alpha; each locus' crossing of"
-                      " alpha = 0.1 is refined on the bordered system at that alpha"
-                      " (`Locus.at`).")
+              caption=f"kt.chart(alpha_line=0.05, omega_range=(0.7, 2.2), alpha_range=(0,"
+                      f" 0.3)): {len(seeds)} folds / period doublings on alpha = 0.05 became"
+                      f" {len(loci)} loci (status {ch05.status}, {cpu05:.0f} s of CPU); each"
+                      " locus' crossing of alpha = 0.1 is refined on the bordered system at"
+                      " that alpha (`Locus.at`).")
     rep.check("loci cross alpha = 0.1 at the one-parameter bifurcations to 1e-7", worst < 1e-7,
               f"largest difference {worst:.2e}")
     rep.check("the issue's values to 6 decimals",
@@ -117,7 +133,6 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
     rep.heading("2. Random points of every locus against an independent flow and fixed point")
     rows = []
     worst_own, worst_fp, worst_fp_fold = 0.0, 0.0, 0.0
-    fp = resolve_fp(float)
     for i, loc in enumerate(chart.loci):
         if len(loc.values) < 2:
             continue
@@ -125,15 +140,15 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
         res, own, solved = [], [], []
         for j in rng.choice(len(loc.values), size=min(10, len(loc.values)), replace=False):
             rod = loc.rod_at(int(j))
-            flow = Flow(rod, fp, None)
             x0 = np.array([float(loc.theta[j]), 0.0])
             if loc.line != "0":
-                # back from s = T/2 to the strobe point at s = 0 with the package's own
-                # flow in s (not the scaled one the locus used)
-                x0 = np.asarray(flow(x0, 1, -1)[0][:2], dtype=float)
-            st, jac, _ = flow(x0, 0, 2 * loc.order)
-            res.append(float(np.hypot(*(np.asarray(st[:2], dtype=float) - x0))))
-            own.append(abs(float(np.trace(jac)) - target))
+                # back from s = T/2 to the strobe point at s = 0 with the package's orbit
+                # integrator in s (not the scaled flow the locus used)
+                back = kt.orbit(rod, x0, 0.0, 2, s_start=float(rod.period) / 2)  # type: ignore[arg-type]
+                x0 = np.array([float(back.theta[-1]), float(back.p_theta[-1])])
+            mj = kt.map_jacobian(rod, x0, loc.order)
+            res.append(float(np.hypot(*(np.asarray(mj.x, dtype=float) - x0))))
+            own.append(abs(float(np.trace(np.asarray(mj.jacobian, dtype=float))) - target))
             po = kt.fixed_point(rod, (float(x0[0]), float(x0[1])), order=loc.order)
             solved.append(abs(po.trace - target) if po.converged else math.inf)
         worst_own = max(worst_own, *res, *own)
@@ -147,8 +162,10 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
                "max |P^k(x) - x|", "max |trace - target| at the point",
                "max |trace - target|, kt.fixed_point"], rows,
               caption="The strobe point at s = 0 of each sampled locus point, integrated over"
-                      " k periods with the package's flow in s; then kt.fixed_point from it"
-                      " and the trace of its monodromy.")
+                      " k periods in s with its variational equations (kt.map_jacobian; a"
+                      " point on the line s = T/2 is first carried back to s = 0 by"
+                      " kt.orbit); then kt.fixed_point from it and the trace of its"
+                      " monodromy.")
     n = sum(r[4] for r in rows)
     rep.check("every sampled locus point is a periodic orbit with the locus' trace to 1e-10"
               " (independent flow)", worst_own < 1e-10,
@@ -330,35 +347,57 @@ def _small_alpha(rep: Report, quick: bool) -> None:
               f" {expo[-1]:.4f} at the top")
 
 
+def _timed_chart(**options: Any) -> tuple[kt.Chart, float, float]:
+    """`kt.chart` and its wall and CPU seconds (`time.process_time`: every thread of this
+    process, which is where heyoka integrates here)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    ch = kt.chart(**options)
+    return ch, time.perf_counter() - t0, time.process_time() - c0
+
+
 def _timings(rep: Report, quick: bool) -> kt.Chart:
     rep.heading("5. Timings")
     rows = []
-    t0, c0 = time.perf_counter(), time.process_time()
-    ch_q = kt.chart(quick=True)
-    tq, cq = time.perf_counter() - t0, time.process_time() - c0
+    ch_q, tq, cq = _timed_chart(quick=True)
     rows.append(("kt.chart(quick=True)", f"{tq:.1f}", f"{cq:.1f}", len(ch_q.loci),
-                 ", ".join(f"{k} {v:.1f} s" for k, v in ch_q.timings.items())))
+                 ch_q.status, ", ".join(f"{k} {v:.1f} s" for k, v in ch_q.timings.items())))
     ch = ch_q
     if not quick:
-        t0, c0 = time.perf_counter(), time.process_time()
-        ch = kt.chart()
-        tf, cf = time.perf_counter() - t0, time.process_time() - c0
-        rows.append(("kt.chart()", f"{tf:.1f}", f"{cf:.1f}", len(ch.loci),
+        ch, tf, cf = _timed_chart()
+        rows.append(("kt.chart()", f"{tf:.1f}", f"{cf:.1f}", len(ch.loci), ch.status,
                      ", ".join(f"{k} {v:.1f} s" for k, v in ch.timings.items())))
-        # timings are checked in the full run only (a quick run is a CI test: no timed
-        # assertions there). NOTE: the machine is shared by several sessions, so the wall
-        # time is inflated by the load; the CPU time of this (single-threaded) process is
-        # what the chart costs on an idle core
-        rep.check("full chart under 10 minutes (wall)", tf < 600, f"{tf:.0f} s, CPU {cf:.0f} s")
+        # NOTE: the budgets are CPU seconds of this process (all its threads), not wall
+        # seconds: the machine is shared by several sessions, and a wall-time check failed
+        # when they were busy (the chart runs in one thread, so the wall time is the CPU
+        # time plus the share of the cores the others took). The CPU time still grows a
+        # little under load (caches and hyper-threads are shared): the wall / CPU ratio is
+        # in the table. Checked in the full run only (a quick run is a CI test, with no
+        # timed assertions).
+        rep.check("full chart under 10 minutes of CPU", cf < 600,
+                  f"CPU {cf:.0f} s, wall {tf:.0f} s (load average {os.getloadavg()[0]:.1f})")
+        rep.check(f"full chart's CPU time at most 30 % above the chart before issue 22"
+                  f" ({CHART_CPU_BEFORE:.0f} s)", cf <= 1.3 * CHART_CPU_BEFORE,
+                  f"{cf:.1f} s, {cf / CHART_CPU_BEFORE - 1:+.0%}")
         rep.check("quick chart under 30 s of CPU", cq < 30, f"CPU {cq:.1f} s, wall {tq:.1f} s")
-    rep.table(["run", "wall time (s)", "CPU time (s)", "loci", "stages (wall)"], rows,
+    ends = [e for loc in ch.loci for e in loc.ends]
+    rep.check("the chart ends ok: every locus ended by leaving the window (its edge or the"
+              " axis alpha = 0 at a root) or closed on itself",
+              ch.ok and all(loc.ok for loc in ch.loci)
+              and all(e in ("left", "root") for loc in ch.loci if loc.status != "closed"
+                      for e in loc.ends),
+              f"status {ch.status} ({ch.message}); ends: "
+              + ", ".join(f"{e} {ends.count(e)}" for e in sorted(set(ends))))
+    rep.table(["run", "wall time (s)", "CPU time (s)", "loci", "status", "stages (wall)"],
+              rows,
               caption="One process, sequential, on the shared 2-core machine (load average"
                       f" {os.getloadavg()[0]:.1f} at the end; the first run includes compiling"
-                      " the order-2 variational integrator).")
-    rows = [(i, loc.kind, loc.order, loc.status, len(loc.values), ", ".join(
-        f"{c.kind} ({c.omega_ratio:.4f}, {c.value:.4f})" for c in loc.codim2))
-        for i, loc in enumerate(ch.loci)]
-    rep.table(["locus", "kind", "period", "status", "points",
+                      " the order-2 variational integrator). Before issue 22 the full chart"
+                      f" took {CHART_CPU_BEFORE:.1f} s of CPU (and of wall time) here.")
+    rows = [(i, loc.kind, loc.order, loc.condition, loc.status, " / ".join(loc.ends),
+             len(loc.values), ", ".join(
+                 f"{c.kind} ({c.omega_ratio:.4f}, {c.value:.4f})" for c in loc.codim2))
+            for i, loc in enumerate(ch.loci)]
+    rep.table(["locus", "kind", "period", "condition", "status", "ends", "points",
                "codim-2 points (omega/omega0, alpha)"],
               rows, caption="The loci of the chart used in sections 2 and 3.")
     return ch
