@@ -88,7 +88,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import check_count, check_positive
+from .._checks import MAX_POINTS, check_count, check_positive
 
 __all__ = [
     "CURVE_STATUSES",
@@ -272,12 +272,15 @@ class Curve:
         return np.array([p.z for p in self.points])
 
 
+_MAX_ITER = 10_000  # Newton iterations per correction: more is a mistake, not a need
+
+
 @dataclass(frozen=True)
 class ContinuationSettings:
-    """Step control of the continuation core's `follow` (lengths in the problem's scaled
-    unknowns), public as ``kirchtaylor.ContinuationSettings`` for `kirchtaylor.locus`'s
-    ``settings=`` (its ``max_step``, ``min_step`` and ``max_points`` options build one).
-    Every field is checked at construction (ValueError / TypeError naming it).
+    """Step control of the continuation core (lengths in the problem's scaled unknowns),
+    for `kirchtaylor.locus`'s ``settings=`` (its ``max_step``, ``min_step`` and
+    ``max_points`` options build one). Every field is checked at construction (ValueError
+    or TypeError naming it).
 
     Attributes
     ----------
@@ -304,7 +307,7 @@ class ContinuationSettings:
         Step factors after an easy correction (at most 2 iterations) and a hard one (5 or
         more); a rejected step is halved.
     locate_tol : float
-        Length of the final bracket of `locate` (scaled unknowns).
+        Length of the final bracket when a special point is located (scaled unknowns).
     closed_after : int
         A curve is "closed" when, after this many points, a step brings it back within half a
         step of its start.
@@ -333,9 +336,9 @@ class ContinuationSettings:
             check_positive(name, getattr(self, name))
         if self.first_step is not None:
             check_positive("first_step", self.first_step)
-        check_count("max_points", self.max_points, 1)
-        check_count("max_iter", self.max_iter, 1)
-        check_count("closed_after", self.closed_after, 2)
+        check_count("max_points", self.max_points, 1, MAX_POINTS)
+        check_count("max_iter", self.max_iter, 1, _MAX_ITER)
+        check_count("closed_after", self.closed_after, 2, MAX_POINTS)
         if self.min_step > self.max_step:
             raise ValueError(f"min_step must not exceed max_step, but they are"
                              f" {self.min_step!r} and {self.max_step!r}")
