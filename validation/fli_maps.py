@@ -428,11 +428,11 @@ def main(quick: bool = False) -> int:
                         " states)", "double, scalar", t_var))
     rep.heading("Throughput")
     rep.para("Microseconds per orbit and period (wall time; the machine is shared, so these"
-             " are indicative). Per Taylor step, the 4-state tangent system of kt.indicators"
-             f" (the map plus one tangent vector, {s_tan:.2f} us a step) is"
-             f" {s_var / s_tan:.2f} times faster than the 6-state variational system of"
-             f" kt.map_jacobian (the full 2x2 Jacobian, {s_var:.2f} us a step), which is why"
-             " the indicators use it (each verb's own overhead included).")
+             " are indicative). Per Taylor step through the verbs, each with its own"
+             " overhead: kt.indicators (the 4-state tangent system, the map plus one tangent"
+             f" vector, with its FLI / MEGNO bookkeeping) {s_tan:.2f} us, kt.map_jacobian (the"
+             f" 6-state variational system, the full 2x2 Jacobian) {s_var:.2f} us: a ratio of"
+             f" {s_var / s_tan:.2f}.")
     rep.table(["work", "mode", "us/orbit-period"], timing_rows)
 
     # ------------------------------------------------------- kill and resume
