@@ -177,6 +177,19 @@ def _random_points(rep: Report, chart: kt.Chart, rng: np.random.Generator) -> No
               f"largest {worst_fp:.2e}, at folds {worst_fp_fold:.2e}")
 
 
+def _lone_edge(loc: kt.Locus, loci: tuple[kt.Locus, ...]) -> bool:
+    """Whether ``loc`` is a period-doubling locus whose tongue's other edge is not on the
+    chart: no other period-doubling locus of its order is rooted where it is on alpha = 0
+    (the 2 omega0/5 tongue, ~alpha^5 wide, is seeded on one edge only)."""
+    if loc.kind != "period-doubling":
+        return False
+    roots = [c.omega_ratio for c in loc.codim2 if c.kind == "root"]
+    return not any(o is not loc and o.kind == loc.kind and o.order == loc.order
+                   and any(abs(c.omega_ratio - r) < 1e-6 for c in o.codim2 if c.kind == "root"
+                           for r in roots)
+                   for o in loci)
+
+
 def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
     rep.heading("3. Brute-force grid")
     # 61 geometric points: the last, nudged past 5, is dropped, leaving 60 x 40
@@ -221,12 +234,14 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
     events_all: dict[str, Any] = {}
     for kind, what, arr in tests:
         crossing = np.zeros((na, len(ws) - 1), bool)
-        partial = np.zeros_like(crossing)  # crossings of loci that stopped early
+        # crossings of loci that stopped early or are a tongue's lone edge on the chart
+        partial = np.zeros_like(crossing)
         at_rows: list[list[float]] = [[] for _ in alphas]
         for loc in chart.loci:
             if loc.order != 1 or (loc.kind != kind and not (kind == "fold"
                                                               and loc.kind == "pitchfork")):
                 continue
+            doubtful = not loc.ok or _lone_edge(loc, chart.loci)
             for a_i, a in enumerate(alphas):
                 v = loc.values - a
                 for i in np.nonzero((v[:-1] < 0) != (v[1:] < 0))[0]:
@@ -239,12 +254,13 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
                     if 0 <= j < len(ws) - 1:
                         crossing[a_i, j] ^= True  # two crossings in one cell cancel out
                         at_rows[a_i].append(float(w))
-                        partial[a_i, j] |= not loc.ok
+                        partial[a_i, j] |= doubtful
         # a crossing the grid can resolve: a grid point lies between it and each of its
         # neighbouring crossings on the row (a tongue narrower than a cell, e.g. the period
         # doublings near 2 omega0/3 ~ alpha^3 wide, holds no grid point). A locus that
-        # stopped early (the 2 omega0/5 tongue, ~alpha^5 wide) may lack the partner that
-        # would cancel its crossings, so those are not counted as resolvable.
+        # stopped early, or a tongue edge whose partner is not on the chart (the 2 omega0/5
+        # tongue, ~alpha^5 wide, seeded on one edge), lacks the crossing that would cancel
+        # its own in a cell, so those are not counted as resolvable.
         resolvable = np.zeros_like(crossing)
         for a_i, row in enumerate(at_rows):
             row = sorted(row)
@@ -266,7 +282,8 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
         rows.append((kind, what, n_cross, n_partial, n_res, seen, n_change, explained))
         events_all[kind] = (crossing, change)
     rep.table(["locus kind", "grid quantity", "locus crossings of grid rows",
-               "of them on loci that stopped early", "resolvable by the grid",
+               "of them on loci that stopped early or a tongue's lone edge",
+               "resolvable by the grid",
                "of those, the grid shows a change (+-1 cell)",
                "changes in the grid", "of which a locus explains (+-1 cell)"], rows,
               caption="Between two neighbouring cells of a row the grid quantity changes where"
@@ -276,12 +293,15 @@ def _grid(rep: Report, chart: kt.Chart, quick: bool) -> dict[str, Any]:
                       " edge changes one of them); the loci are the chart's period-1 loci"
                       " (seeded on alpha = 0.1), their crossings with theta in the inner"
                       " window. A crossing is resolvable when a grid point lies between it"
-                      " and the next crossing on each side.")
+                      " and the next crossing on each side; a period-doubling locus rooted"
+                      " where no other one is (a tongue with one edge on the chart) has no"
+                      " such neighbour to go by, and is not counted.")
     if not quick:  # the quick grid is too coarse to resolve the tongues
         for r in rows[:2]:
             rep.check(f"resolvable {r[0]} crossings show in the grid (at least 90 %)",
                       r[5] >= 0.9 * r[4], f"{r[5]} of {r[4]} ({r[2]} crossings in all,"
-                                          f" {r[3]} on loci that stopped early)")
+                                          f" {r[3]} on loci that stopped early or on a"
+                                          " tongue's lone edge)")
     rep.para("Changes the loci do not explain are orbits of families the chart's seeds on"
              " alpha = 0.1 never meet (tongues above or below the line, families near the"
              " theta window's edges) or pairs of crossings inside one cell; they are listed in"
