@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import copy
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Hashable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
@@ -25,7 +25,8 @@ from .fp import FloatType
 if TYPE_CHECKING:
     from ..model.rod import Rod
 
-__all__ = ["COMPACT_HARMONICS", "Spec", "checkout", "integrator", "pack_pars", "spec_for"]
+__all__ = ["COMPACT_HARMONICS", "Spec", "cached", "checkout", "integrator", "pack_pars",
+           "spec_for"]
 
 #: Fourier profiles of more harmonics than this compile in heyoka's compact mode.
 #: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics", CPU s of a
@@ -144,7 +145,7 @@ def _build(spec: Spec) -> Any:
                               **kw)
 
 
-_CACHE: dict[Spec, Any] = {}
+_CACHE: dict[Hashable, Any] = {}
 _LOCK = threading.Lock()
 _LOCAL = threading.local()
 
@@ -154,18 +155,26 @@ def integrator(spec: Spec) -> Any:
 
     The same object is handed out again to the same thread: use `checkout`, which sets
     time, state and parameters, rather than this directly.
+    """
+    return cached(spec, lambda: _build(spec))
+
+
+def cached(key: Hashable, build: Callable[[], Any]) -> Any:
+    """This thread's copy of the integrator that ``build()`` compiles, once per process for
+    each ``key``: the one cache of compiled integrators (`integrator` keys it by a `Spec`;
+    another system, e.g. the finite rods' shooting segment, by a key of its own kind).
 
     # NOTE: a deep copy costs ~0.7 ms, more than integrating one period, so reusing one
     # integrator per thread is what keeps Newton iterations and chunked runs cheap.
     """
     with _LOCK:
-        proto = _CACHE.get(spec)
+        proto = _CACHE.get(key)
         if proto is None:
-            proto = _CACHE[spec] = _build(spec)
+            proto = _CACHE[key] = build()
     mine = _LOCAL.__dict__.setdefault("integrators", {})
-    ta = mine.get(spec)
+    ta = mine.get(key)
     if ta is None:
-        ta = mine[spec] = copy.deepcopy(proto)
+        ta = mine[key] = copy.deepcopy(proto)
     return ta
 
 

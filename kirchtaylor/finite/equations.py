@@ -30,12 +30,12 @@ State: ``rho (3), d1 (3), d3 (3), mu (3)``, then the 12 x 6 Jacobian with respec
 
 from __future__ import annotations
 
-import copy
-import threading
 from typing import Any
 
 import heyoka as hy
 import numpy as np
+
+from ..engine.compiled import cached
 
 __all__ = ["N_PARS_FIXED", "N_STATE", "N_VAR", "integrator", "pack", "segment_pars"]
 
@@ -78,40 +78,31 @@ def system(structure: tuple[Any, ...]) -> Any:
     return hy.var_ode_sys(sys, mu + nu, order=1)
 
 
-_CACHE: dict[tuple[Any, ...], Any] = {}
-_LOCK = threading.Lock()
-_LOCAL = threading.local()
-
-
 def integrator(structure: tuple[Any, ...], tol: float | None = None) -> Any:
     """This thread's integrator of the segment system for a profile structure (compiled
-    once per process; compact mode).
+    once per process, in the engine's one cache `kirchtaylor.engine.compiled.cached`;
+    compact mode).
 
     # NOTE: compact mode: the 84-equation system compiles in about a second that way and
     # its Taylor step is what a shooting iteration repeats a few times only, so the faster
     # stepping of the full mode would not pay for its compilation (measured in
     # benchmarks/bvp_peer.py).
     """
-    key = (structure, tol)
-    with _LOCK:
-        proto = _CACHE.get(key)
-        if proto is None:
-            kw: dict[str, Any] = {"compact_mode": True}
-            if tol is not None:
-                kw["tol"] = tol
-            sys = system(structure)
-            # heyoka wants exactly as many values as the system reads (a homogeneous rod
-            # never reads s_k and h)
-            used = hy.get_params([r for _, r in sys.sys])
-            n_pars = 1 + max(int(str(q)[1:]) for q in used)
-            state = np.zeros(N_STATE)
-            state[[3, 8]] = 1.0
-            proto = _CACHE[key] = hy.taylor_adaptive(sys, state, pars=np.ones(n_pars), **kw)
-    mine = _LOCAL.__dict__.setdefault("integrators", {})
-    ta = mine.get(key)
-    if ta is None:
-        ta = mine[key] = copy.deepcopy(proto)
-    return ta
+    return cached(("finite-segment", structure, tol), lambda: _build(structure, tol))
+
+
+def _build(structure: tuple[Any, ...], tol: float | None) -> Any:
+    kw: dict[str, Any] = {"compact_mode": True}
+    if tol is not None:
+        kw["tol"] = tol
+    sys = system(structure)
+    # heyoka wants exactly as many values as the system reads (a homogeneous rod never
+    # reads s_k and h)
+    used = hy.get_params([r for _, r in sys.sys])
+    n_pars = 1 + max(int(str(q)[1:]) for q in used)
+    state = np.zeros(N_STATE)
+    state[[3, 8]] = 1.0
+    return hy.taylor_adaptive(sys, state, pars=np.ones(n_pars), **kw)
 
 
 def segment_pars(nu: Any, inv_c: float, s_k: float, h: float,
