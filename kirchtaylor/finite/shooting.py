@@ -127,12 +127,7 @@ def run_segment(prob: Problem, it: Iterate, k: int, sigmas: Any = None
                 ) -> tuple[str, np.ndarray]:
     """Integrate segment ``k`` of iterate ``it`` to ``sigma = 1`` (or over the grid
     ``sigmas``): ``(outcome, states)``, states of shape (n, 84) in the segment's frame."""
-    ta = eqs.integrator(prob.structure, prob.tol)
-    dk = it.frames[k]
-    ta.time = 0.0
-    ta.state[:] = eqs.pack(dk @ it.mu[k])
-    ta.pars[:] = eqs.segment_pars(dk @ it.nu, prob.inv_c, k * prob.h, prob.h, prob.values,
-                                  len(ta.pars))
+    ta = _loaded(prob, it, k)
     if sigmas is None:
         oc = ta.propagate_until(1.0, max_steps=100_000)[0]
         return _outcome(oc), ta.state.copy()[None, :]
@@ -141,15 +136,22 @@ def run_segment(prob: Problem, it: Iterate, k: int, sigmas: Any = None
     return _outcome(res[0]), (np.zeros((0, 84)) if out is None else out)
 
 
-def dense_segment(prob: Problem, it: Iterate, k: int) -> tuple[str, Any]:
-    """Integrate segment ``k`` to ``sigma = 1`` with heyoka's continuous output: ``(outcome,
-    c_output)``, ``c_output(sigma)`` the state (84,) anywhere in the segment."""
+def _loaded(prob: Problem, it: Iterate, k: int) -> Any:
+    """This thread's segment integrator set to the start of segment ``k`` of ``it`` (in the
+    segment's own frame)."""
     ta = eqs.integrator(prob.structure, prob.tol)
     dk = it.frames[k]
     ta.time = 0.0
     ta.state[:] = eqs.pack(dk @ it.mu[k])
     ta.pars[:] = eqs.segment_pars(dk @ it.nu, prob.inv_c, k * prob.h, prob.h, prob.values,
                                   len(ta.pars))
+    return ta
+
+
+def dense_segment(prob: Problem, it: Iterate, k: int) -> tuple[str, Any]:
+    """Integrate segment ``k`` to ``sigma = 1`` with heyoka's continuous output: ``(outcome,
+    c_output)``, ``c_output(sigma)`` the state (84,) anywhere in the segment."""
+    ta = _loaded(prob, it, k)
     res = ta.propagate_until(1.0, max_steps=100_000, c_output=True)
     return _outcome(res[0]), res[4]
 
