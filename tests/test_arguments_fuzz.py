@@ -167,9 +167,6 @@ SKIPPED = {
     "BadTypeError": "an exception class",
     "InlineExecutor": "no arguments",
     "expressions": "a profile's heyoka expressions (plumbing the compiler calls)",
-    # a valid SpecialPoint needs a branch through a located bifurcation: seconds of
-    # continuation (none on the cheap branches here); its own tests are in tests/test_bvp.py
-    "switch_branch": "needs a bifurcation of a finite rod's branch",
     # result dataclasses are built by the verbs from validated values; their constructors
     # are public for type annotations and isinstance, not for building by hand
     **dict.fromkeys(["FixedPoints", "Bifurcation", "Branch", "Chart", "Codim2", "Locus",
@@ -261,6 +258,12 @@ class Valid:
         self.eq = kt.bvp(kt.Rod(), 4.0, kt.Tweezers(force=1.0), stability=False)
         self.bvp_branch = kt.bvp_continuation(self.eq, "turns", (0.0, 0.1), stability=False,
                                               n_samples=11)
+        # a cheap bifurcation: the same rod twisted through its first buckling (at 1.619
+        # turns), 7 points with their stability (~5 s); switch_branch leaves it in ~1 s
+        twisted = kt.bvp(kt.Rod(), 4.0, kt.Tweezers(force=1.0, turns=1.58),
+                         guess=((0.0, 0.0, 0.0), (0.0, 0.0, 2 * math.pi * 1.58 / 4.0)))
+        self.bif = kt.bvp_continuation(twisted, "turns", (1.58, 1.66), n_samples=11,
+                                       max_step=0.2).bifurcations[0]
         self.run = tmp / "run.h5"
         kt.run_strobe(self.run, self.rod, [[2.0, 0.0]], 2, chunk=1)
         self.counter = 0
@@ -315,6 +318,7 @@ class Valid:
             "length": lambda: 4.0,
             "ends": lambda: kt.Tweezers(force=1.0),
             "eq": lambda: self.eq,
+            "bif": lambda: self.bif,
             "parameter": lambda: "turns",
             "position": lambda: (0.0, 0.0, 0.5),
             "cell": lambda: kt.SweepCell(self.params, 0.6, 0.1, "frequency",

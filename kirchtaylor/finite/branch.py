@@ -33,6 +33,7 @@ from .._checks import (
     BadTypeError,
     check_choice,
     check_count,
+    check_finite,
     check_flag,
     check_positive,
     check_reals,
@@ -79,6 +80,8 @@ class SpecialPoint:
         Whether its location converged on the branch.
     equilibrium : Equilibrium or None
         The rod there.
+    parameter : str
+        The branch's parameter (one of `BVP_PARAMETERS`).
     """
 
     kind: str  # "fold" or "bifurcation"
@@ -88,6 +91,7 @@ class SpecialPoint:
     end_torque: float
     converged: bool
     equilibrium: Equilibrium | None = field(default=None, repr=False)
+    parameter: str = "turns"
 
 
 @dataclass(frozen=True, repr=False)
@@ -529,6 +533,17 @@ def _smallest(prob: sh.Problem, it: sh.Iterate) -> tuple[float, np.ndarray]:
     return float(sv[-1] / sv[0]), vt
 
 
+def _first_minimum(q: Callable[[float], float], a: float, b: float) -> tuple[float, float]:
+    """The first local minimum of ``q`` met from ``a`` towards ``b`` on 9 points, refined by
+    golden-section search between its neighbours: ``(lambda, q)``."""
+    grid = np.linspace(a, b, 9)
+    qs = [q(float(x)) for x in grid]
+    j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
+             int(np.argmin(qs)))
+    lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
+    return golden_min(q, min(lo_, hi_), max(lo_, hi_))
+
+
 def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> BvpBranch:
     """The bifurcations of a branch fixed by the rotation about e3 (a straight rod): at
     each change of its stability, the zero of the smallest singular value of the shooting
@@ -551,12 +566,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
         # NOTE: a wide bracket (a long step) may hold several bifurcations (each a zero of
         # q); the stability changes at the first one met, so q is scanned on 9 points from
         # a towards b and the first local minimum is refined.
-        grid = np.linspace(a, b, 9)
-        qs = [q(float(x)) for x in grid]
-        j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
-                 int(np.argmin(qs)))
-        lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
-        lam_b, q_b = golden_min(q, min(lo_, hi_), max(lo_, hi_))
+        lam_b, q_b = _first_minimum(q, a, b)
         # the zero found must be the first one from point i: just before it the rod must
         # still have point i's stability (else look again between point i and it)
         for _ in range(3):
@@ -569,12 +579,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
             st = stability_of(got[0], got[1].iterate, True)
             if st.stable == br.stable[i]:
                 break
-            grid = np.linspace(a, before, 9)
-            qs = [q(float(x)) for x in grid]
-            j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
-                     int(np.argmin(qs)))
-            lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
-            lam_b, q_b = golden_min(q, min(lo_, hi_), max(lo_, hi_))
+            lam_b, q_b = _first_minimum(q, a, before)
         if lam_b not in cache or not q_b < 1e-6:
             continue
         prob, it = cache[lam_b]
@@ -582,7 +587,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
         res = sh.Newton("converged", "a bifurcation point", it, 0.0, 0)
         e = equilibrium(rod, eq.length, ends, prob, res, 101, False)
         found.append(SpecialPoint("bifurcation", lam_b, i, e.extension, e.end_torque, True,
-                                  e))
+                                  e, parameter))
     return dataclasses.replace(br, bifurcations=tuple(found))
 
 
@@ -594,7 +599,42 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
     the bifurcation point moved by ``amplitude`` along a null vector of its shooting
     Jacobian, then Newton's method at the parameter ``bif.value + parameter_offset``, with
     the rotation about e3 pinned on the new branch. The result's status says whether it
-    converged (and `bvp_continuation` follows it from there)."""
+    converged (and `bvp_continuation` follows it from there).
+
+    Parameters
+    ----------
+    bif : SpecialPoint
+        A located bifurcation (``kind == "bifurcation"``, from a `BvpBranch`).
+    amplitude : float
+        The largest change of a scaled shooting unknown in the first guess, in (0, 1].
+    side : float
+        +1 or -1: which way along the null vector (the two halves of a pitchfork).
+    parameter_offset : float
+        Where the new branch is sought, relative to ``bif.value`` in the branch's
+        parameter; at most half of ``max(1, |bif.value|)`` away.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For ``bif`` not a located bifurcation, or an argument outside its range.
+    """
+    if not isinstance(bif, SpecialPoint):
+        raise BadTypeError(f"bif must be a SpecialPoint (from a BvpBranch's bifurcations),"
+                           f" but it is {type(bif).__name__}")
+    if bif.kind != "bifurcation":
+        raise ValueError(f"bif must be a bifurcation, but it is a {bif.kind!r}")
+    amplitude = check_positive("amplitude", amplitude)
+    if amplitude > 1.0:
+        raise ValueError(f"amplitude must lie within (0, 1] (scaled unknowns), but it is"
+                         f" {amplitude!r}")
+    side = check_finite("side", side)
+    if side not in (1.0, -1.0):
+        raise ValueError(f"side must be +1 or -1, but it is {side!r}")
+    parameter_offset = check_finite("parameter_offset", parameter_offset)
+    reach = 0.5 * max(1.0, abs(float(bif.value)))
+    if abs(parameter_offset) > reach:
+        raise ValueError(f"parameter_offset must be within +-{reach:.6g} of the bifurcation"
+                         f" (a step onto the new branch), but it is {parameter_offset!r}")
     e = bif.equilibrium
     if e is None:
         raise ValueError("bif carries no equilibrium (it was not located)")
@@ -605,8 +645,9 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
     m0 = guess.mu[0]
     perp = np.array([-m0[1], m0[0], 0.0])
     phase = perp / np.linalg.norm(perp) if np.linalg.norm(perp) > 0 else None
-    lam = bif.value + parameter_offset
-    parameter = "turns" if isinstance(e.ends, Tweezers) else "distance"
+    parameter = bif.parameter
+    # an end angle is measured from the equilibrium's own end frame (`_value_of`)
+    lam = parameter_offset if parameter == "end_angle" else bif.value + parameter_offset
     curve = _Curve(e, parameter, e.iterate, None)
     ends, rod = curve.ends_rod(lam) if parameter_offset else (e.ends, e.rod)
     prob = problem_for(rod, e.length, ends, prob0.n_segments, prob0.tol, phase)
@@ -648,7 +689,8 @@ def _assemble(eq: Equilibrium, parameter: str,
                 # slice's, not the rod's
                 continue
         e = make(p, i, lam, False)
-        sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e))
+        sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e,
+                                   parameter))
     stable = np.array([e.stable for e in eqs], dtype=object)
     n_conj = np.array([len(e.conjugate_points) if e.stable is not None else -1 for e in eqs])
     prov = eq.provenance.with_settings(parameter=parameter, points=len(eqs))
