@@ -21,33 +21,23 @@ import sys
 import time
 from pathlib import Path
 
-import mpmath
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _bench import interleaved, load, med, write_section  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
 
 import kirchtaylor as kt  # noqa: E402
+from benchmarks._bench import interleaved, load, med, write_section  # noqa: E402
+from validation.bvp import elastica  # noqa: E402
 
 K_MOD = 0.5
 
 
 def closed_form(s: np.ndarray) -> dict[str, object]:
-    with mpmath.workdps(30):
-        m = mpmath.mpf(K_MOD) ** 2
-        big_k, big_e = mpmath.ellipk(m), mpmath.ellipe(m)
-        lam = 4 * big_k
-        xyz = np.zeros((s.size, 3))
-        for i, si in enumerate(s):
-            u = lam * mpmath.mpf(float(si))
-            n2 = mpmath.floor(u / (2 * big_k))
-            ur = u - 2 * big_k * n2
-            a_sn = mpmath.asin(mpmath.ellipfun("sn", ur, m))
-            phi = (a_sn if ur <= big_k else mpmath.pi - a_sn) + n2 * mpmath.pi
-            xyz[i] = (float(2 * K_MOD / lam * (1 - mpmath.ellipfun("cn", u, m))), 0.0,
-                      float(2 / lam * mpmath.ellipe(phi, m) - mpmath.mpf(float(si))))
-        return {"force": float(lam**2), "m0": float(2 * K_MOD * lam),
-                "distance": float(2 * big_e / big_k - 1), "xyz": xyz}
+    """The clamped elastica of modulus K_MOD and length 1 (validation/bvp.py's closed form,
+    mpmath at 30 digits)."""
+    return elastica(K_MOD, 1.0, s)
 
 
 def scipy_solve(tol: float, ref: dict[str, object]) -> tuple[float, float, float, int]:

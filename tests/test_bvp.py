@@ -90,6 +90,49 @@ def test_shooting_jacobian_is_exact() -> None:
     assert np.abs(fd - ev.jacobian).max() < 1e-8 * np.abs(fd).max()
 
 
+def test_public_jacobi_matrix_against_differences() -> None:
+    """`Equilibrium.jacobi_matrix` (physical units, two segments) against central
+    differences of the end position and frame rotation in the start moment and the force
+    (initial-value solutions: no Newton step)."""
+    length, n0, m0 = 3.0, np.array([0.2, -0.1, -0.5]), np.array([0.3, 0.6, 0.2])
+    ends = kt.Clamped(position=(0.5, 0.2, 2.0))
+
+    def shoot(n: np.ndarray, m: np.ndarray) -> kt.Equilibrium:
+        return kt.bvp(kt.Rod(), length, ends, guess=(n, m), segments=2, max_iterations=0,
+                      stability=False, n_samples=3)
+
+    def end(e: kt.Equilibrium) -> tuple[np.ndarray, np.ndarray]:
+        return e.xyz[-1], e.frame[-1]
+
+    eps = 1e-6
+    fd = np.zeros((6, 6))
+    for j in range(6):
+        d = np.zeros(6)
+        d[j] = eps
+        (rp, fp), (rm, fm) = (end(shoot(n0 + sg * d[3:], m0 + sg * d[:3])) for sg in (1, -1))
+        fd[0:3, j] = (rp - rm) / (2 * eps)
+        fd[3:6, j] = 0.5 * sum(np.cross(fm[i], fp[i]) for i in range(3)) / (2 * eps)
+    eq = shoot(n0, m0)
+    # the ends are not met: an unconverged rod has no Jacobi matrix; clamp the ends where
+    # this initial-value rod ends instead (the same rod, converged at once)
+    with pytest.raises(ValueError, match="did not converge"):
+        eq.jacobi_matrix()
+    free = kt.bvp(kt.Rod(), length, kt.Clamped(position=eq.xyz[-1], frame=_orthonormal(
+        eq.frame[-1])), guess=(n0, m0), segments=2, stability=False, n_samples=3)
+    assert free.ok
+    jm = free.jacobi_matrix()
+    assert jm.shape == (6, 6)
+    assert np.abs(jm - fd).max() < 1e-7 * np.abs(fd).max()
+    assert np.abs(free.jacobi_matrix(0.0)).max() == 0.0
+    with pytest.raises(ValueError, match="s must lie"):
+        free.jacobi_matrix(3.5)
+
+
+def _orthonormal(f: np.ndarray) -> np.ndarray:
+    u, _, vt = np.linalg.svd(f)
+    return u @ vt
+
+
 def test_helix_is_an_exact_solution_from_its_orbit() -> None:
     """The paper's homogeneous helix, clamped at the ends `kt.orbit` reaches: `kt.bvp`
     started from that orbit is converged at once (zero Newton steps), and its force is

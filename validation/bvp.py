@@ -35,10 +35,7 @@ import mpmath
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor.finite import Clamped, Ring, Tweezers, bvp
-from kirchtaylor.finite import shooting as sh
-from kirchtaylor.finite import stability as stb
-from kirchtaylor.finite.solve import _straight, problem_for
+from kirchtaylor import Clamped, Ring, Tweezers, bvp
 
 from ._common import Report, figure, fmt
 
@@ -49,14 +46,13 @@ def euler_load(length: float, segments: int) -> tuple[float, Any]:
     """The root in F of the planar block's determinant, and the function."""
     from scipy.optimize import brentq
 
-    prob = problem_for(kt.Rod(), length, Clamped(position=(0.0, 0.0, length)), segments,
-                       None, None)
-    it0 = _straight(prob)
+    ends = Clamped(position=(0.0, 0.0, length))
 
     def det(force: float) -> float:
-        it = sh.Iterate(np.array([0.0, 0.0, -force * prob.h**2]), it0.rho, it0.frames,
-                        it0.mu)
-        j = stb.jacobi_matrix(prob, it, length)
+        # the straight column under the compression F: an exact solution (no iteration)
+        eq = bvp(kt.Rod(), length, ends, guess=((0.0, 0.0, -force), (0.0, 0.0, 0.0)),
+                 max_iterations=0, stability=False, n_samples=2, segments=segments)
+        j = eq.jacobi_matrix(length)
         return float(np.linalg.det(j[np.ix_([0, 4], [1, 3])]))
 
     fe = 4 * math.pi**2 / length**2
@@ -69,25 +65,17 @@ def ring_q(gamma0: float, link: int, length: float) -> float:
     (the smallest is the symmetry's, ~1e-17)."""
     rod = kt.Rod(kt.RodParameters(gamma0=gamma0))
     eq = bvp(rod, length, Ring(link), stability=False)
-    j = stb.jacobi_matrix(eq.problem, eq.iterate, length)
-    sv = np.linalg.svd(j, compute_uv=False)
+    sv = np.linalg.svd(eq.jacobi_matrix(length), compute_uv=False)
     return float(sv[-2] / sv[0])
 
 
 def golden(f: Any, a: float, b: float, tol: float = 1e-14) -> float:
-    g = (math.sqrt(5) - 1) / 2
-    c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = f(c), f(d)
-    while b - a > tol:
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - g * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + g * (b - a)
-            fd = f(d)
-    return (a + b) / 2
+    """The minimum of ``f`` on ``[a, b]`` by scipy's bounded Brent method (a minimiser
+    independent of the package's own)."""
+    from scipy.optimize import minimize_scalar
+
+    return float(minimize_scalar(f, bounds=(a, b), method="bounded",
+                                 options={"xatol": tol, "maxiter": 500}).x)
 
 
 def elastica(k: float, length: float, s: np.ndarray) -> dict[str, Any]:
@@ -206,8 +194,8 @@ def main(quick: bool = False) -> int:
         ends = Clamped(position=hx["position"], frame=hx["frame"])
         eq_exact = bvp(kt.Rod(params), length, ends, guess=(hx["force"], hx["m0"]),
                        max_iterations=0, stability=False)
-        ev = sh.evaluate(eq_exact.problem, eq_exact.iterate, jacobian=False)
-        res0 = float(np.abs(ev.residual).max())
+        # no Newton step: the residual of the closed form's own start data
+        res0 = eq_exact.residual
         rows.append([f"helix, {pitches:g} turn(s): residual of the closed form", res0, 0.0,
                      res0, 1e-13])
         rep.check(f"helix {pitches:g} turn(s) is an exact solution", res0 < 1e-13, fmt(res0))

@@ -28,7 +28,6 @@ from pathlib import Path
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor.finite import figures as kt_fig
 
 from ._common import Report, figure, fmt
 
@@ -111,7 +110,8 @@ def main(quick: bool = False) -> int:
 
     fig = figure(figsize=(13, 4.4))
     axes = [fig.add_subplot(1, 3, k + 1) for k in range(3)]
-    kt_fig.plot_branch([straight, buckled], axes=axes[:2])
+    for br in (straight, buckled):
+        br.plot(axes=axes[:2])
     axes[0].set_title(f"tweezers: L = {length:g}, T = {tension:g}, B = C = 1")
     axes[1].axhline(greenhill, color="k", lw=0.6, ls=":")
     ax = axes[2]
@@ -119,7 +119,7 @@ def main(quick: bool = False) -> int:
     picks = np.linspace(0, (len(buckled.values) - 1) // 2, 5).astype(int)[1:]
     for j, k in enumerate(picks):
         e = buckled.equilibria[k]
-        kt_fig.plot_shape(e, ax, plane="xz", lw=1.2)
+        e.plot(ax, plane="xz", lw=1.2)
         ax.text(float(e.xyz[-1, 0]) + 0.05 + 0 * j, float(e.xyz[-1, 2]),
                 f"{buckled.values[k]:.2f}", fontsize=7)
     ax.set_title("buckled shapes (x-z; label: turns)")

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import BadTypeError, check_count, check_flag, check_positive
+from .._checks import BadTypeError, check_count, check_finite, check_flag, check_positive
 from ..model.rod import Rod
 from ..results import Provenance, ResultRepr
 from . import shooting as sh
@@ -161,6 +161,43 @@ class Equilibrium(ResultRepr):
     def energy(self) -> float:
         """Elastic energy ``(1/2) integral (m . u) ds`` (Simpson's rule on the samples)."""
         return 0.5 * _simpson(np.einsum("ij,ij->i", self.moment, self.darboux), self.s)
+
+    def jacobi_matrix(self, s: Any = None) -> np.ndarray:
+        """The matrix ``J(s)`` of the Jacobi fields at arc length ``s`` (default ``L``): the
+        derivatives of the constrained end components with respect to the free start data,
+        in physical units, from heyoka's variational equations composed over the segments.
+
+        Rows: the position ``r(s)`` (3, not for `Tweezers`) and the rotation vector of the
+        frame (3); columns: the start moment ``m(0)`` (3) and, unless the ends give it, the
+        force ``n`` (3). A point ``s`` is conjugate to 0 where ``J(s)`` is singular (see
+        `kirchtaylor.finite.stability`); at ``s = L`` it is singular at a fold or a
+        bifurcation of the equilibrium's branch.
+
+        Raises
+        ------
+        TypeError, ValueError
+            For ``s`` not a real number in ``[0, L]``, or an equilibrium that did not
+            converge.
+        """
+        s_val = self.length if s is None else check_finite("s", s)
+        if not 0.0 <= s_val <= self.length:
+            raise ValueError(f"s must lie within [0, L] = [0, {self.length:.6g}], but it is"
+                             f" {s_val!r}")
+        if not self.ok:
+            raise ValueError(f"the equilibrium did not converge (status {self.status!r}):"
+                             " its Jacobi fields are not defined")
+        from .stability import jacobi_matrix
+
+        prob = self.problem
+        j = jacobi_matrix(prob, self.iterate, s_val)
+        h = prob.h
+        # scaled units: rho = r / h, mu = h m, nu = h^2 n (frame rotations are angles)
+        rows = np.ones(j.shape[0])
+        if prob.kind != "tweezers":
+            rows[0:3] = h
+        cols = np.full(j.shape[1], h)
+        cols[3:] = h * h
+        return np.asarray(rows[:, None] * j * cols[None, :])
 
     def with_stability(self) -> Equilibrium:
         """This equilibrium with its stability computed (a no-op when it was)."""
