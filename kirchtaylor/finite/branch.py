@@ -43,7 +43,7 @@ from ..model.rod import Rod
 from ..periodic import core
 from ..results import Provenance, ResultRepr
 from . import shooting as sh
-from .ends import Clamped, Ends, Tweezers
+from .ends import Clamped, Ends, Tweezers, rotation_about_z
 from .solve import Equilibrium, equilibrium, problem_for
 from .stability import golden_min
 from .stability import stability as stability_of
@@ -55,6 +55,7 @@ BVP_PARAMETERS: dict[str, str] = {
     "force": "the tweezers' tension (scaled force)",
     "distance": "a clamped end's distance from the start, along its given direction",
     "end_angle": "a clamped end's frame turned about e2 (radians, from the given frame)",
+    "end_twist": "a clamped end's frame turned about e3 (turns, from the given frame)",
     "alpha": "the amplitude of a cosine profile E(s) = 1 + alpha cos(omega s)",
 }
 """What `bvp_continuation` can vary."""
@@ -82,6 +83,12 @@ class SpecialPoint:
         The rod there.
     parameter : str
         The branch's parameter (one of `BVP_PARAMETERS`).
+    test_value : float
+        The test function at the located point, the residual of its condition: for a fold
+        the parameter component of the branch's unit tangent (0 at a fold), for a
+        bifurcation found by the follower the normalised determinant of the Jacobian at
+        fixed parameter; NaN where the point was found otherwise (a symmetric branch's
+        bifurcation, located by the smallest singular value).
     """
 
     kind: str  # "fold" or "bifurcation"
@@ -92,6 +99,7 @@ class SpecialPoint:
     converged: bool
     equilibrium: Equilibrium | None = field(default=None, repr=False)
     parameter: str = "turns"
+    test_value: float = math.nan
 
 
 @dataclass(frozen=True, repr=False)
@@ -176,10 +184,10 @@ def _value_of(eq: Equilibrium, parameter: str) -> float:
             raise ValueError("parameter 'distance' needs an end away from the start (its"
                              " direction is what stays fixed)")
         return d
-    if parameter == "end_angle":
+    if parameter in ("end_angle", "end_twist"):
         if not isinstance(ends, Clamped):
-            raise ValueError("parameter 'end_angle' needs Clamped ends, but the equilibrium"
-                             f" has {type(ends).__name__}")
+            raise ValueError(f"parameter {parameter!r} needs Clamped ends, but the"
+                             f" equilibrium has {type(ends).__name__}")
         return 0.0
     if parameter == "alpha":
         if not isinstance(eq.rod.modulus, CosineModulus):
@@ -218,6 +226,10 @@ class _Curve(core.Problem):
             c, sn = math.cos(lam), math.sin(lam)
             ry = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
             return Clamped(position=ends.position, frame=ends.frame @ ry.T), rod
+        if self.parameter == "end_twist":
+            assert isinstance(ends, Clamped)
+            return Clamped(position=ends.position,
+                           frame=ends.frame @ rotation_about_z(2 * math.pi * lam)), rod
         assert isinstance(rod.modulus, CosineModulus)
         return ends, rod.with_alpha(lam)
 
@@ -283,6 +295,9 @@ class _Curve(core.Problem):
         elif self.parameter == "end_angle":
             _, _, d_target = sh._mismatch(prob.target_frame, ev.ends[1])
             d[row + 3:row + 6] = d_target @ np.array([0.0, 1.0, 0.0])
+        elif self.parameter == "end_twist":
+            _, _, d_target = sh._mismatch(prob.target_frame, ev.ends[1])
+            d[row + 3:row + 6] = d_target @ np.array([0.0, 0.0, 2 * math.pi])
         else:
             # NOTE: the amplitude is a profile value, not among the variational equations'
             # arguments: a central difference (step 1e-6, error ~1e-12 against residuals of
@@ -343,7 +358,9 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
         A converged equilibrium (from `kirchtaylor.bvp`) at the branch's start.
     parameter : str
         One of `BVP_PARAMETERS`: "turns", "force" (tweezers), "distance" (a clamped end
-        moving along its direction), "alpha" (a cosine profile's amplitude).
+        moving along its direction), "end_angle" / "end_twist" (a clamped end's frame
+        turned about e2, in radians / about e3, in turns), "alpha" (a cosine profile's
+        amplitude).
     values : array_like, shape (m,), m >= 2
         The parameter's range: the branch heads from ``eq``'s value towards
         ``values[-1]`` and ends when it leaves the interval spanned by ``values`` and
@@ -429,7 +446,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     settings = core.Settings(max_step=step, min_step=step * 1e-6, first_step=step / 4,
                              max_points=max_points, newton_tol=1e-11, locate_tol=1e-9)
     points: list[tuple[sh.Problem, sh.Iterate, float]] = []
-    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool]] = []
+    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]] = []
     status, message = "max-points", f"the budget of max_points = {max_points} was spent"
     budget_message = message
     direction_lam = sign
@@ -471,7 +488,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if abs(float(t[-1])) < 1e-4:
                 continue  # a fold: located below from the tangent
             specials.append(("bifurcation", prob, it, float(sp.z[-1]), base_index + sp.index,
-                             sp.converged))
+                             sp.converged, float(sp.value)))
         for j in range(len(c.points) - 1):
             p0, p1 = c.points[j], c.points[j + 1]
             if (p0.tangent[-1] > 0) == (p1.tangent[-1] > 0):
@@ -487,7 +504,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if sp.evaluation is not None:
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
-                                 sp.converged))
+                                 sp.converged, float(sp.value)))
         if c.status == "event" and c.end is not None and c.end.kind == "chart":
             last = c.points[-1]
             prob, it = last.evaluation.data
@@ -647,7 +664,8 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
     phase = perp / np.linalg.norm(perp) if np.linalg.norm(perp) > 0 else None
     parameter = bif.parameter
     # an end angle is measured from the equilibrium's own end frame (`_value_of`)
-    lam = parameter_offset if parameter == "end_angle" else bif.value + parameter_offset
+    lam = (parameter_offset if parameter in ("end_angle", "end_twist")
+           else bif.value + parameter_offset)
     curve = _Curve(e, parameter, e.iterate, None)
     ends, rod = curve.ends_rod(lam) if parameter_offset else (e.ends, e.rod)
     prob = problem_for(rod, e.length, ends, prob0.n_segments, prob0.tol, phase)
@@ -658,7 +676,7 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
 
 def _assemble(eq: Equilibrium, parameter: str,
               points: list[tuple[sh.Problem, sh.Iterate, float]],
-              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool]],
+              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]],
               status: str, message: str, with_stability: bool, n_samples: int) -> BvpBranch:
     curve = _Curve(eq, parameter, eq.iterate, None)
 
@@ -672,7 +690,7 @@ def _assemble(eq: Equilibrium, parameter: str,
 
     eqs = tuple(make(p, i, lam, with_stability) for p, i, lam in points)
     sp_out: list[SpecialPoint] = []
-    for kind, p, i, lam, idx, conv in specials:
+    for kind, p, i, lam, idx, conv, test in specials:
         if p.phase is not None:
             bend = np.array([i.mu[0][0], i.mu[0][1], 0.0])
             gen = np.cross([0.0, 0.0, 1.0], i.mu[0])
@@ -690,7 +708,7 @@ def _assemble(eq: Equilibrium, parameter: str,
                 continue
         e = make(p, i, lam, False)
         sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e,
-                                   parameter))
+                                   parameter, test))
     stable = np.array([e.stable for e in eqs], dtype=object)
     n_conj = np.array([len(e.conjugate_points) if e.stable is not None else -1 for e in eqs])
     prov = eq.provenance.with_settings(parameter=parameter, points=len(eqs))
