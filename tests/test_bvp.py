@@ -166,6 +166,48 @@ def test_clamped_sliding_column_conjugate_point() -> None:
     assert max(abs(p - expect) for p in above.conjugate_points) < 1e-8 * expect
 
 
+def test_twisted_rod_with_slack_folds_and_loses_stability() -> None:
+    """A clamped elastica (k = 0.7) twisted about the line of its ends (``end_twist``):
+    the branch turns back at a fold (the snap-through), located with a vanishing tangent
+    component and a singular Jacobi-field matrix at s = L, and one conjugate point enters
+    the rod across it (stable before, unstable after)."""
+    ref = _elastica(0.7)
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                n_samples=11)
+    br = kt.bvp_continuation(eq, "end_twist", [0.0, 3.0], stability=False, n_samples=11,
+                             max_points=60)
+    assert br.folds, br.message
+    f = br.folds[0]
+    assert f.converged and f.parameter == "end_twist" and abs(f.test_value) < 1e-6
+    i = f.index
+    # a turning point: both neighbours on the same side of the fold's twist
+    assert (br.values[i] - f.value) * (br.values[i + 1] - f.value) > 0
+    a, b = br.equilibria[i].with_stability(), br.equilibria[i + 1].with_stability()
+    assert (a.stable, b.stable) == (True, False)
+    assert len(b.conjugate_points) == 1
+    assert f.equilibrium is not None
+    q_fold = f.equilibrium.with_stability().q_end
+    assert q_fold < 1e-5 and min(a.q_end, b.q_end) > 100 * q_fold
+
+
+def test_gently_bent_arc_is_stable() -> None:
+    """A rod of length 10 clamped on a circular arc of small curvature (pure bending, no
+    force: the constant-curvature start is exact). Its Jacobi-field ratio q tends to 0 at
+    s -> 0 faster than the scaling removes (the axial row), and stays below the conjugate
+    tolerance over the first grid interval: that approach is not a conjugate point (the
+    test reported one at s = 0.104 for curvatures 0.01 and 0.03, at 0.22 for 0.003)."""
+    length = 10.0
+    for kappa in (3e-3, 1e-2, 3e-2):
+        a = length * kappa
+        c, sn = math.cos(a), math.sin(a)
+        ends = kt.Clamped(position=((1 - c) / kappa, 0.0, sn / kappa),
+                          frame=[[c, 0.0, -sn], [0.0, 1.0, 0.0], [sn, 0.0, c]])
+        eq = kt.bvp(kt.Rod(), length, ends, n_samples=3)
+        assert eq.ok and np.abs(eq.force).max() < 1e-12
+        assert eq.stable is True, (kappa, eq.stability_message)
+
+
 def test_tweezers_straight_branch_torque_and_linking() -> None:
     """Continuation in the end rotation of a straight rod under tension: the torque is the
     twisted straight rod's ``2 pi C turns / L`` and Lk = Tw + Wr equals the turns."""

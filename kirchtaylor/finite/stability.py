@@ -159,6 +159,16 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
                                 stop_below=CONJUGATE_TOL / 100)
         if qmin >= CONJUGATE_TOL:
             continue
+        if q_at(smin / 2)[0] <= qmin:
+            # NOTE: q -> 0 as s -> 0 even after the scaling: the axial row d z / d(m, n) of
+            # an inextensible rod starts at a higher power of s than the others, with a
+            # factor of the curvature and force squared. On a weakly loaded rod (a clamped
+            # arc of curvature 0.01 over a segment of 10; the paper's rod clamped with no
+            # guess, |n| = 4e-4) q stays below CONJUGATE_TOL over the first grid interval
+            # and the search ends where it first dips below: a q that is smaller still
+            # half-way back to s = 0 is that approach, not the V of a conjugate point (det
+            # J keeps its sign there).
+            continue
         if smin >= last:
             continue  # s = L: a fold or the symmetry's neutral field, not interior
         _, sv = q_at(smin)
