@@ -32,7 +32,7 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--segments", type=count, default=None,
                    help="shooting segments (default ceil(L / 10))")
     p.add_argument("--continue", dest="parameter", default=None,
-                   choices=("turns", "force", "distance", "end_angle", "alpha"),
+                   choices=("turns", "force", "distance", "end_angle", "end_twist", "alpha"),
                    help="follow the branch in this parameter")
     p.add_argument("--to", type=real, default=None, help="the parameter's other end")
     p.add_argument("--max-points", type=count, default=200)
@@ -95,7 +95,8 @@ def _bvp(args: argparse.Namespace) -> int:
             raise ValueError(f"the start did not converge ({eq.message}): nothing to follow")
         start = {"turns": getattr(ends, "turns", 0.0), "force": getattr(ends, "force", 0.0),
                  "distance": float(sum(x * x for x in getattr(ends, "position", [0.0]))
-                                   ** 0.5), "end_angle": 0.0, "alpha": args.alpha}
+                                   ** 0.5), "end_angle": 0.0, "end_twist": 0.0,
+                 "alpha": args.alpha}
         t0 = time.perf_counter()
         br = bvp_continuation(eq, args.parameter, [start[args.parameter], args.to],
                               max_points=60 if args.quick else args.max_points,

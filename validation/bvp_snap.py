@@ -1,0 +1,177 @@
+"""Finite rods (issue 24): a snap-through fold. A clamped-clamped rod with slack (the first
+buckled mode of the planar elastica, closed form in elliptic functions) twisted at one end
+about the line joining its ends, by `kt.bvp_continuation` in ``end_twist``.
+
+Checks:
+
+* the start is the elliptic-function elastica (force and start moment to 1e-12);
+* every located fold is a turning point of the twist: the points either side of it lie on
+  the same side of its value, its test function (the tangent's twist component) is below
+  1e-6, and the Jacobi-field matrix at ``s = L`` is singular there (its smallest singular
+  value, the symmetry's neutral direction left out, below 1e-5 of the largest while the
+  neighbouring points' stay well above);
+* the stability changes exactly at the folds: the number of conjugate points differs by one
+  between the two points that bracket a fold, and nowhere else along the branch;
+* the end torque is the derivative of the elastic energy with respect to the end rotation
+  (virtual work, ``dE / d(2 pi turns) = m(L) . e3``), by differences along the branch: an
+  independent check of the torque, the energy quadrature and the branch together.
+
+The figure (torque and energy against the twist, and shapes on either side of the first
+fold) is copied to docs/images/snap.png.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import kirchtaylor as kt
+
+from ._common import Report, figure, fmt
+from .bvp import elastica
+
+NAME = "bvp_snap"
+DOCS_IMAGE = Path(__file__).resolve().parents[1] / "docs" / "images" / "snap.png"
+
+
+def main(quick: bool = False) -> int:
+    rep = Report(NAME, "Finite rods: a snap-through fold of a twisted clamped rod with slack",
+                 "`kt.bvp_continuation` in the end rotation of a clamped-clamped buckled"
+                 " rod: its located folds, the stability change at each (conjugate points),"
+                 " and the end torque against the derivative of the energy.", quick)
+    k_mod, length = 0.7, 1.0
+    ref = elastica(k_mod, length, np.array([0.0]))
+    t0 = time.perf_counter()
+    start = kt.bvp(kt.Rod(), length, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                   guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                   n_samples=101)
+    t_solve = time.perf_counter() - t0
+    err = max(abs(-start.force[2] - ref["force"]) / ref["force"],
+              abs(start.moment[0, 1] - ref["m0"]) / ref["m0"])
+    rep.check("the start is the elliptic-function elastica", start.ok and err < 1e-12,
+              f"{fmt(err)}; {start.stability_message}")
+    t0 = time.perf_counter()
+    br = kt.bvp_continuation(start, "end_twist", [0.0, 3.0],
+                             max_points=60 if quick else 200, n_samples=101)
+    t_branch = time.perf_counter() - t0
+    rep.check("branch followed", br.ok or br.status == "max-points",
+              f"{br.status}: {br.message}; {len(br.values)} points")
+    nc = br.n_conjugate
+    changes = br.stability_changes()
+    rep.check("at least one fold located", len(br.folds) >= 1,
+              f"{len(br.folds)} folds at {[round(f.value, 10) for f in br.folds]}")
+    rows: list[list[Any]] = []
+    fold_idx = set()
+    for f in br.folds:
+        i = f.index
+        fold_idx.add(i)
+        before, after = br.values[i], br.values[i + 1]
+        turning = (before - f.value) * (after - f.value) > 0 or min(
+            abs(before - f.value), abs(after - f.value)) < 1e-9
+        e_fold = f.equilibrium.with_stability() if f.equilibrium is not None else None
+        q_fold = e_fold.q_end if e_fold is not None else math.nan
+        q_near = min(br.equilibria[i].with_stability().q_end,
+                     br.equilibria[i + 1].with_stability().q_end)
+        rows.append([f.value, f.end_torque, f.test_value, q_fold, q_near, int(nc[i]),
+                     int(nc[i + 1]), f.converged])
+        rep.check(f"fold at {f.value:.10f} turns: a turning point of the twist", turning
+                  and f.converged and abs(f.test_value) < 1e-6,
+                  f"neighbours at {before:.8f}, {after:.8f}; tangent's twist component"
+                  f" {fmt(f.test_value)}")
+        rep.check(f"fold at {f.value:.10f} turns: J(L) singular there", q_fold < 1e-5
+                  and q_near > 100 * q_fold, f"q(L) = {fmt(q_fold)} at the fold,"
+                  f" {fmt(q_near)} at the nearer neighbour")
+        rep.check(f"fold at {f.value:.10f} turns: one conjugate point crosses s = L",
+                  abs(int(nc[i]) - int(nc[i + 1])) == 1, f"{nc[i]} before, {nc[i + 1]} after")
+    stray = [j for j in changes if j not in fold_idx]
+    rep.check("the stability changes only at folds", not stray,
+              f"changes at indices {changes}, folds at {sorted(fold_idx)}")
+    # virtual work: dE/d(alpha) = torque, alpha = 2 pi turns, by central differences
+    # between each point's neighbours, on the monotone stretches of the branch (not the
+    # two points either side of a fold, where E(alpha) has a cusp)
+    alpha = 2 * math.pi * br.values
+    near_fold = {j for f in br.folds for j in range(f.index - 1, f.index + 3)}
+    diffs = []
+    for j in range(1, len(alpha) - 1):
+        d0, d1 = alpha[j] - alpha[j - 1], alpha[j + 1] - alpha[j]
+        if j in near_fold or d0 * d1 <= 0:
+            continue
+        diffs.append((br.energy[j + 1] - br.energy[j - 1]) / (alpha[j + 1] - alpha[j - 1])
+                     - br.end_torque[j])
+    scale = float(np.abs(br.end_torque).max())
+    worst = float(np.abs(diffs).max() / scale) if diffs else math.inf
+    rep.check("end torque = dE / d(end rotation) along the branch", worst < 5e-3,
+              f"largest difference {fmt(worst)} of the largest torque over {len(diffs)}"
+              " points (central differences, second order in the branch's steps of"
+              f" {float(np.median(np.abs(np.diff(alpha)))):.3g} rad)")
+    rep.table(["fold (turns)", "end torque", "test function (tangent's twist component)",
+               "q(L) at the fold", "q(L) at the nearer neighbour", "conjugate points before",
+               "after", "converged"], rows,
+              f"Clamped-clamped rod, L = {length:g}, B = C = 1, end-to-end distance"
+              f" {ref['distance']:.10f} (the elastica of modulus k = {k_mod:g}); the end"
+              " frame turned about the line of the ends. q(L): smallest over largest"
+              " singular value of the Jacobi-field matrix at s = L, the rotation's neutral"
+              " direction left out.")
+    rep.table(["computation", "points", "time (s)"],
+              [["one solve (with stability)", 1, t_solve],
+               ["branch, stability of every point", len(br.values), t_branch]],
+              "Wall times on the shared machine, one run each.")
+    if br.folds:
+        f = br.folds[0]
+        rep.para(f"In plain words: twisting the buckled rod winds it up smoothly and it"
+                 f" stays stable until {f.value:.6f} turns (end torque {f.end_torque:.6f}),"
+                 " where its branch folds back: beyond that twist no nearby equilibrium"
+                 " exists, so a rod twisted further snaps dynamically to another branch."
+                 " Between the folds the middle part of the branch is unstable (one"
+                 " conjugate point), and it turns again to become stable.")
+    out = Path(rep.directory)
+    br.save(out / "bvp_snap_branch.csv")
+
+    fig = figure(figsize=(13, 4.4))
+    axes = [fig.add_subplot(1, 3, j + 1) for j in range(3)]
+    br.plot(axes=axes[:1], quantities=("end_torque",))
+    stab = np.array([bool(x) for x in br.stable])
+    axes[1].plot(br.values, br.energy, color="0.6", lw=0.8)
+    axes[1].plot(br.values[stab], br.energy[stab], ".", color="tab:green", ms=3,
+                 label="stable")
+    axes[1].plot(br.values[~stab], br.energy[~stab], ".", color="tab:red", ms=3,
+                 label="unstable")
+    for f in br.folds:
+        axes[1].axvline(f.value, color="k", lw=0.6, ls="--")
+    axes[1].set_ylabel("elastic energy")
+    axes[1].legend(fontsize=8)
+    axes[1].grid(alpha=0.3)
+    axes[0].set_title(f"twisted clamped rod with slack (k = {k_mod:g}, L = {length:g})")
+    axes[0].set_xlabel("end twist (turns)")
+    axes[1].set_xlabel("end twist (turns)")
+    ax = axes[2]
+    if br.folds:
+        i = br.folds[0].index
+        picks = [("start", 0), ("before the fold", i), ("after the fold", min(
+            i + (len(br.values) - i) // 3, len(br.values) - 1))]
+        for (label, j), c in zip(picks, ("tab:blue", "tab:green", "tab:red"), strict=True):
+            e = br.equilibria[j]
+            ax.plot(e.xyz[:, 0], e.xyz[:, 1], color=c,
+                    label=f"{label}: {br.values[j]:.3f} turns,"
+                          f" {'stable' if e.stable else 'unstable'}")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=7)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_title("shapes seen along the line of the ends (x-y)")
+    fig.tight_layout()
+    rc = rep.write(fig)
+    if not quick:
+        DOCS_IMAGE.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(rep.png_path, DOCS_IMAGE)
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main(quick="--quick" in sys.argv))
