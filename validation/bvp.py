@@ -70,12 +70,13 @@ def ring_q(gamma0: float, link: int, length: float) -> float:
 
 
 def golden(f: Any, a: float, b: float, tol: float = 1e-14) -> float:
-    """The minimum of ``f`` on ``[a, b]`` by scipy's bounded Brent method (a minimiser
-    independent of the package's own)."""
+    """The minimum of ``f`` in ``[a, b]`` by scipy's golden-section search (a minimiser
+    independent of the package's own; bracketed from a point 0.4 of the way, where ``f``
+    must be below its values at the ends). ``tol`` is relative to the abscissa."""
     from scipy.optimize import minimize_scalar
 
-    return float(minimize_scalar(f, bounds=(a, b), method="bounded",
-                                 options={"xatol": tol, "maxiter": 500}).x)
+    return float(minimize_scalar(f, bracket=(a, a + 0.4 * (b - a), b), method="golden",
+                                 options={"xtol": tol}).x)
 
 
 def elastica(k: float, length: float, s: np.ndarray) -> dict[str, Any]:

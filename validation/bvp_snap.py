@@ -13,8 +13,9 @@ Checks:
 * the stability changes exactly at the folds: the number of conjugate points differs by one
   between the two points that bracket a fold, and nowhere else along the branch;
 * the end torque is the derivative of the elastic energy with respect to the end rotation
-  (virtual work, ``dE / d(2 pi turns) = m(L) . e3``), by differences along the branch: an
-  independent check of the torque, the energy quadrature and the branch together.
+  (virtual work, ``dE / d(2 pi turns) = m(L) . e3``), by central differences of the energy
+  of rods re-solved at +-1e-4 turns from points of the branch: an independent check of the
+  torque and the energy quadrature.
 
 The figure (torque and energy against the twist, and shapes on either side of the first
 fold) is copied to docs/images/snap.png.
@@ -38,6 +39,12 @@ from .bvp import elastica
 
 NAME = "bvp_snap"
 DOCS_IMAGE = Path(__file__).resolve().parents[1] / "docs" / "images" / "snap.png"
+
+
+def _rz(angle: float) -> np.ndarray:
+    """The frame (rows d1, d2, d3) of the identity turned by ``angle`` about e3."""
+    c, sn = math.cos(angle), math.sin(angle)
+    return np.array([[c, sn, 0.0], [-sn, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def main(quick: bool = False) -> int:
@@ -92,24 +99,36 @@ def main(quick: bool = False) -> int:
     stray = [j for j in changes if j not in fold_idx]
     rep.check("the stability changes only at folds", not stray,
               f"changes at indices {changes}, folds at {sorted(fold_idx)}")
-    # virtual work: dE/d(alpha) = torque, alpha = 2 pi turns, by central differences
-    # between each point's neighbours, on the monotone stretches of the branch (not the
-    # two points either side of a fold, where E(alpha) has a cusp)
-    alpha = 2 * math.pi * br.values
-    near_fold = {j for f in br.folds for j in range(f.index - 1, f.index + 3)}
-    diffs = []
-    for j in range(1, len(alpha) - 1):
-        d0, d1 = alpha[j] - alpha[j - 1], alpha[j + 1] - alpha[j]
-        if j in near_fold or d0 * d1 <= 0:
-            continue
-        diffs.append((br.energy[j + 1] - br.energy[j - 1]) / (alpha[j + 1] - alpha[j - 1])
-                     - br.end_torque[j])
+    # virtual work: dE/d(alpha) = m(L) . e3, alpha = 2 pi turns, at sampled points of the
+    # branch (stable and unstable), by re-solving the rod at the twist +- delta from the
+    # point (Newton, fixed ends) and differencing the energy: an error of the order of
+    # (2 pi delta)^2 times the third derivative of E, far below the tolerance
+    delta = 1e-4
+    # not next to a fold: E(alpha) has a square-root branch point there, whose third
+    # derivative spoils the difference (6e-5 at 8e-4 turns from one, measured)
+    picks = [int(j) for j in np.linspace(1, len(br.values) - 2, 12)
+             if min((abs(br.values[int(j)] - f.value) for f in br.folds),
+                    default=1.0) > 0.02]
+    vw_rows = []
+    for j in picks:
+        e = br.equilibria[j]
+        es = []
+        for sg in (1.0, -1.0):
+            ends = kt.Clamped(position=e.ends.position,
+                              frame=_rz(2 * math.pi * (br.values[j] + sg * delta)))
+            es.append(kt.bvp(kt.Rod(), length, ends, guess=e, stability=False,
+                             n_samples=401))
+        ok = all(x.ok for x in es)
+        de = (es[0].energy - es[1].energy) / (4 * math.pi * delta) if ok else math.nan
+        vw_rows.append([br.values[j], bool(e.stable), e.end_torque, de,
+                        abs(de - e.end_torque)])
     scale = float(np.abs(br.end_torque).max())
-    worst = float(np.abs(diffs).max() / scale) if diffs else math.inf
-    rep.check("end torque = dE / d(end rotation) along the branch", worst < 5e-3,
-              f"largest difference {fmt(worst)} of the largest torque over {len(diffs)}"
-              " points (central differences, second order in the branch's steps of"
-              f" {float(np.median(np.abs(np.diff(alpha)))):.3g} rad)")
+    worst = max(r[4] for r in vw_rows) / scale
+    rep.check(f"end torque = dE / d(end rotation) at {len(vw_rows)} points of the branch",
+              worst < 1e-6, f"largest difference {fmt(worst)} of the largest torque"
+              f" (energy differences at +-{delta:g} turns, Simpson's rule on 401 samples)")
+    rep.table(["turns", "stable", "end torque m(L) . e3", "dE / d(2 pi turns)",
+               "difference"], vw_rows, "Virtual work along the branch.")
     rep.table(["fold (turns)", "end torque", "test function (tangent's twist component)",
                "q(L) at the fold", "q(L) at the nearer neighbour", "conjugate points before",
                "after", "converged"], rows,
