@@ -64,12 +64,16 @@ def main(quick: bool = False) -> int:
     rep.check("the start is the elliptic-function elastica", start.ok and err < 1e-12,
               f"{fmt(err)}; {start.stability_message}")
     t0 = time.perf_counter()
-    br = kt.bvp_continuation(start, "end_twist", [0.0, 3.0],
-                             max_points=60 if quick else 200, n_samples=101)
+    # the quick variant (CI): 60 points without their stability (computed at the points
+    # that bracket a fold only), 3 virtual-work points
+    br = kt.bvp_continuation(start, "end_twist", [0.0, 3.0], max_points=60 if quick else 200,
+                             n_samples=41 if quick else 101, stability=not quick)
     t_branch = time.perf_counter() - t0
     rep.check("branch followed", br.ok or br.status == "max-points",
               f"{br.status}: {br.message}; {len(br.values)} points")
-    nc = br.n_conjugate
+    def nc(j: int) -> int:
+        return len(br.equilibria[j].with_stability().conjugate_points)
+
     changes = br.stability_changes()
     rep.check("at least one fold located", len(br.folds) >= 1,
               f"{len(br.folds)} folds at {[round(f.value, 10) for f in br.folds]}")
@@ -85,8 +89,8 @@ def main(quick: bool = False) -> int:
         q_fold = e_fold.q_end if e_fold is not None else math.nan
         q_near = min(br.equilibria[i].with_stability().q_end,
                      br.equilibria[i + 1].with_stability().q_end)
-        rows.append([f.value, f.end_torque, f.test_value, q_fold, q_near, int(nc[i]),
-                     int(nc[i + 1]), f.converged])
+        rows.append([f.value, f.end_torque, f.test_value, q_fold, q_near, nc(i), nc(i + 1),
+                     f.converged])
         rep.check(f"fold at {f.value:.10f} turns: a turning point of the twist", turning
                   and f.converged and abs(f.test_value) < 1e-6,
                   f"neighbours at {before:.8f}, {after:.8f}; tangent's twist component"
@@ -95,10 +99,11 @@ def main(quick: bool = False) -> int:
                   and q_near > 100 * q_fold, f"q(L) = {fmt(q_fold)} at the fold,"
                   f" {fmt(q_near)} at the nearer neighbour")
         rep.check(f"fold at {f.value:.10f} turns: one conjugate point crosses s = L",
-                  abs(int(nc[i]) - int(nc[i + 1])) == 1, f"{nc[i]} before, {nc[i + 1]} after")
-    stray = [j for j in changes if j not in fold_idx]
-    rep.check("the stability changes only at folds", not stray,
-              f"changes at indices {changes}, folds at {sorted(fold_idx)}")
+                  abs(nc(i) - nc(i + 1)) == 1, f"{nc(i)} before, {nc(i + 1)} after")
+    if not quick:
+        stray = [j for j in changes if j not in fold_idx]
+        rep.check("the stability changes only at folds", not stray,
+                  f"changes at indices {changes}, folds at {sorted(fold_idx)}")
     # virtual work: dE/d(alpha) = m(L) . e3, alpha = 2 pi turns, at sampled points of the
     # branch (stable and unstable), by re-solving the rod at the twist +- delta from the
     # point (Newton, fixed ends) and differencing the energy: an error of the order of
@@ -106,7 +111,7 @@ def main(quick: bool = False) -> int:
     delta = 1e-4
     # not next to a fold: E(alpha) has a square-root branch point there, whose third
     # derivative spoils the difference (6e-5 at 8e-4 turns from one, measured)
-    picks = [int(j) for j in np.linspace(1, len(br.values) - 2, 12)
+    picks = [int(j) for j in np.linspace(1, len(br.values) - 2, 3 if quick else 12)
              if min((abs(br.values[int(j)] - f.value) for f in br.folds),
                     default=1.0) > 0.02]
     vw_rows = []
