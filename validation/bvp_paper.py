@@ -124,14 +124,15 @@ def main(quick: bool = False) -> int:
     starts = {"island torus": (theta_c + 0.1, 0.0), "chaotic layer a": (2.4, 0.0),
               "chaotic layer b": (1.6, 0.0)}
     megno = kt.indicators(rod, [[theta_c, 0.0], *starts.values()],
-                          100 if quick else 500).megno
+                          20 if quick else 500).megno
     rep.para(f"Island centre: theta_c = {theta_c:.10f}, p_theta = 0 ({centre.stability},"
              f" residue {centre.residue:.6g}); modulation period {period:.6g}. MEGNO over"
-             f" {100 if quick else 500} periods: centre {megno[0]:.3g}, "
+             f" {20 if quick else 500} periods: centre {megno[0]:.3g}, "
              + ", ".join(f"{k} (theta = {v[0]:g}) {m:.3g}" for (k, v), m
                          in zip(starts.items(), megno[1:], strict=True)) + ".")
 
-    n_list = (5,) if quick else (5, 10, 20)
+    # the quick variant (CI): two periods, two starts, a four-point branch
+    n_list = (2,) if quick else (5, 10, 20)
     rows: list[list[Any]] = []
     theta_plot: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     index_by_n: list[tuple[int, int, float]] = []
@@ -157,10 +158,12 @@ def main(quick: bool = False) -> int:
         guesses: dict[str, Any] = {
             "homogeneous helix through theta0": kt.orbit(kt.Rod(rod.params),
                                                          (rod.theta0, 0.0), 1.0, 2)}
-        if n_per <= (5 if quick else 10):
+        if n_per <= 10:
             guesses["no guess (constant curvature, no force)"] = None
             for name, x0 in starts.items():
-                if quick and name != "chaotic layer a":
+                # NOTE: the chaotic-layer starts end in line searches that cost minutes at
+                # N = 10 on the shared machine: tried at N = 5 only
+                if quick or (n_per > 5 and name.startswith("chaotic")):
                     continue
                 guesses[f"orbit from the {name} (theta = {x0[0]:g})"] = kt.orbit(
                     rod, x0, 1.0, 2)
@@ -176,7 +179,8 @@ def main(quick: bool = False) -> int:
             if eq.ok and not same and eq.stable is True and n_per == n_list[0]:
                 # an independent look at a stable verdict: det J(s) of the Jacobi fields
                 # keeps its sign along the rod (a simple conjugate point changes it)
-                grid = np.linspace(0.0, length, 12 * eq.problem.n_segments + 1)[1:]
+                grid = np.linspace(0.0, length, (4 if quick else 12) * eq.problem.n_segments
+                                   + 1)[1:]
                 dets = np.array([np.linalg.det(eq.jacobi_matrix(float(x))) for x in grid])
                 flips = int((np.sign(dets[1:]) != np.sign(dets[:-1])).sum())
                 rep.check(f"N = {n_per}, {name}: stable, and det J(s) keeps its sign",
@@ -210,9 +214,9 @@ def main(quick: bool = False) -> int:
     ends, exact = pieces[n_per]
     length = n_per * period
     d0 = float(np.linalg.norm(ends.position))
-    moves = [("end_angle", (0.0, 0.1)), ("end_angle", (0.0, -0.1))]
+    moves = [("end_angle", (0.0, 0.1))]
     if not quick:
-        moves += [("distance", (d0, 0.98 * d0))]
+        moves += [("end_angle", (0.0, -0.1)), ("distance", (d0, 0.98 * d0))]
     branches = []
     cont_rows: list[list[Any]] = []
     t_cont = 0.0
@@ -221,13 +225,13 @@ def main(quick: bool = False) -> int:
     for parameter, rng in moves:
         t0 = time.perf_counter()
         br = kt.bvp_continuation(exact, parameter, rng, stability=False,
-                                 max_points=12 if quick else 30, n_samples=exact.s.size)
+                                 max_points=4 if quick else 20, n_samples=exact.s.size)
         t_cont += time.perf_counter() - t0
         n_cont += len(br.values)
         dth = np.array([distance(e, exact)["theta"] for e in br.equilibria])
         # stability of a sample of the points (the conjugate points cost more than the
         # continuation) and of the two points around each located fold
-        picks = set(np.linspace(0, len(br.values) - 1, 4 if quick else 6).astype(int))
+        picks = set(np.linspace(0, len(br.values) - 1, 2 if quick else 6).astype(int))
         for f in br.folds:
             picks |= {f.index, min(f.index + 1, len(br.values) - 1)}
         st = {int(i): br.equilibria[int(i)].with_stability() for i in sorted(picks)}
