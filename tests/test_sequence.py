@@ -1,6 +1,6 @@
 """Profiles from samples and DNA sequences (issue 23, items 1, 4 and 6): the Fourier fit,
 the shipped Olson 1998 table against the numbers of its source, user tables, the Chebyshev
-harmonics against the direct ones, and bad input."""
+harmonics against the direct ones and the oscillators against both, and bad input."""
 
 from __future__ import annotations
 
@@ -295,6 +295,86 @@ def test_many_harmonics_compile_in_compact_mode() -> None:
     fp = resolve_fp(float)
     assert compiled.spec_for(kt.Rod(modulus=big), "map", fp, None).compact
     assert not compiled.spec_for(kt.Rod(modulus=small), "map", fp, None).compact
+
+
+def test_oscillators_carry_the_harmonics_above_the_threshold() -> None:
+    fp = resolve_fp(float)
+    n = compiled.OSCILLATOR_HARMONICS
+    big = kt.Rod(modulus=kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * (n + 1)))
+    small = kt.Rod(modulus=kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * n))
+    for kind in ("map", "var", "tangent", "shape"):
+        assert compiled.spec_for(big, kind, fp, None).oscillators, kind
+        assert not compiled.spec_for(small, kind, fp, None).oscillators, kind
+    # the parameter-variational systems differentiate in the profile's parameters, which
+    # the oscillators carry in their start values: those keep the Chebyshev recurrence
+    assert not compiled.spec_for(big, "param-var", fp, None).oscillators
+    assert not compiled.spec_for(kt.Rod.paper(), "map", fp, None).oscillators
+
+
+def test_oscillator_state_is_the_profile() -> None:
+    """E = 1 + sum u_k and E' = sum (-k omega) v_k from the oscillators' start values
+    against the profile's own numpy E and dE/ds, at scattered arc lengths, one per lane."""
+    from kirchtaylor.model.equations import N_FIXED_PARS, oscillator_pars, oscillator_state
+
+    rng = np.random.default_rng(5)
+    n = 40
+    mod = kt.FourierModulus(omega=0.83, cos_coeffs=tuple(rng.normal(0, 0.2 / n, n)),
+                            sin_coeffs=tuple(rng.normal(0, 0.2 / n, n)), amplitude=0.7)
+    rod = kt.Rod(kt.Rod.paper().params, mod)
+    s = rng.uniform(-30, 30, 8)
+    pars = np.repeat(np.array(compiled.pack_pars(rod, 1.0))[:, None], s.size, axis=1)
+    full = oscillator_pars(pars, n, N_FIXED_PARS + 2 + 2 * n)
+    state = oscillator_state(full, n, s)
+    assert state.shape == (2 * n, s.size)
+    k = np.arange(1, n + 1)[:, None]
+    np.testing.assert_allclose(full[-2 * n : -n], -k * mod.omega * np.ones_like(s), rtol=1e-15)
+    np.testing.assert_allclose(1 + state[:n].sum(0), mod(s), rtol=0, atol=1e-14)
+    de = (full[-2 * n : -n] * state[n:]).sum(0)
+    np.testing.assert_allclose(de, mod.derivative(s), rtol=0, atol=1e-13)
+
+
+def test_oscillators_give_todays_results_at_12_harmonics(monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    """A 12-harmonic profile (sines, cosines, an amplitude) with its harmonics carried as
+    oscillators gives the strobe points (a SIMD batch and a single orbit), the fixed point
+    and its monodromy matrix, the Lyapunov run (the tangent system) and the shape of an
+    orbit that the Chebyshev recurrence gives, to round-off. Both compile in compact mode
+    here (as above `COMPACT_HARMONICS`), so the representation is the only difference."""
+    rng = np.random.default_rng(12)
+    n = 12
+    base = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    k = np.arange(1, n + 1)
+    mod = kt.FourierModulus(omega=base.omega, cos_coeffs=tuple(rng.normal(0, 0.1, n) / k**2),
+                            sin_coeffs=tuple(rng.normal(0, 0.1, n) / k**2), amplitude=0.9)
+    rod = kt.Rod(base.params, mod)
+    ini = np.column_stack([np.linspace(1.8, 2.2, 9), np.zeros(9)])
+
+    def run(oscillators: bool) -> dict[str, np.ndarray]:
+        import threading
+
+        # fresh caches: the compiled integrators depend on the two thresholds patched here
+        monkeypatch.setattr(compiled, "_CACHE", {})
+        monkeypatch.setattr(compiled, "_LOCAL", threading.local())
+        monkeypatch.setattr(compiled, "COMPACT_HARMONICS", 0)
+        monkeypatch.setattr(compiled, "OSCILLATOR_HARMONICS", 0 if oscillators else 10**6)
+        sm = kt.strobe(rod, ini, 10)
+        one = kt.strobe(rod, ini[4:5], 10)
+        po = kt.fixed_point(rod, (base.theta0, 0.0))
+        ly = kt.lyapunov(rod, ini[:3], 10)
+        o = kt.orbit(rod, (2.0, 0.0), 2 * mod.period, n_samples=41)
+        assert sm.ok and one.ok and po.converged and ly.ok and o.ok
+        return {"batch": sm.points, "single": one.points,
+                "fixed point": np.array([po.theta, po.p_theta]), "monodromy": po.monodromy,
+                "lyapunov": np.column_stack([ly.lyapunov, ly.final.reshape(3, -1)]),
+                "orbit": np.column_stack([o.theta, o.p_theta, o.psi, o.xyz])}
+
+    osc = run(True)
+    assert compiled.spec_for(rod, "map", resolve_fp(float), None).oscillators
+    cheb = run(False)
+    for key, ref in cheb.items():
+        assert osc[key].shape == ref.shape, key
+        np.testing.assert_allclose(osc[key], ref, rtol=0, atol=1e-13 * max(1.0, np.abs(ref).max()),
+                                   err_msg=key)
 
 
 # --- the command ------------------------------------------------------------------------------

@@ -19,7 +19,16 @@ from typing import TYPE_CHECKING, Any
 import heyoka as hy
 import numpy as np
 
-from ..model.equations import N_FIXED_PARS, Kind, dimension, system
+from ..model.equations import (
+    N_FIXED_PARS,
+    OSCILLATOR_KINDS,
+    Kind,
+    dimension,
+    first_oscillator_par,
+    oscillator_pars,
+    oscillator_state,
+    system,
+)
 from .fp import FloatType
 
 if TYPE_CHECKING:
@@ -34,6 +43,13 @@ __all__ = ["COMPACT_HARMONICS", "Spec", "checkout", "integrator", "pack_pars", "
 #: 1 s at 12 and 40 and 1.8 s at 100, and steps 1.8x ("map") to 2.4x ("var") slower at 12.
 #: heyoka's disk cache serves any later compilation of the same size in ~0.1 s.
 COMPACT_HARMONICS = 16
+
+#: Fourier profiles of more harmonics than this carry them as linear oscillators in the
+#: state (`kirchtaylor.model.equations.system`, ``oscillators``) in the kinds that allow it.
+#: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics"): in compact
+#: mode the Chebyshev recurrence's products cost O(order) per order each, the oscillators
+#: O(1); the same strobe points to round-off.
+OSCILLATOR_HARMONICS = 16
 
 
 @dataclass(frozen=True)
@@ -51,10 +67,19 @@ class Spec:
     var_order: int = 1  # "param-var": the order of the variational equations
     # the strobe period is the profile's own: the event reuses the profile's phase omega s
     profile_phase: bool = False
+    # a Fourier profile's harmonics are linear oscillators in the state, after the rod's
+    # variables (see `OSCILLATOR_HARMONICS`); `checkout` sets them, `dim` leaves them out
+    oscillators: bool = False
 
     @property
     def dim(self) -> int:
+        """The rod's state variables (what callers set and read)."""
         return dimension(self.kind)
+
+    @property
+    def n_oscillators(self) -> int:
+        """Harmonics carried as oscillators (two state variables each), 0 without."""
+        return self.structure[1] if self.oscillators else 0
 
     @property
     def compact(self) -> bool:
@@ -79,8 +104,11 @@ def spec_for(rod: Rod, kind: Kind, fp: FloatType, tol: float | None, *, batch: i
     # orbits, tests/test_regression.py); a batch's points do not change at all.
     shared = (strobe_event and profile_period and batch > 1
               and structure[0] in ("cosine", "fourier"))
+    osc = (structure[0] == "fourier" and structure[1] > OSCILLATOR_HARMONICS
+           and kind in OSCILLATOR_KINDS)
+    # the strobe event cannot share the phase omega s: the oscillators do not compute it
     return Spec(structure, rod.params.pole, kind, fp, tol, batch, strobe_event,
-                profile_phase=shared)
+                profile_phase=shared and not osc, oscillators=osc)
 
 
 def strobe_event_function(spec: Spec) -> tuple[Any, dict[str, Any]]:
@@ -92,7 +120,7 @@ def strobe_event_function(spec: Spec) -> tuple[Any, dict[str, Any]]:
     # Taylor step. Measured (benchmarks/event_cost.py): 4 fewer Taylor variables out of 27.
     # Otherwise (another strobe period, a homogeneous rod) ``sin(par[3] s / 2)``.
     """
-    if spec.profile_phase:
+    if spec.profile_phase and not spec.oscillators:
         return (hy.sin(hy.par[N_FIXED_PARS] * hy.time),
                 {"direction": hy.event_direction.positive})
     return hy.sin(hy.par[3] * hy.time / 2), {}
@@ -108,7 +136,8 @@ def pack_pars(rod: Rod, strobe_omega: float | None, n: int | None = None) -> lis
 
 
 def _build(spec: Spec) -> Any:
-    sys = system(spec.structure, spec.pole, spec.kind, spec.var_pars, spec.var_order)
+    sys = system(spec.structure, spec.pole, spec.kind, spec.var_pars, spec.var_order,
+                 spec.oscillators)
     plain = sys.sys if isinstance(sys, hy.var_ode_sys) else sys
     dim = len(plain)
     strobe_ev, ev_opts = strobe_event_function(spec)
@@ -179,6 +208,13 @@ def checkout(spec: Spec, time: Any, state: Any, pars: Any) -> Iterator[Any]:
         ta.set_time(np.full(spec.batch, time) if np.ndim(time) == 0 else time)
     else:
         ta.time = time
+    if spec.oscillators:
+        # NOTE: set from the exact cosines at every start, so no phase error is carried
+        # from one propagation to the next
+        n = spec.n_oscillators
+        pars = oscillator_pars(pars, n, first_oscillator_par(spec.structure, spec.kind))
+        osc = oscillator_state(pars, n, time)
+        state = np.concatenate([np.asarray(state, dtype=osc.dtype), osc])
     ta.state[:] = state
     ta.pars[:] = pars
     try:

@@ -288,10 +288,11 @@ def _scalar(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], N
                 got = res[-1]
                 out = np.full((job.grid.shape[0], spec.dim), np.nan, dtype=dtype)
                 if got is not None and got.shape[0]:
-                    out[: got.shape[0]] = got
+                    out[: got.shape[0]] = got[:, : spec.dim]  # no oscillators
             outcome, min_h, max_h, nsteps = res[:4]
             seg = Segment(outcome_status(outcome), float(job.t0), float(ta.time),
-                          np.array(ta.state), int(nsteps), float(min_h), float(max_h), out, buf)
+                          np.array(ta.state[: spec.dim]), int(nsteps), float(min_h),
+                          float(max_h), out, buf)
         on_segment(j, seg)
 
     _fan_out(work, items.size, pool)
@@ -324,9 +325,10 @@ def _batch(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], No
                 out = None
             else:
                 out = ta.propagate_grid(grid, max_steps=ms, **job.stop)[-1]  # (m, dim, b)
+                out = None if out is None else out[:, : spec.dim]  # no oscillators
             lanes = ta.propagate_res
             times = np.asarray(ta.time, dtype=float)
-            final = np.array(ta.state)
+            final = np.array(ta.state[: spec.dim])
         outcomes = [r[0] for r in lanes[: g.size]]
         failed = [o not in _DONE for o in outcomes]
         for lane, j in enumerate(g):

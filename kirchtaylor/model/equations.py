@@ -26,13 +26,16 @@ from typing import Any, Literal
 
 import heyoka as hy
 
-__all__ = ["KINDS", "N_FIXED_PARS", "Kind", "dimension", "n_profile_values", "pole_terms",
-           "rhs", "scaled_rhs", "system"]
+__all__ = ["KINDS", "N_FIXED_PARS", "OSCILLATOR_KINDS", "Kind", "dimension",
+           "first_oscillator_par", "n_profile_values", "oscillator_pars", "oscillator_state",
+           "pole_terms", "rhs", "scaled_rhs", "system"]
 
 Kind = Literal["map", "shape", "var", "tangent", "param-var"]
 KINDS: tuple[Kind, ...] = ("map", "shape", "var", "tangent", "param-var")
 N_FIXED_PARS = 4
 _DIMENSION = {"map": 2, "shape": 8, "var": 6, "tangent": 4}
+#: Kinds of system that can carry a Fourier profile's harmonics as oscillators in the state.
+OSCILLATOR_KINDS: tuple[Kind, ...] = ("map", "shape", "var", "tangent")
 
 
 def dimension(kind: Kind) -> int:
@@ -58,6 +61,71 @@ def _profile_expressions(structure: tuple[Any, ...], s: Any) -> tuple[Any, Any]:
     return proto.expressions(pars, s)
 
 
+def first_oscillator_par(structure: tuple[Any, ...], kind: Kind) -> int:
+    """Where the oscillators' frequencies start among the runtime parameters: after the
+    profile's values (and, for "shape", the scale and 1/Gamma0)."""
+    return N_FIXED_PARS + n_profile_values(structure) + (2 if kind == "shape" else 0)
+
+
+def _oscillator_terms(structure: tuple[Any, ...], kind: Kind
+                      ) -> tuple[Any, Any, list[tuple[Any, Any]]]:
+    """``(E, dE/ds, equations)`` of a Fourier profile carried as linear oscillators.
+
+    Harmonic k is the pair ``u_k = A (c_k cos(k x) + d_k sin(k x))``, ``v_k = A (c_k sin(k x)
+    - d_k cos(k x))``, ``x = omega s``, ``A`` the amplitude: ``u_k' = -k omega v_k``,
+    ``v_k' = k omega u_k``, ``E = 1 + sum u_k``, ``E' = sum u_k'``. The frequencies
+    ``-k omega`` and ``k omega`` are runtime parameters of their own (`oscillator_pars`), the
+    start values come from the exact cosines (`oscillator_state`).
+
+    # NOTE: every equation is one product of a parameter and a variable, which costs O(1)
+    # per Taylor order; the Chebyshev recurrence multiplies two series per harmonic, O(order)
+    # per order (benchmarks/many_harmonics.py). ``k * par`` would be decomposed into a
+    # series of its own and cost a full product again, hence one parameter per frequency.
+    # Scaled by their coefficients, the oscillators enter heyoka's error control at the size
+    # at which they act on E.
+    """
+    n = structure[1]
+    first = first_oscillator_par(structure, kind)
+    u = [hy.expression(f"osc_u{k}") for k in range(1, n + 1)]
+    v = [hy.expression(f"osc_v{k}") for k in range(1, n + 1)]
+    du = [hy.par[first + k] * v[k] for k in range(n)]
+    dv = [hy.par[first + n + k] * u[k] for k in range(n)]
+    eqs = list(zip(u, du, strict=True)) + list(zip(v, dv, strict=True))
+    return 1.0 + hy.sum(u), hy.sum(du), eqs
+
+
+def oscillator_pars(pars: Any, n: int, first: int) -> Any:
+    """The runtime parameters with the oscillators' frequencies ``-k omega``, then
+    ``k omega`` (k = 1 .. n) appended; ``pars`` has shape (m,) or (m, lanes) with
+    ``m >= first``, ``pars[N_FIXED_PARS]`` the profile's omega. Returns an array of
+    ``pars``' type."""
+    import numpy as np
+
+    arr = np.asarray(pars)[:first]
+    k = np.arange(1, n + 1, dtype=float).astype(arr.dtype)
+    k = k.reshape((-1,) + (1,) * (arr.ndim - 1))
+    kw = k * arr[N_FIXED_PARS]
+    return np.concatenate([arr, -kw, kw])
+
+
+def oscillator_state(pars: Any, n: int, s: Any) -> Any:
+    """The oscillators' values at arc length ``s`` (scalar, or one per lane), shape (2 n,)
+    or (2 n, lanes): ``u_1 .. u_n, v_1 .. v_n`` of `_oscillator_terms`, from the profile's
+    values ``pars[N_FIXED_PARS:]`` (omega, the cosine and sine coefficients, the
+    amplitude)."""
+    import numpy as np
+
+    arr = np.asarray(pars)
+    j = N_FIXED_PARS
+    omega, amp = arr[j], arr[j + 1 + 2 * n]
+    c, d = arr[j + 1 : j + 1 + n], arr[j + 1 + n : j + 1 + 2 * n]
+    k = np.arange(1, n + 1, dtype=float).astype(arr.dtype)
+    k = k.reshape((-1,) + (1,) * (arr.ndim - 1))
+    x = k * (omega * np.asarray(s, dtype=arr.dtype))
+    cos_k, sin_k = np.cos(x), np.sin(x)
+    return np.concatenate([amp * (c * cos_k + d * sin_k), amp * (c * sin_k - d * cos_k)])
+
+
 def pole_terms(a: Any, b: Any, c: Any, s_: Any, pole: int) -> tuple[Any, Any, Any]:
     """``(E psi', the wall force E (P_theta' - F s_), the bending term E (H - P^2/2E - F c))``
     with the 0/0 at a regular pole removed; for heyoka expressions and numpy arrays alike.
@@ -74,9 +142,11 @@ def pole_terms(a: Any, b: Any, c: Any, s_: Any, pole: int) -> tuple[Any, Any, An
     return a / (1 - c), -(a**2) * s_ / (1 - c) ** 2, a**2 * (1 + c) / (2 * (1 - c))
 
 
-def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
-        ) -> list[tuple[Any, Any]]:
-    """The plain ODE system as (variable, right-hand side) pairs.
+def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"],
+        oscillators: bool = False) -> list[tuple[Any, Any]]:
+    """The plain ODE system as (variable, right-hand side) pairs; ``oscillators``: a Fourier
+    profile's harmonics are carried in the state, after the rod's variables
+    (`_oscillator_terms`).
 
     Notes
     -----
@@ -92,7 +162,11 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
     """
     th, p = hy.make_vars("theta", "p_theta")
     a, b, force = hy.par[0], hy.par[1], hy.par[2]
-    e, de = _profile_expressions(structure, hy.time)
+    extra: list[tuple[Any, Any]] = []
+    if oscillators:
+        e, de, extra = _oscillator_terms(structure, kind)
+    else:
+        e, de = _profile_expressions(structure, hy.time)
     c, s_ = hy.cos(th), hy.sin(th)
     psi_rate_e, wall, bend = pole_terms(a, b, c, s_, pole)
     inv_e = 1.0 / e
@@ -115,7 +189,7 @@ def rhs(structure: tuple[Any, ...], pole: int, kind: Literal["map", "shape"]
             (w, -de * inv_e**2 * (p**2 / 2 + bend)),
             (phi_c, scale * (b * inv_gamma0 - c * psi_rate_e * inv_e)),
         ]
-    return sys
+    return sys + extra
 
 
 def scaled_rhs(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any]]:
@@ -143,7 +217,8 @@ def scaled_rhs(structure: tuple[Any, ...], pole: int) -> list[tuple[Any, Any]]:
 
 
 def system(structure: tuple[Any, ...], pole: int, kind: Kind,
-           var_pars: tuple[int, ...] = (), var_order: int = 1) -> Any:
+           var_pars: tuple[int, ...] = (), var_order: int = 1, oscillators: bool = False
+           ) -> Any:
     """What heyoka integrates for ``kind``: a list of (variable, rhs) pairs, or a
     ``heyoka.var_ode_sys`` for ``"var"`` and ``"param-var"`` (the latter of order
     ``var_order`` in theta, P_theta and the runtime parameters ``var_pars``).
@@ -151,9 +226,20 @@ def system(structure: tuple[Any, ...], pole: int, kind: Kind,
     State layout of ``"var"``: ``theta, P_theta, dtheta/dtheta0, dtheta/dP0, dP/dtheta0,
     dP/dP0``; of ``"tangent"``: ``theta, P_theta, v_theta, v_P``; of ``"param-var"``:
     heyoka's (``get_mindex`` names each component).
+
+    ``oscillators`` (a Fourier profile, a kind in `OSCILLATOR_KINDS`): the harmonics are
+    linear oscillators after the layout above (2 per harmonic, see `_oscillator_terms`);
+    the variational equations are then written out for theta and P_theta alone (the
+    oscillators do not depend on them).
     """
+    if oscillators:
+        if structure[0] != "fourier" or kind not in OSCILLATOR_KINDS:
+            raise ValueError(f"oscillators need a Fourier profile and a kind in"
+                             f" {OSCILLATOR_KINDS}, not {structure[0]!r} and {kind!r}")
+        if kind in ("var", "tangent"):
+            return _oscillator_var(structure, pole, kind)
     if kind in ("map", "shape"):
-        return rhs(structure, pole, kind)
+        return rhs(structure, pole, kind, oscillators)
     if kind == "param-var":
         sys = scaled_rhs(structure, pole)
         args = [sys[0][0], sys[1][0], *[hy.par[i] for i in var_pars]]
@@ -165,3 +251,18 @@ def system(structure: tuple[Any, ...], pole: int, kind: Kind,
     # in it: the same equations carry any tangent vector
     eqs = var.sys
     return [eqs[0], eqs[1], eqs[2], eqs[4]]
+
+
+def _oscillator_var(structure: tuple[Any, ...], pole: int, kind: Kind) -> list[tuple[Any, Any]]:
+    """The "var" (or "tangent") system with the harmonics as oscillators: ``V' = J V`` with
+    ``J`` the Jacobian of (theta', P_theta') in (theta, P_theta), in the layout of
+    `system`, then the oscillators."""
+    plain = rhs(structure, pole, "map", oscillators=True)
+    (th, f_th), (p, f_p) = plain[:2]
+    jac = [[hy.diff(f, x) for x in (th, p)] for f in (f_th, f_p)]
+    names = ("dtheta_dtheta0", "dtheta_dp0", "dp_dtheta0", "dp_dp0")
+    v = [list(hy.make_vars(*names[:2])), list(hy.make_vars(*names[2:]))]
+    cols = (0, 1) if kind == "var" else (0,)
+    rows = [(v[i][j], jac[i][0] * v[0][j] + jac[i][1] * v[1][j])
+            for i in range(2) for j in cols]
+    return plain[:2] + rows + plain[2:]
