@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import replace
 from functools import partialmethod
 from pathlib import Path
 
@@ -270,7 +271,8 @@ def test_chebyshev_orbit_matches_the_direct_representation(monkeypatch: pytest.M
     mod = kt.FourierModulus(omega=base.omega, cos_coeffs=tuple(rng.normal(0, 0.02, n)),
                             sin_coeffs=tuple(rng.normal(0, 0.02, n)))
     rod = kt.Rod(base.params, mod)
-    spec = compiled.spec_for(rod, "map", resolve_fp(float), None)
+    # the recurrence, not the oscillators the package now uses (see below)
+    spec = replace(compiled.spec_for(rod, "map", resolve_fp(float), None), oscillators=False)
     assert not spec.compact
     pars = compiled.pack_pars(rod, rod.omega)
 
@@ -297,14 +299,17 @@ def test_many_harmonics_compile_in_compact_mode() -> None:
     assert not compiled.spec_for(kt.Rod(modulus=small), "map", fp, None).compact
 
 
-def test_oscillators_carry_the_harmonics_above_the_threshold() -> None:
+def test_oscillators_carry_the_harmonics_above_the_threshold(monkeypatch: pytest.MonkeyPatch
+                                                             ) -> None:
     fp = resolve_fp(float)
-    n = compiled.OSCILLATOR_HARMONICS
-    big = kt.Rod(modulus=kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * (n + 1)))
-    small = kt.Rod(modulus=kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * n))
+    monkeypatch.setattr(compiled, "OSCILLATOR_HARMONICS", 16)
+    big = kt.Rod(modulus=kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * 17))
+    small = kt.Rod(modulus=kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * 16))
     for kind in ("map", "var", "tangent", "shape"):
         assert compiled.spec_for(big, kind, fp, None).oscillators, kind
         assert not compiled.spec_for(small, kind, fp, None).oscillators, kind
+    monkeypatch.undo()
+    assert compiled.spec_for(small, "map", fp, None).oscillators  # the package: all sizes
     # the parameter-variational systems differentiate in the profile's parameters, which
     # the oscillators carry in their start values: those keep the Chebyshev recurrence
     assert not compiled.spec_for(big, "param-var", fp, None).oscillators
