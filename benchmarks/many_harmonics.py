@@ -11,8 +11,8 @@ Representations of E(s) (`kirchtaylor.model.equations.system`):
   before this change (full mode up to `COMPACT_HARMONICS`, compact mode above);
 * "oscillators": harmonic k carried in the state as the linear pair u_k' = -k omega v_k,
   v_k' = k omega u_k (one parameter-times-variable product each, O(1) per order), set from
-  the exact cosines at the start; what the package now compiles above
-  `OSCILLATOR_HARMONICS` (compact mode).
+  the exact cosines at the start; what the package now compiles for every Fourier profile
+  (full mode up to `COMPACT_HARMONICS`, compact mode above).
 
 Part 1: the paper's rod (omega = 0.6 omega0, theta(0) = 2, P_theta = 0, tol = eps), 5
 periods of ``E = 1 + 0.1 cos(omega s)`` written as n harmonics whose higher coefficients
@@ -160,8 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     for key, t in compile_s.items():
         n, method, compact, kind = key
         before = method == "chebyshev" and compact == (n > compiled.COMPACT_HARMONICS)
-        now = (method == "oscillators" and compact) if n > compiled.OSCILLATOR_HARMONICS \
-            else before
+        now = method == "oscillators" and compact == (n > compiled.COMPACT_HARMONICS)
         label = "/".join(x for x, y in (("before", before), ("package", now)) if y)
         err = np.abs(ends[key] - ref_end[kind]).max()
         rows.append([n, kind, method, "compact" if compact else "full", label, f"{t:.2f}",
