@@ -59,6 +59,7 @@ from kirchtaylor.model.equations import (  # noqa: E402
 from validation._common import md_table  # noqa: E402
 
 VAR0 = [1.0, 0.0, 0.0, 1.0]
+ROUNDS = 21  # interleaved timing rounds of part 1 (a round costs ~50 ms: compiling dominates)
 
 
 def setup(rod: kt.Rod, kind: str, oscillators: bool, x0: list[float]
@@ -130,8 +131,10 @@ def main(argv: list[str] | None = None) -> int:
         runs[("cosine", kind)]()
         ref_end[kind] = np.array(ta.state)
     # (representation, mode) per size: full mode only where it compiles in seconds
-    configs = {n: [("chebyshev", n <= compiled.COMPACT_HARMONICS), ("oscillators", True)]
-               + ([("chebyshev", False), ("oscillators", False)] if n > 16 else []) for n in ns}
+    # (the Chebyshev recurrence in full mode: 5.3 CPU s at 40 in the previous run of this
+    # script, minutes at 100)
+    configs = {n: [("chebyshev", True), ("oscillators", True), ("oscillators", False)]
+               for n in ns}
     configs[12] = [("chebyshev", False), ("chebyshev", True), ("oscillators", True),
                    ("oscillators", False)]
     for n in ns:
@@ -139,12 +142,8 @@ def main(argv: list[str] | None = None) -> int:
                      kt.FourierModulus(omega=w, cos_coeffs=(0.1,) + (0.0,) * (n - 1)))
         for method, compact in configs[n]:
             for kind in ("map", "var"):
-                if not compact and n > 40:
-                    continue  # chebyshev: > 5 min (339 s once); oscillators: 45-55 CPU s
-                if not compact and n == 40 and kind == "var":
-                    continue
-                if not compact and n == 40 and method == "chebyshev":
-                    continue  # 5.3 CPU s (the previous run of this script)
+                if not compact and n > 12 and (n > 40 or kind == "var"):
+                    continue  # oscillators in full mode: 45-55 CPU s at 100 (prototype)
                 key = (n, method, compact, kind)
                 ta, t, st, pars = build(rod, kind, method == "oscillators", compact, x0)
                 compile_s[key] = t
@@ -153,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
                 ends[key] = np.array(ta.state)[: len(ref_end[kind])]
                 print(f"n={n} {method} {'compact' if compact else 'full'} {kind}:"
                       f" compile {t:.2f} s", flush=True)
-    times = interleaved(runs, 7, cpu=True)
+    times = interleaved(runs, ROUNDS, cpu=True)
     steps = {k: f() for k, f in runs.items()}
     base = {kind: med(times[("cosine", kind)]) for kind in ("map", "var")}
     rows: list[list[Any]] = []
@@ -182,15 +181,15 @@ def main(argv: list[str] | None = None) -> int:
         s2 = 2 * mod.period
         runs2: dict[Any, Any] = {}
         ends2: dict[Any, np.ndarray] = {}
-        comp2: dict[Any, float] = {}
         for method in ("chebyshev", "oscillators"):
             for kind in ("map", "var"):
-                ta, t, st, pars = build(rod, kind, method == "oscillators", True, x0)
-                comp2[(method, kind)] = t
+                # the systems of part 1 at 100 harmonics: heyoka's in-memory cache serves
+                # them, so no compile time here
+                ta, _, st, pars = build(rod, kind, method == "oscillators", True, x0)
                 runs2[(method, kind)] = runner(ta, st, pars, s2)
                 runs2[(method, kind)]()
                 ends2[(method, kind)] = np.array(ta.state)[: 2 + (4 if kind == "var" else 0)]
-        t2 = interleaved(runs2, 3, cpu=True)
+        t2 = interleaved(runs2, 5, cpu=True)
         steps2 = {k: f() for k, f in runs2.items()}
         t0 = time.process_time()
         ref = {}
@@ -199,13 +198,12 @@ def main(argv: list[str] | None = None) -> int:
             ta.propagate_until(hy.real128(s2))
             ref[kind] = np.array(ta.state, dtype=float)
         t_ref = time.process_time() - t0
-        rows2 = [[method, kind, f"{comp2[(method, kind)]:.2f}",
-                  f"{med(t2[(method, kind)]) * 1e3:.1f}", steps2[(method, kind)],
+        rows2 = [[method, kind, f"{med(t2[(method, kind)]) * 1e3:.1f}", steps2[(method, kind)],
                   f"{med(t2[(method, kind)]) / steps2[(method, kind)] * 1e6:.2f}",
                   f"{med(t2[('chebyshev', kind)]) / med(t2[(method, kind)]):.2f}",
                   f"{np.abs(ends2[(method, kind)] - ref[kind]).max():.1e}"]
                  for method in ("chebyshev", "oscillators") for kind in ("map", "var")]
-        table2 = md_table(["E(s) by", "system", "compile (CPU s)", "2 periods (ms)", "steps",
+        table2 = md_table(["E(s) by", "system", "2 periods (ms)", "steps",
                            "per step (us)", "speed-up", "|end - real128|"], rows2)
         table2 += (f"\n\nmin E = {mod.min_modulus:.3f}; the real128 reference (Chebyshev,"
                    f" compact, tol 1e-20) took {t_ref:.0f} CPU s.")
@@ -233,28 +231,32 @@ are 0), hence the same steps; "x cosine" is its time over the cosine's (same sys
 "|end - cosine's|" the largest difference of the end state (and Jacobian) from the cosine
 integrator's. "before": what the package compiled before the oscillators; "package": now.
 Compile times: one cold compilation each (heyoka's disk cache off), CPU s of this process;
-step times: medians of 7 interleaved rounds of CPU time.
+step times: medians of {ROUNDS} interleaved rounds of CPU time.
 
 {table1}
 
 Not compiled: the Chebyshev recurrence in full mode above 40 harmonics (a first run took
-339 wall s at 100; 5.3 CPU s at 40) and the oscillators in full mode at 100 (45-55 CPU s in
-a prototype, stepping 0.67 ms: within 3x of the cosine's, but the compilation is 10 times
-the target). The oscillators in compact mode with `k * omega` built from one parameter (a
-series of its own, so a full product per equation) stepped 1.6 ms at 100 in the prototype;
-one parameter per frequency (as the package does) removes that product. SIMD batches (8
-lanes) did not change the ratio (prototype: 13.5x the cosine's batch at 100).
+339 wall s at 100; 5.3 CPU s at 40) and the oscillators in full mode at 100 (a prototype:
+45-55 CPU s, 5 periods in 0.67 ms against the cosine's 0.22 ms in that run: about 3x, but
+the compilation is 10 times the target). In the same prototype the oscillators in compact
+mode took 1.6 ms at 100 with `k * omega` built from one parameter (heyoka makes it a series
+of its own, so each equation costs a full product again) and 1.2 ms with one parameter per
+frequency, as the package does. SIMD batches (8 lanes) did not change the ratio
+(prototype: 13.5x the cosine's batch at 100).
 
 Part 2. 100 non-zero harmonics (a random 200-bp repeat's Olson 1998 profile at omega =
-0.6 omega0, 2 periods from theta = 2, compact mode both); "speed-up": the Chebyshev
-system's time over this one's.
+0.6 omega0, 2 periods from theta = 2, compact mode both, the systems of part 1 at 100
+harmonics); medians of 5 interleaved rounds; "speed-up": the Chebyshev system's time over
+this one's.
 
 {table2}
 
-{targets} What is left of a step at 100 harmonics is compact mode's cost per Taylor
-variable (four per harmonic: two oscillators, their two products) and its own overhead (the
-oscillators at 12 harmonics in compact mode cost several times the full-mode cosine); only
-full mode, whose compilation grows far beyond 5 s with the harmonics, steps them faster.
+{targets} What is left at 100 harmonics is compact mode's cost per Taylor variable:
+four per harmonic (two oscillators and their two parameter products), each evaluated at
+every Taylor order through compact mode's generic loops; full mode steps them faster (40
+harmonics: see the table) but its compilation grows far beyond 5 s with the harmonics. The
+ratio to the cosine also moves with the machine's load: the cosine's 5 periods take only
+~0.1-0.3 ms.
 """
     print(body)
     if not args.quick:
