@@ -48,7 +48,7 @@ COMPACT_HARMONICS = 16
 #: oscillators in the state (`kirchtaylor.model.equations.system`, ``oscillators``) in the
 #: kinds that allow it. NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many
 #: harmonics"): the Chebyshev recurrence's products cost O(order) per Taylor order each,
-#: the oscillators' O(1). At 100 harmonics (compact mode) a step costs ~2.5x less; at 12
+#: the oscillators' O(1). At 100 harmonics (compact mode) a step costs 3.5-4x less; at 12
 #: and 16 (full mode) the compilation takes half the time (16: 1.3 against 2.6 CPU s for
 #: "map", 3.1 against 5.7 for "var") and a step is no slower. The same results to round-off.
 OSCILLATOR_HARMONICS = 0
