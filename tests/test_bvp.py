@@ -90,6 +90,49 @@ def test_shooting_jacobian_is_exact() -> None:
     assert np.abs(fd - ev.jacobian).max() < 1e-8 * np.abs(fd).max()
 
 
+def test_public_jacobi_matrix_against_differences() -> None:
+    """`Equilibrium.jacobi_matrix` (physical units, two segments) against central
+    differences of the end position and frame rotation in the start moment and the force
+    (initial-value solutions: no Newton step)."""
+    length, n0, m0 = 3.0, np.array([0.2, -0.1, -0.5]), np.array([0.3, 0.6, 0.2])
+    ends = kt.Clamped(position=(0.5, 0.2, 2.0))
+
+    def shoot(n: np.ndarray, m: np.ndarray) -> kt.Equilibrium:
+        return kt.bvp(kt.Rod(), length, ends, guess=(n, m), segments=2, max_iterations=0,
+                      stability=False, n_samples=3)
+
+    def end(e: kt.Equilibrium) -> tuple[np.ndarray, np.ndarray]:
+        return e.xyz[-1], e.frame[-1]
+
+    eps = 1e-6
+    fd = np.zeros((6, 6))
+    for j in range(6):
+        d = np.zeros(6)
+        d[j] = eps
+        (rp, fp), (rm, fm) = (end(shoot(n0 + sg * d[3:], m0 + sg * d[:3])) for sg in (1, -1))
+        fd[0:3, j] = (rp - rm) / (2 * eps)
+        fd[3:6, j] = 0.5 * sum(np.cross(fm[i], fp[i]) for i in range(3)) / (2 * eps)
+    eq = shoot(n0, m0)
+    # the ends are not met: an unconverged rod has no Jacobi matrix; clamp the ends where
+    # this initial-value rod ends instead (the same rod, converged at once)
+    with pytest.raises(ValueError, match="did not converge"):
+        eq.jacobi_matrix()
+    free = kt.bvp(kt.Rod(), length, kt.Clamped(position=eq.xyz[-1], frame=_orthonormal(
+        eq.frame[-1])), guess=(n0, m0), segments=2, stability=False, n_samples=3)
+    assert free.ok
+    jm = free.jacobi_matrix()
+    assert jm.shape == (6, 6)
+    assert np.abs(jm - fd).max() < 1e-7 * np.abs(fd).max()
+    assert np.abs(free.jacobi_matrix(0.0)).max() == 0.0
+    with pytest.raises(ValueError, match="s must lie"):
+        free.jacobi_matrix(3.5)
+
+
+def _orthonormal(f: np.ndarray) -> np.ndarray:
+    u, _, vt = np.linalg.svd(f)
+    return u @ vt
+
+
 def test_helix_is_an_exact_solution_from_its_orbit() -> None:
     """The paper's homogeneous helix, clamped at the ends `kt.orbit` reaches: `kt.bvp`
     started from that orbit is converged at once (zero Newton steps), and its force is
@@ -121,6 +164,48 @@ def test_clamped_sliding_column_conjugate_point() -> None:
     expect = math.pi / math.sqrt(1.5 * fc)
     assert len(above.conjugate_points) == 2
     assert max(abs(p - expect) for p in above.conjugate_points) < 1e-8 * expect
+
+
+def test_twisted_rod_with_slack_folds_and_loses_stability() -> None:
+    """A clamped elastica (k = 0.7) twisted about the line of its ends (``end_twist``):
+    the branch turns back at a fold (the snap-through), located with a vanishing tangent
+    component and a singular Jacobi-field matrix at s = L, and one conjugate point enters
+    the rod across it (stable before, unstable after)."""
+    ref = _elastica(0.7)
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                n_samples=11)
+    br = kt.bvp_continuation(eq, "end_twist", [0.0, 3.0], stability=False, n_samples=11,
+                             max_points=60)
+    assert br.folds, br.message
+    f = br.folds[0]
+    assert f.converged and f.parameter == "end_twist" and abs(f.test_value) < 1e-6
+    i = f.index
+    # a turning point: both neighbours on the same side of the fold's twist
+    assert (br.values[i] - f.value) * (br.values[i + 1] - f.value) > 0
+    a, b = br.equilibria[i].with_stability(), br.equilibria[i + 1].with_stability()
+    assert (a.stable, b.stable) == (True, False)
+    assert len(b.conjugate_points) == 1
+    assert f.equilibrium is not None
+    q_fold = f.equilibrium.with_stability().q_end
+    assert q_fold < 1e-5 and min(a.q_end, b.q_end) > 100 * q_fold
+
+
+def test_gently_bent_arc_is_stable() -> None:
+    """A rod of length 10 clamped on a circular arc of small curvature (pure bending, no
+    force: the constant-curvature start is exact). Its Jacobi-field ratio q tends to 0 at
+    s -> 0 faster than the scaling removes (the axial row), and stays below the conjugate
+    tolerance over the first grid interval: that approach is not a conjugate point (the
+    test reported one at s = 0.104 for curvatures 0.01 and 0.03, at 0.22 for 0.003)."""
+    length = 10.0
+    for kappa in (3e-3, 1e-2, 3e-2):
+        a = length * kappa
+        c, sn = math.cos(a), math.sin(a)
+        ends = kt.Clamped(position=((1 - c) / kappa, 0.0, sn / kappa),
+                          frame=[[c, 0.0, -sn], [0.0, 1.0, 0.0], [sn, 0.0, c]])
+        eq = kt.bvp(kt.Rod(), length, ends, n_samples=3)
+        assert eq.ok and np.abs(eq.force).max() < 1e-12
+        assert eq.stable is True, (kappa, eq.stability_message)
 
 
 def test_tweezers_straight_branch_torque_and_linking() -> None:

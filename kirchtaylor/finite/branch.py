@@ -33,6 +33,7 @@ from .._checks import (
     BadTypeError,
     check_choice,
     check_count,
+    check_finite,
     check_flag,
     check_positive,
     check_reals,
@@ -42,7 +43,7 @@ from ..model.rod import Rod
 from ..periodic import core
 from ..results import Provenance, ResultRepr
 from . import shooting as sh
-from .ends import Clamped, Ends, Tweezers
+from .ends import Clamped, Ends, Tweezers, rotation_about_z
 from .solve import Equilibrium, equilibrium, problem_for
 from .stability import golden_min
 from .stability import stability as stability_of
@@ -54,6 +55,7 @@ BVP_PARAMETERS: dict[str, str] = {
     "force": "the tweezers' tension (scaled force)",
     "distance": "a clamped end's distance from the start, along its given direction",
     "end_angle": "a clamped end's frame turned about e2 (radians, from the given frame)",
+    "end_twist": "a clamped end's frame turned about e3 (turns, from the given frame)",
     "alpha": "the amplitude of a cosine profile E(s) = 1 + alpha cos(omega s)",
 }
 """What `bvp_continuation` can vary."""
@@ -79,6 +81,14 @@ class SpecialPoint:
         Whether its location converged on the branch.
     equilibrium : Equilibrium or None
         The rod there.
+    parameter : str
+        The branch's parameter (one of `BVP_PARAMETERS`).
+    test_value : float
+        The test function at the located point, the residual of its condition: for a fold
+        the parameter component of the branch's unit tangent (0 at a fold), for a
+        bifurcation found by the follower the normalised determinant of the Jacobian at
+        fixed parameter; NaN where the point was found otherwise (a symmetric branch's
+        bifurcation, located by the smallest singular value).
     """
 
     kind: str  # "fold" or "bifurcation"
@@ -88,6 +98,8 @@ class SpecialPoint:
     end_torque: float
     converged: bool
     equilibrium: Equilibrium | None = field(default=None, repr=False)
+    parameter: str = "turns"
+    test_value: float = math.nan
 
 
 @dataclass(frozen=True, repr=False)
@@ -172,10 +184,10 @@ def _value_of(eq: Equilibrium, parameter: str) -> float:
             raise ValueError("parameter 'distance' needs an end away from the start (its"
                              " direction is what stays fixed)")
         return d
-    if parameter == "end_angle":
+    if parameter in ("end_angle", "end_twist"):
         if not isinstance(ends, Clamped):
-            raise ValueError("parameter 'end_angle' needs Clamped ends, but the equilibrium"
-                             f" has {type(ends).__name__}")
+            raise ValueError(f"parameter {parameter!r} needs Clamped ends, but the"
+                             f" equilibrium has {type(ends).__name__}")
         return 0.0
     if parameter == "alpha":
         if not isinstance(eq.rod.modulus, CosineModulus):
@@ -214,6 +226,10 @@ class _Curve(core.Problem):
             c, sn = math.cos(lam), math.sin(lam)
             ry = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
             return Clamped(position=ends.position, frame=ends.frame @ ry.T), rod
+        if self.parameter == "end_twist":
+            assert isinstance(ends, Clamped)
+            return Clamped(position=ends.position,
+                           frame=ends.frame @ rotation_about_z(2 * math.pi * lam)), rod
         assert isinstance(rod.modulus, CosineModulus)
         return ends, rod.with_alpha(lam)
 
@@ -279,6 +295,9 @@ class _Curve(core.Problem):
         elif self.parameter == "end_angle":
             _, _, d_target = sh._mismatch(prob.target_frame, ev.ends[1])
             d[row + 3:row + 6] = d_target @ np.array([0.0, 1.0, 0.0])
+        elif self.parameter == "end_twist":
+            _, _, d_target = sh._mismatch(prob.target_frame, ev.ends[1])
+            d[row + 3:row + 6] = d_target @ np.array([0.0, 0.0, 2 * math.pi])
         else:
             # NOTE: the amplitude is a profile value, not among the variational equations'
             # arguments: a central difference (step 1e-6, error ~1e-12 against residuals of
@@ -339,7 +358,9 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
         A converged equilibrium (from `kirchtaylor.bvp`) at the branch's start.
     parameter : str
         One of `BVP_PARAMETERS`: "turns", "force" (tweezers), "distance" (a clamped end
-        moving along its direction), "alpha" (a cosine profile's amplitude).
+        moving along its direction), "end_angle" / "end_twist" (a clamped end's frame
+        turned about e2, in radians / about e3, in turns), "alpha" (a cosine profile's
+        amplitude).
     values : array_like, shape (m,), m >= 2
         The parameter's range: the branch heads from ``eq``'s value towards
         ``values[-1]`` and ends when it leaves the interval spanned by ``values`` and
@@ -425,7 +446,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     settings = core.Settings(max_step=step, min_step=step * 1e-6, first_step=step / 4,
                              max_points=max_points, newton_tol=1e-11, locate_tol=1e-9)
     points: list[tuple[sh.Problem, sh.Iterate, float]] = []
-    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool]] = []
+    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]] = []
     status, message = "max-points", f"the budget of max_points = {max_points} was spent"
     budget_message = message
     direction_lam = sign
@@ -467,7 +488,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if abs(float(t[-1])) < 1e-4:
                 continue  # a fold: located below from the tangent
             specials.append(("bifurcation", prob, it, float(sp.z[-1]), base_index + sp.index,
-                             sp.converged))
+                             sp.converged, float(sp.value)))
         for j in range(len(c.points) - 1):
             p0, p1 = c.points[j], c.points[j + 1]
             if (p0.tangent[-1] > 0) == (p1.tangent[-1] > 0):
@@ -483,7 +504,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if sp.evaluation is not None:
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
-                                 sp.converged))
+                                 sp.converged, float(sp.value)))
         if c.status == "event" and c.end is not None and c.end.kind == "chart":
             last = c.points[-1]
             prob, it = last.evaluation.data
@@ -529,6 +550,17 @@ def _smallest(prob: sh.Problem, it: sh.Iterate) -> tuple[float, np.ndarray]:
     return float(sv[-1] / sv[0]), vt
 
 
+def _first_minimum(q: Callable[[float], float], a: float, b: float) -> tuple[float, float]:
+    """The first local minimum of ``q`` met from ``a`` towards ``b`` on 9 points, refined by
+    golden-section search between its neighbours: ``(lambda, q)``."""
+    grid = np.linspace(a, b, 9)
+    qs = [q(float(x)) for x in grid]
+    j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
+             int(np.argmin(qs)))
+    lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
+    return golden_min(q, min(lo_, hi_), max(lo_, hi_))
+
+
 def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> BvpBranch:
     """The bifurcations of a branch fixed by the rotation about e3 (a straight rod): at
     each change of its stability, the zero of the smallest singular value of the shooting
@@ -551,12 +583,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
         # NOTE: a wide bracket (a long step) may hold several bifurcations (each a zero of
         # q); the stability changes at the first one met, so q is scanned on 9 points from
         # a towards b and the first local minimum is refined.
-        grid = np.linspace(a, b, 9)
-        qs = [q(float(x)) for x in grid]
-        j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
-                 int(np.argmin(qs)))
-        lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
-        lam_b, q_b = golden_min(q, min(lo_, hi_), max(lo_, hi_))
+        lam_b, q_b = _first_minimum(q, a, b)
         # the zero found must be the first one from point i: just before it the rod must
         # still have point i's stability (else look again between point i and it)
         for _ in range(3):
@@ -569,12 +596,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
             st = stability_of(got[0], got[1].iterate, True)
             if st.stable == br.stable[i]:
                 break
-            grid = np.linspace(a, before, 9)
-            qs = [q(float(x)) for x in grid]
-            j = next((j for j in range(1, 8) if qs[j] <= qs[j - 1] and qs[j] <= qs[j + 1]),
-                     int(np.argmin(qs)))
-            lo_, hi_ = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, 8)])
-            lam_b, q_b = golden_min(q, min(lo_, hi_), max(lo_, hi_))
+            lam_b, q_b = _first_minimum(q, a, before)
         if lam_b not in cache or not q_b < 1e-6:
             continue
         prob, it = cache[lam_b]
@@ -582,7 +604,7 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
         res = sh.Newton("converged", "a bifurcation point", it, 0.0, 0)
         e = equilibrium(rod, eq.length, ends, prob, res, 101, False)
         found.append(SpecialPoint("bifurcation", lam_b, i, e.extension, e.end_torque, True,
-                                  e))
+                                  e, parameter))
     return dataclasses.replace(br, bifurcations=tuple(found))
 
 
@@ -594,7 +616,42 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
     the bifurcation point moved by ``amplitude`` along a null vector of its shooting
     Jacobian, then Newton's method at the parameter ``bif.value + parameter_offset``, with
     the rotation about e3 pinned on the new branch. The result's status says whether it
-    converged (and `bvp_continuation` follows it from there)."""
+    converged (and `bvp_continuation` follows it from there).
+
+    Parameters
+    ----------
+    bif : SpecialPoint
+        A located bifurcation (``kind == "bifurcation"``, from a `BvpBranch`).
+    amplitude : float
+        The largest change of a scaled shooting unknown in the first guess, in (0, 1].
+    side : float
+        +1 or -1: which way along the null vector (the two halves of a pitchfork).
+    parameter_offset : float
+        Where the new branch is sought, relative to ``bif.value`` in the branch's
+        parameter; at most half of ``max(1, |bif.value|)`` away.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For ``bif`` not a located bifurcation, or an argument outside its range.
+    """
+    if not isinstance(bif, SpecialPoint):
+        raise BadTypeError(f"bif must be a SpecialPoint (from a BvpBranch's bifurcations),"
+                           f" but it is {type(bif).__name__}")
+    if bif.kind != "bifurcation":
+        raise ValueError(f"bif must be a bifurcation, but it is a {bif.kind!r}")
+    amplitude = check_positive("amplitude", amplitude)
+    if amplitude > 1.0:
+        raise ValueError(f"amplitude must lie within (0, 1] (scaled unknowns), but it is"
+                         f" {amplitude!r}")
+    side = check_finite("side", side)
+    if side not in (1.0, -1.0):
+        raise ValueError(f"side must be +1 or -1, but it is {side!r}")
+    parameter_offset = check_finite("parameter_offset", parameter_offset)
+    reach = 0.5 * max(1.0, abs(float(bif.value)))
+    if abs(parameter_offset) > reach:
+        raise ValueError(f"parameter_offset must be within +-{reach:.6g} of the bifurcation"
+                         f" (a step onto the new branch), but it is {parameter_offset!r}")
     e = bif.equilibrium
     if e is None:
         raise ValueError("bif carries no equilibrium (it was not located)")
@@ -605,8 +662,10 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
     m0 = guess.mu[0]
     perp = np.array([-m0[1], m0[0], 0.0])
     phase = perp / np.linalg.norm(perp) if np.linalg.norm(perp) > 0 else None
-    lam = bif.value + parameter_offset
-    parameter = "turns" if isinstance(e.ends, Tweezers) else "distance"
+    parameter = bif.parameter
+    # an end angle is measured from the equilibrium's own end frame (`_value_of`)
+    lam = (parameter_offset if parameter in ("end_angle", "end_twist")
+           else bif.value + parameter_offset)
     curve = _Curve(e, parameter, e.iterate, None)
     ends, rod = curve.ends_rod(lam) if parameter_offset else (e.ends, e.rod)
     prob = problem_for(rod, e.length, ends, prob0.n_segments, prob0.tol, phase)
@@ -617,7 +676,7 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
 
 def _assemble(eq: Equilibrium, parameter: str,
               points: list[tuple[sh.Problem, sh.Iterate, float]],
-              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool]],
+              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]],
               status: str, message: str, with_stability: bool, n_samples: int) -> BvpBranch:
     curve = _Curve(eq, parameter, eq.iterate, None)
 
@@ -631,7 +690,7 @@ def _assemble(eq: Equilibrium, parameter: str,
 
     eqs = tuple(make(p, i, lam, with_stability) for p, i, lam in points)
     sp_out: list[SpecialPoint] = []
-    for kind, p, i, lam, idx, conv in specials:
+    for kind, p, i, lam, idx, conv, test in specials:
         if p.phase is not None:
             bend = np.array([i.mu[0][0], i.mu[0][1], 0.0])
             gen = np.cross([0.0, 0.0, 1.0], i.mu[0])
@@ -648,7 +707,8 @@ def _assemble(eq: Equilibrium, parameter: str,
                 # slice's, not the rod's
                 continue
         e = make(p, i, lam, False)
-        sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e))
+        sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e,
+                                   parameter, test))
     stable = np.array([e.stable for e in eqs], dtype=object)
     n_conj = np.array([len(e.conjugate_points) if e.stable is not None else -1 for e in eqs])
     prov = eq.provenance.with_settings(parameter=parameter, points=len(eqs))
