@@ -76,9 +76,10 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _worker_init(parent: int) -> None:
-    """A stage worker's initializer (see `_die_with_parent`, `_one_thread` and
-    `_thread_lock_for_bars`)."""
+    """A stage worker's initializer (see `_die_with_parent`, `_leave_ctrl_c_to_the_parent`,
+    `_one_thread` and `_thread_lock_for_bars`)."""
     _die_with_parent(parent)
+    _leave_ctrl_c_to_the_parent()
     _one_thread()
     _thread_lock_for_bars()
 
@@ -99,6 +100,45 @@ def _thread_lock_for_bars() -> None:
     from tqdm import tqdm
 
     tqdm.set_lock(threading.RLock())
+
+
+def _leave_ctrl_c_to_the_parent() -> None:
+    """A worker ignores Ctrl-C: the command stops it.
+
+    # NOTE: Ctrl-C reaches the whole process group. The parent stops the workers itself
+    # (`run_stages`), and the command's one line is its own; a worker waiting for its next
+    # stage printed a KeyboardInterrupt traceback of its own (seen with SIGINT sent to an
+    # idle worker; under a group's SIGINT it races the parent's terminate()). An
+    # interrupted `reproduce` also ended with the tracker's "leaked semaphore" warning
+    # (3 of 3 probes): tqdm's lock, see `_thread_lock_for_bars`.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # blocked while it started (`_submit`)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def _submit(pool: ProcessPoolExecutor, fn: Callable[[Any], None], job: Any
+            ) -> Future[tuple[dict[str, Any], float]]:
+    """``pool.submit(run_one, fn, job)`` with Ctrl-C held back while it may start a worker.
+
+    # NOTE: a worker that got Ctrl-C while it started (importing the package, before its
+    # initializer could ignore it) printed a KeyboardInterrupt traceback after the one
+    # line (1 of 50 interrupted `reproduce` runs, at 9.4 s). As CPython does for its
+    # resource tracker, SIGINT is blocked while the worker is spawned: the worker starts
+    # with it blocked, then ignores it (`_leave_ctrl_c_to_the_parent`); a Ctrl-C that came
+    # meanwhile reaches this process as soon as its mask is restored.
+    """
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        return pool.submit(run_one, fn, job)
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        return pool.submit(run_one, fn, job)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _one_thread() -> None:
@@ -163,7 +203,7 @@ def run_stages(job: Any, stages: Sequence[Stage], workers: int,
                      and deps[n] <= done]
             ready.sort(key=lambda n: (-level[n], order.index(n)))
             for n in ready[:workers - len(running)]:
-                running[pool.submit(run_one, fn[n], job)] = n
+                running[_submit(pool, fn[n], job)] = n
             finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for fut in finished:
                 name = running.pop(fut)
