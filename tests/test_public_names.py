@@ -24,17 +24,18 @@ PUBLIC = set(kt.__all__) | {"homogeneous"}
 PUBLIC_HOMOGENEOUS = set(getattr(homogeneous, "__all__", None)
                          or [n for n in dir(homogeneous) if not n.startswith("_")])
 
-#: Files other engineers own this session, with the owner: they still import internals
-#: until their branches merge (then the lead drops them from this list).
+#: The scripts that reach below the public surface on purpose, each with its reason: what
+#: they measure is the package's inside, which no public name should expose.
 EXCEPTIONS = {
-    "validation/bvp.py": "finite",
-    "validation/bvp_tweezers.py": "finite",
-    "benchmarks/bvp_peer.py": "finite",
-    "validation/fault_injection.py": "faults",
-    "benchmarks/many_harmonics.py": "harmonics",
+    # times the run file's commit and progress record by wrapping io.runfile.RunFile's
+    # methods: the cost of the write path itself, beside the faults it injects
+    "validation/fault_injection.py": "measures the run file's internal write path",
+    # compares the engine's representations of E(s) (Chebyshev recurrence, oscillators,
+    # full or compact mode), which are not a public choice
+    "benchmarks/many_harmonics.py": "benchmarks internal representations of E(s)",
     # runs the explorer's server in this process and reads its pages' timings and state
-    # (jobs.explore.BackgroundServer, Explorer): no public name serves that yet
-    "benchmarks/explorer.py": "tidy (the lead decides on a public explorer API)",
+    # (jobs.explore.BackgroundServer, Explorer)
+    "benchmarks/explorer.py": "drives the explorer's server in-process",
 }
 
 
@@ -136,7 +137,9 @@ def test_scripts_use_only_public_names(path: Path) -> None:
     rel = str(path.relative_to(ROOT))
     found = private_uses(path.read_text(encoding="utf-8"), rel)
     if rel in EXCEPTIONS:
-        pytest.skip(f"owned by {EXCEPTIONS[rel]} this session ({len(found)} internal uses)")
+        # an exception that no longer reaches inside is dropped from the list
+        assert found, f"{rel} is listed as an exception but uses only public names"
+        pytest.skip(f"{EXCEPTIONS[rel]} ({len(found)} internal uses)")
     assert not found, f"{rel} uses names outside kirchtaylor's public surface: {found}"
 
 

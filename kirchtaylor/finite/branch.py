@@ -443,8 +443,9 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
         t_lam = abs(float(_null(ev1.jacobian)[-1])) if ev1 is not None else 1.0
         max_step = (hi - lo) / max(t_lam, 1e-3) / 40
     step = float(max_step)
-    settings = core.Settings(max_step=step, min_step=step * 1e-6, first_step=step / 4,
-                             max_points=max_points, newton_tol=1e-11, locate_tol=1e-9)
+    settings = core.ContinuationSettings(max_step=step, min_step=step * 1e-6,
+                                         first_step=step / 4, max_points=max_points,
+                                         newton_tol=1e-11, locate_tol=1e-9)
     points: list[tuple[sh.Problem, sh.Iterate, float]] = []
     specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]] = []
     status, message = "max-points", f"the budget of max_points = {max_points} was spent"

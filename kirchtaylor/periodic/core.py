@@ -347,10 +347,6 @@ class ContinuationSettings:
                              f" and {self.shrink!r}")
 
 
-# NOTE: the class's former name, still used by finite/branch.py (another engineer's area
-# this session); remove once that file says ContinuationSettings.
-Settings = ContinuationSettings
-
 
 # --------------------------------------------------------------------------- Newton
 
