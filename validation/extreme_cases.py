@@ -2,13 +2,25 @@
 
 For each case: the status and message, Taylor-step statistics, the error against an
 extended-precision reference over a short span (real128, or long double where real128 would
-take minutes), the drift of the invariant K from `kt.orbit`, and the wall time. The target:
+take minutes), the drift of the invariant K from `kt.orbit`, and the wall and CPU time. The target:
 no case crashes, hangs or returns NaN without saying so; bad input raises ValueError with a
 message that names the argument.
+
+The hang bound is on this process's CPU time (`time.process_time`, all its threads), not on
+wall time. On a machine shared with other sessions the wall time of a case is mostly the
+others' time slices (at a load of 20 on 2 cores a 30 s case takes 300 s of wall time), so a
+wall bound measures the neighbours and fails honest runs. The CPU time counts only the work
+this case did, so a case that runs away (an integrator that never stops stepping, a loop
+that never converges) still exceeds ``HANG_CPU_S`` whatever the load. A case that blocks
+without computing (a deadlock) burns no CPU and would never return to be checked; for that
+a watchdog (`faulthandler`) ends the script with every thread's traceback and exit 1 once a
+single case has run ``WATCHDOG_WALL_S`` of wall time, a bound 10x looser than the CPU one so
+that load alone does not trip it.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import sys
 import time
@@ -25,7 +37,8 @@ import kirchtaylor as kt
 from ._common import Report, diff, exact_fp, figure
 
 NAME = "extreme_cases"
-HANG_S = 300.0  # a case slower than this counts as a hang
+HANG_CPU_S = 300.0  # a case using more CPU time than this counts as a runaway
+WATCHDOG_WALL_S = 3000.0  # a case still running after this wall time ends the script
 EPS = float(np.finfo(float).eps)
 
 
@@ -42,6 +55,7 @@ class Row:
     ref: str = ""
     k_drift: Any = None
     wall: float = math.nan
+    cpu: float = math.nan
     note: str = ""
     silent_nan: bool = False
     crashed: bool = False
@@ -51,7 +65,7 @@ class Row:
     def cells(self) -> tuple[Any, ...]:
         return (self.group, self.case, self.status, self.message[:110], self.steps,
                 self.min_step, self.max_step, self.err, self.ref, self.cond, self.k_drift,
-                self.wall, self.note)
+                self.wall, self.cpu, self.note)
 
 
 def _silent_nan(status: Any, messages: Any, pts: np.ndarray) -> bool:
@@ -69,7 +83,8 @@ class Cases:
 
     def guarded(self, group: str, case: str, fn: Callable[[Row], None]) -> Row:
         row = Row(group, case)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
+        faulthandler.dump_traceback_later(WATCHDOG_WALL_S, exit=True)
         try:
             fn(row)
         except Exception as exc:  # a crash is a finding, not the end of the script
@@ -77,9 +92,12 @@ class Cases:
             row.status = f"CRASH {type(exc).__name__}"
             row.message = str(exc)
             traceback.print_exc()
-        row.wall = time.perf_counter() - t0
+        finally:
+            faulthandler.cancel_dump_traceback_later()
+        row.wall, row.cpu = time.perf_counter() - t0, time.process_time() - c0
         self.rows.append(row)
-        print(f"[{NAME}] {group} / {case}: {row.status} ({row.wall:.2f} s) {row.note}")
+        print(f"[{NAME}] {group} / {case}: {row.status} ({row.wall:.2f} s wall,"
+              f" {row.cpu:.2f} s CPU) {row.note}")
         return row
 
     def strobe(self, group: str, case: str, rod: kt.Rod, x0: tuple[float, float], n_per: int,
@@ -200,10 +218,11 @@ def main(quick: bool = False) -> int:
     rep.para("err: max over the compared strobe points of max(|d theta|, |d P_theta|) against"
              " the reference named in the next column (its number of periods). K drift:"
              " `kt.orbit(...).k_drift`, max |K - K(0)| relative to the largest term of H,"
-             " over the strobe run's span unless noted. wall: seconds for the case, including"
-             " its reference.")
+             " over the strobe run's span unless noted. wall, cpu: seconds of wall time and of"
+             " this process's CPU time (all threads) for the case, including its reference.")
     rep.table(["group", "case", "status", "message", "steps", "min step", "max step", "err",
-               "reference", "|J| over the reference span", "K drift", "wall (s)", "note"],
+               "reference", "|J| over the reference span", "K drift", "wall (s)", "cpu (s)",
+               "note"],
               [r.cells() for r in cs.rows])
     worse = [r for r in cs.rows if r.err is not None and r.err_bound is not None
              and r.err > r.err_bound]
@@ -216,9 +235,10 @@ def main(quick: bool = False) -> int:
     silent = [r for r in cs.rows if r.silent_nan]
     rep.check("no unreported NaN (NaN only in orbits whose status says why)", not silent,
               "; ".join(f"{r.group}/{r.case}" for r in silent))
-    slow = [r for r in cs.rows if r.wall > HANG_S]
-    rep.check(f"no case hangs (every case under {HANG_S:.0f} s)", not slow,
-              "; ".join(f"{r.case}: {r.wall:.0f} s" for r in slow))
+    slow = [r for r in cs.rows if not r.cpu <= HANG_CPU_S]
+    rep.check(f"no case runs away (every case under {HANG_CPU_S:.0f} s of CPU time; a case"
+              f" still running after {WATCHDOG_WALL_S:.0f} s of wall time ends the script)",
+              not slow, "; ".join(f"{r.case}: {r.cpu:.0f} s CPU" for r in slow))
     bad = [r for r in cs.rows if r.group == "bad input"]
     unnamed = [r for r in bad if r.status == "ValueError" and "does not name" in r.note]
     rep.check("every bad-input ValueError names the argument", not unnamed,
@@ -345,9 +365,9 @@ def _long_run(cs: Cases, quick: bool) -> None:
                      f" {n_long * rod.period:.2e})", body)
     if "sm" in store:
         sm = store["sm"]
-        cs.rep.para(f"Long run: {n_long} periods of one island orbit took {row.wall:.1f} s"
-                    f" ({n_long / row.wall:.0f} periods/s, {row.steps / row.wall:.3g}"
-                    " steps/s).")
+        cs.rep.para(f"Long run: {n_long} periods of one island orbit took {row.cpu:.1f} s"
+                    f" of CPU time ({n_long / row.cpu:.0f} periods/s, {row.steps / row.cpu:.3g}"
+                    f" steps/s) and {row.wall:.1f} s of wall time.")
         th = sm.points[0, :, 0].astype(float)
         cs.rep.check(f"{n_long:.0e} periods: status ok and the orbit stays in the main island"
                      " (theta within [2.0, 2.2])",
