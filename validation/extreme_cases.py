@@ -23,6 +23,7 @@ from __future__ import annotations
 import faulthandler
 import math
 import sys
+import textwrap
 import time
 import traceback
 from collections.abc import Callable
@@ -506,13 +507,15 @@ def _figure(cs: Cases, quick: bool) -> Any:
     """Step statistics of the cases that integrated something."""
     rows = [r for r in cs.rows if isinstance(r.steps, int) and r.steps > 0 and r.min_step
             and r.max_step and math.isfinite(r.min_step)]
-    fig = figure(figsize=(11, 0.32 * len(rows) + 1.5))
-    ax = fig.subplots(1, 2, sharey=True)
+    # wrapped, not cut: every case label is read whole in the docs' column
+    labels = ["\n".join(textwrap.wrap(f"{r.group}: {r.case}", 52)) for r in rows]
+    fig = figure(figsize=(11, 0.42 * len(rows) + 1.2), layout="constrained")
+    ax = fig.subplots(1, 2, sharey=True, width_ratios=(1, 1.2))
     y = np.arange(len(rows))
     ax[0].barh(y, [r.steps for r in rows], color="C0")
     ax[0].set_xscale("log")
     ax[0].set_xlabel("Taylor steps")
-    ax[0].set_yticks(y, [f"{r.group}: {r.case}"[:70] for r in rows], fontsize=6)
+    ax[0].set_yticks(y, labels, fontsize=8)
     ax[0].invert_yaxis()
     for i, r in enumerate(rows):
         ax[1].plot([r.min_step, r.max_step], [i, i], "-", color="C1")
@@ -520,9 +523,10 @@ def _figure(cs: Cases, quick: bool) -> Any:
         ax[1].plot([r.max_step], [i], "|", color="k")
         err = r.err
         if isinstance(err, float) and math.isfinite(err):
-            ax[1].text(r.max_step * 1.3, i, f"err {err:.0e}", fontsize=5, va="center")
+            ax[1].text(r.max_step * 1.3, i, f"err {err:.0e}", fontsize=8, va="center")
     ax[1].set_xscale("log")
-    ax[1].set_xlabel("step size range (min to max)")
+    ax[1].set_xlim(right=ax[1].get_xlim()[1] * 30)  # room for the err labels
+    ax[1].set_xlabel("step size range (min to max); err against the reference")
     fig.suptitle("Extreme cases: step statistics" + (" (quick)" if quick else ""))
     return fig
 
