@@ -14,6 +14,11 @@
 5. The certificates of every island centre the main job reports (nine frequencies, theta in
    (0.3, 2.9), and the period-2 island at 0.6), with their proof logs, written to
    ``kirchtaylor/certified_centres.json`` for ``kirchtaylor reproduce`` (full run only).
+
+The time per proof is checked on this process's CPU time (`time.process_time` around
+`kt.certify`), not on its wall time (`Certificate.elapsed`, shown beside it): on a machine
+shared with other sessions the wall time is mostly their time slices, so a wall bound would
+measure the load, while the CPU time is the work the proof took.
 """
 
 from __future__ import annotations
@@ -71,17 +76,25 @@ def _mpmath_strobe(rod: kt.Rod, x: Any, s_end: Any) -> list[Any]:
     return list(sol(mp.mpf(s_end)))
 
 
+def _certify(po: kt.PeriodicOrbit) -> tuple[kt.Certificate, float]:
+    """kt.certify(po) and the CPU time it took (this process, all threads)."""
+    c0 = time.process_time()
+    c = kt.certify(po)
+    return c, time.process_time() - c0
+
+
 def _cert_row(r: float, po: kt.PeriodicOrbit, c: kt.Certificate,
-              po128: kt.PeriodicOrbit | None) -> tuple[Any, ...]:
+              po128: kt.PeriodicOrbit | None, cpu: float) -> tuple[Any, ...]:
     inside = None if po128 is None else c.contains(po128.theta, po128.p_theta)
     tr_in = c.trace is not None and c.trace[0] <= po.trace <= c.trace[1]
     trace = "-" if c.trace is None else f"[{c.trace[0]:.10f}, {c.trace[1]:.10f}]"
     return (f"{r:.2f}", po.order, f"{float(po.theta):.10f}", c.proved, c.width, inside, trace,
-            tr_in, c.stability or "-", c.steps, f"{c.elapsed:.1f}")
+            tr_in, c.stability or "-", c.steps, f"{c.elapsed:.1f}", f"{cpu:.1f}")
 
 
 HEAD = ("omega/omega0", "k", "theta (double)", "proved", "box width", "real128 in box",
-        "trace interval", "double trace in it", "stability", "steps/period", "time (s)")
+        "trace interval", "double trace in it", "stability", "steps/period", "wall (s)",
+        "cpu (s)")
 
 
 def _shows(rep: Report, quick: bool) -> list[float]:
@@ -91,9 +104,9 @@ def _shows(rep: Report, quick: bool) -> list[float]:
         rod = kt.Rod.paper(omega_ratio=r)
         po = kt.fixed_point(rod, (guess, 0.0))
         po128 = kt.fixed_point(rod, (po.theta, 0.0), fp_type=hy.real128)
-        c = kt.certify(po)
-        times.append(c.elapsed)
-        rows.append(_cert_row(r, po, c, po128))
+        c, cpu = _certify(po)
+        times.append(cpu)
+        rows.append(_cert_row(r, po, c, po128, cpu))
         inside = c.contains(po128.theta, po128.p_theta)
         tr_ok = c.trace is not None and c.trace[0] <= po.trace <= c.trace[1]
         want = "flip" if (r, guess) == FLIP else "elliptic"
@@ -105,7 +118,8 @@ def _shows(rep: Report, quick: bool) -> list[float]:
     rep.table(HEAD, rows, "Each orbit from kt.fixed_point (double) at alpha = 0.1; the real128"
               " solution is kt.fixed_point(..., fp_type=heyoka.real128). Default settings:"
               " Taylor order 20, 128-bit balls, Lohner's QR wrapping control, adaptive steps,"
-              " box half-width starting at 1e-12. Times on one core of the shared machine.")
+              " box half-width starting at 1e-12. Wall and CPU time of kt.certify on the shared"
+              " machine.")
     return times
 
 
@@ -242,8 +256,8 @@ def _period2(rep: Report) -> None:
         return
     po = found[0]
     po128 = kt.fixed_point(rod, (po.theta, po.p_theta), order=2, fp_type=hy.real128)
-    c = kt.certify(po)
-    rep.table(HEAD, [_cert_row(0.6, po, c, po128)])
+    c, cpu = _certify(po)
+    rep.table(HEAD, [_cert_row(0.6, po, c, po128, cpu)])
     rep.check("period-2 island at 0.6 omega0 proved elliptic, real128 solution in the box",
               c.proved and c.stability == "elliptic" and c.contains(po128.theta,
                                                                       po128.p_theta),
@@ -262,10 +276,10 @@ def _cache(rep: Report) -> list[float]:
     todo += [(0.6, po) for po in kt.find_fixed_points(rod, order=2, theta_range=(0.3, 0.7))
              if po.stability == "elliptic" and abs(float(po.p_theta)) < 1e-9]
     for r, po in todo:
-        c = kt.certify(po)
+        c, cpu = _certify(po)
         if po.order == 1 and c.proved:
-            times.append(c.elapsed)
-        row = _cert_row(r, po, c, None)
+            times.append(cpu)
+        row = _cert_row(r, po, c, None, cpu)
         rows.append(row[:5] + row[6:])
         entries.append({"omega_ratio": r, "alpha": 0.1, "order": po.order,
                         "theta": float(po.theta), "p_theta": float(po.p_theta),
@@ -344,9 +358,9 @@ def main(quick: bool = False) -> int:
         _period2(rep)
         times += _cache(rep)
     rep.heading("Time per certified period-1 orbit")
-    rep.para(f"median {statistics.median(times):.1f} s, max {max(times):.1f} s over"
-             f" {len(times)} proved period-1 orbits (one core, default settings).")
-    rep.check("time per certified period-1 orbit under a minute (median)",
+    rep.para(f"median {statistics.median(times):.1f} s, max {max(times):.1f} s of CPU time"
+             f" over {len(times)} proved period-1 orbits (default settings).")
+    rep.check("CPU time per certified period-1 orbit under a minute (median)",
               statistics.median(times) < 60, f"{statistics.median(times):.1f} s")
 
     return rep.write(_plot(widths, balls, quick))
