@@ -39,10 +39,11 @@ __all__ = ["COMPACT_HARMONICS", "Spec", "cached", "checkout", "integrator", "pac
 
 #: Fourier profiles of more harmonics than this compile in heyoka's compact mode.
 #: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics", CPU s of a
-#: cold compilation): in full mode the "var" system takes 4.2 s at 12 harmonics and the "map"
-#: system 5.3 s at 40 (a first try at 100: minutes); compact mode compiles both in under
-#: 1 s at 12 and 40 and 1.8 s at 100, and steps 1.8x ("map") to 2.4x ("var") slower at 12.
-#: heyoka's disk cache serves any later compilation of the same size in ~0.1 s.
+#: cold compilation, harmonics carried as oscillators): full mode compiles in 1.3 s ("map")
+#: and 3.1 s ("var") at 16 harmonics but takes 12.7-14.6 s at 40 and 45-55 s at 100, where
+#: compact mode takes 1.1-2.2 s and 2.3-5.4 s. heyoka's disk cache serves any later
+#: compilation of the same size in ~0.1 s. The mode is read when a Spec asks (`compact`) and
+#: is not part of the cache key: change it before the first integrator is built.
 COMPACT_HARMONICS = 16
 
 #: Fourier profiles of more harmonics than this (all of them) carry them as linear
