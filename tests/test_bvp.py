@@ -191,6 +191,59 @@ def test_twisted_rod_with_slack_folds_and_loses_stability() -> None:
     assert q_fold < 1e-5 and min(a.q_end, b.q_end) > 100 * q_fold
 
 
+def test_twisted_rod_reports_no_bifurcation_where_the_jacobian_is_regular() -> None:
+    """The stable part of the same twisted branch, 0 to 0.6 turns, has no branch point: the
+    Jacobian at fixed twist keeps one null direction only (the rotation about the line of
+    the ends) and its next singular value stays near 6e-3 of its largest. With the
+    unfolding vector fixed at the start the determinant of the extended system changed sign
+    at 0.42 turns all the same (the vector fell into the Jacobian's range there) and a
+    bifurcation was reported, unconverged, where the rod has none."""
+    ref = _elastica(0.7)
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                n_samples=11, stability=False)
+    br = kt.bvp_continuation(eq, "end_twist", [0.0, 0.6], stability=False, n_samples=11,
+                             max_points=40, max_step=12.0)
+    assert br.ok, br.message
+    assert br.values.max() >= 0.6 - 1e-9
+    assert not br.folds
+    assert not br.bifurcations, [b.value for b in br.bifurcations]
+    for e in br.equilibria:
+        jac = sh.evaluate(e.problem, e.iterate).jacobian
+        sv = np.linalg.svd(jac[:-1], compute_uv=False)  # the pinning row left out
+        assert sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-3 * sv[0]
+
+
+@pytest.mark.parametrize("angle", [0.35, -0.35])
+def test_conjugate_point_between_grid_points_near_the_end(angle: float) -> None:
+    """The clamped elastica (k = 0.7) with its end frame turned by +-0.35 rad about e2
+    stays planar. Turned one way it has a conjugate point at s = 0.9675 inside a V of q
+    narrower than the scan's grid, on a slope of q that falls all the way to s = L: the
+    scan's minimum was the last grid point and the rod was called stable. ``det J(s)``
+    changes sign across the point (read from `Equilibrium.jacobi_matrix`, not the scan);
+    turned the other way it keeps its sign, and the rod is stable."""
+    ref = _elastica(0.7)
+    start = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                   guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                   n_samples=11, stability=False)
+    c, sn = math.cos(angle), math.sin(angle)
+    ry = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"]), frame=ry.T),
+                guess=start, n_samples=11)
+    assert eq.ok
+    dets = [np.linalg.det(eq.jacobi_matrix(s)) for s in (0.9, 0.95, 0.98, 1.0)]
+    if angle > 0:
+        assert eq.stable is False and len(eq.conjugate_points) == 1
+        s_star = eq.conjugate_points[0]
+        assert 0.95 < s_star < 0.98
+        assert np.sign(dets[1]) != np.sign(dets[2])
+        sv = np.linalg.svd(eq.jacobi_matrix(s_star), compute_uv=False)
+        assert sv[-1] < 1e-8 * sv[0]
+    else:
+        assert eq.stable is True and eq.conjugate_points == ()
+        assert len({float(np.sign(d)) for d in dets}) == 1
+
+
 def test_gently_bent_arc_is_stable() -> None:
     """A rod of length 10 clamped on a circular arc of small curvature (pure bending, no
     force: the constant-curvature start is exact). Its Jacobi-field ratio q tends to 0 at

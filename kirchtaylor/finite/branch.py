@@ -13,6 +13,17 @@ coordinates relative to reference frames (rotation vectors), a chart that degene
 rotation of pi: an event ends the follower's curve when a node has turned by 1 rad, and the
 branch goes on from there in a chart centred on that point.
 
+The unfolding vector ``w`` must not lie in the range of the Jacobian ``J`` at fixed
+parameter: with ``l`` the left null vector of ``J`` (the symmetry's, ``l^T J = 0``), the
+extended system is singular where ``l . w = 0``, and its determinant (the test function
+below) has a factor ``l . w``. A ``w`` fixed at the start fails as the branch moves on: on
+the twisted clamped rod of ``validation/bvp_snap.py`` ``l`` turns away from it and ``l . w``
+crosses 0 at 0.42, 0.76 and 1.24 turns, where ``det`` changed sign with ``J`` regular (its
+second-smallest singular value 6e-3, 4e-3 and 4e-3 of its largest) and three bifurcations
+were reported that are not the rod's. So ``w`` is the left null vector of ``J`` at the
+start of each curve, and an event ends the curve when ``|l . w|`` falls to 1/2; the branch
+goes on from there with ``w`` taken afresh.
+
 Test function: ``det`` of the Jacobian at fixed parameter (normalised by its columns),
 which changes sign at every fold and simple bifurcation; a located zero is a fold when the
 tangent's parameter component vanishes there, a bifurcation otherwise.
@@ -328,10 +339,30 @@ class _Curve(core.Problem):
     def events(self, z: np.ndarray, ev: core.Evaluation) -> Mapping[str, float]:
         x = z[:self.n]
         out = {"chart": 1.0 - _max_rotation(self.base, x)}
+        if self.sym:
+            assert self.w is not None
+            out["unfolding"] = _unfolding_overlap(ev.jacobian[:-1, :self.n], self.w) - 0.5
         out.update(self.range_events(float(z[-1])))
         return out
 
     range_events: Callable[[float], dict[str, float]] = staticmethod(lambda lam: {})
+
+
+def _left_null(j: np.ndarray) -> np.ndarray:
+    """The left singular vector of ``j`` of its smallest singular value (unit)."""
+    u, _, _ = np.linalg.svd(j)
+    return u[:, -1]
+
+
+def _unfolding_overlap(j: np.ndarray, w: np.ndarray) -> float:
+    """The length of the projection of the unit vector ``w`` on the left null space of the
+    Jacobian ``j`` at fixed parameter: the singular vectors of its smallest singular value
+    and of any other below 1e-8 of the largest (at a fold or bifurcation the null space has
+    two dimensions: the projection only grows there)."""
+    u, sv, _ = np.linalg.svd(j)
+    small = sv <= 1e-8 * sv[0]
+    small[-1] = True
+    return float(np.linalg.norm(u[:, small].T @ w))
 
 
 def _null(jac: np.ndarray) -> np.ndarray:
@@ -506,9 +537,15 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
                                  sp.converged, float(sp.value)))
-        if c.status == "event" and c.end is not None and c.end.kind == "chart":
+        if c.status == "event" and c.end is not None and c.end.kind in ("chart",
+                                                                         "unfolding"):
             last = c.points[-1]
             prob, it = last.evaluation.data
+            if w is not None:
+                # the unfolding vector taken afresh: the symmetry's left null vector here
+                ev_w = sh.evaluate(prob, it)
+                assert ev_w.jacobian is not None
+                w = _left_null(ev_w.jacobian[:-1])
             # the tangent in the new chart: to first order the same vector (the rotation
             # vectors are re-centred, the rest are plain coordinates)
             prev_tangent = last.tangent.copy()

@@ -115,7 +115,7 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
     # where it splits off the double point at L) is a separate zero that a grid approaching
     # L geometrically, down to 2^-34 of a segment, resolves.
     tail = 1 - 2.0 ** -np.arange(6, 35)
-    svals, qs = [], []
+    svals, qs, signs = [], [], []
     for k in range(prob.n_segments):
         g = grid
         if axisymmetric and k == prob.n_segments - 1:
@@ -126,9 +126,11 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
                              f" integrated on the segment from s = {k * prob.h:.6g} ({oc})")
         for j in range(1, g.size + 1):
             t = transfer(prob, it, k, states[j])[3]
-            q, _ = _q(_scaled(prob, t @ ps[k], k + g[j - 1]), drop)
+            js = _scaled(prob, t @ ps[k], k + g[j - 1])
+            q, _ = _q(js, drop)
             svals.append(k + g[j - 1])
             qs.append(q)
+            signs.append(float(np.sign(np.linalg.det(js))))
     sig_arr = np.array(svals)
     q_arr = np.array(qs)
     n = q_arr.size
@@ -173,7 +175,9 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
             continue  # s = L: a fold or the symmetry's neutral field, not interior
         _, sv = q_at(smin)
         mult = max(1, int((sv / sv[0] < math.sqrt(CONJUGATE_TOL)).sum()))
-        points += [smin * prob.h] * mult
+        points += [float(smin * prob.h)] * mult
+    points += _sign_changes(sig_arr, q_arr, np.array(signs), points, prob, it, ps)
+    points.sort()
     q_end, sv_end = q_at(float(prob.n_segments))
     if axisymmetric:
         q_end = float(sv_end[-2] / sv_end[0]) if sv_end.size > 1 else q_end
@@ -182,6 +186,72 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
            f"unstable: {len(points)} conjugate point(s) in (0, L), at s = "
            + ", ".join(f"{p:.6g}" for p in points))
     return Stability(stable, tuple(points), float(q_end), msg)
+
+
+def _sign_changes(sig: np.ndarray, q: np.ndarray, sign: np.ndarray, found: list[float],
+                  prob: Problem, it: Iterate, ps: list[np.ndarray]) -> list[float]:
+    """The conjugate points that the minima of ``q`` left out: ``det J`` changes sign at
+    every conjugate point of odd multiplicity, so a grid interval over which it changes
+    sign holds one, whether or not ``q`` has a local minimum on the grid near it.
+
+    # NOTE: a zero of ``q`` narrower than the grid's spacing, on a slope of ``q`` (q falling
+    # all the way to s = L, where the last grid point is the grid's minimum and the
+    # golden-section bracket stops short of the zero), was missed: a clamped elastica
+    # (k = 0.7, L = 1) with its end frame turned 0.28-0.53 rad about e2 has a conjugate
+    # point at s = 0.954-0.974 inside a V of width ~1e-3 while ``q`` is ~2e-3 all along,
+    # and was called stable. Where the number of points found in such an interval is even,
+    # the zero of ``det J`` there is added (regula falsi on ``det``). Only intervals whose
+    # ends have ``q`` above 1e-9 are read: below that the sign of ``det`` is rounding (a
+    # symmetry's neutral field at s = L, the s -> 0 approach).
+    """
+    h = prob.h
+    out: list[float] = []
+    for i in range(1, sig.size):
+        if sign[i] == sign[i - 1] or sign[i] == 0 or sign[i - 1] == 0:
+            continue
+        if min(q[i], q[i - 1]) <= 1e-9:
+            continue
+        a, b = float(sig[i - 1]), float(sig[i])
+        inside = sum(1 for p in found if a * h <= p <= b * h)
+        if inside % 2 == 1:
+            continue
+
+        def det_at(sigma: float) -> float:
+            k = min(int(sigma), prob.n_segments - 1)
+            loc = sigma - k
+            _, st = run_segment(prob, it, k, [0.0, loc] if loc > 0 else [0.0])
+            t = transfer(prob, it, k, st[-1])[3]
+            return float(np.linalg.det(_scaled(prob, t @ ps[k], max(sigma, 1e-300))))
+
+        out.append(_sign_zero(det_at, a, b) * h)
+    return out
+
+
+def _sign_zero(f: Callable[[float], float], a: float, b: float) -> float:
+    """A zero of ``f`` in ``[a, b]``, where ``f`` changes sign, by the Illinois variant of
+    regula falsi (bisection when it stalls), to a bracket of 1e-13 of ``max(1, b)``."""
+    fa, fb = f(a), f(b)
+    side = 0
+    for _ in range(200):
+        if b - a <= 1e-13 * max(1.0, abs(b)):
+            break
+        c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not a < c < b:
+            c = 0.5 * (a + b)
+        fc = f(c)
+        if fc == 0:
+            return c
+        if (fc > 0) == (fb > 0):
+            b, fb = c, fc
+            if side == -1:
+                fa /= 2
+            side = -1
+        else:
+            a, fa = c, fc
+            if side == 1:
+                fb /= 2
+            side = 1
+    return 0.5 * (a + b)
 
 
 def golden_min(f: Callable[[float], float], a: float, b: float, *, rtol: float = 1e-12,
