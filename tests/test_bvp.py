@@ -278,6 +278,35 @@ def test_tweezers_straight_branch_torque_and_linking() -> None:
     assert not br.folds
 
 
+def test_tweezers_buckled_branch_closes_with_branch_points_only_at_the_straight_rod(
+        ) -> None:
+    """The tweezers' straight rod (L = 4, T = 1) buckles at 1.619 turns; the buckled branch
+    switched onto there is a closed loop back to it (at 1.619 and, the other way round, at
+    2 - 1.619 = 0.381 turns). Its only branch points are those two, where it meets the
+    straight rod (extension L; the apex is located to ~1e-5 in the bending moment). The
+    loop is several curves of the follower (restarted where the unfolding vector is taken
+    afresh), so its closure is seen across them; with the unfolding vector fixed at the
+    start it reported a bifurcation at 1.118 turns as well (extension 0.845, not
+    converged), twice."""
+    length = 4.0
+    eq0 = kt.bvp(kt.Rod(), length, kt.Tweezers(force=1.0), stability=False, n_samples=11)
+    straight = kt.bvp_continuation(eq0, "turns", [0.0, 2.0], stability=True, n_samples=11)
+    assert len(straight.bifurcations) == 1
+    bif = straight.bifurcations[0]
+    assert bif.value == pytest.approx(1.618993, abs=1e-5)
+    start = kt.switch_branch(bif, parameter_offset=-1e-3)
+    assert start.ok, start.message
+    buckled = kt.bvp_continuation(start, "turns", [2.0, 0.0], stability=False,
+                                  n_samples=11, max_points=200)
+    assert buckled.ok and buckled.message == "the branch came back to its start"
+    assert len(buckled.values) < 120
+    values = sorted(b.value for b in buckled.bifurcations)
+    assert len(values) == 2, values
+    assert values[0] == pytest.approx(2 - bif.value, abs=1e-6)
+    assert values[1] == pytest.approx(bif.value, abs=1e-6)
+    assert all(abs(b.extension - length) < 1e-8 * length for b in buckled.bifurcations)
+
+
 def test_failed_solve_is_a_status_not_an_exception() -> None:
     eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.3, 0.9)), max_iterations=1,
                 stability=False)

@@ -346,6 +346,54 @@ class _Curve(core.Problem):
         return out
 
     range_events: Callable[[float], dict[str, float]] = staticmethod(lambda lam: {})
+    closure: _Closure | None = None
+
+    def stop(self, z: np.ndarray, ev: core.Evaluation) -> str | None:
+        if self.closure is None:
+            return None
+        prob, it = ev.data
+        return self.closure.accept(it, float(z[-1]))
+
+
+_CLOSED = "the branch came back to its start"
+
+
+class _Closure:
+    """Whether a branch has come back to its start, over all its curves: the follower's own
+    test compares chart coordinates within one curve, and a branch restarted at events (a
+    new chart, a new unfolding vector) is several curves. Points are compared by their
+    shooting unknowns in the lab (force, moments, node positions and frames) and the
+    parameter: closed at a point nearer the start than half its step from the previous
+    one, heading the way the branch left the start."""
+
+    def __init__(self, closed_after: int = 10) -> None:
+        self.closed_after = closed_after
+        self.first: np.ndarray | None = None
+        self.first_step: np.ndarray | None = None
+        self.prev: np.ndarray | None = None
+        self.count = 0
+
+    @staticmethod
+    def _vector(it: sh.Iterate, lam: float) -> np.ndarray:
+        return np.concatenate([it.nu, it.rho.ravel(), it.frames.ravel(), it.mu.ravel(),
+                               [lam]])
+
+    def accept(self, it: sh.Iterate, lam: float) -> str | None:
+        v = self._vector(it, lam)
+        prev, self.prev = self.prev, v
+        self.count += 1
+        if prev is None:
+            self.first = v
+            return None
+        step = v - prev
+        if self.first_step is None:
+            self.first_step = step
+        assert self.first is not None
+        if (self.count > self.closed_after
+                and float(np.linalg.norm(v - self.first)) < 0.5 * float(np.linalg.norm(step))
+                and float(step @ self.first_step) > 0):
+            return _CLOSED
+        return None
 
 
 def _left_null(j: np.ndarray) -> np.ndarray:
@@ -483,9 +531,11 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     budget_message = message
     direction_lam = sign
     prev_tangent: np.ndarray | None = None
+    closure = _Closure()
     while len(points) < max_points:
         curve = _Curve(eq, parameter, ref, w)
         curve.range_events = range_events
+        curve.closure = closure
         n = base.n_unknowns + (1 if base.phase is not None else 0)
         z0 = np.zeros(n + 1)
         lam_start = points[-1][2] if points else lam0
@@ -560,8 +610,8 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                 status = "ok"
         elif c.status == "failed":
             status, message = "failed", c.message
-        elif c.status == "closed":
-            status, message = "ok", "the branch came back to its start"
+        elif c.status == "closed" or (c.status == "stopped" and c.message == _CLOSED):
+            status, message = "ok", _CLOSED
         else:
             status, message = c.status, (budget_message if c.status == "max-points"
                                          else c.message)
