@@ -291,12 +291,19 @@ def test_chebyshev_orbit_matches_the_direct_representation(monkeypatch: pytest.M
     np.testing.assert_allclose(cheb, direct, rtol=0, atol=1e-12 * np.abs(direct).max())
 
 
-def test_many_harmonics_compile_in_compact_mode() -> None:
+def test_many_harmonics_compile_in_compact_mode(monkeypatch: pytest.MonkeyPatch) -> None:
     big = kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * (compiled.COMPACT_HARMONICS + 1))
     small = kt.FourierModulus(omega=1.0, cos_coeffs=(0.01,) * compiled.COMPACT_HARMONICS)
     fp = resolve_fp(float)
-    assert compiled.spec_for(kt.Rod(modulus=big), "map", fp, None).compact
+    spec = compiled.spec_for(kt.Rod(modulus=big), "map", fp, None)
+    assert spec.compact
     assert not compiled.spec_for(kt.Rod(modulus=small), "map", fp, None).compact
+    # the mode is part of the cache key: a spec made after the threshold moved is another
+    # integrator, and the first keeps its mode
+    monkeypatch.setattr(compiled, "COMPACT_HARMONICS", 10**6)
+    later = compiled.spec_for(kt.Rod(modulus=big), "map", fp, None)
+    assert not later.compact and later != spec
+    assert spec.compact
 
 
 def test_oscillators_carry_the_harmonics_above_the_threshold(monkeypatch: pytest.MonkeyPatch

@@ -42,8 +42,8 @@ __all__ = ["COMPACT_HARMONICS", "Spec", "cached", "checkout", "integrator", "pac
 #: cold compilation, harmonics carried as oscillators): full mode compiles in 1.3 s ("map")
 #: and 3.1 s ("var") at 16 harmonics but takes 12.7-14.6 s at 40 and 45-55 s at 100, where
 #: compact mode takes 1.1-2.2 s and 2.3-5.4 s. heyoka's disk cache serves any later
-#: compilation of the same size in ~0.1 s. The mode is read when a Spec asks (`compact`) and
-#: is not part of the cache key: change it before the first integrator is built.
+#: compilation of the same size in ~0.1 s. A `Spec` takes the mode when it is made
+#: (`Spec.compact`, part of the cache key), so a change applies to later specs.
 COMPACT_HARMONICS = 16
 
 #: Fourier profiles of more harmonics than this (all of them) carry them as linear
@@ -74,6 +74,14 @@ class Spec:
     # a Fourier profile's harmonics are linear oscillators in the state, after the rod's
     # variables (see `OSCILLATOR_HARMONICS`); `checkout` sets them, `dim` leaves them out
     oscillators: bool = False
+    # heyoka's compact mode; None: decided when the spec is made (always for "param-var",
+    # above `COMPACT_HARMONICS` harmonics otherwise), and then part of the cache key
+    compact: bool | None = None
+
+    def __post_init__(self) -> None:
+        if self.compact is None:
+            object.__setattr__(self, "compact", self.kind == "param-var" or (
+                self.structure[0] == "fourier" and self.structure[1] > COMPACT_HARMONICS))
 
     @property
     def dim(self) -> int:
@@ -84,12 +92,6 @@ class Spec:
     def n_oscillators(self) -> int:
         """Harmonics carried as oscillators (two state variables each), 0 without."""
         return self.structure[1] if self.oscillators else 0
-
-    @property
-    def compact(self) -> bool:
-        """Compiled in heyoka's compact mode (see `_build` and `COMPACT_HARMONICS`)."""
-        return self.kind == "param-var" or (
-            self.structure[0] == "fourier" and self.structure[1] > COMPACT_HARMONICS)
 
     def scalar(self) -> Spec:
         """The same integrator with one lane (where a failing batch is redone): the spec a
