@@ -30,9 +30,6 @@ EXCEPTIONS = {
     # times the run file's commit and progress record by wrapping io.runfile.RunFile's
     # methods: the cost of the write path itself, beside the faults it injects
     "validation/fault_injection.py": "measures the run file's internal write path",
-    # compares the engine's representations of E(s) (Chebyshev recurrence, oscillators,
-    # full or compact mode), which are not a public choice
-    "benchmarks/many_harmonics.py": "benchmarks internal representations of E(s)",
     # runs the explorer's server in this process and reads its pages' timings and state
     # (jobs.explore.BackgroundServer, Explorer)
     "benchmarks/explorer.py": "drives the explorer's server in-process",

@@ -38,21 +38,22 @@ __all__ = ["COMPACT_HARMONICS", "Spec", "cached", "checkout", "integrator", "pac
            "spec_for"]
 
 #: Fourier profiles of more harmonics than this compile in heyoka's compact mode.
-#: NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many harmonics", CPU s of a
-#: cold compilation, harmonics carried as oscillators): full mode compiles in 1.3 s ("map")
-#: and 3.1 s ("var") at 16 harmonics but takes 12.7-14.6 s at 40 and 45-55 s at 100, where
-#: compact mode takes 1.1-2.2 s and 2.3-5.4 s. heyoka's disk cache serves any later
-#: compilation of the same size in ~0.1 s. A `Spec` takes the mode when it is made
-#: (`Spec.compact`, part of the cache key), so a change applies to later specs.
+#: NOTE: measured by benchmarks/many_harmonics.py at 54b3831 (RESULTS.md, "Many harmonics:
+#: E(s) representations compared", CPU s of a cold compilation, harmonics as oscillators):
+#: full mode compiles in 1.3 s ("map") and 3.1 s ("var") at 16 harmonics but takes
+#: 12.7-14.6 s at 40 and 45-55 s at 100, where compact mode takes 1.1-2.2 s and 2.3-5.4 s.
+#: heyoka's disk cache serves any later compilation of the same size in ~0.1 s. A `Spec`
+#: takes the mode when it is made (`Spec.compact`, part of the cache key), so a change
+#: applies to later specs.
 COMPACT_HARMONICS = 16
 
 #: Fourier profiles of more harmonics than this (all of them) carry them as linear
 #: oscillators in the state (`kirchtaylor.model.equations.system`, ``oscillators``) in the
-#: kinds that allow it. NOTE: measured in benchmarks/many_harmonics.py (RESULTS.md, "Many
-#: harmonics"): the Chebyshev recurrence's products cost O(order) per Taylor order each,
-#: the oscillators' O(1). At 100 harmonics (compact mode) a step costs 3.5-4x less; at 12
-#: and 16 (full mode) the compilation takes half the time (16: 1.3 against 2.6 CPU s for
-#: "map", 3.1 against 5.7 for "var") and a step is no slower. The same results to round-off.
+#: kinds that allow it. NOTE: measured in the same run as `COMPACT_HARMONICS`: the
+#: Chebyshev recurrence's products cost O(order) per Taylor order each, the oscillators'
+#: O(1). At 100 harmonics (compact mode) a step costs 3.5-4x less; at 12 and 16 (full mode)
+#: the compilation takes half the time (16: 1.3 against 2.6 CPU s for "map", 3.1 against
+#: 5.7 for "var") and a step is no slower. The same results to round-off.
 OSCILLATOR_HARMONICS = 0
 
 

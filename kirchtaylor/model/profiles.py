@@ -357,15 +357,15 @@ class FourierModulus:
         ``method="direct"`` takes one ``cos``/``sin`` pair per harmonic (the representation
         before 0.3, kept to test against).
 
-        # NOTE: one sin/cos pair instead of n (benchmarks/many_harmonics.py, RESULTS.md
-        # "Many harmonics"): in full mode a Taylor step is 1.2x (12 harmonics) to 1.5x (40)
-        # faster and the compilation shorter (40: 5.3 against 8.2 CPU s); in compact mode
-        # (above COMPACT_HARMONICS) the step is 1.1x faster and compiles in 1.5-1.8 CPU s
-        # at 100 harmonics. The recurrence's rounding at 100 harmonics is 1.6e-15 against
-        # 30-digit sums (numpy's direct cos/sin: 1.3e-15). The strobe-map, periodic-orbit,
-        # tangent and shape systems no longer use these expressions: they carry the
-        # harmonics as linear oscillators (`kirchtaylor.model.equations.system`); the
-        # parameter-variational systems (and the finite rods) still do.
+        # NOTE: one sin/cos pair instead of n (benchmarks/many_harmonics.py as of 92b1214, which
+        # compared the representations): in full mode a Taylor step is 1.2x (12 harmonics) to 1.5x
+        # (40) faster and the compilation shorter (40: 5.3 against 8.2 CPU s); in compact mode
+        # (above COMPACT_HARMONICS) the step is 1.1x faster and compiles in 1.5-1.8 CPU s at 100
+        # harmonics. The recurrence's rounding at 100 harmonics is 1.6e-15 against 30-digit sums
+        # (numpy's direct cos/sin: 1.3e-15). The strobe-map, periodic-orbit, tangent and shape
+        # systems no longer use these expressions: they carry the harmonics as linear oscillators
+        # (`kirchtaylor.model.equations.system`); the parameter-variational systems (and the finite
+        # rods) still do.
         """
         import heyoka as hy
 
