@@ -244,6 +244,23 @@ def test_conjugate_point_between_grid_points_near_the_end(angle: float) -> None:
         assert len({float(np.sign(d)) for d in dets}) == 1
 
 
+def test_end_angle_branch_from_the_symmetric_elastica_folds() -> None:
+    """The clamped elastica (k = 0.7) with its end frame turned about e2: the symmetry of
+    the start (end on the axis) is broken at once, so the unfolding vector must stay as it
+    was (re-taken as the Jacobian's smallest left singular vector, a soft in-plane mode the
+    pinning row does not see, it made the extended system singular and the branch failed at
+    1.26 rad). The branch turns back at a fold at 1.2714 rad and returns to 0."""
+    ref = _elastica(0.7)
+    start = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                   guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                   n_samples=11, stability=False)
+    br = kt.bvp_continuation(start, "end_angle", [0.0, 6.5], max_points=200, n_samples=11,
+                             stability=False)
+    assert br.status == "left-range", br.message
+    assert len(br.folds) == 1 and not br.bifurcations
+    assert br.folds[0].value == pytest.approx(1.27145, abs=1e-4)
+
+
 def test_gently_bent_arc_is_stable() -> None:
     """A rod of length 10 clamped on a circular arc of small curvature (pure bending, no
     force: the constant-curvature start is exact). Its Jacobi-field ratio q tends to 0 at

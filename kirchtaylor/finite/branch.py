@@ -21,8 +21,8 @@ the twisted clamped rod of ``validation/bvp_snap.py`` ``l`` turns away from it a
 crosses 0 at 0.42, 0.76 and 1.24 turns, where ``det`` changed sign with ``J`` regular (its
 second-smallest singular value 6e-3, 4e-3 and 4e-3 of its largest) and three bifurcations
 were reported that are not the rod's. So ``w`` is the left null vector of ``J`` at the
-start of each curve, and an event ends the curve when ``|l . w|`` falls to 1/2; the branch
-goes on from there with ``w`` taken afresh.
+start of each curve, and while the ends keep the symmetry an event ends the curve when
+``|l . w|`` falls to 1/2; the branch goes on from there with ``w`` taken afresh.
 
 Test function: ``det`` of the Jacobian at fixed parameter (normalised by its columns),
 which changes sign at every fold and simple bifurcation; a located zero is a fold when the
@@ -339,7 +339,12 @@ class _Curve(core.Problem):
     def events(self, z: np.ndarray, ev: core.Evaluation) -> Mapping[str, float]:
         x = z[:self.n]
         out = {"chart": 1.0 - _max_rotation(self.base, x)}
-        if self.sym:
+        if self.sym and self.ends_rod(float(z[-1]))[0].axisymmetric:
+            # NOTE: only while the ends keep the symmetry: an end frame turned about e2
+            # ("end_angle") breaks it, J is regular off the start, and a w re-taken as its
+            # smallest left singular vector (a soft in-plane mode of a planar rod, which
+            # the pinning row does not see) makes the extended system singular: that
+            # branch from the clamped elastica failed at 1.26 rad so.
             assert self.w is not None
             out["unfolding"] = _unfolding_overlap(ev.jacobian[:-1, :self.n], self.w) - 0.5
         out.update(self.range_events(float(z[-1])))
@@ -591,7 +596,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                                                                          "unfolding"):
             last = c.points[-1]
             prob, it = last.evaluation.data
-            if w is not None:
+            if w is not None and c.end.kind == "unfolding":
                 # the unfolding vector taken afresh: the symmetry's left null vector here
                 ev_w = sh.evaluate(prob, it)
                 assert ev_w.jacobian is not None
