@@ -261,6 +261,26 @@ def test_end_angle_branch_from_the_symmetric_elastica_folds() -> None:
     assert br.folds[0].value == pytest.approx(1.27145, abs=1e-4)
 
 
+def test_michell_ring_above_critical_twist_has_two_simple_conjugate_points() -> None:
+    """Michell's ring (L = 10, Lk = 2) at 1.002 times its critical Gamma0: two conjugate
+    points, at s = 9.4572 and 9.9800, each simple: ``det J`` changes sign across each (read
+    from `Equilibrium.jacobi_matrix`) and one singular value vanishes there. The second was
+    counted twice (the next singular value, 4e-5 of the largest near s = L, passed the old
+    multiplicity bound 3e-4), and a third time once sign changes were counted too; the
+    differenced-flow count of validation/bvp_stability.py finds these two."""
+    gc = math.sqrt(3) / 2
+    eq = kt.bvp(kt.Rod(kt.RodParameters(gamma0=gc * (1 + 2e-3))), 10.0, kt.Ring(2),
+                n_samples=11)
+    assert eq.ok and eq.stable is False
+    assert len(eq.conjugate_points) == 2
+    for p, (a, b) in zip(eq.conjugate_points, ((9.45, 9.47), (9.975, 9.985)), strict=True):
+        assert a < p < b
+        da, db = (np.linalg.det(eq.jacobi_matrix(x)) for x in (a, b))
+        assert np.sign(da) != np.sign(db)
+        sv = np.linalg.svd(eq.jacobi_matrix(p), compute_uv=False)
+        assert sv[-1] < 1e-8 * sv[0] < sv[-2]
+
+
 def test_gently_bent_arc_is_stable() -> None:
     """A rod of length 10 clamped on a circular arc of small curvature (pure bending, no
     force: the constant-curvature start is exact). Its Jacobi-field ratio q tends to 0 at

@@ -47,6 +47,7 @@ _GRID = 48
 # on a grid of 48 points a segment its grid minimum lies below 0.05 near every zero; the
 # minima above that are the wide, shallow troughs of a rod that twists.
 _CANDIDATE = 0.05
+_MULTIPLE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -174,7 +175,13 @@ def stability(prob: Problem, it: Iterate, axisymmetric: bool) -> Stability:
         if smin >= last:
             continue  # s = L: a fold or the symmetry's neutral field, not interior
         _, sv = q_at(smin)
-        mult = max(1, int((sv / sv[0] < math.sqrt(CONJUGATE_TOL)).sum()))
+        # NOTE: the multiplicity counts the singular values that vanish with the smallest
+        # (a symmetric rod's rotated copies of one mode: equal to rounding, ~1e-9 where
+        # the search stops). The bound was sqrt(CONJUGATE_TOL) = 3e-4: Michell's ring
+        # above its critical twist (L = 10, Lk = 2) has a simple conjugate point at
+        # s = 9.98005 where the next singular value is 4e-5 of the largest (the ring's
+        # neutral field closing in on s = L), and it was counted twice.
+        mult = max(1, int((sv / sv[0] < _MULTIPLE).sum()))
         points += [float(smin * prob.h)] * mult
     points += _sign_changes(sig_arr, q_arr, np.array(signs), points, prob, it, ps)
     points.sort()
