@@ -10,4 +10,4 @@ Each module has ``main(quick: bool = False) -> int``, writes ``results/<name>.md
 SCRIPTS = ("homogeneous_limit", "work_precision", "extreme_cases", "omega0_reading",
            "fli_maps", "lyapunov", "rod_geometry", "chart", "loci", "certify",
            "fault_injection", "sequences", "interrupts", "bvp", "bvp_tweezers", "bvp_snap",
-           "bvp_paper")
+           "bvp_stability", "bvp_paper")

@@ -12,6 +12,14 @@ Checks:
   neighbouring points' stay well above);
 * the stability changes exactly at the folds: the number of conjugate points differs by one
   between the two points that bracket a fold, and nowhere else along the branch;
+* every change of the number of conjugate points lies at a located fold or bifurcation, and
+  every reported bifurcation either changes that number or is shown genuine (a branch
+  switched onto there converges to a rod distinct from the branch's);
+* no branch point where the old detector saw one: at 0.421, 0.761 and 1.239 turns (the
+  bifurcations it reported, none converged) the Jacobian at fixed twist has one null
+  direction only (the rotation about the line of the ends) and its next singular value is
+  well above zero, while the start's unfolding vector there lies in its range (its overlap
+  with the left null vector is ~0): the determinant it bordered changed sign for that;
 * the end torque is the derivative of the elastic energy with respect to the end rotation
   (virtual work, ``dE / d(2 pi turns) = m(L) . e3``), by central differences of the energy
   of rods re-solved at +-1e-4 turns from points of the branch: an independent check of the
@@ -33,6 +41,7 @@ from typing import Any
 import numpy as np
 
 import kirchtaylor as kt
+from kirchtaylor.finite import shooting as sh
 
 from ._common import Report, figure, fmt
 from .bvp import elastica
@@ -104,6 +113,60 @@ def main(quick: bool = False) -> int:
         stray = [j for j in changes if j not in fold_idx]
         rep.check("the stability changes only at folds", not stray,
                   f"changes at indices {changes}, folds at {sorted(fold_idx)}")
+        counts = [nc(j) for j in range(len(br.values))]
+        index_changes = [j for j in range(len(counts) - 1) if counts[j] != counts[j + 1]]
+        located = {sp.index for sp in (*br.folds, *br.bifurcations)}
+        rep.check("every change of the number of conjugate points is at a located fold or"
+                  " bifurcation", all(j in located for j in index_changes),
+                  f"changes after points {index_changes}; folds and bifurcations after"
+                  f" {sorted(located)}")
+        shown = []
+        for b in br.bifurcations:
+            if nc(b.index) != nc(b.index + 1):
+                shown.append(True)
+                continue
+            try:
+                other = kt.switch_branch(b, parameter_offset=0.0)
+            except ValueError:
+                shown.append(False)
+                continue
+            e_b = b.equilibrium
+            distinct = (other.ok and e_b is not None and float(np.abs(
+                other.moment[0] - e_b.moment[0]).max()) > 1e-6 * float(np.abs(
+                    e_b.moment[0]).max()))
+            shown.append(bool(distinct))
+        rep.check("every reported bifurcation changes the count or is shown genuine",
+                  all(shown), f"{len(br.bifurcations)} bifurcation(s) reported"
+                  + (f" at {[round(b.value, 6) for b in br.bifurcations]}: {shown}"
+                     if br.bifurcations else ""))
+    # the twists where the detector with the unfolding vector fixed at the start reported
+    # bifurcations (results of commit 4ac6a79): re-solved there, the Jacobian at fixed
+    # twist and the start's unfolding vector
+    old_bif = (0.42092855933897716, 0.7611952426133068, 1.2388033019585147)
+    j0 = sh.evaluate(start.problem, start.iterate).jacobian
+    assert j0 is not None
+    w0 = np.linalg.svd(j0[:-1])[0][:, -1]
+    diag_rows = []
+    for lam in old_bif:
+        j = int(np.argmin(np.abs(br.values - lam)))
+        e = kt.bvp(kt.Rod(), length, kt.Clamped(position=start.ends.position,
+                                                frame=_rz(2 * math.pi * lam)),
+                   guess=br.equilibria[j], stability=False, n_samples=11)
+        jac = sh.evaluate(e.problem, e.iterate).jacobian if e.ok else None
+        if jac is None:
+            diag_rows.append([lam, e.status, math.nan, math.nan, math.nan, False])
+            continue
+        u, sv, _ = np.linalg.svd(jac[:-1])
+        overlap = abs(float(u[:, -1] @ w0))
+        diag_rows.append([lam, e.status, sv[-1] / sv[0], sv[-2] / sv[0], overlap,
+                          bool(e.ok and sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-3 * sv[0])])
+    near = [b.value for b in br.bifurcations
+            if min(abs(b.value - lam) for lam in old_bif) < 0.01]
+    rep.check("no bifurcation where the Jacobian is regular (0.421, 0.761, 1.239 turns)",
+              not near and all(r[-1] for r in diag_rows),
+              f"bifurcations reported near them: {near}; second singular value"
+              f" {', '.join(fmt(r[3]) for r in diag_rows)} of the largest; overlap with the"
+              f" start's unfolding vector {', '.join(fmt(r[4]) for r in diag_rows)}")
     # virtual work: dE/d(alpha) = m(L) . e3, alpha = 2 pi turns, at sampled points of the
     # branch (stable and unstable), by re-solving the rod at the twist +- delta from the
     # point (Newton, fixed ends) and differencing the energy: an error of the order of
@@ -142,6 +205,13 @@ def main(quick: bool = False) -> int:
               " frame turned about the line of the ends. q(L): smallest over largest"
               " singular value of the Jacobi-field matrix at s = L, the rotation's neutral"
               " direction left out.")
+    rep.table(["turns", "solve", "s_6 / s_1", "s_5 / s_1", "|l . w_start|",
+               "regular but for the symmetry"], diag_rows,
+              "The twists where the detector reported bifurcations while its unfolding"
+              " vector w stayed the one of the start: the rod re-solved there. s_i: the"
+              " singular values of the Jacobian at fixed twist (the pinning row left out);"
+              " s_6 is the rotation about the line of the ends; l: its left null vector. The"
+              " bordered determinant carries the factor l . w, which vanishes there.")
     rep.table(["computation", "points", "time (s)"],
               [["one solve (with stability)", 1, t_solve],
                ["branch, stability of every point", len(br.values), t_branch]],
