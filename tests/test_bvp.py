@@ -344,6 +344,26 @@ def test_tweezers_buckled_branch_closes_with_branch_points_only_at_the_straight_
     assert all(abs(b.extension - length) < 1e-8 * length for b in buckled.bifurcations)
 
 
+def test_branch_closure_needs_the_parameter_back_too() -> None:
+    """The closure seen across the follower's curves: a loop of points in the unknowns
+    closes when the parameter is back too; the same unknowns at a parameter 2 further on
+    (the twisted rod with slack at 2 turns: the same force and moments, another linking
+    number) are not a closed branch, though that difference is below half a step in all the
+    numbers together (the tracker once stopped the snap branch there, at 109 points)."""
+    from kirchtaylor.finite.branch import _CLOSED, _Closure
+
+    def it(a: float) -> sh.Iterate:
+        return sh.Iterate(np.zeros(3), np.zeros((1, 3)), np.eye(3)[None],
+                          np.array([[10 * math.cos(a), 10 * math.sin(a), 0.0]]))
+
+    for shift, expect in ((0.0, _CLOSED), (2.0, None)):
+        tracker = _Closure(closed_after=10)
+        angles = np.linspace(0.0, 2 * math.pi, 13)
+        got = [tracker.accept(it(a), float(shift * k / 12 + 0.01 * math.sin(a)))
+               for k, a in enumerate(angles)]
+        assert got[-1] == expect and not any(got[:-1])
+
+
 def test_failed_solve_is_a_status_not_an_exception() -> None:
     eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.3, 0.9)), max_iterations=1,
                 stability=False)

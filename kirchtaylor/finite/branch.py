@@ -369,7 +369,8 @@ class _Closure:
     new chart, a new unfolding vector) is several curves. Points are compared by their
     shooting unknowns in the lab (force, moments, node positions and frames) and the
     parameter: closed at a point nearer the start than half its step from the previous
-    one, heading the way the branch left the start."""
+    one, in the unknowns and in the parameter, heading the way the branch left the
+    start."""
 
     def __init__(self, closed_after: int = 10) -> None:
         self.closed_after = closed_after
@@ -394,8 +395,13 @@ class _Closure:
         if self.first_step is None:
             self.first_step = step
         assert self.first is not None
+        # NOTE: the unknowns and the parameter each within half the step: the twisted rod
+        # of validation/bvp_snap.py is the same rod again (same force and moments) at 2
+        # turns, with another linking number; its branch is not closed there
+        d = v - self.first
         if (self.count > self.closed_after
-                and float(np.linalg.norm(v - self.first)) < 0.5 * float(np.linalg.norm(step))
+                and float(np.linalg.norm(d[:-1])) < 0.5 * float(np.linalg.norm(step[:-1]))
+                and abs(float(d[-1])) <= 0.5 * abs(float(step[-1]))
                 and float(step @ self.first_step) > 0):
             return _CLOSED
         return None
