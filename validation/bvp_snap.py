@@ -41,7 +41,6 @@ from typing import Any
 import numpy as np
 
 import kirchtaylor as kt
-from kirchtaylor.finite import shooting as sh
 
 from ._common import Report, figure, fmt
 from .bvp import elastica
@@ -143,20 +142,20 @@ def main(quick: bool = False) -> int:
     # bifurcations (results of commit 4ac6a79): re-solved there, the Jacobian at fixed
     # twist and the start's unfolding vector
     old_bif = (0.42092855933897716, 0.7611952426133068, 1.2388033019585147)
-    j0 = sh.evaluate(start.problem, start.iterate).jacobian
-    assert j0 is not None
-    w0 = np.linalg.svd(j0[:-1])[0][:, -1]
+    # NOTE: the Jacobi-field matrix at s = L is, for this rod of one segment of unit length,
+    # the shooting Jacobian at fixed twist (the frame mismatch's derivative is the identity
+    # at a solution): its left null vector at the start is the start's unfolding vector
+    w0 = np.linalg.svd(start.jacobi_matrix())[0][:, -1]
     diag_rows = []
     for lam in old_bif:
         j = int(np.argmin(np.abs(br.values - lam)))
         e = kt.bvp(kt.Rod(), length, kt.Clamped(position=start.ends.position,
                                                 frame=_rz(2 * math.pi * lam)),
                    guess=br.equilibria[j], stability=False, n_samples=11)
-        jac = sh.evaluate(e.problem, e.iterate).jacobian if e.ok else None
-        if jac is None:
+        if not e.ok:
             diag_rows.append([lam, e.status, math.nan, math.nan, math.nan, False])
             continue
-        u, sv, _ = np.linalg.svd(jac[:-1])
+        u, sv, _ = np.linalg.svd(e.jacobi_matrix())
         overlap = abs(float(u[:, -1] @ w0))
         diag_rows.append([lam, e.status, sv[-1] / sv[0], sv[-2] / sv[0], overlap,
                           bool(e.ok and sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-3 * sv[0])])
@@ -209,7 +208,8 @@ def main(quick: bool = False) -> int:
                "regular but for the symmetry"], diag_rows,
               "The twists where the detector reported bifurcations while its unfolding"
               " vector w stayed the one of the start: the rod re-solved there. s_i: the"
-              " singular values of the Jacobian at fixed twist (the pinning row left out);"
+              " singular values of the Jacobi-field matrix at s = L (here the shooting Jacobian"
+              " at fixed twist, the pinning row left out);"
               " s_6 is the rotation about the line of the ends; l: its left null vector. The"
               " bordered determinant carries the factor l . w, which vanishes there.")
     rep.table(["computation", "points", "time (s)"],

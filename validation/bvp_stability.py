@@ -61,7 +61,7 @@ def fd_jacobi(eq: kt.Equilibrium, grid: np.ndarray) -> np.ndarray:
     """``J(s)`` on ``grid``, shape (len(grid), rows, cols): the constrained end components
     (position and frame for a clamped rod, the frame for the tweezers) against the free
     start data (moment, and the force unless it is given), by central differences."""
-    tweezers = eq.problem.kind == "tweezers"
+    tweezers = isinstance(eq.ends, kt.Tweezers)
     m0, n = eq.moment[0].astype(float), eq.force.astype(float)
     em, en = 1e-6 * max(1.0, float(np.abs(m0).max())), 1e-6 * max(1.0, float(np.abs(n).max()))
     starts: list[tuple[np.ndarray, np.ndarray]] = [(m0, n)]
@@ -77,7 +77,7 @@ def fd_jacobi(eq: kt.Equilibrium, grid: np.ndarray) -> np.ndarray:
     y0 = np.concatenate([np.concatenate([frame0, m]) for m, _ in starts])
     ns = np.array([nn for _, nn in starts])
     sol = solve_ivp(_rhs, (0.0, float(grid[-1])), y0, method="DOP853", t_eval=grid, rtol=1e-13,
-                    atol=1e-14, args=(ns, eq.problem.inv_c))
+                    atol=1e-14, args=(ns, 1.0 / eq.rod.params.gamma0))
     if not sol.success:
         raise RuntimeError(sol.message)
     y = sol.y.T.reshape(grid.size, len(starts), 15)
