@@ -247,8 +247,11 @@ def main(quick: bool = False) -> int:
     ax = axes[2]
     if br.folds:
         i = br.folds[0].index
-        picks = [("start", 0), ("before the fold", i), ("after the fold", min(
-            i + (len(br.values) - i) // 3, len(br.values) - 1))]
+        # past the first fold: half-way to the second one (the unstable part), or a third
+        # of the way to the branch's end when there is no second one
+        j_after = ((i + br.folds[1].index + 1) // 2 if len(br.folds) > 1
+                   else min(i + (len(br.values) - i) // 3, len(br.values) - 1))
+        picks = [("start", 0), ("before the fold", i), ("after the fold", j_after)]
         for (label, j), c in zip(picks, ("tab:blue", "tab:green", "tab:red"), strict=True):
             e = br.equilibria[j]
             ax.plot(e.xyz[:, 0], e.xyz[:, 1], color=c,

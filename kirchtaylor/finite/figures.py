@@ -73,8 +73,12 @@ def plot_branch(branches: Any, axes: Sequence[Any] | None = None, *,
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color="tab:green", ls="-", label="stable"),
-               Line2D([], [], color="tab:red", ls="--", label="unstable"),
-               Line2D([], [], marker="o", mfc="none", mec="k", ls="", label="fold"),
-               Line2D([], [], marker="^", color="tab:blue", ls="", label="bifurcation")]
+               Line2D([], [], color="tab:red", ls="--", label="unstable")]
+    # the markers in the legend only where a branch has them
+    if any(br.folds for br in brs):
+        handles.append(Line2D([], [], marker="o", mfc="none", mec="k", ls="", label="fold"))
+    if any(br.bifurcations for br in brs):
+        handles.append(Line2D([], [], marker="^", color="tab:blue", ls="",
+                              label="bifurcation"))
     axes[0].legend(handles=handles, fontsize=8)
     return fig
