@@ -141,31 +141,37 @@ def main(quick: bool = False) -> int:
     # the twists where the detector with the unfolding vector fixed at the start reported
     # bifurcations (results of commit 4ac6a79): re-solved there, the Jacobian at fixed
     # twist and the start's unfolding vector
-    old_bif = (0.42092855933897716, 0.7611952426133068, 1.2388033019585147)
+    # (0.421 on the first, stable, part of the branch; 0.761 and 1.239 on the unstable part
+    # between the folds, the one of higher energy at those twists)
+    old_bif = ((0.42092855933897716, "stable"), (0.7611952426133068, "unstable"),
+               (1.2388033019585147, "unstable"))
     # NOTE: the Jacobi-field matrix at s = L is, for this rod of one segment of unit length,
     # the shooting Jacobian at fixed twist (the frame mismatch's derivative is the identity
     # at a solution): its left null vector at the start is the start's unfolding vector
     w0 = np.linalg.svd(start.jacobi_matrix())[0][:, -1]
     diag_rows = []
-    for lam in old_bif:
-        j = int(np.argmin(np.abs(br.values - lam)))
+    for lam, part in old_bif:
+        near_pts = [j for j in range(len(br.values)) if abs(br.values[j] - lam) < 0.03]
+        pick = max if part == "unstable" else min
+        j = (pick(near_pts, key=lambda j: br.energy[j]) if near_pts
+             else int(np.argmin(np.abs(br.values - lam))))
         e = kt.bvp(kt.Rod(), length, kt.Clamped(position=start.ends.position,
                                                 frame=_rz(2 * math.pi * lam)),
                    guess=br.equilibria[j], stability=False, n_samples=11)
         if not e.ok:
-            diag_rows.append([lam, e.status, math.nan, math.nan, math.nan, False])
+            diag_rows.append([lam, part, e.status, math.nan, math.nan, math.nan, False])
             continue
         u, sv, _ = np.linalg.svd(e.jacobi_matrix())
         overlap = abs(float(u[:, -1] @ w0))
-        diag_rows.append([lam, e.status, sv[-1] / sv[0], sv[-2] / sv[0], overlap,
+        diag_rows.append([lam, part, e.status, sv[-1] / sv[0], sv[-2] / sv[0], overlap,
                           bool(e.ok and sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-3 * sv[0])])
     near = [b.value for b in br.bifurcations
-            if min(abs(b.value - lam) for lam in old_bif) < 0.01]
+            if min(abs(b.value - lam) for lam, _ in old_bif) < 0.01]
     rep.check("no bifurcation where the Jacobian is regular (0.421, 0.761, 1.239 turns)",
               not near and all(r[-1] for r in diag_rows),
               f"bifurcations reported near them: {near}; second singular value"
-              f" {', '.join(fmt(r[3]) for r in diag_rows)} of the largest; overlap with the"
-              f" start's unfolding vector {', '.join(fmt(r[4]) for r in diag_rows)}")
+              f" {', '.join(fmt(r[4]) for r in diag_rows)} of the largest; overlap with the"
+              f" start's unfolding vector {', '.join(fmt(r[5]) for r in diag_rows)}")
     # virtual work: dE/d(alpha) = m(L) . e3, alpha = 2 pi turns, at sampled points of the
     # branch (stable and unstable), by re-solving the rod at the twist +- delta from the
     # point (Newton, fixed ends) and differencing the energy: an error of the order of
@@ -204,7 +210,8 @@ def main(quick: bool = False) -> int:
               " frame turned about the line of the ends. q(L): smallest over largest"
               " singular value of the Jacobi-field matrix at s = L, the rotation's neutral"
               " direction left out.")
-    rep.table(["turns", "solve", "s_6 / s_1", "s_5 / s_1", "|l . w_start|",
+    rep.table(["turns", "part of the branch", "solve", "s_6 / s_1", "s_5 / s_1",
+               "|l . w_start|",
                "regular but for the symmetry"], diag_rows,
               "The twists where the detector reported bifurcations while its unfolding"
               " vector w stayed the one of the start: the rod re-solved there. s_i: the"
