@@ -27,9 +27,6 @@ PUBLIC_HOMOGENEOUS = set(getattr(homogeneous, "__all__", None)
 #: The scripts that reach below the public surface on purpose, each with its reason: what
 #: they measure is the package's inside, which no public name should expose.
 EXCEPTIONS = {
-    # times the run file's commit and progress record by wrapping io.runfile.RunFile's
-    # methods: the cost of the write path itself, beside the faults it injects
-    "validation/fault_injection.py": "measures the run file's internal write path",
     # compares the engine's representations of E(s) (Chebyshev recurrence, oscillators,
     # full or compact mode), which are not a public choice
     "benchmarks/many_harmonics.py": "benchmarks internal representations of E(s)",

@@ -110,8 +110,6 @@ def _corruptions(d: Path, refs: dict[str, tuple[Path, float]], trials: int,
                  rng: random.Random) -> list[tuple[Any, ...]]:
     """Overwrite 8 random bytes of a finished run file, then load it and resume it one
     chunk further: each must either refuse or give the uninterrupted numbers."""
-    import shutil
-
     rows = []
     for trial in range(trials):
         kind = ("strobe", "indicators")[trial % 2]
@@ -799,29 +797,31 @@ def _watch(d: Path, n: int, polls: int) -> tuple[list[tuple[Any, ...]], dict[str
     return rows, facts
 
 
-def _commit_costs(d: Path) -> dict[str, float]:
-    """Median time of a commit (flushes and fsyncs included) and of the progress record."""
-    from kirchtaylor.io.runfile import RunFile
-
-    times: dict[str, list[float]] = {"commit": [], "progress": []}
-    real_commit, real_progress = RunFile.commit, RunFile.write_progress
-
-    def commit(self: Any, *a: Any, **k: Any) -> None:
-        t = time.perf_counter()
-        real_commit(self, *a, **k)
-        times["commit"].append(time.perf_counter() - t)
-
-    def progress(self: Any, *a: Any, **k: Any) -> None:
-        t = time.perf_counter()
-        real_progress(self, *a, **k)
-        times["progress"].append(time.perf_counter() - t)
-
-    RunFile.commit, RunFile.write_progress = commit, progress  # type: ignore[method-assign]
-    try:
-        kt.run_strobe(d / "costs.h5", ROD, _grid_init(64), 200, chunk=5)
-    finally:
-        RunFile.commit, RunFile.write_progress = real_commit, real_progress  # type: ignore[method-assign]
-    return {k: float(np.median(v)) for k, v in times.items()}
+def _commit_costs(d: Path, repeats: int = 7) -> dict[str, float]:
+    """What a commit costs, through the public surface: the same run (64 orbits x 200
+    periods) streamed with ``chunk=5`` (40 commits) and ``chunk=200`` (one), less the same
+    work done in memory in 40 `strobe` calls and in one (the restarts, which the chunks
+    also cost), over the 39 extra commits; one paired difference per repeat, interleaved.
+    A commit here holds its flushes, its fsync and the progress record written after it
+    (which no public name times on its own)."""
+    init, n, small, big = _grid_init(64), 200, 5, 200
+    extra = n // small - n // big
+    per_commit: list[float] = []
+    for r in range(repeats):
+        t: dict[str, float] = {}
+        for chunk in (small, big):
+            t0 = time.perf_counter()
+            kt.run_strobe(d / f"costs_{r}_{chunk}.h5", ROD, init, n, chunk=chunk)
+            t[f"file{chunk}"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            x = np.asarray(init, dtype=float)
+            for k in range(0, n, chunk):
+                x = np.asarray(kt.strobe(ROD, x, chunk, first_period=k).points)[:, -1]
+            t[f"memory{chunk}"] = time.perf_counter() - t0
+        per_commit.append(((t[f"file{small}"] - t[f"file{big}"])
+                           - (t[f"memory{small}"] - t[f"memory{big}"])) / extra)
+    return {"commit": float(np.median(per_commit)), "lo": min(per_commit),
+            "hi": max(per_commit), "repeats": repeats}
 
 
 SWEEP: dict[str, Any] = {}
@@ -884,7 +884,6 @@ def _part_reproduce(rep: Report, rng: random.Random, trials: int) -> None:
                   f"{len(repro)} trials, {failed} ended with the disk full")
 
 
-
 def _part_sweep(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
     """The bit-flip sweep."""
     rep.heading("Bit flips over a run file's used bytes")
@@ -929,7 +928,6 @@ def _part_sweep(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
               "slowest " + ", ".join(r[8] for r in sweep_rows) + " s")
 
 
-
 def _part_watch(rep: Report, d: Path, quick: bool) -> None:
     """A run watched from a second process, then killed; commit costs."""
     rep.heading("A run watched from a second process, then killed")
@@ -946,9 +944,11 @@ def _part_watch(rep: Report, d: Path, quick: bool) -> None:
               facts["after"] >= facts["last_seen"] and facts["identical"],
               f"last seen {facts['last_seen']}, in the file {facts['after']}")
     costs = _commit_costs(d)
-    rep.para(f"Costs (medians, 64 orbits, chunks of 5 periods): a commit with its flushes"
-             f" and its fsync {costs['commit'] * 1e3:.2f} ms, of which the progress record"
-             f" {costs['progress'] * 1e3:.2f} ms; `read_info` from the progress record"
+    rep.para(f"Costs: a commit with its flushes, its fsync and the progress record written"
+             f" after it {costs['commit'] * 1e3:.2f} ms (median of {costs['repeats']} paired"
+             f" runs, {costs['lo'] * 1e3:.2f} to {costs['hi'] * 1e3:.2f} ms: `run_strobe` of 64"
+             " orbits x 200 periods at chunk=5 less chunk=200, less the same chunks in memory,"
+             " over the 39 extra commits); `read_info` from the progress record"
              f" {facts['lat_progress'] * 1e3:.2f} ms, from the file after the kill"
              f" {facts['lat_file'] * 1e3:.1f} ms.")
 
