@@ -5,17 +5,23 @@ and Debian's ``chromium`` + ``chromium-driver``). It writes its section of
 ``benchmarks/RESULTS.md`` (the section "Explorer (issue 12)", replaced in place; the other
 sections are left as they are) and, with ``--screenshots DIR``, the guide's screenshots.
 
-Measured, on the default page (48 orbits x 300 periods, fixed points on), compile cache warm
-(the page has loaded once):
+The explorer is started as a user starts it, ``kirchtaylor explore --port N`` in a
+subprocess on a free port, and everything is read over HTTP from the page's Bokeh models
+(the fields, the status, the hidden ``meta`` and ``timings``): nothing here reaches into
+the server's process. Measured, on the default page (48 orbits x 300 periods, fixed points
+on), compile cache warm (the page has loaded once):
 
 * change -> map shown: from setting omega/omega0 in the page (as typing it and pressing Enter
   does) to the browser holding all 48 x 301 points of the new map;
 * click -> seeded orbit shown: from the pointer going down on the map to the browser holding
   the orbit's 301 points;
 * the page's own cost: the server's time in the document updates that stream the map
-  (building and serialising each change) against the integration time of the same map, and
-  the end-to-end time minus the integration (which also holds the browser's share and the
-  fixed-point job running beside the map).
+  (building and serialising each change, as the page's ``timings`` report it) against the
+  integration time of the same map (as its status reports it), and the end-to-end time minus
+  the integration (which also holds the browser's share and the fixed-point job running
+  beside the map);
+* the same map and orbit by direct `kt.strobe` calls in this process (the page's rod and
+  initial points read back from the page), the page idle: the machine's speed at the time.
 
 Targets (issue 12): map < 3 s, seeded orbit < 0.5 s, update cost < 20 % of the computation.
 """
@@ -23,11 +29,18 @@ Targets (issue 12): map < 3 s, seeded orbit < 0.5 s, update cost < 20 % of the c
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
+import signal
+import socket
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -45,10 +58,13 @@ if str(ROOT / "tests") not in sys.path:
 from _browser import STOP_AND_TIME  # noqa: E402  (the page's Stop, timed; shared with the test)
 
 import kirchtaylor as kt  # noqa: E402
-from kirchtaylor.jobs import explore as ex  # noqa: E402
+from benchmarks._bench import write_section  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-SECTION = "# Explorer (issue 12)"
+SECTION = "Explorer (issue 12)"
+#: The strobe method the explorer uses for its maps and seeded orbits (the package's bulk
+#: method), for the direct calls it is compared with.
+METHOD = "grid"
 
 _WATCH = """
 const [name, key, want, done] = [arguments[0], arguments[1], arguments[2], arguments[3]];
@@ -63,6 +79,79 @@ const tick = () => {
 };
 tick();
 """
+
+
+@contextmanager
+def explorer() -> Iterator[str]:
+    """``kirchtaylor explore --port N`` in a subprocess on a free port, as a user starts it;
+    yields the URL it prints and stops it with Ctrl-C (SIGINT) at the end."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        out, err = Path(tmp) / "stdout", Path(tmp) / "stderr"
+        with out.open("w") as fo, err.open("w") as fe:
+            proc = subprocess.Popen([sys.executable, "-m", "kirchtaylor", "explore", "--port",
+                                     str(port)], stdout=fo, stderr=fe,
+                                    env={**os.environ, "PYTHONUNBUFFERED": "1"})
+        try:
+            end = time.monotonic() + 60
+            while not (m := re.search(r"http://\S+/", out.read_text())):
+                if proc.poll() is not None or time.monotonic() > end:
+                    raise RuntimeError("kirchtaylor explore did not start: "
+                                       + err.read_text()[-500:])
+                time.sleep(0.1)
+            yield m.group(0)
+        finally:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+def _read(drv: webdriver.Chrome, js: str, *args: Any) -> Any:
+    return drv.execute_script("const doc = Bokeh.documents[0];" + js, *args)
+
+
+def _text(drv: webdriver.Chrome, name: str) -> str:
+    return str(_read(drv, "return doc.get_model_by_name(arguments[0]).text;", name))
+
+
+def _integration(status: str) -> float:
+    """The seconds of integration a map's final status reports."""
+    m = re.search(r"\(([0-9.]+) s of integration\)", status)
+    if m is None:
+        raise RuntimeError(f"no integration time in the status {status!r}")
+    return float(m.group(1))
+
+
+def _page_rod(drv: webdriver.Chrome) -> kt.Rod:
+    """The rod of the page's fields (as the page builds it), checked against the period the
+    page reports for its map."""
+    v = {k: _read(drv, "return doc.get_model_by_name(arguments[0]).value;", k)
+         for k in ("omega_ratio", "alpha", "p_psi", "p_phi", "reading")}
+    rod = kt.Rod.paper(omega_ratio=float(v["omega_ratio"]), alpha=float(v["alpha"]),
+                       params=kt.RodParameters(p_psi=float(v["p_psi"]),
+                                               p_phi=float(v["p_phi"])),
+                       reading=v["reading"])
+    if rod.period != json.loads(_text(drv, "meta"))["period_T"]:
+        raise RuntimeError("the rod rebuilt from the page's fields is not the page's")
+    return rod
+
+
+def _starts(drv: webdriver.Chrome, source: str, orbit: int | None = None) -> list[list[float]]:
+    """The initial points (period 0) of the orbits in ``source`` (only ``orbit``'s if
+    given), in orbit order."""
+    rows = _read(drv, """const d = doc.get_model_by_name(arguments[0]).data, out = [];
+        for (let i = 0; i < d.k.length; i++) {
+          if (d.k[i] === 0 && (arguments[1] === null || d.orbit[i] === arguments[1])) {
+            out.push([d.orbit[i], d.theta[i], d.p_theta[i]]);
+          }
+        }
+        return out;""", source, orbit)
+    return [[float(t), float(q)] for _, t, q in sorted(rows)]
 
 
 def _driver() -> webdriver.Chrome:
@@ -108,22 +197,15 @@ def _click(drv: webdriver.Chrome, theta: float, p: float) -> None:
 def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {"map": [], "integration": [], "update": [], "seed": [],
                                    "direct": [], "direct_seed": [], "load": []}
-    bg = ex.BackgroundServer()
-    with bg as url:
+    with explorer() as url:
         drv = _driver()
         try:
             drv.get(url)
             n_map = 48 * 301
-            end = time.monotonic() + 120
-            while time.monotonic() < end:  # first load: compiles, fills the cache
-                try:
-                    if _n(drv, "map_points") == n_map:
-                        break
-                except Exception:  # BokehJS still loading
-                    pass
-                time.sleep(0.1)
-            page = bg.pages[-1]
+            _until(lambda: _n(drv, "map_points") == n_map, 120, "the first map")
             time.sleep(2.0)  # let the first fixed-point search finish
+            # this process compiles its own integrator once (the server's cache is its own)
+            kt.strobe(_page_rod(drv), _starts(drv, "map_points"), 300, method=METHOD)
             for k in range(reps):
                 omega = f"{0.62 + 0.04 * k:.2f}"
                 drv.execute_script(_WATCH, "map_points", "theta", n_map, True)
@@ -131,16 +213,15 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                     Bokeh.documents[0].get_model_by_name("omega_ratio").value = arguments[0];
                     """, omega)
                 out["map"].append(_wait(drv))
-                end = time.monotonic() + 10
-                while not re.search(r"300/300 periods", page.status.text) and \
-                        time.monotonic() < end:
-                    time.sleep(0.01)
-                out["integration"].append(page.timings["map"])
-                out["update"].append(page.timings["map_update"])
+                status = _until(lambda: (t := _text(drv, "status")).startswith(
+                    "map: 48 orbits, 300/300 periods") and t, 10, "the map's final status")
+                out["integration"].append(_integration(status))
+                out["update"].append(json.loads(_text(drv, "timings"))["map_update"])
                 time.sleep(1.5)  # the fixed points of this omega
                 # the same map by one direct call, the page idle: the machine's speed now
+                rod, starts = _page_rod(drv), _starts(drv, "map_points")
                 t = time.perf_counter()
-                kt.strobe(page.rod, ex.seed_grid(ex.FULL_VIEW, 48), 300, method=ex.BULK_METHOD)
+                kt.strobe(rod, starts, 300, method=METHOD)
                 out["direct"].append(time.perf_counter() - t)
                 out["load"].append(os.getloadavg()[0])
             for k in range(reps):
@@ -152,18 +233,21 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                     {capture: true, once: true});""")
                 _click(drv, *target)
                 out["seed"].append(_wait(drv))
+                newest = int(_read(drv, "return Math.max(...doc.get_model_by_name("
+                                        "'seed_points').data.orbit);"))
+                rod, start = _page_rod(drv), _starts(drv, "seed_points", newest)
                 t = time.perf_counter()
-                kt.strobe(page.rod, [page.seeds[max(page.seeds)]], 300, method=ex.BULK_METHOD)
+                kt.strobe(rod, start, 300, method=METHOD)
                 out["direct_seed"].append(time.perf_counter() - t)
                 time.sleep(0.5)
             if shots is not None:
-                _screenshots(drv, page, shots)
+                _screenshots(drv, shots)
         finally:
             drv.quit()
     return out
 
 
-def _screenshots(drv: webdriver.Chrome, page: ex.Explorer, shots: Path) -> None:
+def _screenshots(drv: webdriver.Chrome, shots: Path) -> None:
     shots.mkdir(parents=True, exist_ok=True)
     drv.execute_script('Bokeh.documents[0].get_model_by_name("omega_ratio").value = "0.6";')
     time.sleep(3)
@@ -176,9 +260,8 @@ def _screenshots(drv: webdriver.Chrome, page: ex.Explorer, shots: Path) -> None:
     time.sleep(2)
     drv.save_screenshot(str(shots / "explorer.png"))
     drv.execute_script('Bokeh.documents[0].get_model_by_name("colour").active = 1;')
-    end = time.monotonic() + 60
-    while page._indicator_values is None and time.monotonic() < end:
-        time.sleep(0.1)
+    _until(lambda: "FLI and MEGNO of" in drv.execute_script(_TEXT, "note"), 60,
+           "the indicators")
     time.sleep(1)
     drv.save_screenshot(str(shots / "explorer_fli.png"))
 
@@ -190,7 +273,6 @@ def _section(r: dict[str, list[float]]) -> str:
     share = med["update"] / med["integration"]
     e2e = (med["map"] - med["integration"]) / med["integration"]
     lines = [
-        SECTION, "",
         "`python benchmarks/explorer.py`: the default page (48 orbits x 300 periods, fixed"
         " points on) in headless Debian chromium on this machine (2 cores shared with other"
         f" work), compile cache warm; median and worst of {reps} changes / clicks.", "",
@@ -215,20 +297,16 @@ def _section(r: dict[str, list[float]]) -> str:
         " search queues behind the map (one lane), the seeded orbits use the other lane."
         f" Load average (1 min) during the runs: {min(r['load']):.1f} to {max(r['load']):.1f}"
         " on 2 cores: the times scale with it (compare the direct call with its 0.5 s on an"
-        " idle machine).", ""]
+        " idle machine).", "",
+        "Since issue 22 the explorer runs as a user starts it, `kirchtaylor explore --port N`"
+        " in a process of its own, and every number is read over HTTP from the page: the"
+        " integration from its status, the page updates from its hidden `timings` (the same"
+        " server timer as before), the rod and initial points of the direct calls from its"
+        " fields and map. Before, the server ran in the benchmark's process, which read those"
+        " from the `Explorer` object, and the direct calls shared the server's process (and"
+        " its GIL); now they run in the benchmark's process, after one untimed call that"
+        " compiles its integrator.", ""]
     return "\n".join(lines)
-
-
-def _write(text: str, path: Path) -> None:
-    old = path.read_text() if path.exists() else ""
-    if SECTION in old:  # replace our section (up to the next top-level heading) only
-        head, rest = old.split(SECTION, 1)
-        nxt = re.search(r"^# ", rest, flags=re.M)
-        tail = rest[nxt.start():] if nxt else ""
-        new = head + text + ("\n" + tail if tail else "")
-    else:
-        new = old.rstrip("\n") + "\n\n" + text
-    path.write_text(new)
 
 
 SECTION_25 = "Explorer: stop, long orbits (issue 25)"
@@ -265,8 +343,7 @@ def measure_25(reps: int, periods: int, shots: Path | None) -> dict[str, Any]:
     import numpy as np
 
     out: dict[str, Any] = {"stop": [], "load": [os.getloadavg()[0]]}
-    bg = ex.BackgroundServer()
-    with bg as url:
+    with explorer() as url:
         drv = _driver()
         drv.set_script_timeout(600)
         try:
@@ -298,7 +375,7 @@ def measure_25(reps: int, periods: int, shots: Path | None) -> dict[str, Any]:
                 "window._kt.run = false; return window._kt.frames;")[1:]) / 1000
             out.update(long_wall=time.monotonic() - t0, long_status=text, trips=trips,
                        frames=frames, shown=_n(drv, "map_points"),
-                       integration=bg.pages[-1].timings.get("map", float("nan")))
+                       integration=_integration(text))
             out["load"].append(os.getloadavg()[0])
             if shots is not None:
                 _shots_25(drv, url, shots)
@@ -359,8 +436,6 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
     args = ap.parse_args()
     if args.issue25:
-        from benchmarks._bench import write_section
-
         r25 = measure_25(args.reps, args.long_periods, args.screenshots)
         text = _section_25(r25, args.long_periods)
         print(text)
@@ -369,7 +444,7 @@ def main() -> int:
     r = measure(args.reps, args.screenshots)
     text = _section(r)
     print(text)
-    _write(text, args.out)
+    write_section(SECTION, text, args.out)
     ok = (max(r["map"]) < 3 and max(r["seed"]) < 0.5
           and statistics.median(r["update"]) < 0.2 * statistics.median(r["integration"]))
     print("targets met" if ok else "TARGETS MISSED")

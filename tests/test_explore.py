@@ -76,6 +76,14 @@ def test_map_streams_the_strobe_map_of_the_settings():
     assert "250/250" in e.status.text and e.message.text == ""
 
 
+def test_the_page_reports_its_server_timings():
+    # read over HTTP by benchmarks/explorer.py: the map's integration and update seconds
+    e = page()
+    shown = __import__("json").loads(e.timings_div.text)
+    assert all(shown[k] == e.timings[k] > 0 for k in ("map", "map_update")), shown
+    assert f"({shown['map']:.3f} s of integration)" in e.status.text
+
+
 def test_a_change_recomputes_and_bad_input_keeps_everything():
     e = page()
     e.inputs["omega_ratio"].value = "0.9"

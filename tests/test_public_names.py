@@ -30,9 +30,6 @@ EXCEPTIONS = {
     # compares the engine's representations of E(s) (Chebyshev recurrence, oscillators,
     # full or compact mode), which are not a public choice
     "benchmarks/many_harmonics.py": "benchmarks internal representations of E(s)",
-    # runs the explorer's server in this process and reads its pages' timings and state
-    # (jobs.explore.BackgroundServer, Explorer)
-    "benchmarks/explorer.py": "drives the explorer's server in-process",
 }
 
 

@@ -595,6 +595,9 @@ class Explorer:
         self.url_state.js_on_change("text", bm.CustomJS(code="""
             history.replaceState(null, "", "?" + cb_obj.text);"""))
         self.meta = bm.Div(text="{}", name="meta", visible=False)
+        # hidden: the server's seconds of the last jobs (`timings`, JSON), for a benchmark
+        # that drives the page over HTTP (benchmarks/explorer.py)
+        self.timings_div = bm.Div(text="{}", name="timings", visible=False)
 
         self.map_source = bm.ColumnDataSource(
             {"theta": [], "p_theta": [], "orbit": [], "k": [], "c": []}, name="map_points")
@@ -772,7 +775,7 @@ class Explorer:
                                self.branch_choice), b, sizing_mode="stretch_width")
         right = column(tools, r, row(self.azimuth, self.elevation), th, width=320)
         self.layout = row(settings, middle, right, self.url_state, self.meta,
-                          name="explorer", sizing_mode="stretch_width")
+                          self.timings_div, name="explorer", sizing_mode="stretch_width")
         self.doc.add_root(self.layout)
         self.doc.title = "kirchtaylor explorer"
         # the URL holds the state from the start (a page opened bare gets the defaults')
@@ -1239,6 +1242,8 @@ class Explorer:
             self._progress("map", text, k / self.periods)
         # the page's own cost: building and serialising the change (sent after this returns)
         self.timings["map_update"] += time.perf_counter() - t
+        if final:
+            self.timings_div.text = json.dumps(self.timings)
 
     def _seed_chunk(self, sid: int, first: bool, block: dict[str, np.ndarray]) -> None:
         if sid not in self.seeds:
