@@ -760,14 +760,17 @@ WATCHED = textwrap.dedent("""
 
 
 def _watch(d: Path, n: int, polls: int) -> tuple[list[tuple[Any, ...]], dict[str, Any]]:
-    """A run watched with read_info from this process while it writes, then killed."""
+    """A run watched with read_info from this process while it writes, then killed (after
+    ``polls`` answers, or once half the run is committed: on an idle machine 12 polls
+    outlasted the whole run, and the kill found it finished)."""
     path = d / "watched.h5"
     proc = subprocess.Popen([sys.executable, "-c", WATCHED, str(path), repr(INIT), str(n)])
     rows: list[tuple[Any, ...]] = []
     t0 = time.perf_counter()
     lat: list[float] = []
     try:
-        while len(rows) < polls and proc.poll() is None:
+        while len(rows) < polls and proc.poll() is None and \
+                (not rows or rows[-1][2] < n // 2):
             time.sleep(0.25)
             t = time.perf_counter()
             try:
@@ -791,7 +794,7 @@ def _watch(d: Path, n: int, polls: int) -> tuple[list[tuple[Any, ...]], dict[str
     kt.resume_run(path)
     ref = d / "watched_ref.h5"
     kt.run_indicators(ref, ROD, INIT, n, chunk=10, renorm=10)
-    facts = {"last_seen": last_seen, "after": after["completed"],
+    facts = {"last_seen": last_seen, "after": after["completed"], "n": n,
              "identical": _same(path, ref), "lat_progress": float(np.median(lat)) if lat
              else float("nan"), "lat_file": lat_file}
     return rows, facts
@@ -940,6 +943,8 @@ def _part_watch(rep: Report, d: Path, quick: bool) -> None:
     rep.table(["t (s)", "source", "completed", "n_periods", "status"], rows)
     rep.check("read_info answers from a second process while the run writes",
               any(r[1] == "progress record" for r in rows[:-1]))
+    rep.check("the writer was killed before it finished", facts["after"] < facts["n"],
+              f"{facts['after']} of {facts['n']} periods in the file after the kill")
     rep.check("after the SIGKILL nothing committed is lost and the resume is bit-identical",
               facts["after"] >= facts["last_seen"] and facts["identical"],
               f"last seen {facts['last_seen']}, in the file {facts['after']}")
