@@ -164,14 +164,19 @@ def bare_grid_ensemble(ta: Any, init: np.ndarray, grid: np.ndarray, workers: int
     return np.array([r[-1][:, :2] for r in res])
 
 
-def bare_grid_ensemble_batch(ta: Any, init: np.ndarray, grid: np.ndarray,
-                             workers: int) -> np.ndarray:
-    groups = _groups(init)
-
+def _batch_generator(init: np.ndarray, groups: list[np.ndarray]) -> Any:
+    """An ensemble generator for batch integrators: member ``i`` starts group ``i``."""
     def gen(t: Any, i: int) -> Any:
         t.set_time(0.0)
         t.state[:] = init[groups[i]].T
         return t
+    return gen
+
+
+def bare_grid_ensemble_batch(ta: Any, init: np.ndarray, grid: np.ndarray,
+                             workers: int) -> np.ndarray:
+    groups = _groups(init)
+    gen = _batch_generator(init, groups)
     res = hy.ensemble_propagate_grid_batch(ta, grid, len(groups), gen, max_workers=workers)
     out = np.empty((len(init), grid.size, 2))
     for g, r in zip(groups, res, strict=True):
@@ -210,11 +215,7 @@ def bare_event_batch(ta: Any, init: np.ndarray, n_per: int, period: float) -> np
 def bare_event_ensemble_batch(ta: Any, init: np.ndarray, n_per: int, period: float,
                               workers: int) -> np.ndarray:
     groups = _groups(init)
-
-    def gen(t: Any, i: int) -> Any:
-        t.set_time(0.0)
-        t.state[:] = init[groups[i]].T
-        return t
+    gen = _batch_generator(init, groups)
     res = hy.ensemble_propagate_until_batch(ta, n_per * period, len(groups), gen,
                                             max_workers=workers)
     out = np.empty((len(init), n_per + 1, 2))

@@ -121,7 +121,6 @@ def staleness(name: str, results: Path = RESULTS) -> str | None:
         if made and _git("diff", "--quiet", made, "--", f"validation/{name}.py") is None:
             return f"its script validation/{name}.py changed after the results ({made})"
     return None
-    return None
 
 
 def cpu_model() -> str:
