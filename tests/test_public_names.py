@@ -25,12 +25,9 @@ PUBLIC_HOMOGENEOUS = set(getattr(homogeneous, "__all__", None)
                          or [n for n in dir(homogeneous) if not n.startswith("_")])
 
 #: The scripts that reach below the public surface on purpose, each with its reason: what
-#: they measure is the package's inside, which no public name should expose.
-EXCEPTIONS = {
-    # compares the engine's representations of E(s) (Chebyshev recurrence, oscillators,
-    # full or compact mode), which are not a public choice
-    "benchmarks/many_harmonics.py": "benchmarks internal representations of E(s)",
-}
+#: they measure is the package's inside, which no public name should expose. (None today:
+#: add one only with that reason.)
+EXCEPTIONS: dict[str, str] = {}
 
 
 def _allowed(module: str, name: str | None) -> bool:
