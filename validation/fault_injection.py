@@ -948,7 +948,7 @@ def _part_watch(rep: Report, d: Path, quick: bool) -> None:
     rep.check("after the SIGKILL nothing committed is lost and the resume is bit-identical",
               facts["after"] >= facts["last_seen"] and facts["identical"],
               f"last seen {facts['last_seen']}, in the file {facts['after']}")
-    costs = _commit_costs(d)
+    costs = _commit_costs(d, 2 if quick else 7)  # (quick: CI, where only the checks count)
     rep.para(f"Costs: a commit with its flushes, its fsync and the progress record written"
              f" after it {costs['commit'] * 1e3:.2f} ms (median of {costs['repeats']} paired"
              f" runs, {costs['lo'] * 1e3:.2f} to {costs['hi'] * 1e3:.2f} ms: `run_strobe` of 64"
