@@ -360,7 +360,9 @@ def measure_25(reps: int, periods: int, shots: Path | None) -> dict[str, Any]:
             drv.execute_script(_FRAMES)  # drawing; then the long orbit is asked for
             drv.execute_script("""const doc = Bokeh.documents[0];
                 doc.get_model_by_name("periods").value = arguments[0];""", str(periods))
-            _until(lambda: "computing" in drv.execute_script(_TEXT, "status"), 120,
+            # (a short orbit may be done before the first look: its final status then)
+            _until(lambda: re.search(f"computing|{periods}/{periods} periods",
+                                     drv.execute_script(_TEXT, "status")), 120,
                    "the long orbit")
             trips = []
             while time.monotonic() - t0 < 3600:
