@@ -212,3 +212,24 @@ def test_run_file_attributes_after_resume(tmp_path: Path) -> None:
                 assert f[name].compression == ("gzip" if name == "initial" else None)
             assert f["state"].attrs["axes"]
     assert kt.load_strobe(p).points.shape == (2, 7, 2)
+
+
+def test_tables_of_finite_rods_share_the_writers(tmp_path: Path) -> None:
+    """`save_branch` and `save_equilibrium` go through `write_columns` as `Orbit.save` does:
+    the .npz carries the units (a branch's did not), the formats agree with each other,
+    and a .vtp needs a centreline."""
+    from kirchtaylor.io.export import write_columns
+
+    eq = kt.bvp(kt.Rod(kt.RodParameters(gamma0=1.3)), 4.0, kt.Tweezers(force=1.0),
+                stability=False)
+    br = kt.bvp_continuation(eq, "turns", [0.0, 0.6], stability=False, n_samples=11)
+    _, cols = _csv(br.save(tmp_path / "b.csv"))
+    with np.load(br.save(tmp_path / "b.npz")) as z:
+        units = json.loads(str(z["units"]))
+        assert set(units) == set(cols) and units["extension"] == "scaled length"
+        for k, v in cols.items():
+            assert np.array_equal(z[k], v), k
+    with h5py.File(eq.save(tmp_path / "e.h5")) as f, np.load(eq.save(tmp_path / "e.npz")) as z:
+        assert all(np.array_equal(f[k][()], z[k]) for k in f)
+    with pytest.raises(ValueError, match="path: t.vtp is a .vtp file"):
+        write_columns(tmp_path / "t.vtp", {"a": np.zeros(2)}, {}, {"a": "1"}, "(i)")

@@ -61,18 +61,8 @@ def save_equilibrium(eq: Any, path: Any) -> Path:
     p = ex.check_path(path, (".csv", ".npz", ".h5", ".hdf5", ".vtp"))
     cols: dict[str, Any] = equilibrium_arrays(eq)
     attrs = _attributes(eq)
-    suffix = p.suffix.lower()
-    if suffix == ".csv":
-        ex._write_csv(p, cols, attrs, EQUILIBRIUM_UNITS)
-    elif suffix == ".npz":
-        np.savez_compressed(p, **cols, attributes=json.dumps(attrs),
-                            units=json.dumps({k: EQUILIBRIUM_UNITS[k] for k in cols}))
-    elif suffix == ".vtp":
-        radius = 0.02 * float(eq.length)
-        ex._write_vtp(p, np.asarray(eq.xyz, dtype=float), cols, attrs, radius)
-    else:
-        ex._write_h5(p, cols, attrs, {k: (EQUILIBRIUM_UNITS[k], "sample along the rod (s)")
-                                      for k in cols})
+    ex.write_columns(p, cols, attrs, EQUILIBRIUM_UNITS, "sample along the rod (s)",
+                     tube=lambda: (eq.xyz, 0.02 * float(eq.length)))
     return p
 
 
@@ -102,11 +92,5 @@ def save_branch(br: Any, path: Any) -> Path:
              "specials": json.dumps(specials),
              "provenance": json.dumps(br.provenance.to_dict() if br.provenance else {},
                                       default=str)}
-    suffix = p.suffix.lower()
-    if suffix == ".csv":
-        ex._write_csv(p, cols, attrs, _BRANCH_UNITS)
-    elif suffix == ".npz":
-        np.savez_compressed(p, **cols, attributes=json.dumps(attrs))
-    else:
-        ex._write_h5(p, cols, attrs, {k: (_BRANCH_UNITS[k], "(branch point)") for k in cols})
+    ex.write_columns(p, cols, attrs, _BRANCH_UNITS, "(branch point)")
     return p

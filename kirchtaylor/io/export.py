@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 from xml.sax.saxutils import escape
@@ -37,7 +38,7 @@ from .atomic import write_h5, write_text, write_with
 
 __all__ = ["INDICATOR_UNITS", "ORBIT_UNITS", "check_path", "indicator_map_dataset",
            "indicators_dataset", "orbit_arrays", "orbit_attributes", "save_indicator_map",
-           "save_indicators", "save_orbit", "save_strobe"]
+           "save_indicators", "save_orbit", "save_strobe", "write_columns"]
 
 #: unit of each array `save_orbit` writes.
 ORBIT_UNITS = {
@@ -138,21 +139,33 @@ def save_orbit(o: Any, path: Any, *, radius: float | None = None, units: Any = N
             cols[f"{name}_per_nm"] = np.asarray(units.curvature(cols[name]), dtype=float)
             col_units[f"{name}_per_nm"] = "1/nm"
         attrs["physical_units"] = json.dumps(units.to_dict())
+    write_columns(p, cols, attrs, col_units, "sample along the rod (s)",
+                  tube=lambda: (o.xyz, default_radius(o) if radius is None else radius))
+    return p
+
+
+def write_columns(p: Path, cols: dict[str, Any], attrs: dict[str, Any],
+                  units: dict[str, str], axis: str, *,
+                  tube: Callable[[], tuple[Any, float]] | None = None) -> None:
+    """One table of columns (samples along a rod, points of a branch) to ``p`` by its
+    suffix, written under a temporary name and renamed: ``.csv`` (`_write_csv`), ``.npz``
+    (the columns, ``attributes`` and ``units`` as JSON text), ``.h5``/``.hdf5`` (a dataset
+    per column with its unit and ``axis``) or ``.vtp`` (``tube()``: the centreline points,
+    shape (n, 3), and the tube radius; called only then)."""
     suffix = p.suffix.lower()
     if suffix == ".csv":
-        _write_csv(p, cols, attrs, col_units)
+        _write_csv(p, cols, attrs, units)
     elif suffix == ".npz":
         write_with(p, lambda tmp: np.savez_compressed(
             tmp, **cols, attributes=json.dumps(attrs),
-            units=json.dumps({k: col_units[k] for k in cols})))
+            units=json.dumps({k: units[k] for k in cols})))
     elif suffix == ".vtp":
-
-        radius = default_radius(o) if radius is None else radius
-        _write_vtp(p, np.asarray(o.xyz, dtype=float), cols, attrs, float(radius))
+        if tube is None:
+            raise ValueError(f"path: {p.name} is a .vtp file, but this table has no centreline")
+        xyz, radius = tube()
+        _write_vtp(p, np.asarray(xyz, dtype=float), cols, attrs, float(radius))
     else:
-        _write_h5(p, cols, attrs, {k: (col_units[k], "sample along the rod (s)")
-                                   for k in cols})
-    return p
+        _write_h5(p, cols, attrs, {k: (units[k], axis) for k in cols})
 
 
 def save_strobe(sm: Any, path: Any) -> Path:
