@@ -460,12 +460,14 @@ EXPORT = textwrap.dedent("""
     suffix, disk, trials = sys.argv[1], sys.argv[2], int(sys.argv[3])
     rng = random.Random(7 + len(suffix))
     rod = kt.Rod.paper(0.6)
-    what = "strobe" if suffix.startswith("strobe") else "orbit"
-    ext = suffix.split(".", 1)[1]
+    what, ext = suffix.split(".", 1)
     if what == "orbit":
         old, new = (kt.orbit(rod, (2.0, 0.0), 40.0, n_samples=m) for m in (200, 3000))
-    else:
+    elif what == "strobe":
         old, new = (kt.strobe(rod, [[2.0, 0.0], [1.5, 0.0]], m) for m in (20, 400))
+    else:  # a finite rod's equilibrium
+        old, new = (kt.bvp(kt.Rod(kt.RodParameters(gamma0=1.3)), 4.0, kt.Tweezers(force=1.0),
+                           stability=False, n_samples=m) for m in (50, 3000))
     ref = os.path.join(disk, "..", "ref." + ext)
     new.save(ref)
     want_new = export_content(ref)
@@ -520,7 +522,8 @@ def export_content(path: str | Path) -> Any:
 
 
 EXPORTS = ("orbit.vtp", "orbit.csv", "orbit.npz", "orbit.h5", "strobe.csv", "strobe.npz",
-           "strobe.h5")
+           "strobe.h5", "equilibrium.vtp", "equilibrium.csv", "equilibrium.npz",
+           "equilibrium.h5")
 
 
 def _export_trials(trials: int, formats: tuple[str, ...]) -> list[tuple[Any, ...]]:
@@ -1096,7 +1099,8 @@ def exports_main() -> int:
     rows = _export_trials(20, EXPORTS)
     rep.para("For each format, a good file is written on a tmpfs, the disk is filled to a"
              " random free space below 1.5 times the new file's size, and a different"
-             " result is saved over it (`Orbit.save`, `StrobeMap.save`). The file must"
+             " result is saved over it (`Orbit.save`, `StrobeMap.save`,"
+             " `Equilibrium.save`). The file must"
              " then be the old one, byte for byte, after a one-line OSError, or the new"
              " one whole (its content equal to the same export written on a free disk);"
              " nothing may be left beside it.")
