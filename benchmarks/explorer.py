@@ -91,9 +91,13 @@ def explorer() -> Iterator[str]:
     with tempfile.TemporaryDirectory() as tmp:
         out, err = Path(tmp) / "stdout", Path(tmp) / "stderr"
         with out.open("w") as fo, err.open("w") as fe:
+            # (SIGINT at its default in the child: a shell's background job ignores it, and
+            # Python then never turns it into the KeyboardInterrupt that stops the server)
             proc = subprocess.Popen([sys.executable, "-m", "kirchtaylor", "explore", "--port",
                                      str(port)], stdout=fo, stderr=fe,
-                                    env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                                    env={**os.environ, "PYTHONUNBUFFERED": "1"},
+                                    preexec_fn=lambda: signal.signal(signal.SIGINT,
+                                                                     signal.SIG_DFL))
         try:
             end = time.monotonic() + 60
             while not (m := re.search(r"http://\S+/", out.read_text())):
