@@ -25,15 +25,9 @@ PUBLIC_HOMOGENEOUS = set(getattr(homogeneous, "__all__", None)
                          or [n for n in dir(homogeneous) if not n.startswith("_")])
 
 #: The scripts that reach below the public surface on purpose, each with its reason: what
-#: they measure is the package's inside, which no public name should expose.
-EXCEPTIONS = {
-    # times the run file's commit and progress record by wrapping io.runfile.RunFile's
-    # methods: the cost of the write path itself, beside the faults it injects
-    "validation/fault_injection.py": "measures the run file's internal write path",
-    # runs the explorer's server in this process and reads its pages' timings and state
-    # (jobs.explore.BackgroundServer, Explorer)
-    "benchmarks/explorer.py": "drives the explorer's server in-process",
-}
+#: they measure is the package's inside, which no public name should expose. (None today:
+#: add one only with that reason.)
+EXCEPTIONS: dict[str, str] = {}
 
 
 def _allowed(module: str, name: str | None) -> bool:

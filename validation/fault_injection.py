@@ -110,8 +110,6 @@ def _corruptions(d: Path, refs: dict[str, tuple[Path, float]], trials: int,
                  rng: random.Random) -> list[tuple[Any, ...]]:
     """Overwrite 8 random bytes of a finished run file, then load it and resume it one
     chunk further: each must either refuse or give the uninterrupted numbers."""
-    import shutil
-
     rows = []
     for trial in range(trials):
         kind = ("strobe", "indicators")[trial % 2]
@@ -462,12 +460,14 @@ EXPORT = textwrap.dedent("""
     suffix, disk, trials = sys.argv[1], sys.argv[2], int(sys.argv[3])
     rng = random.Random(7 + len(suffix))
     rod = kt.Rod.paper(0.6)
-    what = "strobe" if suffix.startswith("strobe") else "orbit"
-    ext = suffix.split(".", 1)[1]
+    what, ext = suffix.split(".", 1)
     if what == "orbit":
         old, new = (kt.orbit(rod, (2.0, 0.0), 40.0, n_samples=m) for m in (200, 3000))
-    else:
+    elif what == "strobe":
         old, new = (kt.strobe(rod, [[2.0, 0.0], [1.5, 0.0]], m) for m in (20, 400))
+    else:  # a finite rod's equilibrium
+        old, new = (kt.bvp(kt.Rod(kt.RodParameters(gamma0=1.3)), 4.0, kt.Tweezers(force=1.0),
+                           stability=False, n_samples=m) for m in (50, 3000))
     ref = os.path.join(disk, "..", "ref." + ext)
     new.save(ref)
     want_new = export_content(ref)
@@ -522,7 +522,8 @@ def export_content(path: str | Path) -> Any:
 
 
 EXPORTS = ("orbit.vtp", "orbit.csv", "orbit.npz", "orbit.h5", "strobe.csv", "strobe.npz",
-           "strobe.h5")
+           "strobe.h5", "equilibrium.vtp", "equilibrium.csv", "equilibrium.npz",
+           "equilibrium.h5")
 
 
 def _export_trials(trials: int, formats: tuple[str, ...]) -> list[tuple[Any, ...]]:
@@ -762,14 +763,17 @@ WATCHED = textwrap.dedent("""
 
 
 def _watch(d: Path, n: int, polls: int) -> tuple[list[tuple[Any, ...]], dict[str, Any]]:
-    """A run watched with read_info from this process while it writes, then killed."""
+    """A run watched with read_info from this process while it writes, then killed (after
+    ``polls`` answers, or once half the run is committed: on an idle machine 12 polls
+    outlasted the whole run, and the kill found it finished)."""
     path = d / "watched.h5"
     proc = subprocess.Popen([sys.executable, "-c", WATCHED, str(path), repr(INIT), str(n)])
     rows: list[tuple[Any, ...]] = []
     t0 = time.perf_counter()
     lat: list[float] = []
     try:
-        while len(rows) < polls and proc.poll() is None:
+        while len(rows) < polls and proc.poll() is None and \
+                (not rows or rows[-1][2] < n // 2):
             time.sleep(0.25)
             t = time.perf_counter()
             try:
@@ -793,35 +797,37 @@ def _watch(d: Path, n: int, polls: int) -> tuple[list[tuple[Any, ...]], dict[str
     kt.resume_run(path)
     ref = d / "watched_ref.h5"
     kt.run_indicators(ref, ROD, INIT, n, chunk=10, renorm=10)
-    facts = {"last_seen": last_seen, "after": after["completed"],
+    facts = {"last_seen": last_seen, "after": after["completed"], "n": n,
              "identical": _same(path, ref), "lat_progress": float(np.median(lat)) if lat
              else float("nan"), "lat_file": lat_file}
     return rows, facts
 
 
-def _commit_costs(d: Path) -> dict[str, float]:
-    """Median time of a commit (flushes and fsyncs included) and of the progress record."""
-    from kirchtaylor.io.runfile import RunFile
-
-    times: dict[str, list[float]] = {"commit": [], "progress": []}
-    real_commit, real_progress = RunFile.commit, RunFile.write_progress
-
-    def commit(self: Any, *a: Any, **k: Any) -> None:
-        t = time.perf_counter()
-        real_commit(self, *a, **k)
-        times["commit"].append(time.perf_counter() - t)
-
-    def progress(self: Any, *a: Any, **k: Any) -> None:
-        t = time.perf_counter()
-        real_progress(self, *a, **k)
-        times["progress"].append(time.perf_counter() - t)
-
-    RunFile.commit, RunFile.write_progress = commit, progress  # type: ignore[method-assign]
-    try:
-        kt.run_strobe(d / "costs.h5", ROD, _grid_init(64), 200, chunk=5)
-    finally:
-        RunFile.commit, RunFile.write_progress = real_commit, real_progress  # type: ignore[method-assign]
-    return {k: float(np.median(v)) for k, v in times.items()}
+def _commit_costs(d: Path, repeats: int = 7) -> dict[str, float]:
+    """What a commit costs, through the public surface: the same run (64 orbits x 200
+    periods) streamed with ``chunk=5`` (40 commits) and ``chunk=200`` (one), less the same
+    work done in memory in 40 `strobe` calls and in one (the restarts, which the chunks
+    also cost), over the 39 extra commits; one paired difference per repeat, interleaved.
+    A commit here holds its flushes, its fsync and the progress record written after it
+    (which no public name times on its own)."""
+    init, n, small, big = _grid_init(64), 200, 5, 200
+    extra = n // small - n // big
+    per_commit: list[float] = []
+    for r in range(repeats):
+        t: dict[str, float] = {}
+        for chunk in (small, big):
+            t0 = time.perf_counter()
+            kt.run_strobe(d / f"costs_{r}_{chunk}.h5", ROD, init, n, chunk=chunk)
+            t[f"file{chunk}"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            x = np.asarray(init, dtype=float)
+            for k in range(0, n, chunk):
+                x = np.asarray(kt.strobe(ROD, x, chunk, first_period=k).points)[:, -1]
+            t[f"memory{chunk}"] = time.perf_counter() - t0
+        per_commit.append(((t[f"file{small}"] - t[f"file{big}"])
+                           - (t[f"memory{small}"] - t[f"memory{big}"])) / extra)
+    return {"commit": float(np.median(per_commit)), "lo": min(per_commit),
+            "hi": max(per_commit), "repeats": repeats}
 
 
 SWEEP: dict[str, Any] = {}
@@ -884,7 +890,6 @@ def _part_reproduce(rep: Report, rng: random.Random, trials: int) -> None:
                   f"{len(repro)} trials, {failed} ended with the disk full")
 
 
-
 def _part_sweep(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
     """The bit-flip sweep."""
     rep.heading("Bit flips over a run file's used bytes")
@@ -929,7 +934,6 @@ def _part_sweep(rep: Report, d: Path, quick: bool, rng: random.Random) -> None:
               "slowest " + ", ".join(r[8] for r in sweep_rows) + " s")
 
 
-
 def _part_watch(rep: Report, d: Path, quick: bool) -> None:
     """A run watched from a second process, then killed; commit costs."""
     rep.heading("A run watched from a second process, then killed")
@@ -942,13 +946,17 @@ def _part_watch(rep: Report, d: Path, quick: bool) -> None:
     rep.table(["t (s)", "source", "completed", "n_periods", "status"], rows)
     rep.check("read_info answers from a second process while the run writes",
               any(r[1] == "progress record" for r in rows[:-1]))
+    rep.check("the writer was killed before it finished", facts["after"] < facts["n"],
+              f"{facts['after']} of {facts['n']} periods in the file after the kill")
     rep.check("after the SIGKILL nothing committed is lost and the resume is bit-identical",
               facts["after"] >= facts["last_seen"] and facts["identical"],
               f"last seen {facts['last_seen']}, in the file {facts['after']}")
-    costs = _commit_costs(d)
-    rep.para(f"Costs (medians, 64 orbits, chunks of 5 periods): a commit with its flushes"
-             f" and its fsync {costs['commit'] * 1e3:.2f} ms, of which the progress record"
-             f" {costs['progress'] * 1e3:.2f} ms; `read_info` from the progress record"
+    costs = _commit_costs(d, 2 if quick else 7)  # (quick: CI, where only the checks count)
+    rep.para(f"Costs: a commit with its flushes, its fsync and the progress record written"
+             f" after it {costs['commit'] * 1e3:.2f} ms (median of {costs['repeats']} paired"
+             f" runs, {costs['lo'] * 1e3:.2f} to {costs['hi'] * 1e3:.2f} ms: `run_strobe` of 64"
+             " orbits x 200 periods at chunk=5 less chunk=200, less the same chunks in memory,"
+             " over the 39 extra commits); `read_info` from the progress record"
              f" {facts['lat_progress'] * 1e3:.2f} ms, from the file after the kill"
              f" {facts['lat_file'] * 1e3:.1f} ms.")
 
@@ -1091,7 +1099,8 @@ def exports_main() -> int:
     rows = _export_trials(20, EXPORTS)
     rep.para("For each format, a good file is written on a tmpfs, the disk is filled to a"
              " random free space below 1.5 times the new file's size, and a different"
-             " result is saved over it (`Orbit.save`, `StrobeMap.save`). The file must"
+             " result is saved over it (`Orbit.save`, `StrobeMap.save`,"
+             " `Equilibrium.save`). The file must"
              " then be the old one, byte for byte, after a one-line OSError, or the new"
              " one whole (its content equal to the same export written on a free disk);"
              " nothing may be left beside it.")
