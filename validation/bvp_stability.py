@@ -10,10 +10,11 @@ variational equations give, composed over the shooting segments (`kirchtaylor.fi
   rtol 1e-13, on the director-frame equations written out again below) in the start moment
   and the force, the frame's part as ``0.5 sum_i d_i x d_i'``;
 * sampled on 1500 points of ``[0.02 L, L)`` and geometrically towards ``s = L``; every sign
-  change of ``det J`` between samples whose ``q`` is above the differences' noise (1e-5) is
-  one conjugate point; a local minimum of ``q`` with no sign change (an isotropic straight
-  rod's double point, where ``det J`` touches zero) is refined by golden-section search and
-  counts as many points as ``J`` has singular values below 1e-5 of the largest there.
+  change of ``det J`` between consecutive samples whose ``q`` is above the differences'
+  noise (1e-5) is one conjugate point; a local minimum of ``q`` with no sign change (an
+  isotropic straight rod's double point, where ``det J`` touches zero) is refined by
+  golden-section search and counts as many points as ``J`` has singular values below 1e-5
+  of the largest there.
 
 Branches: the twisted clamped rod with slack of `bvp_snap` (``end_twist``, 0 to 3 turns), the
 same rod with its end frame turned about e2 (``end_angle``, the case the grid scan missed:
@@ -112,11 +113,14 @@ def independent_count(eq: kt.Equilibrium, n_grid: int = 1500) -> tuple[list[floa
     q, _ = _q(jm)
     points: list[float] = []
     sign_at = np.zeros(grid.size, dtype=bool)
-    for i in range(1, grid.size):
-        if np.sign(dets[i]) != np.sign(dets[i - 1]) and min(q[i], q[i - 1]) > NOISE:
-            a, b = grid[i - 1], grid[i]
-            points.append(float(a - dets[i - 1] * (b - a) / (dets[i] - dets[i - 1])))
-            sign_at[i - 1] = sign_at[i] = True
+    # sign changes between consecutive samples whose q is above the noise (a sample next to
+    # a zero, where q is below it, is stepped over)
+    good = np.nonzero(q > NOISE)[0]
+    for i0, i1 in zip(good[:-1], good[1:], strict=True):
+        if np.sign(dets[i1]) != np.sign(dets[i0]):
+            a, b = grid[i0], grid[i1]
+            points.append(float(a - dets[i0] * (b - a) / (dets[i1] - dets[i0])))
+            sign_at[i0:i1 + 1] = True
     for i in range(3, grid.size - 3):
         # a V-shaped minimum (a zero of q between samples), not a wide shallow trough
         if not (q[i] <= q[i - 1] and q[i] <= q[i + 1] and q[i] < 0.05
