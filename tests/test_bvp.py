@@ -191,6 +191,96 @@ def test_twisted_rod_with_slack_folds_and_loses_stability() -> None:
     assert q_fold < 1e-5 and min(a.q_end, b.q_end) > 100 * q_fold
 
 
+def test_twisted_rod_reports_no_bifurcation_where_the_jacobian_is_regular() -> None:
+    """The stable part of the same twisted branch, 0 to 0.6 turns, has no branch point: the
+    Jacobian at fixed twist keeps one null direction only (the rotation about the line of
+    the ends) and its next singular value stays near 6e-3 of its largest. With the
+    unfolding vector fixed at the start the determinant of the extended system changed sign
+    at 0.42 turns all the same (the vector fell into the Jacobian's range there) and a
+    bifurcation was reported, unconverged, where the rod has none."""
+    ref = _elastica(0.7)
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                n_samples=11, stability=False)
+    br = kt.bvp_continuation(eq, "end_twist", [0.0, 0.6], stability=False, n_samples=11,
+                             max_points=40, max_step=12.0)
+    assert br.ok, br.message
+    assert br.values.max() >= 0.6 - 1e-9
+    assert not br.folds
+    assert not br.bifurcations, [b.value for b in br.bifurcations]
+    for e in br.equilibria:
+        jac = sh.evaluate(e.problem, e.iterate).jacobian
+        sv = np.linalg.svd(jac[:-1], compute_uv=False)  # the pinning row left out
+        assert sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-3 * sv[0]
+
+
+@pytest.mark.parametrize("angle", [0.35, -0.35])
+def test_conjugate_point_between_grid_points_near_the_end(angle: float) -> None:
+    """The clamped elastica (k = 0.7) with its end frame turned by +-0.35 rad about e2
+    stays planar. Turned one way it has a conjugate point at s = 0.9675 inside a V of q
+    narrower than the scan's grid, on a slope of q that falls all the way to s = L: the
+    scan's minimum was the last grid point and the rod was called stable. ``det J(s)``
+    changes sign across the point (read from `Equilibrium.jacobi_matrix`, not the scan);
+    turned the other way it keeps its sign, and the rod is stable."""
+    ref = _elastica(0.7)
+    start = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                   guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                   n_samples=11, stability=False)
+    c, sn = math.cos(angle), math.sin(angle)
+    ry = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
+    eq = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"]), frame=ry.T),
+                guess=start, n_samples=11)
+    assert eq.ok
+    dets = [np.linalg.det(eq.jacobi_matrix(s)) for s in (0.9, 0.95, 0.98, 1.0)]
+    if angle > 0:
+        assert eq.stable is False and len(eq.conjugate_points) == 1
+        s_star = eq.conjugate_points[0]
+        assert 0.95 < s_star < 0.98
+        assert np.sign(dets[1]) != np.sign(dets[2])
+        sv = np.linalg.svd(eq.jacobi_matrix(s_star), compute_uv=False)
+        assert sv[-1] < 1e-8 * sv[0]
+    else:
+        assert eq.stable is True and eq.conjugate_points == ()
+        assert len({float(np.sign(d)) for d in dets}) == 1
+
+
+def test_end_angle_branch_from_the_symmetric_elastica_folds() -> None:
+    """The clamped elastica (k = 0.7) with its end frame turned about e2: the symmetry of
+    the start (end on the axis) is broken at once, so the unfolding vector must stay as it
+    was (re-taken as the Jacobian's smallest left singular vector, a soft in-plane mode the
+    pinning row does not see, it made the extended system singular and the branch failed at
+    1.26 rad). The branch turns back at a fold at 1.2714 rad and returns to 0."""
+    ref = _elastica(0.7)
+    start = kt.bvp(kt.Rod(), 1.0, kt.Clamped(position=(0.0, 0.0, ref["distance"])),
+                   guess=((0.0, 0.0, -0.97 * ref["force"]), (0.0, 0.97 * ref["m0"], 0.0)),
+                   n_samples=11, stability=False)
+    br = kt.bvp_continuation(start, "end_angle", [0.0, 6.5], max_points=200, n_samples=11,
+                             stability=False)
+    assert br.status == "left-range", br.message
+    assert len(br.folds) == 1 and not br.bifurcations
+    assert br.folds[0].value == pytest.approx(1.27145, abs=1e-4)
+
+
+def test_michell_ring_above_critical_twist_has_two_simple_conjugate_points() -> None:
+    """Michell's ring (L = 10, Lk = 2) at 1.002 times its critical Gamma0: two conjugate
+    points, at s = 9.4572 and 9.9800, each simple: ``det J`` changes sign across each (read
+    from `Equilibrium.jacobi_matrix`) and one singular value vanishes there. The second was
+    counted twice (the next singular value, 4e-5 of the largest near s = L, passed the old
+    multiplicity bound 3e-4), and a third time once sign changes were counted too; the
+    differenced-flow count of validation/bvp_stability.py finds these two."""
+    gc = math.sqrt(3) / 2
+    eq = kt.bvp(kt.Rod(kt.RodParameters(gamma0=gc * (1 + 2e-3))), 10.0, kt.Ring(2),
+                n_samples=11)
+    assert eq.ok and eq.stable is False
+    assert len(eq.conjugate_points) == 2
+    for p, (a, b) in zip(eq.conjugate_points, ((9.45, 9.47), (9.975, 9.985)), strict=True):
+        assert a < p < b
+        da, db = (np.linalg.det(eq.jacobi_matrix(x)) for x in (a, b))
+        assert np.sign(da) != np.sign(db)
+        sv = np.linalg.svd(eq.jacobi_matrix(p), compute_uv=False)
+        assert sv[-1] < 1e-8 * sv[0] < sv[-2]
+
+
 def test_gently_bent_arc_is_stable() -> None:
     """A rod of length 10 clamped on a circular arc of small curvature (pure bending, no
     force: the constant-curvature start is exact). Its Jacobi-field ratio q tends to 0 at
@@ -223,6 +313,55 @@ def test_tweezers_straight_branch_torque_and_linking() -> None:
     assert np.abs(br.linking_number - br.values).max() < 1e-11
     assert np.abs(br.extension - length).max() < 1e-12
     assert not br.folds
+
+
+def test_tweezers_buckled_branch_closes_with_branch_points_only_at_the_straight_rod(
+        ) -> None:
+    """The tweezers' straight rod (L = 4, T = 1) buckles at 1.619 turns; the buckled branch
+    switched onto there is a closed loop back to it (at 1.619 and, the other way round, at
+    2 - 1.619 = 0.381 turns). Its only branch points are those two, where it meets the
+    straight rod (extension L; the apex is located to ~1e-5 in the bending moment). The
+    loop is several curves of the follower (restarted where the unfolding vector is taken
+    afresh), so its closure is seen across them; with the unfolding vector fixed at the
+    start it reported a bifurcation at 1.118 turns as well (extension 0.845, not
+    converged), twice."""
+    length = 4.0
+    eq0 = kt.bvp(kt.Rod(), length, kt.Tweezers(force=1.0), stability=False, n_samples=11)
+    straight = kt.bvp_continuation(eq0, "turns", [0.0, 2.0], stability=True, n_samples=11)
+    assert len(straight.bifurcations) == 1
+    bif = straight.bifurcations[0]
+    assert bif.value == pytest.approx(1.618993, abs=1e-5)
+    start = kt.switch_branch(bif, parameter_offset=-1e-3)
+    assert start.ok, start.message
+    buckled = kt.bvp_continuation(start, "turns", [2.0, 0.0], stability=False,
+                                  n_samples=11, max_points=200)
+    assert buckled.ok and buckled.message == "the branch came back to its start"
+    assert len(buckled.values) < 120
+    values = sorted(b.value for b in buckled.bifurcations)
+    assert len(values) == 2, values
+    assert values[0] == pytest.approx(2 - bif.value, abs=1e-6)
+    assert values[1] == pytest.approx(bif.value, abs=1e-6)
+    assert all(abs(b.extension - length) < 1e-8 * length for b in buckled.bifurcations)
+
+
+def test_branch_closure_needs_the_parameter_back_too() -> None:
+    """The closure seen across the follower's curves: a loop of points in the unknowns
+    closes when the parameter is back too; the same unknowns at a parameter 2 further on
+    (the twisted rod with slack at 2 turns: the same force and moments, another linking
+    number) are not a closed branch, though that difference is below half a step in all the
+    numbers together (the tracker once stopped the snap branch there, at 109 points)."""
+    from kirchtaylor.finite.branch import _CLOSED, _Closure
+
+    def it(a: float) -> sh.Iterate:
+        return sh.Iterate(np.zeros(3), np.zeros((1, 3)), np.eye(3)[None],
+                          np.array([[10 * math.cos(a), 10 * math.sin(a), 0.0]]))
+
+    for shift, expect in ((0.0, _CLOSED), (2.0, None)):
+        tracker = _Closure(closed_after=10)
+        angles = np.linspace(0.0, 2 * math.pi, 13)
+        got = [tracker.accept(it(a), float(shift * k / 12 + 0.01 * math.sin(a)))
+               for k, a in enumerate(angles)]
+        assert got[-1] == expect and not any(got[:-1])
 
 
 def test_failed_solve_is_a_status_not_an_exception() -> None:

@@ -12,6 +12,14 @@ Checks:
   neighbouring points' stay well above);
 * the stability changes exactly at the folds: the number of conjugate points differs by one
   between the two points that bracket a fold, and nowhere else along the branch;
+* every change of the number of conjugate points lies at a located fold or bifurcation, and
+  every reported bifurcation either changes that number or is shown genuine (a branch
+  switched onto there converges to a rod distinct from the branch's);
+* no branch point where the old detector saw one: at 0.421, 0.761 and 1.239 turns (the
+  bifurcations it reported, none converged) the Jacobian at fixed twist has one null
+  direction only (the rotation about the line of the ends) and its next singular value is
+  well above zero, while the start's unfolding vector there lies in its range (its overlap
+  with the left null vector is ~0): the determinant it bordered changed sign for that;
 * the end torque is the derivative of the elastic energy with respect to the end rotation
   (virtual work, ``dE / d(2 pi turns) = m(L) . e3``), by central differences of the energy
   of rods re-solved at +-1e-4 turns from points of the branch: an independent check of the
@@ -104,6 +112,66 @@ def main(quick: bool = False) -> int:
         stray = [j for j in changes if j not in fold_idx]
         rep.check("the stability changes only at folds", not stray,
                   f"changes at indices {changes}, folds at {sorted(fold_idx)}")
+        counts = [nc(j) for j in range(len(br.values))]
+        index_changes = [j for j in range(len(counts) - 1) if counts[j] != counts[j + 1]]
+        located = {sp.index for sp in (*br.folds, *br.bifurcations)}
+        rep.check("every change of the number of conjugate points is at a located fold or"
+                  " bifurcation", all(j in located for j in index_changes),
+                  f"changes after points {index_changes}; folds and bifurcations after"
+                  f" {sorted(located)}")
+        shown = []
+        for b in br.bifurcations:
+            if nc(b.index) != nc(b.index + 1):
+                shown.append(True)
+                continue
+            try:
+                other = kt.switch_branch(b, parameter_offset=0.0)
+            except ValueError:
+                shown.append(False)
+                continue
+            e_b = b.equilibrium
+            distinct = (other.ok and e_b is not None and float(np.abs(
+                other.moment[0] - e_b.moment[0]).max()) > 1e-6 * float(np.abs(
+                    e_b.moment[0]).max()))
+            shown.append(bool(distinct))
+        rep.check("every reported bifurcation changes the count or is shown genuine",
+                  all(shown), f"{len(br.bifurcations)} bifurcation(s) reported"
+                  + (f" at {[round(b.value, 6) for b in br.bifurcations]}: {shown}"
+                     if br.bifurcations else ""))
+    # the twists where the detector with the unfolding vector fixed at the start reported
+    # bifurcations (results of commit 4ac6a79): re-solved there, the Jacobian at fixed
+    # twist and the start's unfolding vector
+    # (0.421 on the first, stable, part of the branch; 0.761 and 1.239 on the unstable part
+    # between the folds, the one of higher energy at those twists)
+    old_bif = ((0.42092855933897716, "stable"), (0.7611952426133068, "unstable"),
+               (1.2388033019585147, "unstable"))
+    # NOTE: the Jacobi-field matrix at s = L is, for this rod of one segment of unit length,
+    # the shooting Jacobian at fixed twist (the frame mismatch's derivative is the identity
+    # at a solution): its left null vector at the start is the start's unfolding vector
+    w0 = np.linalg.svd(start.jacobi_matrix())[0][:, -1]
+    diag_rows = []
+    for lam, part in old_bif:
+        near_pts = [j for j in range(len(br.values)) if abs(br.values[j] - lam) < 0.03]
+        pick = max if part == "unstable" else min
+        j = (pick(near_pts, key=lambda j: br.energy[j]) if near_pts
+             else int(np.argmin(np.abs(br.values - lam))))
+        e = kt.bvp(kt.Rod(), length, kt.Clamped(position=start.ends.position,
+                                                frame=_rz(2 * math.pi * lam)),
+                   guess=br.equilibria[j], stability=False, n_samples=11)
+        if not e.ok:
+            diag_rows.append([lam, part, e.status, math.nan, math.nan, math.nan, False])
+            continue
+        u, sv, _ = np.linalg.svd(e.jacobi_matrix())
+        overlap = abs(float(u[:, -1] @ w0))
+        diag_rows.append([lam, part, e.status, sv[-1] / sv[0], sv[-2] / sv[0], overlap,
+                          bool(e.ok and sv[-1] < 1e-12 * sv[0] and sv[-2] > 1e-3 * sv[0])])
+    near = [b.value for b in br.bifurcations
+            if min(abs(b.value - lam) for lam, _ in old_bif) < 0.01]
+    rep.check("no bifurcation where the Jacobian is regular (0.421, 0.761, 1.239 turns)",
+              not near and all(r[-1] for r in diag_rows),
+              f"bifurcations reported near them: {near}; second singular value"
+              f" {', '.join(fmt(r[4]) for r in diag_rows)} of the largest; overlap with the"
+              f" start's unfolding vector {', '.join(fmt(r[5]) for r in diag_rows)}")
     # virtual work: dE/d(alpha) = m(L) . e3, alpha = 2 pi turns, at sampled points of the
     # branch (stable and unstable), by re-solving the rod at the twist +- delta from the
     # point (Newton, fixed ends) and differencing the energy: an error of the order of
@@ -142,6 +210,15 @@ def main(quick: bool = False) -> int:
               " frame turned about the line of the ends. q(L): smallest over largest"
               " singular value of the Jacobi-field matrix at s = L, the rotation's neutral"
               " direction left out.")
+    rep.table(["turns", "part of the branch", "solve", "s_6 / s_1", "s_5 / s_1",
+               "|l . w_start|",
+               "regular but for the symmetry"], diag_rows,
+              "The twists where the detector reported bifurcations while its unfolding"
+              " vector w stayed the one of the start: the rod re-solved there. s_i: the"
+              " singular values of the Jacobi-field matrix at s = L (here the shooting Jacobian"
+              " at fixed twist, the pinning row left out);"
+              " s_6 is the rotation about the line of the ends; l: its left null vector. The"
+              " bordered determinant carries the factor l . w, which vanishes there.")
     rep.table(["computation", "points", "time (s)"],
               [["one solve (with stability)", 1, t_solve],
                ["branch, stability of every point", len(br.values), t_branch]],
@@ -177,8 +254,11 @@ def main(quick: bool = False) -> int:
     ax = axes[2]
     if br.folds:
         i = br.folds[0].index
-        picks = [("start", 0), ("before the fold", i), ("after the fold", min(
-            i + (len(br.values) - i) // 3, len(br.values) - 1))]
+        # past the first fold: half-way to the second one (the unstable part), or a third
+        # of the way to the branch's end when there is no second one
+        j_after = ((i + br.folds[1].index + 1) // 2 if len(br.folds) > 1
+                   else min(i + (len(br.values) - i) // 3, len(br.values) - 1))
+        picks = [("start", 0), ("before the fold", i), ("after the fold", j_after)]
         for (label, j), c in zip(picks, ("tab:blue", "tab:green", "tab:red"), strict=True):
             e = br.equilibria[j]
             ax.plot(e.xyz[:, 0], e.xyz[:, 1], color=c,

@@ -13,6 +13,17 @@ coordinates relative to reference frames (rotation vectors), a chart that degene
 rotation of pi: an event ends the follower's curve when a node has turned by 1 rad, and the
 branch goes on from there in a chart centred on that point.
 
+The unfolding vector ``w`` must not lie in the range of the Jacobian ``J`` at fixed
+parameter: with ``l`` the left null vector of ``J`` (the symmetry's, ``l^T J = 0``), the
+extended system is singular where ``l . w = 0``, and its determinant (the test function
+below) has a factor ``l . w``. A ``w`` fixed at the start fails as the branch moves on: on
+the twisted clamped rod of ``validation/bvp_snap.py`` ``l`` turns away from it and ``l . w``
+crosses 0 at 0.42, 0.76 and 1.24 turns, where ``det`` changed sign with ``J`` regular (its
+second-smallest singular value 6e-3, 4e-3 and 4e-3 of its largest) and three bifurcations
+were reported that are not the rod's. So ``w`` is the left null vector of ``J`` at the
+start of each curve, and while the ends keep the symmetry an event ends the curve when
+``|l . w|`` falls to 1/2; the branch goes on from there with ``w`` taken afresh.
+
 Test function: ``det`` of the Jacobian at fixed parameter (normalised by its columns),
 which changes sign at every fold and simple bifurcation; a located zero is a fold when the
 tangent's parameter component vanishes there, a bifurcation otherwise.
@@ -328,10 +339,89 @@ class _Curve(core.Problem):
     def events(self, z: np.ndarray, ev: core.Evaluation) -> Mapping[str, float]:
         x = z[:self.n]
         out = {"chart": 1.0 - _max_rotation(self.base, x)}
+        if self.sym and self.ends_rod(float(z[-1]))[0].axisymmetric:
+            # NOTE: only while the ends keep the symmetry: an end frame turned about e2
+            # ("end_angle") breaks it, J is regular off the start, and a w re-taken as its
+            # smallest left singular vector (a soft in-plane mode of a planar rod, which
+            # the pinning row does not see) makes the extended system singular: that
+            # branch from the clamped elastica failed at 1.26 rad so.
+            assert self.w is not None
+            out["unfolding"] = _unfolding_overlap(ev.jacobian[:-1, :self.n], self.w) - 0.5
         out.update(self.range_events(float(z[-1])))
         return out
 
     range_events: Callable[[float], dict[str, float]] = staticmethod(lambda lam: {})
+    closure: _Closure | None = None
+
+    def stop(self, z: np.ndarray, ev: core.Evaluation) -> str | None:
+        if self.closure is None:
+            return None
+        prob, it = ev.data
+        return self.closure.accept(it, float(z[-1]))
+
+
+_CLOSED = "the branch came back to its start"
+
+
+class _Closure:
+    """Whether a branch has come back to its start, over all its curves: the follower's own
+    test compares chart coordinates within one curve, and a branch restarted at events (a
+    new chart, a new unfolding vector) is several curves. Points are compared by their
+    shooting unknowns in the lab (force, moments, node positions and frames) and the
+    parameter: closed at a point nearer the start than half its step from the previous
+    one, in the unknowns and in the parameter, heading the way the branch left the
+    start."""
+
+    def __init__(self, closed_after: int = 10) -> None:
+        self.closed_after = closed_after
+        self.first: np.ndarray | None = None
+        self.first_step: np.ndarray | None = None
+        self.prev: np.ndarray | None = None
+        self.count = 0
+
+    @staticmethod
+    def _vector(it: sh.Iterate, lam: float) -> np.ndarray:
+        return np.concatenate([it.nu, it.rho.ravel(), it.frames.ravel(), it.mu.ravel(),
+                               [lam]])
+
+    def accept(self, it: sh.Iterate, lam: float) -> str | None:
+        v = self._vector(it, lam)
+        prev, self.prev = self.prev, v
+        self.count += 1
+        if prev is None:
+            self.first = v
+            return None
+        step = v - prev
+        if self.first_step is None:
+            self.first_step = step
+        assert self.first is not None
+        # NOTE: the unknowns and the parameter each within half the step: the twisted rod
+        # of validation/bvp_snap.py is the same rod again (same force and moments) at 2
+        # turns, with another linking number; its branch is not closed there
+        d = v - self.first
+        if (self.count > self.closed_after
+                and float(np.linalg.norm(d[:-1])) < 0.5 * float(np.linalg.norm(step[:-1]))
+                and abs(float(d[-1])) <= 0.5 * abs(float(step[-1]))
+                and float(step @ self.first_step) > 0):
+            return _CLOSED
+        return None
+
+
+def _left_null(j: np.ndarray) -> np.ndarray:
+    """The left singular vector of ``j`` of its smallest singular value (unit)."""
+    u, _, _ = np.linalg.svd(j)
+    return u[:, -1]
+
+
+def _unfolding_overlap(j: np.ndarray, w: np.ndarray) -> float:
+    """The length of the projection of the unit vector ``w`` on the left null space of the
+    Jacobian ``j`` at fixed parameter: the singular vectors of its smallest singular value
+    and of any other below 1e-8 of the largest (at a fold or bifurcation the null space has
+    two dimensions: the projection only grows there)."""
+    u, sv, _ = np.linalg.svd(j)
+    small = sv <= 1e-8 * sv[0]
+    small[-1] = True
+    return float(np.linalg.norm(u[:, small].T @ w))
 
 
 def _null(jac: np.ndarray) -> np.ndarray:
@@ -452,9 +542,11 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
     budget_message = message
     direction_lam = sign
     prev_tangent: np.ndarray | None = None
+    closure = _Closure()
     while len(points) < max_points:
         curve = _Curve(eq, parameter, ref, w)
         curve.range_events = range_events
+        curve.closure = closure
         n = base.n_unknowns + (1 if base.phase is not None else 0)
         z0 = np.zeros(n + 1)
         lam_start = points[-1][2] if points else lam0
@@ -506,9 +598,15 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
                                  sp.converged, float(sp.value)))
-        if c.status == "event" and c.end is not None and c.end.kind == "chart":
+        if c.status == "event" and c.end is not None and c.end.kind in ("chart",
+                                                                         "unfolding"):
             last = c.points[-1]
             prob, it = last.evaluation.data
+            if w is not None and c.end.kind == "unfolding":
+                # the unfolding vector taken afresh: the symmetry's left null vector here
+                ev_w = sh.evaluate(prob, it)
+                assert ev_w.jacobian is not None
+                w = _left_null(ev_w.jacobian[:-1])
             # the tangent in the new chart: to first order the same vector (the rotation
             # vectors are re-centred, the rest are plain coordinates)
             prev_tangent = last.tangent.copy()
@@ -523,8 +621,8 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                 status = "ok"
         elif c.status == "failed":
             status, message = "failed", c.message
-        elif c.status == "closed":
-            status, message = "ok", "the branch came back to its start"
+        elif c.status == "closed" or (c.status == "stopped" and c.message == _CLOSED):
+            status, message = "ok", _CLOSED
         else:
             status, message = c.status, (budget_message if c.status == "max-points"
                                          else c.message)
