@@ -227,8 +227,12 @@ def test_tables_of_finite_rods_share_the_writers(tmp_path: Path) -> None:
     with np.load(br.save(tmp_path / "b.npz")) as z:
         units = json.loads(str(z["units"]))
         assert set(units) == set(cols) and units["extension"] == "scaled length"
+        assert units["value"] == "turns"  # the parameter's own unit
         for k, v in cols.items():
             assert np.array_equal(z[k], v), k
+    from kirchtaylor.finite import files
+
+    assert set(files._PARAMETER_UNITS) == set(kt.BVP_PARAMETERS)  # one for every parameter
     with h5py.File(eq.save(tmp_path / "e.h5")) as f, np.load(eq.save(tmp_path / "e.npz")) as z:
         assert all(np.array_equal(f[k][()], z[k]) for k in f)
     with pytest.raises(ValueError, match="path: t.vtp is a .vtp file"):

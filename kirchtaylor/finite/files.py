@@ -66,7 +66,10 @@ def save_equilibrium(eq: Any, path: Any) -> Path:
     return p
 
 
-_BRANCH_UNITS = {"value": "the parameter's unit", "extension": "scaled length",
+#: The unit of a branch's ``value`` column, by its parameter (`BVP_PARAMETERS`).
+_PARAMETER_UNITS = {"turns": "turns", "force": "scaled force", "distance": "scaled length",
+                    "end_angle": "rad", "end_twist": "turns", "alpha": "1"}
+_BRANCH_UNITS = {"extension": "scaled length",
                  "end_torque": "scaled moment", "linking_number": "turns",
                  "energy": "scaled energy", "stable": "1 stable, 0 unstable, -1 unknown",
                  "n_conjugate": "count", "force_x": "scaled force", "force_y": "scaled force",
@@ -92,5 +95,6 @@ def save_branch(br: Any, path: Any) -> Path:
              "specials": json.dumps(specials),
              "provenance": json.dumps(br.provenance.to_dict() if br.provenance else {},
                                       default=str)}
-    ex.write_columns(p, cols, attrs, _BRANCH_UNITS, "(branch point)")
+    units = {"value": _PARAMETER_UNITS[br.parameter], **_BRANCH_UNITS}
+    ex.write_columns(p, cols, attrs, units, "(branch point)")
     return p
