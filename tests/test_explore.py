@@ -80,7 +80,7 @@ def test_the_page_reports_its_server_timings():
     # read over HTTP by benchmarks/explorer.py: the map's integration and update seconds
     e = page()
     shown = __import__("json").loads(e.timings_div.text)
-    assert all(shown[k] == e.timings[k] > 0 for k in ("map", "map_update")), shown
+    assert all(shown[k] == e.timings[k] > 0 for k in ("map", "map_update", "map_cpu")), shown
     assert f"({shown['map']:.3f} s of integration)" in e.status.text
 
 
@@ -372,6 +372,40 @@ def test_stop_ends_a_running_integration_at_its_next_step():
     with cancellable(threading.Event()):
         got = kt.strobe(rod, x, 20, method=ex.BULK_METHOD).points
     np.testing.assert_array_equal(got, kt.strobe(rod, x, 20, method=ex.BULK_METHOD).points)
+
+
+@pytest.mark.parametrize("method, batch", [("grid", None), ("grid", False),
+                                           ("event", None)])
+def test_a_stoppable_run_past_its_slice_is_redone_with_the_same_numbers(monkeypatch, method,
+                                                                        batch):
+    """A cancellable propagation runs first without the per-step stop callback, for about
+    `SLICE_SECONDS` of steps; one unfinished by then is done again from its start with the
+    callback. Forced here (a slice of 1000 steps, ~2000 are needed): the points, statuses
+    and step statistics equal an uncancellable run bit for bit."""
+    import threading
+
+    from kirchtaylor.engine import runner
+
+    rod = kt.Rod.paper(omega_ratio=0.6, alpha=0.1)
+    x = ex.seed_grid(ex.FULL_VIEW, 9)
+    plain = kt.strobe(rod, x, 30, method=method, batch=batch)
+    tries: list[int] = []
+    attempts = runner._attempts
+    monkeypatch.setattr(runner, "SLICE_SECONDS", 0.0)  # the floor: 1000 steps
+    monkeypatch.setattr(runner, "_attempts",
+                        lambda *a: tries.append(len(r := attempts(*a))) or r)
+    measured: list[int] = []
+    measure = runner._measured
+    monkeypatch.setattr(runner, "_measured",
+                        lambda spec, cpu, steps: measured.append(steps) or measure(spec, cpu,
+                                                                                   steps))
+    with runner.cancellable(threading.Event()):
+        got = kt.strobe(rod, x, 30, method=method, batch=batch)
+    # each had a slice, some ran out of it (1000 steps) and were redone
+    assert set(tries) == {2} and 1000 in measured and len(measured) > len(tries)
+    np.testing.assert_array_equal(got.points, plain.points)
+    for name in ("status", "steps", "min_step", "max_step"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(plain, name))
 
 
 def test_stop_button_keeps_what_was_shown_and_says_where_it_stopped():

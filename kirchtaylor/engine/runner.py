@@ -9,10 +9,10 @@ recorded. The `Ledger` keeps each orbit's status, message and step statistics ac
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
@@ -41,11 +41,15 @@ _STOP: ContextVar[threading.Event | None] = ContextVar("kirchtaylor_stop", defau
 
 @contextmanager
 def cancellable(stop: threading.Event) -> Iterator[None]:
-    """Integrations started in this context (this thread) end at their next Taylor step once
-    ``stop`` is set: each orbit then ends with the status "stopped (...cb_stop)".
+    """Integrations started in this context (this thread) end soon after ``stop`` is set:
+    each orbit then ends with the status "stopped (...cb_stop)".
 
+    "Soon": a propagation runs its first `SLICE_SECONDS` of CPU without a step callback (so
+    a short one costs what it costs outside this context), and from then on checks the flag
+    at every Taylor step; a propagation started once the flag is set stops at its first.
     For interactive callers (the explorer's stop button): the numbers of an integration that
-    is not stopped are unchanged, bit for bit (heyoka's step callback only reads the flag).
+    is not stopped are unchanged, bit for bit (heyoka's step callback only reads the flag,
+    and a propagation done again starts from the same state).
     """
     token = _STOP.set(stop)
     try:
@@ -58,11 +62,44 @@ def step_callback() -> dict[str, Any]:
     """``{"callback": ...}`` for heyoka's ``propagate_*`` when the calling context is
     `cancellable`, else ``{}`` (no callback, no cost)."""
     stop = _STOP.get()
-    if stop is None:
-        return {}
-    # NOTE: checked at every step; the GIL is taken for it (about a microsecond against
-    # the ~10-100 us of a step of these systems)
+    return {} if stop is None else _stop_callback(stop)
+
+
+def _stop_callback(stop: threading.Event) -> dict[str, Any]:
+    # NOTE: checked at every step, and the GIL is taken for it: about 0.3-1 us, against
+    # ~1.4 us of CPU for a 4-lane SIMD step of the strobe map (48 orbits x 300 periods: 0.73
+    # CPU s bare, 0.85-0.97 with this callback; more wall time still when two worker threads
+    # and a server queue for the GIL). `propagate` therefore installs it only after a first
+    # attempt without it ran out of `SLICE_SECONDS`.
     return {"callback": lambda ta: not stop.is_set()}
+
+
+#: CPU seconds a cancellable propagation may run without the per-step stop callback: a
+#: propagation expected to take longer (steps x this spec's measured cost per step) is
+#: tried first with that many steps and no callback, and, if unfinished, done again from
+#: its start with the callback (the same numbers: neither ``max_steps`` nor the callback
+#: changes a step). Bounds the time from a stop to the end of the propagation, and what a
+#: long propagation pays for being stoppable.
+SLICE_SECONDS = 0.08
+_STEP_COST: dict[Spec, float] = {}  # CPU seconds per Taylor step, the last measured
+
+
+def _attempts(spec: Spec, stop: threading.Event | None, ms: int
+              ) -> list[tuple[int, dict[str, Any]]]:
+    """(max_steps, extra keywords) of the attempts at one propagation of budget ``ms``:
+    the last one is final."""
+    if stop is None:
+        return [(ms, {})]
+    # an unmeasured spec: a guess near this system's cost (1.7 us per 8-lane batch step)
+    cap = max(1000, int(SLICE_SECONDS / _STEP_COST.get(spec, 2e-6)))
+    if stop.is_set() or cap >= ms:
+        return [(ms, _stop_callback(stop) if stop.is_set() else {})]
+    return [(cap, {}), (ms, _stop_callback(stop))]
+
+
+def _measured(spec: Spec, cpu: float, steps: int) -> None:
+    if steps >= 100:
+        _STEP_COST[spec] = cpu / steps
 
 
 def default_step_budget(n_periods: float) -> int:
@@ -230,7 +267,7 @@ class _Job:
     grid: np.ndarray | None  # time grid (grid propagation), or None
     events: tuple[int, int, Any] | None  # (points to record, k of the first, period T)
     budget: Callable[[np.ndarray], int]
-    stop: dict[str, Any] = dataclasses.field(default_factory=dict)  # see `step_callback`
+    stop: threading.Event | None = None  # see `cancellable`
 
 
 def propagate(spec: Spec, pars: list[Any], x: np.ndarray, *, t0: Any,
@@ -250,7 +287,7 @@ def propagate(spec: Spec, pars: list[Any], x: np.ndarray, *, t0: Any,
     integrated again on their own, so an orbit's result never depends on its neighbours.
     """
     # read here, in the calling thread: the context does not reach the pool's threads
-    job = _Job(spec, pars, x, t0, t1, grid, events, budget, step_callback())
+    job = _Job(spec, pars, x, t0, t1, grid, events, budget, _STOP.get())
     if spec.batch > 1:
         _batch(job, np.arange(x.shape[0]), on_segment, pool)
     else:
@@ -273,26 +310,33 @@ def _scalar(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], N
 
     def work(n: int) -> None:
         j = int(items[n])
-        buf = None
-        with checkout(spec, job.t0, job.x[j], pars) as ta:
-            if job.events is not None:
-                m, k_first, period = job.events
-                buf = np.full((m, 2), np.nan, dtype=dtype)
-                ta.nt_events[0].callback.setup(buf, period, k_first)
-            ms = job.budget(np.array([j]))
-            if job.grid is None:
-                res = ta.propagate_until(job.t1, max_steps=ms, **job.stop)
-                out = None
-            else:
-                res = ta.propagate_grid(job.grid, max_steps=ms, **job.stop)
-                got = res[-1]
-                out = np.full((job.grid.shape[0], spec.dim), np.nan, dtype=dtype)
-                if got is not None and got.shape[0]:
-                    out[: got.shape[0]] = got[:, : spec.dim]  # no oscillators
-            outcome, min_h, max_h, nsteps = res[:4]
-            seg = Segment(outcome_status(outcome), float(job.t0), float(ta.time),
-                          np.array(ta.state[: spec.dim]), int(nsteps), float(min_h),
-                          float(max_h), out, buf)
+        ms = job.budget(np.array([j]))
+        tries = _attempts(spec, job.stop, ms)
+        for cap, extra in tries:
+            buf = None
+            with checkout(spec, job.t0, job.x[j], pars) as ta:
+                if job.events is not None:
+                    m, k_first, period = job.events
+                    buf = np.full((m, 2), np.nan, dtype=dtype)
+                    ta.nt_events[0].callback.setup(buf, period, k_first)
+                cpu = time.thread_time()
+                if job.grid is None:
+                    res = ta.propagate_until(job.t1, max_steps=cap, **extra)
+                    out = None
+                else:
+                    res = ta.propagate_grid(job.grid, max_steps=cap, **extra)
+                    got = res[-1]
+                    out = np.full((job.grid.shape[0], spec.dim), np.nan, dtype=dtype)
+                    if got is not None and got.shape[0]:
+                        out[: got.shape[0]] = got[:, : spec.dim]  # no oscillators
+                outcome, min_h, max_h, nsteps = res[:4]
+                _measured(spec, time.thread_time() - cpu, int(nsteps))
+                if cap < ms and outcome == hy.taylor_outcome.step_limit:
+                    continue  # unfinished in its slice: again, stoppable
+                seg = Segment(outcome_status(outcome), float(job.t0), float(ta.time),
+                              np.array(ta.state[: spec.dim]), int(nsteps), float(min_h),
+                              float(max_h), out, buf)
+            break
         on_segment(j, seg)
 
     _fan_out(work, items.size, pool)
@@ -313,22 +357,28 @@ def _batch(job: _Job, items: np.ndarray, on_segment: Callable[[int, Segment], No
     def work(n: int) -> None:
         g = groups[n]
         idx = np.concatenate([g, np.repeat(g[-1:], b - g.size)])  # pad with a repeat
-        buf = None
-        with checkout(spec, float(job.t0), job.x[idx].T.astype(float), par_arr) as ta:
-            if job.events is not None:
-                m, k_first, period = job.events
-                buf = np.full((m, b, 2), np.nan)
-                ta.nt_events[0].callback.setup(buf, period, k_first)
-            ms = job.budget(g)
-            if grid is None:
-                ta.propagate_until(float(job.t1), max_steps=ms, **job.stop)
-                out = None
-            else:
-                out = ta.propagate_grid(grid, max_steps=ms, **job.stop)[-1]  # (m, dim, b)
-                out = None if out is None else out[:, : spec.dim]  # no oscillators
-            lanes = ta.propagate_res
-            times = np.asarray(ta.time, dtype=float)
-            final = np.array(ta.state[: spec.dim])
+        ms = job.budget(g)
+        for cap, extra in _attempts(spec, job.stop, ms):
+            buf = None
+            with checkout(spec, float(job.t0), job.x[idx].T.astype(float), par_arr) as ta:
+                if job.events is not None:
+                    m, k_first, period = job.events
+                    buf = np.full((m, b, 2), np.nan)
+                    ta.nt_events[0].callback.setup(buf, period, k_first)
+                cpu = time.thread_time()
+                if grid is None:
+                    ta.propagate_until(float(job.t1), max_steps=cap, **extra)
+                    out = None
+                else:
+                    out = ta.propagate_grid(grid, max_steps=cap, **extra)[-1]  # (m, dim, b)
+                    out = None if out is None else out[:, : spec.dim]  # no oscillators
+                lanes = ta.propagate_res
+                _measured(spec, time.thread_time() - cpu, max(int(r[3]) for r in lanes))
+                if cap < ms and any(r[0] == hy.taylor_outcome.step_limit for r in lanes):
+                    continue  # unfinished in its slice: again, stoppable
+                times = np.asarray(ta.time, dtype=float)
+                final = np.array(ta.state[: spec.dim])
+            break
         outcomes = [r[0] for r in lanes[: g.size]]
         failed = [o not in _DONE for o in outcomes]
         for lane, j in enumerate(g):

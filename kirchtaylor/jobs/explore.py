@@ -15,7 +15,7 @@ Bokeh is imported here only, and this module only when the explorer is used, so
 Threading: every computation runs on the page's executor, never on the server's event loop.
 Each kind of job ("map", "seeds", "fixed", "indicators", "rod", "branches") has a generation
 counter and a stop flag; a new request bumps the counter and sets the older job's flag, and
-so does the stop button. A flagged job ends at the integrator's next Taylor step
+so does the stop button. A flagged job ends within about 0.1 s of CPU
 (`kirchtaylor.engine.runner.cancellable`), not at the end of its chunk, and its pending
 updates are dropped. Updates reach the document through ``post`` (``add_next_tick_callback``
 under a server), the only place a worker touches the page.
@@ -91,7 +91,7 @@ FULL_VIEW = (0.15, math.pi - 0.15, -0.3, 0.3)
 # NOTE: the strobe verb's own restart interval (100 periods): it restarts the integrators at
 # s = 0 there anyway, so a map streamed in chunks of this size is bit-identical to one
 # `strobe` call over all periods. A chunk no longer bounds the reaction time: the stop flag
-# ends an integration at its next step.
+# ends an integration within `kirchtaylor.engine.runner.SLICE_SECONDS` of CPU.
 CHUNK = DEFAULT_RESTART
 # NOTE: each update re-renders the map in the browser (about 0.1-0.3 s for 15k points in
 # headless chromium on a loaded machine): updates of a fast job are merged, which took a
@@ -1288,9 +1288,12 @@ class Explorer:
         held: list[dict[str, np.ndarray]] = []
         while k < periods and ids.size and self._current(kind, gen):
             m = min(CHUNK, periods - k)
-            t = time.perf_counter()
+            t, cpu = time.perf_counter(), time.process_time()
             sm = strobe(rod, x, m, first_period=k, method=BULK_METHOD)
             self.timings[kind] = self.timings.get(kind, 0.0) + time.perf_counter() - t
+            # the process's CPU (every thread: the integration's, and the server's meanwhile)
+            self.timings[f"{kind}_cpu"] = (self.timings.get(f"{kind}_cpu", 0.0)
+                                           + time.process_time() - cpu)
             if not self._current(kind, gen):  # stopped inside the chunk: its points are cut
                 return
             pts = np.asarray(sm.points, dtype=float)
@@ -1315,7 +1318,7 @@ class Explorer:
 
     def _map_job(self, kind: str, gen: int, rod: Rod, periods: int, seeds: np.ndarray,
                  thin: Thinner | None = None) -> None:
-        self.timings[kind] = 0.0
+        self.timings[kind] = self.timings[f"{kind}_cpu"] = 0.0
         for k, block, first, stopped in self._chunks(kind, gen, rod, seeds, periods, thin):
             final = k == periods or stopped == len(seeds)
             text = f"map: {len(seeds)} orbits, {k}/{periods} periods"
@@ -1332,7 +1335,7 @@ class Explorer:
     def _seeds_job(self, kind: str, gen: int, rod: Rod, periods: int,
                    seeds: dict[int, tuple[float, float]]) -> None:
         for sid, xy in seeds.items():
-            self.timings[kind] = 0.0
+            self.timings[kind] = self.timings[f"{kind}_cpu"] = 0.0
             thin = Thinner(self.views[-1]) if periods + 1 > THIN_ABOVE else None
             for k, block, first, _ in self._chunks(kind, gen, rod, np.array([xy]), periods,
                                                    thin):
@@ -1483,11 +1486,13 @@ def make_server(port: int = 0, *, io_loop: Any = None,
     from bokeh.application.handlers.function import FunctionHandler
     from bokeh.server.server import Server
 
-    # NOTE: the stop flag is read by a Python step callback, so a running integration takes
-    # the GIL at every Taylor step; with CPython's default 5 ms switch interval the server's
-    # event loop waited up to 5 ms for each of its many GIL acquisitions, and a page opened
-    # during a 100000-period orbit was shown only when the orbit had ended (85 s at a load
-    # of 19 on 2 cores). At 0.2 ms it was shown after 8.6 s, and the stop button answers.
+    # NOTE: past its first slice (`kirchtaylor.engine.runner.SLICE_SECONDS`, never reached
+    # by a 100-period chunk of an ordinary map) the stop flag is read by a Python step
+    # callback, so a long propagation (a pathological rod) takes the GIL at every Taylor
+    # step. When every propagation did (before the slice), with CPython's default 5 ms
+    # switch interval the server's event loop waited up to 5 ms for each of its many GIL
+    # acquisitions, and a page opened during a 100000-period orbit was shown only when the
+    # orbit had ended (85 s at a load of 19 on 2 cores); at 0.2 ms it was shown after 8.6 s.
     # Process-wide: the explorer's server is the process's work.
     sys.setswitchinterval(min(sys.getswitchinterval(), SWITCH_INTERVAL))
     address = "127.0.0.1"
