@@ -82,9 +82,13 @@ tick();
 
 
 @contextmanager
-def explorer() -> Iterator[str]:
-    """``kirchtaylor explore --port N`` in a subprocess on a free port, as a user starts it;
+def explorer(src: Path | None = None) -> Iterator[str]:
+    """``kirchtaylor explore --port N`` in a subprocess on a free port, as a user starts it
+    (the package found first in ``src`` if given: another checkout, for a before/after);
     yields the URL it prints and stops it with Ctrl-C (SIGINT) at the end."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    if src is not None:
+        env["PYTHONPATH"] = str(src)
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -95,7 +99,8 @@ def explorer() -> Iterator[str]:
             # Python then never turns it into the KeyboardInterrupt that stops the server)
             proc = subprocess.Popen([sys.executable, "-m", "kirchtaylor", "explore", "--port",
                                      str(port)], stdout=fo, stderr=fe,
-                                    env={**os.environ, "PYTHONUNBUFFERED": "1"},
+                                    env=env, cwd=tmp,  # (not this tree's directory:
+                                    # ``-m`` puts the working directory first on the path)
                                     preexec_fn=lambda: signal.signal(signal.SIGINT,
                                                                      signal.SIG_DFL))
         try:
@@ -198,10 +203,12 @@ def _click(drv: webdriver.Chrome, theta: float, p: float) -> None:
     actions.perform()
 
 
-def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
+def measure(reps: int, shots: Path | None, src: Path | None = None
+            ) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {"map": [], "integration": [], "update": [], "seed": [],
-                                   "direct": [], "direct_seed": [], "load": []}
-    with explorer() as url:
+                                   "direct": [], "direct_seed": [], "load": [], "cpu": [],
+                                   "direct_cpu": [], "stop": []}
+    with explorer(src) as url:
         drv = _driver()
         try:
             drv.get(url)
@@ -220,13 +227,17 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                 status = _until(lambda: (t := _text(drv, "status")).startswith(
                     "map: 48 orbits, 300/300 periods") and t, 10, "the map's final status")
                 out["integration"].append(_integration(status))
-                out["update"].append(json.loads(_text(drv, "timings"))["map_update"])
+                timings = json.loads(_text(drv, "timings"))
+                out["update"].append(timings["map_update"])
+                # the server process's CPU during the strobe calls (not in older checkouts)
+                out["cpu"].append(timings.get("map_cpu", float("nan")))
                 time.sleep(1.5)  # the fixed points of this omega
                 # the same map by one direct call, the page idle: the machine's speed now
                 rod, starts = _page_rod(drv), _starts(drv, "map_points")
-                t = time.perf_counter()
+                t, cpu = time.perf_counter(), time.process_time()
                 kt.strobe(rod, starts, 300, method=METHOD)
                 out["direct"].append(time.perf_counter() - t)
+                out["direct_cpu"].append(time.process_time() - cpu)
                 out["load"].append(os.getloadavg()[0])
             for k in range(reps):
                 target = (2.2 + 0.03 * k, 0.02 * k)
@@ -246,6 +257,12 @@ def measure(reps: int, shots: Path | None) -> dict[str, list[float]]:
                 time.sleep(0.5)
             if shots is not None:
                 _screenshots(drv, shots)
+            for _ in range(reps):  # the stop button on issue 25's pathological rod
+                drv.get(url + "?omega_ratio=1e-9&alpha=0.999999&fixed=0")
+                _until(lambda: "computing map" in drv.execute_script(_TEXT, "status"), 120,
+                       "the computing state")
+                time.sleep(1.0)
+                out["stop"].append(float(drv.execute_async_script(STOP_AND_TIME)))
         finally:
             drv.quit()
     return out
@@ -270,7 +287,18 @@ def _screenshots(drv: webdriver.Chrome, shots: Path) -> None:
     drv.save_screenshot(str(shots / "explorer_fli.png"))
 
 
-def _section(r: dict[str, list[float]]) -> str:
+def _ratio(r: dict[str, list[float]], a: str, b: str) -> float:
+    """The median over the repetitions of ``a / b`` (each pair measured one after the
+    other, so a change of the machine's load cancels)."""
+    return statistics.median(x / y for x, y in zip(r[a], r[b], strict=True))
+
+
+def _or_na(text: str) -> str:
+    return "n/a (not reported)" if "nan" in text else text
+
+
+def _section(r: dict[str, list[float]], base: dict[str, list[float]] | None = None,
+             base_label: str = "") -> str:
     med = {k: statistics.median(v) for k, v in r.items()}
     top = {k: max(v) for k, v in r.items()}
     reps = len(r["map"])
@@ -285,31 +313,65 @@ def _section(r: dict[str, list[float]]) -> str:
         f" {top['map']:.2f} s | < 3 s |",
         f"| click -> seeded orbit (300 periods) in the browser | {med['seed']:.3f} s |"
         f" {top['seed']:.3f} s | < 0.5 s |",
-        f"| integration of the map (strobe calls in the page) | {med['integration']:.2f} s |"
-        f" {top['integration']:.2f} s | |",
-        f"| the same map by one direct kt.strobe call, page idle | {med['direct']:.2f} s |"
+        f"| integration of the map (strobe calls in the page), wall | {med['integration']:.2f}"
+        f" s | {top['integration']:.2f} s | |",
+        f"| the same map by one direct kt.strobe call, page idle, wall | {med['direct']:.2f} s |"
         f" {top['direct']:.2f} s | |",
+        f"| integration of the map in the page, CPU of the server process | {med['cpu']:.2f} s"
+        f" | {top['cpu']:.2f} s | |",
+        f"| the same direct call, CPU | {med['direct_cpu']:.2f} s | {top['direct_cpu']:.2f} s"
+        " | |",
         f"| page updates on the server (build + serialise) | {med['update'] * 1e3:.1f} ms |"
         f" {top['update'] * 1e3:.1f} ms | |",
         f"| the same orbit by one direct kt.strobe call | {med['direct_seed']:.3f} s |"
         f" {top['direct_seed']:.3f} s | |",
+        f"| stop -> the page says 'stopped', rod omega/omega0 = 1e-9, alpha = 0.999999 |"
+        f" {med['stop']:.3f} s | {top['stop']:.3f} s | < 1 s (issue 25) |",
         f"| page updates / integration | {share:.1%} | | < 20 % |",
+        f"| integration in the page / direct call, wall | {_ratio(r, 'integration', 'direct'):.2f}"
+        " | | |",
+        f"| integration in the page / direct call, CPU | {_ratio(r, 'cpu', 'direct_cpu'):.2f}"
+        " | | |",
         f"| (change -> map) / direct call | {med['map'] / med['direct']:.2f} | | |",
         f"| (end-to-end - integration) / integration | {e2e:.1%} | | |", "",
-        "The last row is an upper bound on the page's cost: it also holds the message from"
+        "The ratios to the direct call are medians of the ratios of each change to the direct"
+        " call made right after it. The row before last is an upper bound on the page's cost:"
+        " it also holds the message from"
         " the browser, the rod's construction and the browser's decoding; the fixed-point"
         " search queues behind the map (one lane), the seeded orbits use the other lane."
         f" Load average (1 min) during the runs: {min(r['load']):.1f} to {max(r['load']):.1f}"
         " on 2 cores: the times scale with it (compare the direct call with its 0.5 s on an"
-        " idle machine).", "",
+        " idle machine).", ""]
+    if base is not None:
+        lines += [
+            f"Before and after in the same run: the page served from {base_label} first, then"
+            " from this tree, the direct calls from this tree's process both times (load"
+            f" {min(base['load']):.1f} to {max(base['load']):.1f} during the first).", "",
+            "| median | before | after |", "| --- | --- | --- |",
+            *(f"| {name} | {f(base)} | {f(r)} |" for name, f in (
+                ("change of omega -> new map in the browser",
+                 lambda x: f"{statistics.median(x['map']):.2f} s"),
+                ("integration of the map in the page, wall",
+                 lambda x: f"{statistics.median(x['integration']):.2f} s"),
+                ("the same map by one direct call, wall",
+                 lambda x: f"{statistics.median(x['direct']):.2f} s"),
+                ("integration in the page / direct call, wall",
+                 lambda x: f"{_ratio(x, 'integration', 'direct'):.2f}"),
+                ("integration in the page, CPU",
+                 lambda x: _or_na(f"{statistics.median(x['cpu']):.2f} s")),
+                ("integration in the page / direct call, CPU",
+                 lambda x: _or_na(f"{_ratio(x, 'cpu', 'direct_cpu'):.2f}")),
+                ("click -> seeded orbit in the browser",
+                 lambda x: f"{statistics.median(x['seed']):.3f} s"),
+                ("stop -> 'stopped' on the pathological rod",
+                 lambda x: f"{statistics.median(x['stop']):.3f} s"))), ""]
+    lines += [
         "Since issue 22 the explorer runs as a user starts it, `kirchtaylor explore --port N`"
         " in a process of its own, and every number is read over HTTP from the page: the"
-        " integration from its status, the page updates from its hidden `timings` (the same"
-        " server timer as before), the rod and initial points of the direct calls from its"
-        " fields and map. Before, the server ran in the benchmark's process, which read those"
-        " from the `Explorer` object, and the direct calls shared the server's process (and"
-        " its GIL); now they run in the benchmark's process, after one untimed call that"
-        " compiles its integrator.", ""]
+        " integration from its status, the page updates and the integration's CPU from its"
+        " hidden `timings` (server timers), the rod and initial points of the direct calls"
+        " from its fields and map. The direct calls run in the benchmark's process, after one"
+        " untimed call that compiles its integrator.", ""]
     return "\n".join(lines)
 
 
@@ -440,6 +502,10 @@ def main() -> int:
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--screenshots", type=Path, default=None, help="write the guide's PNGs here")
     ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
+    ap.add_argument("--baseline", type=Path, default=None,
+                    help="first measure the page served from the package in this checkout"
+                         " (a before/after in one run)")
+    ap.add_argument("--baseline-label", default="", help="its name in the table")
     args = ap.parse_args()
     if args.issue25:
         r25 = measure_25(args.reps, args.long_periods, args.screenshots)
@@ -447,8 +513,11 @@ def main() -> int:
         print(text)
         write_section(SECTION_25, text, args.out)
         return 0 if max(r25["stop"]) < 1.0 else 1
+    base = None
+    if args.baseline is not None:
+        base = measure(args.reps, None, args.baseline)
     r = measure(args.reps, args.screenshots)
-    text = _section(r)
+    text = _section(r, base, args.baseline_label or str(args.baseline))
     print(text)
     write_section(SECTION, text, args.out)
     ok = (max(r["map"]) < 3 and max(r["seed"]) < 0.5
