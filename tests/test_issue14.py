@@ -598,10 +598,19 @@ def test_ctrl_c_with_dask_workers_is_one_line(tmp_path: Path) -> None:
     pytest.importorskip("distributed")
     import os
     import signal
+    import socket
     import subprocess
     import sys
     import time
 
+    # a dask cluster of the user's own holds distributed's default HTTP port (8787), as a
+    # concurrent run may in CI: the run must still print nothing but its one line
+    busy = socket.socket()
+    try:
+        busy.bind(("", 8787))
+        busy.listen()
+    except OSError:
+        pass  # taken already: the same situation
     out = tmp_path / "x.h5"
     proc = subprocess.Popen([sys.executable, "-m", "_kirchtaylor_launcher", "chaos",
                              "--workers", "1", "--grid", "16x16", "--periods", "200000",
@@ -614,5 +623,6 @@ def test_ctrl_c_with_dask_workers_is_one_line(tmp_path: Path) -> None:
     time.sleep(3)  # the blocks are on the workers now
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
+    busy.close()
     assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
     assert err.strip().splitlines() == ["kirchtaylor chaos: interrupted"], err

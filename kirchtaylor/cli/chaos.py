@@ -170,8 +170,11 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         # the workers' own loggers (their processes read dask's settings from here)
         os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
         try:
+            # NOTE: without a dashboard the scheduler still serves HTTP (health, metrics),
+            # on port 8787 unless told otherwise; with 8787 taken (a user's own dask
+            # cluster, a second run) distributed warned on stderr. Port 0: any free port.
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+                                   dashboard_address=":0")
         finally:
             signal.signal(signal.SIGINT, previous)
         with cluster, Client(cluster) as client:
