@@ -324,7 +324,15 @@ def test_tweezers_buckled_branch_closes_with_branch_points_only_at_the_straight_
     loop is several curves of the follower (restarted where the unfolding vector is taken
     afresh), so its closure is seen across them; with the unfolding vector fixed at the
     start it reported a bifurcation at 1.118 turns as well (extension 0.845, not
-    converged), twice."""
+    converged), twice.
+
+    Issue 24: those two points were reported with converged=False (the fold test on the
+    pinned branch cannot be refined at the pitchfork's apex, where the extended Jacobian
+    has a two-dimensional null space and the corrector fails or lands on the straight
+    rod). They are now located on the straight rod, on a doubly bordered system, and
+    must converge with the residuals of that system at round-off and agree with the
+    straight branch's own bifurcation (found there by another method, the golden-section
+    minimum of the smallest singular value) to 1e-9."""
     length = 4.0
     eq0 = kt.bvp(kt.Rod(), length, kt.Tweezers(force=1.0), stability=False, n_samples=11)
     straight = kt.bvp_continuation(eq0, "turns", [0.0, 2.0], stability=True, n_samples=11)
@@ -339,9 +347,25 @@ def test_tweezers_buckled_branch_closes_with_branch_points_only_at_the_straight_
     assert len(buckled.values) < 120
     values = sorted(b.value for b in buckled.bifurcations)
     assert len(values) == 2, values
-    assert values[0] == pytest.approx(2 - bif.value, abs=1e-6)
-    assert values[1] == pytest.approx(bif.value, abs=1e-6)
+    assert values[0] == pytest.approx(2 - bif.value, abs=1e-9)
+    assert values[1] == pytest.approx(bif.value, abs=1e-9)
     assert all(abs(b.extension - length) < 1e-8 * length for b in buckled.bifurcations)
+    for b in (*buckled.bifurcations, *buckled.folds, bif):
+        assert b.converged, b.message
+        assert b.equilibrium is not None and b.equilibrium.residual < 1e-12, b.message
+        assert "located on the" in b.message
+    # the linearised tweezers rod (tangent fixed at both ends, no transverse force)
+    # buckles where its torque reaches M^2 = 4 B T + (2 pi B / L)^2 (B = C = T = 1)
+    turns_c = length / (2 * math.pi) * math.sqrt(4 + (2 * math.pi / length) ** 2)
+    assert bif.value == pytest.approx(turns_c, abs=1e-10)
+    for b in buckled.bifurcations:
+        assert min(abs(b.value - turns_c), abs(b.value - (2 - turns_c))) < 1e-10
+        assert b.test_value < 1e-12, b.message  # |G| of the bordered system
+        assert "meets the straight rod" in b.message
+        # the straight rod's torque there, 2 pi C Lk / L with Lk = -(2 - turns) at the
+        # lower point: the loop joins the rod with the opposite twist
+        lk = b.value if b.value > 1 else b.value - 2
+        assert b.end_torque == pytest.approx(2 * math.pi * lk / length, abs=1e-12)
 
 
 def test_branch_closure_needs_the_parameter_back_too() -> None:

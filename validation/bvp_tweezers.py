@@ -15,7 +15,13 @@ Checks:
   singular value), and the bifurcation torque lies above the infinite rod's Greenhill value
   ``2 sqrt(B T)`` (a finite clamped rod is stiffer);
 * on the buckled branch every change of stability happens between the two branch points
-  that bracket a located fold or bifurcation.
+  that bracket a located fold or bifurcation;
+* the buckled loop's two branch points, where it meets the straight rod (a pitchfork of
+  the pinned branch, located on the straight rod by a doubly bordered test matrix), are
+  converged, agree with the straight branch's own bifurcation (found by another method,
+  the minimum of the smallest singular value) and with the linearised rod's closed form
+  ``M^2 = 4 B T + (2 pi B / L)^2`` (tangent fixed at both ends, no transverse force; with
+  ``M = 2 pi C turns / L``) to 1e-9 turns.
 """
 
 from __future__ import annotations
@@ -90,6 +96,45 @@ def main(quick: bool = False) -> int:
     rep.check("stability changes on the buckled branch coincide with located points",
               not bad, f"{len(buckled.stability_changes())} changes, unmatched at indices"
               f" {bad}")
+
+    # the linearised rod: B u'' - i M u' - T u = 0 for u = x' + i y', u(0) = u(L) = 0
+    turns_c = length / (2 * math.pi * gamma0) * math.sqrt(
+        4 * tension + (2 * math.pi / length) ** 2)
+    rep.check("straight branch's bifurcation: the closed form (L / 2 pi C) sqrt(4 B T +"
+              " (2 pi B / L)^2)", abs(bif.value - turns_c) < 1e-9,
+              f"{bif.value:.15g} against {turns_c:.15g}: {abs(bif.value - turns_c):.1e}")
+    meets = [sp for sp in buckled.bifurcations if "meets the straight rod" in sp.message]
+    err_meet = [min(abs(sp.value - bif.value), abs(sp.value - (2 - bif.value)))
+                for sp in meets]
+    rep.check("buckled branch: its two points at the straight rod located and converged",
+              len(meets) == 2 and all(sp.converged for sp in meets)
+              and all(sp.equilibrium is not None and sp.equilibrium.residual < 1e-12
+                      and sp.test_value < 1e-12 for sp in meets),
+              "; ".join(f"{sp.value:.12g}: converged={sp.converged}, |G| ="
+                        f" {sp.test_value:.1e}" for sp in meets) or "none found")
+    rep.check("... and agree with the straight branch's (turns or 2 - turns) to 1e-9",
+              len(err_meet) == 2 and max(err_meet) < 1e-9,
+              ", ".join(f"{x:.1e}" for x in err_meet))
+    unconverged = [sp for sp in [*buckled.folds, *buckled.bifurcations, bif]
+                   if not sp.converged]
+    rep.check("no special point left unconverged", not unconverged,
+              "; ".join(f"{sp.kind} {sp.value:.6g}: {sp.message}" for sp in unconverged)
+              or "all converged")
+    rep.table(["point", "located on", "turns", "distance to closed form", "converged",
+               "shooting residual", "test value"],
+              [["straight branch's bifurcation", "straight rod (min sigma_min)",
+                f"{bif.value:.15g}",
+                min(abs(bif.value - turns_c), abs(bif.value - (2 - turns_c))),
+                bif.converged, bif.equilibrium.residual if bif.equilibrium else math.nan,
+                bif.test_value]]
+              + [["buckled loop meets straight rod", "straight rod (bordered G = 0)",
+                  f"{sp.value:.15g}", min(abs(sp.value - turns_c), abs(sp.value - (2 - turns_c))),
+                  sp.converged, sp.equilibrium.residual if sp.equilibrium else math.nan,
+                  sp.test_value] for sp in meets],
+              "The branch points at the straight rod against the closed form"
+              f" turns_c = {turns_c:.15g} (and 2 - turns_c, where the loop meets the rod"
+              " twisted the other way): test value sigma_min / sigma_max for the straight"
+              " branch's point, |G| of the bordered system for the buckled loop's.")
 
     rows = [["bifurcation (straight branch)", bif.value, bif.extension, bif.end_torque]]
     for sp in specials:

@@ -89,7 +89,8 @@ class SpecialPoint:
     extension, end_torque : float
         ``z(L)`` and ``m(L) . e3`` there.
     converged : bool
-        Whether its location converged on the branch.
+        Whether its location converged (on the branch, or for a pitchfork where a pinned
+        branch meets the straight rod, on the straight rod: see ``message``).
     equilibrium : Equilibrium or None
         The rod there.
     parameter : str
@@ -98,8 +99,13 @@ class SpecialPoint:
         The test function at the located point, the residual of its condition: for a fold
         the parameter component of the branch's unit tangent (0 at a fold), for a
         bifurcation found by the follower the normalised determinant of the Jacobian at
-        fixed parameter; NaN where the point was found otherwise (a symmetric branch's
-        bifurcation, located by the smallest singular value).
+        fixed parameter; for a bifurcation of the straight rod (a symmetric branch's, or
+        where a pinned branch meets it) the smallest singular value of the shooting
+        Jacobian (normalised by its largest) or the norm of the bordered test matrix
+        ``G`` it was located on (see `_straight_bifurcation`).
+    message : str
+        How it was located, with the residuals of the system it was solved on, or why
+        its location did not converge.
     """
 
     kind: str  # "fold" or "bifurcation"
@@ -111,6 +117,7 @@ class SpecialPoint:
     equilibrium: Equilibrium | None = field(default=None, repr=False)
     parameter: str = "turns"
     test_value: float = math.nan
+    message: str = ""
 
 
 @dataclass(frozen=True, repr=False)
@@ -537,7 +544,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
                                          first_step=step / 4, max_points=max_points,
                                          newton_tol=1e-11, locate_tol=1e-9)
     points: list[tuple[sh.Problem, sh.Iterate, float]] = []
-    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]] = []
+    specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float, str]] = []
     status, message = "max-points", f"the budget of max_points = {max_points} was spent"
     budget_message = message
     direction_lam = sign
@@ -581,7 +588,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if abs(float(t[-1])) < 1e-4:
                 continue  # a fold: located below from the tangent
             specials.append(("bifurcation", prob, it, float(sp.z[-1]), base_index + sp.index,
-                             sp.converged, float(sp.value)))
+                             sp.converged, float(sp.value), sp.message))
         for j in range(len(c.points) - 1):
             p0, p1 = c.points[j], c.points[j + 1]
             if (p0.tangent[-1] > 0) == (p1.tangent[-1] > 0):
@@ -597,7 +604,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if sp.evaluation is not None:
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
-                                 sp.converged, float(sp.value)))
+                                 sp.converged, float(sp.value), sp.message))
         if c.status == "event" and c.end is not None and c.end.kind in ("chart",
                                                                          "unfolding"):
             last = c.points[-1]
@@ -700,13 +707,121 @@ def _symmetric_bifurcations(br: BvpBranch, eq: Equilibrium, parameter: str) -> B
             continue
         prob, it = cache[lam_b]
         ends, rod = curve.ends_rod(lam_b)
-        res = sh.Newton("converged", "a bifurcation point", it, 0.0, 0)
+        ev_b = sh.evaluate(prob, it, jacobian=False)
+        r_b = float(np.abs(ev_b.residual).max()) if ev_b.ok else math.inf
+        res = sh.Newton("converged", "a bifurcation point", it, r_b, 0)
         e = equilibrium(rod, eq.length, ends, prob, res, 101, False)
-        found.append(SpecialPoint("bifurcation", lam_b, i, e.extension, e.end_torque, True,
-                                  e, parameter))
+        found.append(SpecialPoint(
+            "bifurcation", lam_b, i, e.extension, e.end_torque, True, e, parameter, q_b,
+            "located on the symmetric branch: the zero of the shooting Jacobian's smallest"
+            f" singular value (golden-section search; sigma_min / sigma_max = {q_b:.2e},"
+            f" shooting residual {r_b:.2e})"))
     return dataclasses.replace(br, bifurcations=tuple(found))
 
 
+
+
+def _symmetric_iterate(it: sh.Iterate) -> sh.Iterate:
+    """``it`` projected onto the rods fixed by the rotation about e3: force, moments and
+    node positions along e3, node frames turned about it."""
+    nu, rho, mu = it.nu.copy(), it.rho.copy(), it.mu.copy()
+    nu[:2] = 0.0
+    rho[:, :2] = 0.0
+    mu[:, :2] = 0.0
+    frames = np.array([rotation_about_z(math.atan2(f[0, 1], f[0, 0])) for f in it.frames])
+    return sh.Iterate(nu, rho, frames, mu)
+
+
+def _bordered(jac: np.ndarray, scale: float, u2: np.ndarray, v2: np.ndarray
+              ) -> np.ndarray | None:
+    """The 2 x 2 block ``G`` of the bordered system ``[[J / scale, U], [V^T, 0]] [X; G] =
+    [0; I]``; ``G = 0`` exactly where ``J`` has a two-dimensional null
+    space, and ``G`` is smooth in the parameter while the bordered matrix is regular."""
+    n = jac.shape[1]
+    m = np.block([[jac / scale, u2], [v2.T, np.zeros((2, 2))]])
+    rhs = np.vstack([np.zeros((n, 2)), np.eye(2)])
+    try:
+        return np.linalg.solve(m, rhs)[n:]
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _straight_bifurcation(eq: Equilibrium, parameter: str, it: sh.Iterate, lam_est: float,
+                          index: int, neighbours: list[float], n_samples: int
+                          ) -> SpecialPoint | None:
+    """The bifurcation of the straight rod near ``lam_est``, where a pinned branch of
+    ``eq`` (its point ``it`` there nearly straight) meets it, located on the straight rod.
+
+    The rotation about e3 makes the straight rod's bending modes come in pairs: its
+    shooting Jacobian ``J`` (unpinned) loses rank two at once, its determinant and
+    smallest singular value have no sign change. A doubly bordered system (borders: the
+    singular vectors of the two smallest singular values at ``lam_est``) gives a 2 x 2
+    ``G(lambda)``, smooth and zero at the bifurcation; its Frobenius product with
+    ``G`` at the bracket's lower end has a simple zero there, found by Illinois regula
+    falsi in the parameter, each trial the straight rod solved by Newton at fixed
+    parameter. The system solved is the shooting residual and ``G = 0``; both residuals
+    are in the message, ``|G|`` in ``test_value``. None if the straight rod cannot be
+    solved or no sign change is bracketed."""
+    base = dataclasses.replace(eq.problem, phase=None)
+    curve = _Curve(dataclasses.replace(eq, problem=base), parameter, eq.iterate, None)
+    got0 = _fixed_lambda(curve, _symmetric_iterate(it), lam_est)
+    if got0 is None:
+        return None
+    prob0, res0 = got0
+    ev0 = sh.evaluate(prob0, res0.iterate)
+    assert ev0.jacobian is not None
+    # NOTE: one scale for the whole Jacobian, not one per column: in single shooting
+    # of the tweezers the bending moment's two columns are the whole null space and
+    # vanish at the bifurcation, and normalising them away hides the zero of G.
+    u, sv0, vt = np.linalg.svd(ev0.jacobian)
+    scale = float(sv0[0]) if sv0[0] > 0 else 1.0
+    u2, v2 = u[:, -2:], vt[-2:].T
+    it_c = res0.iterate
+
+    def g_at(lam: float) -> tuple[np.ndarray, sh.Problem, sh.Newton] | None:
+        got = _fixed_lambda(curve, it_c, lam)
+        if got is None:
+            return None
+        ev = sh.evaluate(got[0], got[1].iterate)
+        if ev.jacobian is None:
+            return None
+        g = _bordered(ev.jacobian, scale, u2, v2)
+        return None if g is None else (g, got[0], got[1])
+
+    half = max([abs(v - lam_est) for v in neighbours] + [1e-9 * max(1.0, abs(lam_est))])
+    for _ in range(4):
+        a, b = lam_est - half, lam_est + half
+        ga, gb = g_at(a), g_at(b)
+        if ga is None or gb is None:
+            return None
+        g_ref = ga[0]
+        fa, fb = float(np.sum(ga[0] * g_ref)), float(np.sum(gb[0] * g_ref))
+        if fa * fb < 0:
+            break
+        half *= 4
+    else:
+        return None
+
+    def f(tau: float) -> tuple[float, Any]:
+        got = g_at(a + tau * (b - a))
+        if got is None:
+            return math.nan, None
+        return float(np.sum(got[0] * g_ref)), got
+
+    xtol = 1e-13 * max(1.0, abs(lam_est)) / (b - a)
+    tau, pay, ok, how = core.illinois(f, fa, fb, xtol=xtol)
+    if pay is None:
+        return None
+    g, prob, res = pay
+    lam = a + tau * (b - a)
+    g_norm = float(np.linalg.norm(g))
+    ends, rod = curve.ends_rod(lam)
+    e = equilibrium(rod, eq.length, ends, prob, res, n_samples, False)
+    return SpecialPoint(
+        "bifurcation", lam, index, e.extension, e.end_torque, ok, e, parameter, g_norm,
+        f"where the branch meets the straight rod: located on the straight rod, the zero of"
+        f" the bordered test matrix G ({how}; |G| = {g_norm:.2e}, shooting residual"
+        f" {res.residual:.2e})")
 
 
 def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1.0,
@@ -775,7 +890,8 @@ def switch_branch(bif: SpecialPoint, *, amplitude: float = 0.05, side: float = 1
 
 def _assemble(eq: Equilibrium, parameter: str,
               points: list[tuple[sh.Problem, sh.Iterate, float]],
-              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float]],
+              specials: list[tuple[str, sh.Problem, sh.Iterate, float, int, bool, float,
+                                   str]],
               status: str, message: str, with_stability: bool, n_samples: int) -> BvpBranch:
     curve = _Curve(eq, parameter, eq.iterate, None)
 
@@ -789,17 +905,31 @@ def _assemble(eq: Equilibrium, parameter: str,
 
     eqs = tuple(make(p, i, lam, with_stability) for p, i, lam in points)
     sp_out: list[SpecialPoint] = []
-    for kind, p, i, lam, idx, conv, test in specials:
+    for kind, p, i, lam, idx, conv, test, how in specials:
         if p.phase is not None:
             bend = np.array([i.mu[0][0], i.mu[0][1], 0.0])
             gen = np.cross([0.0, 0.0, 1.0], i.mu[0])
             if np.linalg.norm(bend) <= 1e-3 * max(1.0, float(np.linalg.norm(i.mu[0]))):
                 # NOTE: a turning point of the pinned branch at the symmetric (straight) rod
-                # is the apex of a pitchfork: the branch goes on into its mirror image. It
-                # is located only to ~1e-5 in the bending moment (the parameter is
-                # quadratic in it there, measured on the tweezers' branch), while a fold of
-                # a buckled rod has a bending moment of the order of its moment.
+                # is the apex of a pitchfork: the branch goes on into its mirror image, and
+                # the straight rod crosses it there. The fold test (the tangent's parameter
+                # component) cannot be refined onto that point on this branch: within
+                # ~1e-6 in the bending moment of the apex the extended Jacobian has a
+                # two-dimensional null space, the corrector fails or lands on the straight
+                # rod (tangent +-0.16, measured on the tweezers' loop), and the bracket never
+                # closes. So the point is located on the straight rod, the other branch
+                # through it, as a regular zero (`_straight_bifurcation`).
+                sp = _straight_bifurcation(eq, parameter, i, lam, idx,
+                                           [points[k][2] for k in (idx, idx + 1)
+                                            if 0 <= k < len(points)], n_samples)
+                if sp is not None:
+                    sp_out.append(dataclasses.replace(sp, message=(
+                        f"{sp.message}; this branch's own apex estimate {lam:.12g}"
+                        f" ({'converged' if conv else 'not converged: ' + how})")))
+                    continue
                 kind = "bifurcation"
+                how = ("where the branch meets the straight rod; located neither on this"
+                       f" branch ({how}) nor on the straight rod")
             elif abs(float(gen @ p.phase)) <= 1e-6 * float(np.linalg.norm(bend)):
                 # the pinning equation is tangent to the rotation there (the start's bending
                 # moment has turned a right angle): a zero of the test function that is the
@@ -807,7 +937,7 @@ def _assemble(eq: Equilibrium, parameter: str,
                 continue
         e = make(p, i, lam, False)
         sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e,
-                                   parameter, test))
+                                   parameter, test, how))
     stable = np.array([e.stable for e in eqs], dtype=object)
     n_conj = np.array([len(e.conjugate_points) if e.stable is not None else -1 for e in eqs])
     prov = eq.provenance.with_settings(parameter=parameter, points=len(eqs))

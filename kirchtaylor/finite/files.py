@@ -89,7 +89,8 @@ def save_branch(br: Any, path: Any) -> Path:
             "force_y": br.force[:, 1], "force_z": br.force[:, 2]}
     cols = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
     specials = [{"kind": sp.kind, "value": sp.value, "extension": sp.extension,
-                 "end_torque": sp.end_torque, "converged": sp.converged}
+                 "end_torque": sp.end_torque, "converged": sp.converged,
+                 "message": sp.message}
                 for sp in (*br.folds, *br.bifurcations)]
     attrs = {"parameter": br.parameter, "status": br.status, "message": br.message,
              "specials": json.dumps(specials),
