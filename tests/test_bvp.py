@@ -180,6 +180,7 @@ def test_twisted_rod_with_slack_folds_and_loses_stability() -> None:
     assert br.folds, br.message
     f = br.folds[0]
     assert f.converged and f.parameter == "end_twist" and abs(f.test_value) < 1e-6
+    assert f.message.startswith("located on the branch"), f.message
     i = f.index
     # a turning point: both neighbours on the same side of the fold's twist
     assert (br.values[i] - f.value) * (br.values[i + 1] - f.value) > 0

@@ -588,7 +588,8 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if abs(float(t[-1])) < 1e-4:
                 continue  # a fold: located below from the tangent
             specials.append(("bifurcation", prob, it, float(sp.z[-1]), base_index + sp.index,
-                             sp.converged, float(sp.value), sp.message))
+                             sp.converged, float(sp.value),
+                             f"located on the branch: a sign change of det J ({sp.message})"))
         for j in range(len(c.points) - 1):
             p0, p1 = c.points[j], c.points[j + 1]
             if (p0.tangent[-1] > 0) == (p1.tangent[-1] > 0):
@@ -604,7 +605,9 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if sp.evaluation is not None:
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
-                                 sp.converged, float(sp.value), sp.message))
+                                 sp.converged, float(sp.value),
+                                 "located on the branch: the tangent's parameter component"
+                                 f" refined to 0 ({sp.message})"))
         if c.status == "event" and c.end is not None and c.end.kind in ("chart",
                                                                          "unfolding"):
             last = c.points[-1]
