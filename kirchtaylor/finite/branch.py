@@ -588,8 +588,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if abs(float(t[-1])) < 1e-4:
                 continue  # a fold: located below from the tangent
             specials.append(("bifurcation", prob, it, float(sp.z[-1]), base_index + sp.index,
-                             sp.converged, float(sp.value),
-                             f"located on the branch: a sign change of det J ({sp.message})"))
+                             sp.converged, float(sp.value), sp.message))
         for j in range(len(c.points) - 1):
             p0, p1 = c.points[j], c.points[j + 1]
             if (p0.tangent[-1] > 0) == (p1.tangent[-1] > 0):
@@ -605,9 +604,7 @@ def bvp_continuation(eq: Equilibrium, parameter: str, values: Any, *,
             if sp.evaluation is not None:
                 prob, it = sp.evaluation.data
                 specials.append(("fold", prob, it, float(sp.z[-1]), base_index + j,
-                                 sp.converged, float(sp.value),
-                                 "located on the branch: the tangent's parameter component"
-                                 f" refined to 0 ({sp.message})"))
+                                 sp.converged, float(sp.value), sp.message))
         if c.status == "event" and c.end is not None and c.end.kind in ("chart",
                                                                          "unfolding"):
             last = c.points[-1]
@@ -909,6 +906,7 @@ def _assemble(eq: Equilibrium, parameter: str,
     eqs = tuple(make(p, i, lam, with_stability) for p, i, lam in points)
     sp_out: list[SpecialPoint] = []
     for kind, p, i, lam, idx, conv, test, how in specials:
+        test_is_fold = kind == "fold"
         if p.phase is not None:
             bend = np.array([i.mu[0][0], i.mu[0][1], 0.0])
             gen = np.cross([0.0, 0.0, 1.0], i.mu[0])
@@ -927,7 +925,7 @@ def _assemble(eq: Equilibrium, parameter: str,
                                             if 0 <= k < len(points)], n_samples)
                 if sp is not None:
                     sp_out.append(dataclasses.replace(sp, message=(
-                        f"{sp.message}; this branch's own apex estimate {lam:.12g}"
+                        f"{sp.message}; the fold test on this branch gave {lam:.12g}"
                         f" ({'converged' if conv else 'not converged: ' + how})")))
                     continue
                 kind = "bifurcation"
@@ -938,6 +936,10 @@ def _assemble(eq: Equilibrium, parameter: str,
                 # moment has turned a right angle): a zero of the test function that is the
                 # slice's, not the rod's
                 continue
+        if not how.startswith("where"):
+            how = ("located on the branch: " + ("the tangent's parameter component refined"
+                                                " to 0" if test_is_fold else
+                                                "a sign change of det J") + f" ({how})")
         e = make(p, i, lam, False)
         sp_out.append(SpecialPoint(kind, lam, idx, e.extension, e.end_torque, conv, e,
                                    parameter, test, how))
