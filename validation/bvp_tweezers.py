@@ -106,14 +106,16 @@ def main(quick: bool = False) -> int:
     meets = [sp for sp in buckled.bifurcations if "meets the straight rod" in sp.message]
     err_meet = [min(abs(sp.value - bif.value), abs(sp.value - (2 - bif.value)))
                 for sp in meets]
-    rep.check("buckled branch: its two points at the straight rod located and converged",
-              len(meets) == 2 and all(sp.converged for sp in meets)
+    # the quick variant's 60 points reach the loop's first meeting (0.381 turns) only
+    n_meets = 1 if quick and buckled.status == "max-points" else 2
+    rep.check(f"buckled branch: its {n_meets} point(s) at the straight rod located and"
+              " converged", len(meets) == n_meets and all(sp.converged for sp in meets)
               and all(sp.equilibrium is not None and sp.equilibrium.residual < 1e-12
                       and sp.test_value < 1e-12 for sp in meets),
               "; ".join(f"{sp.value:.12g}: converged={sp.converged}, |G| ="
                         f" {sp.test_value:.1e}" for sp in meets) or "none found")
     rep.check("... and agree with the straight branch's (turns or 2 - turns) to 1e-9",
-              len(err_meet) == 2 and max(err_meet) < 1e-9,
+              len(err_meet) == n_meets and max(err_meet) < 1e-9,
               ", ".join(f"{x:.1e}" for x in err_meet))
     unconverged = [sp for sp in [*buckled.folds, *buckled.bifurcations, bif]
                    if not sp.converged]
