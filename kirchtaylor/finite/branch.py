@@ -27,6 +27,13 @@ start of each curve, and while the ends keep the symmetry an event ends the curv
 Test function: ``det`` of the Jacobian at fixed parameter (normalised by its columns),
 which changes sign at every fold and simple bifurcation; a located zero is a fold when the
 tangent's parameter component vanishes there, a bifurcation otherwise.
+
+Where a pinned branch turns at the straight rod (the apex of a pitchfork: the tweezers'
+buckled loop meets the straight rod there) the fold test cannot be refined on the branch,
+whose extended Jacobian has a two-dimensional null space at that point; the point is
+located on the straight rod instead, as the zero of a doubly bordered test matrix (the
+straight rod's Jacobian loses rank two at once, by the rotation about e3), and its
+``SpecialPoint.message`` says so.
 """
 
 from __future__ import annotations
@@ -102,7 +109,7 @@ class SpecialPoint:
         fixed parameter; for a bifurcation of the straight rod (a symmetric branch's, or
         where a pinned branch meets it) the smallest singular value of the shooting
         Jacobian (normalised by its largest) or the norm of the bordered test matrix
-        ``G`` it was located on (see `_straight_bifurcation`).
+        ``G`` it was located on (0 at the bifurcation; ``message`` says which).
     message : str
         How it was located, with the residuals of the system it was solved on, or why
         its location did not converge.
