@@ -25,12 +25,9 @@ PUBLIC_HOMOGENEOUS = set(getattr(homogeneous, "__all__", None)
                          or [n for n in dir(homogeneous) if not n.startswith("_")])
 
 #: The scripts that reach below the public surface on purpose, each with its reason: what
-#: they measure is the package's inside, which no public name should expose. (Add one only
-#: with that reason.)
-EXCEPTIONS: dict[str, str] = {
-    "benchmarks/explorer_job.py": "times the explorer's map job (kirchtaylor.jobs.explore)"
-                                  " with and without the runner's per-step stop callback",
-}
+#: they measure is the package's inside, which no public name should expose. (None today:
+#: add one only with that reason.)
+EXCEPTIONS: dict[str, str] = {}
 
 
 def _allowed(module: str, name: str | None) -> bool:
