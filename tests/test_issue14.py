@@ -616,3 +616,64 @@ def test_ctrl_c_with_dask_workers_is_one_line(tmp_path: Path) -> None:
     _, err = proc.communicate(timeout=120)
     assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
     assert err.strip().splitlines() == ["kirchtaylor chaos: interrupted"], err
+
+
+
+def test_the_chaos_dask_cluster_says_nothing_on_stderr(
+        capfd: pytest.CaptureFixture[str]) -> None:
+    # the two causes of the flaky test above, made here on purpose (before the fix, each
+    # time with the right exit status 130 but more than the one line on stderr):
+    # 1. a block's result still being gathered as the Ctrl-C closes the client ends in a
+    #    CommClosedError that tornado logs on "tornado.application" (51 lines; 4 of 50
+    #    interrupted runs): distributed gives that logger a level of its own, so quieting
+    #    "tornado" did not reach it;
+    # 2. the scheduler serves HTTP on port 8787 even with no dashboard: with the port taken
+    #    (another cluster on the machine) a 4-line UserWarning came first (3 of 20 runs
+    #    made while other clusters came and went).
+    import logging
+    import socket
+    import warnings
+
+    pytest.importorskip("distributed")
+    from distributed.comm.core import CommClosedError
+
+    from kirchtaylor.cli.chaos import _dask_executor
+
+    seen: list[logging.LogRecord] = []
+
+    class Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            seen.append(record)
+
+    keep = Keep()
+    tornado_app = logging.getLogger("tornado.application")
+    tornado_app.addHandler(keep)
+    levels = {n: logging.getLogger(n).level for n in list(logging.root.manager.loggerDict)
+              if n.split(".", 1)[0] in ("distributed", "tornado")}
+    port = socket.socket()
+    try:
+        try:
+            port.bind(("127.0.0.1", 8787))
+            port.listen()
+        except OSError:  # taken already: the case to test
+            pass
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with _dask_executor(1, None) as executor:
+                client = executor._client
+
+                async def gather_on_a_closed_comm() -> None:
+                    raise CommClosedError("in <TCP (closed) ConnectionPool.gather>: Stream"
+                                          " is closed")
+
+                client.loop.add_callback(gather_on_a_closed_comm)
+                assert executor.submit(int, "7").result(timeout=60) == 7  # after the above
+    finally:
+        port.close()
+        tornado_app.removeHandler(keep)
+        for name, level in levels.items():  # the rest of the session logs as before
+            logging.getLogger(name).setLevel(level)
+    assert not seen, [r.getMessage() for r in seen]
+    assert not [str(w.message) for w in caught if "in use" in str(w.message)]
+    err = capfd.readouterr().err
+    assert "CommClosedError" not in err and "Traceback" not in err, err

@@ -135,6 +135,28 @@ def _check_against_file(args: argparse.Namespace, given: list[str], out: Path,
                          f" {'; '.join(bad)}. Leave these options out to take the file's")
 
 
+def _quiet_dask_logs() -> None:
+    """Keep only critical records of dask's and tornado's loggers in this process.
+
+    On Ctrl-C the cluster's shutdown logs CancelledError tracebacks from every worker, and
+    a block's result still being gathered when the client closes ends in a CommClosedError
+    that tornado logs as "Exception in callback" (51 lines), all before the one-line
+    message. distributed sets levels on some child loggers of its own (tornado.application
+    at ERROR, distributed.client at WARNING), which a level on their parents does not
+    override: every logger of the two families that exists once distributed is imported
+    is set here.
+    """
+    import logging
+
+    import distributed  # noqa: F401 - its import configures the loggers set below
+
+    names = {"distributed", "tornado"} | {
+        name for name in logging.root.manager.loggerDict
+        if name.split(".", 1)[0] in ("distributed", "tornado")}
+    for name in names:
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
 @contextlib.contextmanager
 def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     """A dask.distributed executor, or None when neither option is given."""
@@ -148,13 +170,7 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     except ImportError:
         raise ValueError("--workers/--scheduler need dask.distributed, which is not"
                          " installed (pip install 'kirchtaylor[dask]')") from None
-    import logging
-
-    # NOTE: on Ctrl-C the cluster's shutdown logs CancelledError tracebacks from every
-    # worker before our one-line message; only errors that matter are kept.
-    for name in ("distributed", "distributed.worker", "distributed.nanny",
-                 "distributed.scheduler", "distributed.core", "tornado"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
+    _quiet_dask_logs()
     if scheduler is not None:
         with Client(scheduler) as client:
             yield client.get_executor()
@@ -170,8 +186,13 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         # the workers' own loggers (their processes read dask's settings from here)
         os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
         try:
+            # NOTE: with no dashboard the scheduler still serves HTTP, on port 8787 by
+            # default: when that port was taken (another cluster, another run) it printed
+            # a 4-line UserWarning "Port 8787 is already in use" on stderr. A free port
+            # is taken instead, on the loopback interface as before
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+                                   dashboard_address=None,
+                                   scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
         finally:
             signal.signal(signal.SIGINT, previous)
         with cluster, Client(cluster) as client:
