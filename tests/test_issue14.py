@@ -578,8 +578,11 @@ def test_ctrl_c_during_start_up_is_one_line() -> None:
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", "pass"], check=True)
     startup = time.perf_counter() - t0
+    # SIGINT at its default, as a terminal's foreground job has it (a suite run from a
+    # background job has it ignored: the command finished and the test skipped)
     proc = subprocess.Popen([sys.executable, "-m", "_kirchtaylor_launcher", "appendix"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(startup + 0.15)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
@@ -598,22 +601,42 @@ def test_ctrl_c_with_dask_workers_is_one_line(tmp_path: Path) -> None:
     pytest.importorskip("distributed")
     import os
     import signal
+    import socket
     import subprocess
     import sys
     import time
 
+    # a dask cluster of the user's own holds distributed's default HTTP port (8787), as a
+    # concurrent run may in CI: the run must still print nothing but its one line
+    busy = socket.socket()
+    try:
+        busy.bind(("", 8787))
+        busy.listen()
+    except OSError:
+        pass  # taken already: the same situation
     out = tmp_path / "x.h5"
+    # NOTE: the command starts as a terminal's foreground job does, with SIGINT at its
+    # default: a suite run from a background job (`pytest &` in a script) has it ignored,
+    # which the command keeps on purpose (as a background job must), so the Ctrl-C was
+    # never seen and the test hung for 120 s
     proc = subprocess.Popen([sys.executable, "-m", "_kirchtaylor_launcher", "chaos",
                              "--workers", "1", "--grid", "16x16", "--periods", "200000",
                              "--chunk", "10", "--out", str(out), "--no-progress"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
-    t0 = time.monotonic()
-    while not out.exists() and time.monotonic() - t0 < 120:
-        time.sleep(0.2)
-    time.sleep(3)  # the blocks are on the workers now
-    os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        t0 = time.monotonic()
+        while not out.exists() and time.monotonic() - t0 < 120:
+            time.sleep(0.2)
+        time.sleep(3)  # the blocks are on the workers now
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        busy.close()
+        if proc.poll() is None:  # pragma: no cover - a hang: leave no cluster behind
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
     assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
     assert err.strip().splitlines() == ["kirchtaylor chaos: interrupted"], err
 

@@ -186,10 +186,11 @@ def _dask_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         # the workers' own loggers (their processes read dask's settings from here)
         os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
         try:
-            # NOTE: with no dashboard the scheduler still serves HTTP, on port 8787 by
-            # default: when that port was taken (another cluster, another run) it printed
-            # a 4-line UserWarning "Port 8787 is already in use" on stderr. A free port
-            # is taken instead, on the loopback interface as before
+            # NOTE: without a dashboard the scheduler still serves HTTP (health, metrics),
+            # on port 8787 unless told otherwise; with 8787 taken (a user's own dask
+            # cluster, a second run) distributed warned on stderr. Port 0: any free port,
+            # on the loopback interface, and still no dashboard (dashboard_address=":0"
+            # turned the bokeh dashboard on and served it on 0.0.0.0, every interface)
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None,
                                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
