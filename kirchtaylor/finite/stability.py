@@ -33,9 +33,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from ..periodic import core
 from .shooting import Iterate, Problem, run_segment, transfer
 
 __all__ = ["CONJUGATE_TOL", "Stability", "jacobi_matrix", "stability"]
@@ -235,30 +237,16 @@ def _sign_changes(sig: np.ndarray, q: np.ndarray, sign: np.ndarray, found: list[
 
 
 def _sign_zero(f: Callable[[float], float], a: float, b: float) -> float:
-    """A zero of ``f`` in ``[a, b]``, where ``f`` changes sign, by the Illinois variant of
-    regula falsi (bisection when it stalls), to a bracket of 1e-13 of ``max(1, b)``."""
-    fa, fb = f(a), f(b)
-    side = 0
-    for _ in range(200):
-        if b - a <= 1e-13 * max(1.0, abs(b)):
-            break
-        c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        if not a < c < b:
-            c = 0.5 * (a + b)
-        fc = f(c)
-        if fc == 0:
-            return c
-        if (fc > 0) == (fb > 0):
-            b, fb = c, fc
-            if side == -1:
-                fa /= 2
-            side = -1
-        else:
-            a, fa = c, fc
-            if side == 1:
-                fb /= 2
-            side = 1
-    return 0.5 * (a + b)
+    """A zero of ``f`` in ``[a, b]``, where ``f`` changes sign, by the continuation core's
+    Illinois regula falsi (`kirchtaylor.periodic.core.illinois`), to a bracket of 1e-13 of
+    ``max(1, b)``; its last iterate when it does not get there."""
+    def g(tau: float) -> tuple[float, Any]:
+        v = f(a + tau * (b - a))
+        return v, v
+
+    tau, _, _, _ = core.illinois(g, f(a), f(b), xtol=1e-13 * max(1.0, abs(b)) / (b - a),
+                                 max_iter=200)
+    return a + tau * (b - a)
 
 
 def golden_min(f: Callable[[float], float], a: float, b: float, *, rtol: float = 1e-12,
