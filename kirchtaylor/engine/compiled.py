@@ -127,7 +127,7 @@ def strobe_event_function(spec: Spec) -> tuple[Any, dict[str, Any]]:
     # Taylor step. Measured (benchmarks/event_cost.py): 4 fewer Taylor variables out of 27.
     # Otherwise (another strobe period, a homogeneous rod) ``sin(par[3] s / 2)``.
     """
-    if spec.profile_phase and not spec.oscillators:
+    if spec.profile_phase:
         return (hy.sin(hy.par[N_FIXED_PARS] * hy.time),
                 {"direction": hy.event_direction.positive})
     return hy.sin(hy.par[3] * hy.time / 2), {}
